@@ -1,0 +1,21 @@
+#pragma once
+
+#include "proto/ramone.pb.h"
+
+namespace ramone::worker {
+
+// A backend scores one Task: the simulated robot, the physical robot, or an
+// analytic test function. One backend instance serves one evaluation slot at a
+// time (it may own a model and preallocated state); use one instance per thread.
+//
+// Evaluate never throws for a bad candidate: a fall or a non-finite state is a
+// result. A task the backend cannot evaluate at all (wrong objective, wrong
+// dimension) comes back with Result::error set and a cost of +infinity.
+class Backend {
+ public:
+  virtual ~Backend() = default;
+  virtual pb::BackendKind kind() const = 0;
+  virtual pb::Result Evaluate(const pb::Task& task) = 0;
+};
+
+}  // namespace ramone::worker
