@@ -1,0 +1,36 @@
+#pragma once
+
+#include "control/cost.h"
+#include "control/gait_library.h"
+#include "control/hzd_controller.h"
+#include "proto/ramone.pb.h"
+#include "sim/simulation.h"
+#include "sim/trace_writer.h"
+
+namespace ramone::control {
+
+// Optional per-step hooks of an episode, for tests and tracing.
+struct EpisodeHooks {
+  sim::TraceWriter* trace = nullptr;  // one row every trace_every steps and at the end
+  int trace_every = 10;
+  // Replaces the controller's commands after it ran (tests: hold a pose, force a fall).
+  // Called with the sensors, the controller's stance leg and the commands to edit.
+  void (*override_commands)(void* user, const sim::Sensors&, int stance_leg,
+                            sim::ActuatorArray* u) = nullptr;
+  void* user = nullptr;
+};
+
+// Runs one episode: places the robot at the start of a step of `gait` (leg 0 in stance),
+// walks it with HzdController for params.duration_s and scores it (control/cost.h).
+// The episode ends early on a fall: hip axis below min_hip_height_m, |pitch| above
+// max_pitch_rad, an illegal ground contact, a non-finite state, or no touchdown for
+// stall_time_s. A fall is a result, never an exception.
+//
+// Pure function of (model, gait, gains, speed, params): `sim` is reset at the start, so one
+// Simulation serves any number of episodes with the same result for the same inputs. The
+// step loop allocates nothing (tracing aside). wall_time is the result's only clock value.
+pb::EpisodeResult RunEpisode(sim::Simulation* sim, const Gait& gait, const Gains& gains,
+                             double desired_speed, const EpisodeParams& params,
+                             const EpisodeHooks& hooks = {});
+
+}  // namespace ramone::control

@@ -1,0 +1,124 @@
+// ramone-episode: runs one 7 s episode of the walking controller and prints its result as JSON.
+#include <CLI/CLI.hpp>
+#include <spdlog/sinks/stdout_color_sinks.h>
+#include <spdlog/spdlog.h>
+
+#include <cmath>
+#include <cstdio>
+#include <exception>
+#include <memory>
+#include <optional>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "control/episode.h"
+#include "control/gait_library.h"
+#include "control/hzd_controller.h"
+#include "sim/simulation.h"
+#include "sim/trace_writer.h"
+
+namespace {
+
+constexpr int kBadInput = 2;
+
+// "hand" or four comma-separated numbers k_fc,k_fp,k_hip,k_knee.
+ramone::control::Gains ParseGains(const std::string& text) {
+  if (text == "hand") return ramone::control::HandTunedGains();
+  std::vector<double> v;
+  std::stringstream ss(text);
+  std::string item;
+  while (std::getline(ss, item, ',')) {
+    std::size_t used = 0;
+    double x = 0.0;
+    try {
+      x = std::stod(item, &used);
+    } catch (const std::exception&) {
+      throw std::invalid_argument("--gains: '" + item + "' is not a number");
+    }
+    if (used != item.size()) throw std::invalid_argument("--gains: '" + item + "' is not a number");
+    v.push_back(x);
+  }
+  if (v.size() != 4) {
+    throw std::invalid_argument("--gains: expected hand or KFC,KFP,KHIP,KKNEE (4 numbers), got " +
+                                std::to_string(v.size()));
+  }
+  ramone::control::Gains g{v[0], v[1], v[2], v[3]};
+  try {
+    ramone::control::ValidateGains(g);
+  } catch (const std::invalid_argument& e) {
+    throw std::invalid_argument(std::string("--gains: ") + e.what());
+  }
+  return g;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  // stdout carries exactly one JSON object; logs go to stderr.
+  spdlog::set_default_logger(spdlog::stderr_color_st("ramone-episode"));
+  CLI::App app{"Runs one walking episode of RAMone and prints its result as one JSON object."};
+  double speed = 0.0;
+  std::string gains_text;
+  std::optional<double> duration;
+  std::string trace_path;
+  app.add_option("--speed", speed, "desired speed, m/s (0.05 ... 1.5)")->required();
+  app.add_option("--gains", gains_text, "hand, or k_fc,k_fp,k_hip,k_knee")->required();
+  app.add_option("--duration", duration, "episode length t_sim, s (default 7)");
+  app.add_option("--trace", trace_path, "write a CSV trace of the episode to this file");
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::CallForHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::ParseError& e) {
+    std::fprintf(stderr, "ramone-episode: %s\n", e.what());
+    return kBadInput;
+  }
+
+  ramone::control::Gains gains;
+  ramone::control::EpisodeParams params;
+  try {
+    if (!std::isfinite(speed) || speed < 0.05 || speed > 1.5) {
+      throw std::invalid_argument("--speed must be within 0.05 ... 1.5 m/s, got " +
+                                  std::to_string(speed));
+    }
+    gains = ParseGains(gains_text);
+    ramone::pb::EpisodeConfig config;
+    if (duration) {
+      if (!std::isfinite(*duration) || *duration <= 0.0 || *duration > 600.0) {
+        throw std::invalid_argument("--duration must be within (0, 600] s, got " +
+                                    std::to_string(*duration));
+      }
+      config.set_duration_s(*duration);
+    }
+    params = ramone::control::ResolveEpisodeParams(config);
+  } catch (const std::invalid_argument& e) {
+    std::fprintf(stderr, "ramone-episode: %s\n", e.what());
+    return kBadInput;
+  }
+
+  try {
+    const ramone::control::Gait& gait = ramone::control::DefaultGaitLibrary().ForSpeed(speed);
+    ramone::sim::Simulation sim{ramone::sim::ModelParams{}};
+    std::unique_ptr<ramone::sim::TraceWriter> trace;
+    ramone::control::EpisodeHooks hooks;
+    if (!trace_path.empty()) {
+      trace = std::make_unique<ramone::sim::TraceWriter>(trace_path);
+      hooks.trace = trace.get();
+    }
+    const ramone::pb::EpisodeResult r =
+        ramone::control::RunEpisode(&sim, gait, gains, speed, params, hooks);
+    if (trace) trace->Close();
+    std::printf(
+        "{\"cost\": %.17g, \"fell\": %s, \"fall_time\": %.17g, \"walking\": %s, \"cot\": %.17g, "
+        "\"mean_speed\": %.17g, \"speed_error\": %.17g, \"steps\": %d, \"sim_time\": %.17g, "
+        "\"wall_time\": %.6f}\n",
+        r.cost(), r.fell() ? "true" : "false", r.fall_time(), r.walking() ? "true" : "false",
+        r.cot(), r.mean_speed(), r.speed_error(), r.steps(), r.sim_time(), r.wall_time());
+    if (r.fell()) spdlog::info("fell at {:.3f} s: {}", r.fall_time(), r.fall_reason());
+  } catch (const std::exception& e) {
+    spdlog::error("{}", e.what());
+    return 1;
+  }
+  return 0;
+}

@@ -1,0 +1,157 @@
+#include "control/gait_library.h"
+
+#include <google/protobuf/text_format.h>
+
+#include <cmath>
+#include <fstream>
+#include <sstream>
+#include <stdexcept>
+
+#include "sim/kinematics.h"
+
+namespace ramone::control {
+namespace {
+
+void CheckFinite(double v, const std::string& field) {
+  if (!std::isfinite(v)) throw std::invalid_argument("Gait." + field + " is not finite");
+}
+
+Bezier CurveFromProto(const pb::BezierCurve& c, const std::string& field) {
+  for (int i = 0; i < c.control_points_size(); ++i) {
+    CheckFinite(c.control_points(i), field + ".control_points[" + std::to_string(i) + "]");
+  }
+  try {
+    return Bezier({c.control_points().data(), static_cast<std::size_t>(c.control_points_size())});
+  } catch (const std::invalid_argument& e) {
+    throw std::invalid_argument("Gait." + field + ": " + e.what());
+  }
+}
+
+void CheckLeg(const pb::LegState& l, const std::string& f) {
+  CheckFinite(l.hip(), f + ".hip");
+  CheckFinite(l.knee(), f + ".knee");
+  CheckFinite(l.hip_rate(), f + ".hip_rate");
+  CheckFinite(l.knee_rate(), f + ".knee_rate");
+  CheckFinite(l.hip_motor(), f + ".hip_motor");
+  CheckFinite(l.knee_motor(), f + ".knee_motor");
+  CheckFinite(l.hip_motor_rate(), f + ".hip_motor_rate");
+  CheckFinite(l.knee_motor_rate(), f + ".knee_motor_rate");
+}
+
+void SetLeg(const pb::LegState& l, int leg, sim::RobotState* s) {
+  const int h = sim::ActuatorIndex(leg, sim::kHip), k = sim::ActuatorIndex(leg, sim::kKnee);
+  s->q.joint[h] = l.hip();
+  s->q.joint[k] = l.knee();
+  s->q_dot.joint[h] = l.hip_rate();
+  s->q_dot.joint[k] = l.knee_rate();
+  s->motor[h] = l.hip_motor();
+  s->motor[k] = l.knee_motor();
+  s->motor_rate[h] = l.hip_motor_rate();
+  s->motor_rate[k] = l.knee_motor_rate();
+}
+
+pb::LegState GetLeg(const sim::RobotState& s, int leg) {
+  const int h = sim::ActuatorIndex(leg, sim::kHip), k = sim::ActuatorIndex(leg, sim::kKnee);
+  pb::LegState l;
+  l.set_hip(s.q.joint[h]);
+  l.set_knee(s.q.joint[k]);
+  l.set_hip_rate(s.q_dot.joint[h]);
+  l.set_knee_rate(s.q_dot.joint[k]);
+  l.set_hip_motor(s.motor[h]);
+  l.set_knee_motor(s.motor[k]);
+  l.set_hip_motor_rate(s.motor_rate[h]);
+  l.set_knee_motor_rate(s.motor_rate[k]);
+  return l;
+}
+
+}  // namespace
+
+Gait GaitFromProto(const pb::Gait& p) {
+  Gait g;
+  CheckFinite(p.speed(), "speed");
+  CheckFinite(p.step_length(), "step_length");
+  CheckFinite(p.hip_offset_start(), "hip_offset_start");
+  if (p.speed() <= 0.0) throw std::invalid_argument("Gait.speed must be > 0");
+  if (p.step_length() <= 0.0) throw std::invalid_argument("Gait.step_length must be > 0");
+  g.speed = p.speed();
+  g.step_length = p.step_length();
+  g.hip_offset_start = p.hip_offset_start();
+  g.stance_hip = CurveFromProto(p.stance_hip(), "stance_hip");
+  g.stance_knee = CurveFromProto(p.stance_knee(), "stance_knee");
+  g.swing_hip = CurveFromProto(p.swing_hip(), "swing_hip");
+  g.swing_knee = CurveFromProto(p.swing_knee(), "swing_knee");
+  const pb::GaitInitialState& i = p.initial();
+  CheckFinite(i.pitch(), "initial.pitch");
+  CheckFinite(i.body_vx(), "initial.body_vx");
+  CheckFinite(i.body_vy(), "initial.body_vy");
+  CheckFinite(i.pitch_rate(), "initial.pitch_rate");
+  CheckLeg(i.stance(), "initial.stance");
+  CheckLeg(i.swing(), "initial.swing");
+  g.initial = i;
+  g.proto = p;
+  return g;
+}
+
+sim::RobotState InitialRobotState(const sim::ModelParams& model, const Gait& gait,
+                                  int stance_leg) {
+  sim::RobotState s;
+  const pb::GaitInitialState& i = gait.initial;
+  s.q.pitch = i.pitch();
+  s.q_dot.x = i.body_vx();
+  s.q_dot.y = i.body_vy();
+  s.q_dot.pitch = i.pitch_rate();
+  SetLeg(i.stance(), stance_leg, &s);
+  SetLeg(i.swing(), 1 - stance_leg, &s);
+  s.q.x = 0.0;
+  s.q.y = sim::HipHeightForFootOnGround(model, s.q, stance_leg);
+  return s;
+}
+
+pb::GaitInitialState ToGaitInitialState(const sim::RobotState& state, int stance_leg) {
+  pb::GaitInitialState i;
+  i.set_pitch(state.q.pitch);
+  i.set_body_vx(state.q_dot.x);
+  i.set_body_vy(state.q_dot.y);
+  i.set_pitch_rate(state.q_dot.pitch);
+  *i.mutable_stance() = GetLeg(state, stance_leg);
+  *i.mutable_swing() = GetLeg(state, 1 - stance_leg);
+  return i;
+}
+
+GaitLibrary::GaitLibrary(const pb::GaitLibrary& proto) : proto_(proto) {
+  if (proto.gaits_size() == 0) throw std::invalid_argument("GaitLibrary.gaits is empty");
+  for (int i = 0; i < proto.gaits_size(); ++i) {
+    try {
+      gaits_.push_back(GaitFromProto(proto.gaits(i)));
+    } catch (const std::invalid_argument& e) {
+      throw std::invalid_argument("GaitLibrary.gaits[" + std::to_string(i) + "]: " + e.what());
+    }
+  }
+}
+
+const Gait& GaitLibrary::ForSpeed(double speed) const {
+  const Gait* best = &gaits_.front();
+  for (const Gait& g : gaits_) {
+    const double d = std::abs(g.speed - speed), b = std::abs(best->speed - speed);
+    if (d < b - 1e-12 || (std::abs(d - b) <= 1e-12 && g.speed < best->speed)) best = &g;
+  }
+  return *best;
+}
+
+GaitLibrary ParseGaitLibrary(const std::string& text, const std::string& what) {
+  pb::GaitLibrary proto;
+  if (!google::protobuf::TextFormat::ParseFromString(text, &proto)) {
+    throw std::runtime_error("cannot parse gait library " + what + " as ramone.pb.GaitLibrary");
+  }
+  return GaitLibrary(proto);
+}
+
+GaitLibrary LoadGaitLibrary(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw std::runtime_error("cannot read gait library " + path);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ParseGaitLibrary(ss.str(), path);
+}
+
+}  // namespace ramone::control

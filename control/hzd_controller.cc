@@ -1,0 +1,108 @@
+#include "control/hzd_controller.h"
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+#include <string>
+
+namespace ramone::control {
+
+Gains GainsFromProto(const pb::Gains& p) { return {p.k_fc(), p.k_fp(), p.k_hip(), p.k_knee()}; }
+
+pb::Gains GainsToProto(const Gains& g) {
+  pb::Gains p;
+  p.set_k_fc(g.k_fc);
+  p.set_k_fp(g.k_fp);
+  p.set_k_hip(g.k_hip);
+  p.set_k_knee(g.k_knee);
+  return p;
+}
+
+Gains HandTunedGains() { return {0.10, 0.10, 120.0, 120.0}; }
+
+void ValidateGains(const Gains& g) {
+  const std::pair<const char*, double> all[] = {
+      {"k_fc", g.k_fc}, {"k_fp", g.k_fp}, {"k_hip", g.k_hip}, {"k_knee", g.k_knee}};
+  for (const auto& [name, v] : all) {
+    if (!std::isfinite(v) || v < 0.0) {
+      throw std::invalid_argument(std::string("gain ") + name + " must be finite and >= 0, got " +
+                                  std::to_string(v));
+    }
+  }
+}
+
+double HzdController::ClearanceBump(double s) {
+  s = std::clamp(s, 0.0, 1.0);
+  return 6.75 * s * s * (1.0 - s);
+}
+
+HzdController::HzdController(const sim::ModelParams& model, const Gait& gait, const Gains& gains,
+                             double desired_speed, const ControllerParams& params)
+    : gait_(gait), gains_(gains), desired_speed_(desired_speed), params_(params) {
+  d_hip_ = 2.0 * params_.damping_ratio * std::sqrt(std::max(gains_.k_hip, 0.0) * model.hip.motor_inertia);
+  d_knee_ =
+      2.0 * params_.damping_ratio * std::sqrt(std::max(gains_.k_knee, 0.0) * model.knee.motor_inertia);
+}
+
+void HzdController::Reset(const sim::Sensors& sensors, int stance_leg) {
+  stance_leg_ = stance_leg;
+  p_td_ = gait_.hip_offset_start;
+  step_start_time_ = sensors.time;
+  step_start_x_ = sensors.q.x;
+  step_speed_ = desired_speed_;
+  phase_ = 0.0;
+}
+
+bool HzdController::Update(const sim::Sensors& sensors, sim::ActuatorArray* u) {
+  const double p_end = gait_.hip_offset_end();
+  const double min_span = params_.min_phase_span * gait_.step_length;
+  const double x = sensors.q.x;
+
+  // Touchdown: the swing foot lands ahead of the stance foot late in the step.
+  bool touchdown = false;
+  const int swing = 1 - stance_leg_;
+  if (phase_ >= params_.touchdown_phase && sensors.contact[swing].touching &&
+      sensors.foot[swing].x > sensors.foot[stance_leg_].x) {
+    const double dt = sensors.time - step_start_time_;
+    if (dt > 0.0) step_speed_ = (x - step_start_x_) / dt;
+    stance_leg_ = swing;
+    p_td_ = x - sensors.foot[stance_leg_].x;
+    step_start_time_ = sensors.time;
+    step_start_x_ = x;
+    touchdown = true;
+  }
+
+  // Phase and its rate.
+  const int st = stance_leg_, sw = 1 - stance_leg_;
+  const double span = std::max(p_end - p_td_, min_span);
+  phase_ = (x - sensors.foot[st].x - p_td_) / span;
+  const double s = phase_;
+  const double s_dot = sensors.q_dot.x / span;
+  const double inside = (s >= 0.0 && s <= 1.0) ? 1.0 : 0.0;
+
+  // Joint references and their rates.
+  const double sc = std::clamp(s, 0.0, 1.0);
+  const double bump_rate = 6.75 * (2.0 * sc - 3.0 * sc * sc) * inside;
+  const double fp = gains_.k_fp * (step_speed_ - desired_speed_);
+  sim::ActuatorArray r{}, r_dot{};
+  r[sim::ActuatorIndex(st, sim::kHip)] = gait_.stance_hip.Value(s);
+  r[sim::ActuatorIndex(st, sim::kKnee)] = gait_.stance_knee.Value(s);
+  r[sim::ActuatorIndex(sw, sim::kHip)] = gait_.swing_hip.Value(s) + fp * sc;
+  r[sim::ActuatorIndex(sw, sim::kKnee)] = gait_.swing_knee.Value(s) - gains_.k_fc * ClearanceBump(s);
+  r_dot[sim::ActuatorIndex(st, sim::kHip)] = gait_.stance_hip.Derivative(s) * s_dot;
+  r_dot[sim::ActuatorIndex(st, sim::kKnee)] = gait_.stance_knee.Derivative(s) * s_dot;
+  r_dot[sim::ActuatorIndex(sw, sim::kHip)] = (gait_.swing_hip.Derivative(s) + fp * inside) * s_dot;
+  r_dot[sim::ActuatorIndex(sw, sim::kKnee)] =
+      (gait_.swing_knee.Derivative(s) - gains_.k_fc * bump_rate) * s_dot;
+
+  // Motor position loops.
+  for (int leg = 0; leg < sim::kNumLegs; ++leg) {
+    const int h = sim::ActuatorIndex(leg, sim::kHip), k = sim::ActuatorIndex(leg, sim::kKnee);
+    (*u)[h] = gains_.k_hip * (r[h] - sensors.motor[h]) + d_hip_ * (r_dot[h] - sensors.motor_rate[h]);
+    (*u)[k] =
+        gains_.k_knee * (r[k] - sensors.motor[k]) + d_knee_ * (r_dot[k] - sensors.motor_rate[k]);
+  }
+  return touchdown;
+}
+
+}  // namespace ramone::control

@@ -1,0 +1,86 @@
+#pragma once
+
+#include "control/gait_library.h"
+#include "proto/ramone.pb.h"
+#include "sim/model_params.h"
+#include "sim/state.h"
+
+namespace ramone::control {
+
+// The four tuned gains K = [k_fc, k_fp, k_hip, k_knee] (laws in HzdController).
+struct Gains {
+  double k_fc = 0.0;    // rad, peak extra swing-knee flexion
+  double k_fp = 0.0;    // rad per m/s, swing-hip offset per unit speed error
+  double k_hip = 0.0;   // N m/rad, hip motors' proportional gain
+  double k_knee = 0.0;  // N m/rad, knee motors' proportional gain
+};
+
+Gains GainsFromProto(const pb::Gains& proto);
+pb::Gains GainsToProto(const Gains& gains);
+
+// The hand-tuned set the sweep starts from (README: how it was chosen).
+Gains HandTunedGains();
+
+// Throws std::invalid_argument naming the gain when one is not finite or negative (the CLI's
+// and the worker's rule; the controller itself accepts any finite value).
+void ValidateGains(const Gains& gains);
+
+// Fixed controller constants (not tuned).
+struct ControllerParams {
+  double damping_ratio = 0.7;     // motor loop damping d = 2 zeta sqrt(k J) per joint
+  double touchdown_phase = 0.5;   // a swing-foot contact counts as touchdown only for s >= this
+  double min_phase_span = 0.3;    // p_end - p_td is clamped below at this fraction of a step
+};
+
+// HZD-style walking controller (Westervelt, Grizzle and Koditschek 2003). The joints follow
+// references that are functions of the phase s (control/gait_library.h), not of time.
+//
+// Per control step (0.5 ms), with stance leg st and swing leg sw:
+//   p = x_hip - x_foot[st],  s = (p - p_td) / max(p_end - p_td, min_phase_span * L)
+//   s_dot = x_hip_dot / max(p_end - p_td, min_phase_span * L)
+//   stance hip   r = B_sh(s)
+//   stance knee  r = B_sk(s)
+//   swing hip    r = B_wh(s) + k_fp (v - v_des) s           v: mean hip speed of the last step
+//   swing knee   r = B_wk(s) - k_fc b(s),  b(s) = 27/4 s^2 (1 - s)   (b(2/3) = 1, b(0)=b(1)=0)
+//   motor torque u = k (r - phi) + d (r_dot - phi_dot),  k = k_hip or k_knee,
+//                d = 2 zeta sqrt(k J),  r_dot = B'(s) s_dot   (J the motor's inertia)
+// A touchdown is a ground contact of the swing foot ahead of the stance foot with
+// s >= touchdown_phase; the legs then swap roles and p_td is measured anew. On the first
+// step v = v_des (no correction) and p_td = hip_offset_start.
+//
+// The object holds only what Reset sets and Update advances; no allocation.
+class HzdController {
+ public:
+  HzdController(const sim::ModelParams& model, const Gait& gait, const Gains& gains,
+                double desired_speed, const ControllerParams& params = {});
+
+  // Starts a step with `stance_leg` in stance, from the sensors at the episode's start.
+  void Reset(const sim::Sensors& sensors, int stance_leg);
+
+  // Computes the four motor commands from this step's sensors. Returns true when a touchdown
+  // was detected (the legs have swapped before computing u).
+  bool Update(const sim::Sensors& sensors, sim::ActuatorArray* u);
+
+  int stance_leg() const { return stance_leg_; }
+  double phase() const { return phase_; }
+  double last_step_speed() const { return step_speed_; }
+
+  // The foot-clearance bump b(s).
+  static double ClearanceBump(double s);
+
+ private:
+  const Gait& gait_;
+  Gains gains_;
+  double desired_speed_;
+  ControllerParams params_;
+  double d_hip_ = 0.0, d_knee_ = 0.0;
+
+  int stance_leg_ = 0;
+  double p_td_ = 0.0;
+  double step_start_time_ = 0.0;
+  double step_start_x_ = 0.0;
+  double step_speed_ = 0.0;
+  double phase_ = 0.0;
+};
+
+}  // namespace ramone::control
