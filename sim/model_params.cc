@@ -1,0 +1,181 @@
+#include "sim/model_params.h"
+
+#include <google/protobuf/io/tokenizer.h>
+#include <google/protobuf/text_format.h>
+
+#include <cmath>
+#include <fstream>
+#include <sstream>
+#include <stdexcept>
+
+namespace ramone::sim {
+namespace {
+
+void RequirePositive(double value, const std::string& field) {
+  if (!(std::isfinite(value) && value > 0.0)) {
+    throw std::invalid_argument("model params: " + field + " must be finite and > 0, got " +
+                                std::to_string(value));
+  }
+}
+
+void RequireNonNegative(double value, const std::string& field) {
+  if (!(std::isfinite(value) && value >= 0.0)) {
+    throw std::invalid_argument("model params: " + field + " must be finite and >= 0, got " +
+                                std::to_string(value));
+  }
+}
+
+void ValidateActuator(const ActuatorParams& a, const std::string& name) {
+  RequirePositive(a.spring_stiffness, name + ".spring_stiffness");
+  RequireNonNegative(a.spring_damping, name + ".spring_damping");
+  RequirePositive(a.motor_inertia, name + ".motor_inertia");
+  RequirePositive(a.no_load_speed, name + ".no_load_speed");
+  RequirePositive(a.motor_power, name + ".motor_power");
+  RequirePositive(a.torque_limit, name + ".torque_limit");
+}
+
+void ValidateRange(double lo, double hi, const std::string& name) {
+  if (!(std::isfinite(lo) && std::isfinite(hi) && lo < hi)) {
+    throw std::invalid_argument("model params: " + name + "_min must be < " + name + "_max, got " +
+                                std::to_string(lo) + " and " + std::to_string(hi));
+  }
+}
+
+ActuatorParams ActuatorFromProto(ActuatorParams a, const pb::ActuatorParams& p) {
+  if (p.has_spring_stiffness()) a.spring_stiffness = p.spring_stiffness();
+  if (p.has_spring_damping()) a.spring_damping = p.spring_damping();
+  if (p.has_motor_inertia()) a.motor_inertia = p.motor_inertia();
+  if (p.has_no_load_speed()) a.no_load_speed = p.no_load_speed();
+  if (p.has_motor_power()) a.motor_power = p.motor_power();
+  if (p.has_torque_limit()) a.torque_limit = p.torque_limit();
+  return a;
+}
+
+void ActuatorToProto(const ActuatorParams& a, pb::ActuatorParams* p) {
+  p->set_spring_stiffness(a.spring_stiffness);
+  p->set_spring_damping(a.spring_damping);
+  p->set_motor_inertia(a.motor_inertia);
+  p->set_no_load_speed(a.no_load_speed);
+  p->set_motor_power(a.motor_power);
+  p->set_torque_limit(a.torque_limit);
+}
+
+}  // namespace
+
+void Validate(const ModelParams& p) {
+  RequirePositive(p.main_body_mass, "main_body_mass");
+  RequirePositive(p.main_body_inertia, "main_body_inertia");
+  RequireNonNegative(p.main_body_com_above_hip, "main_body_com_above_hip");
+  RequirePositive(p.thigh_length, "thigh_length");
+  RequirePositive(p.thigh_mass, "thigh_mass");
+  RequirePositive(p.thigh_inertia, "thigh_inertia");
+  RequireNonNegative(p.thigh_com_below_hip, "thigh_com_below_hip");
+  RequirePositive(p.shank_length, "shank_length");
+  RequirePositive(p.shank_mass, "shank_mass");
+  RequirePositive(p.shank_inertia, "shank_inertia");
+  RequireNonNegative(p.shank_com_below_knee, "shank_com_below_knee");
+  RequirePositive(p.foot_radius, "foot_radius");
+  if (p.foot_radius >= p.shank_length) {
+    throw std::invalid_argument("model params: foot_radius must be < shank_length");
+  }
+  ValidateRange(p.hip_min, p.hip_max, "hip");
+  ValidateRange(p.knee_min, p.knee_max, "knee");
+  ValidateActuator(p.hip, "hip");
+  ValidateActuator(p.knee, "knee");
+  RequireNonNegative(p.gravity, "gravity");
+  RequirePositive(p.time_step, "time_step");
+  RequirePositive(p.ground_stiffness, "ground_stiffness");
+  RequireNonNegative(p.ground_damping, "ground_damping");
+  RequireNonNegative(p.friction, "friction");
+}
+
+ModelParams FromProto(const pb::ModelParams& m) {
+  ModelParams p;
+  if (m.has_main_body_mass()) p.main_body_mass = m.main_body_mass();
+  if (m.has_main_body_inertia()) p.main_body_inertia = m.main_body_inertia();
+  if (m.has_main_body_com_above_hip()) p.main_body_com_above_hip = m.main_body_com_above_hip();
+  if (m.has_thigh_length()) p.thigh_length = m.thigh_length();
+  if (m.has_thigh_mass()) p.thigh_mass = m.thigh_mass();
+  if (m.has_thigh_inertia()) p.thigh_inertia = m.thigh_inertia();
+  if (m.has_thigh_com_below_hip()) p.thigh_com_below_hip = m.thigh_com_below_hip();
+  if (m.has_shank_length()) p.shank_length = m.shank_length();
+  if (m.has_shank_mass()) p.shank_mass = m.shank_mass();
+  if (m.has_shank_inertia()) p.shank_inertia = m.shank_inertia();
+  if (m.has_shank_com_below_knee()) p.shank_com_below_knee = m.shank_com_below_knee();
+  if (m.has_foot_radius()) p.foot_radius = m.foot_radius();
+  if (m.has_hip_min()) p.hip_min = m.hip_min();
+  if (m.has_hip_max()) p.hip_max = m.hip_max();
+  if (m.has_knee_min()) p.knee_min = m.knee_min();
+  if (m.has_knee_max()) p.knee_max = m.knee_max();
+  if (m.has_hip()) p.hip = ActuatorFromProto(p.hip, m.hip());
+  if (m.has_knee()) p.knee = ActuatorFromProto(p.knee, m.knee());
+  if (m.has_gravity()) p.gravity = m.gravity();
+  if (m.has_time_step()) p.time_step = m.time_step();
+  if (m.has_ground_stiffness()) p.ground_stiffness = m.ground_stiffness();
+  if (m.has_ground_damping()) p.ground_damping = m.ground_damping();
+  if (m.has_friction()) p.friction = m.friction();
+  if (m.has_joint_limits()) p.joint_limits = m.joint_limits();
+  if (m.has_ground_contact()) p.ground_contact = m.ground_contact();
+  if (m.has_fixed_base()) p.fixed_base = m.fixed_base();
+  Validate(p);
+  return p;
+}
+
+pb::ModelParams ToProto(const ModelParams& p) {
+  pb::ModelParams m;
+  m.set_main_body_mass(p.main_body_mass);
+  m.set_main_body_inertia(p.main_body_inertia);
+  m.set_main_body_com_above_hip(p.main_body_com_above_hip);
+  m.set_thigh_length(p.thigh_length);
+  m.set_thigh_mass(p.thigh_mass);
+  m.set_thigh_inertia(p.thigh_inertia);
+  m.set_thigh_com_below_hip(p.thigh_com_below_hip);
+  m.set_shank_length(p.shank_length);
+  m.set_shank_mass(p.shank_mass);
+  m.set_shank_inertia(p.shank_inertia);
+  m.set_shank_com_below_knee(p.shank_com_below_knee);
+  m.set_foot_radius(p.foot_radius);
+  m.set_hip_min(p.hip_min);
+  m.set_hip_max(p.hip_max);
+  m.set_knee_min(p.knee_min);
+  m.set_knee_max(p.knee_max);
+  ActuatorToProto(p.hip, m.mutable_hip());
+  ActuatorToProto(p.knee, m.mutable_knee());
+  m.set_gravity(p.gravity);
+  m.set_time_step(p.time_step);
+  m.set_ground_stiffness(p.ground_stiffness);
+  m.set_ground_damping(p.ground_damping);
+  m.set_friction(p.friction);
+  m.set_joint_limits(p.joint_limits);
+  m.set_ground_contact(p.ground_contact);
+  m.set_fixed_base(p.fixed_base);
+  return m;
+}
+
+ModelParams LoadModelParams(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw std::runtime_error("model params: cannot read " + path);
+  std::stringstream text;
+  text << in.rdbuf();
+
+  // Collect parse errors with line and column instead of protobuf's default stderr log.
+  class Collector : public google::protobuf::io::ErrorCollector {
+   public:
+    void AddError(int line, int column, const std::string& message) override {
+      if (first.empty()) {
+        first =
+            "line " + std::to_string(line + 1) + ":" + std::to_string(column + 1) + ": " + message;
+      }
+    }
+    std::string first;
+  } errors;
+  google::protobuf::TextFormat::Parser parser;
+  parser.RecordErrorsTo(&errors);
+  pb::ModelParams proto;
+  if (!parser.ParseFromString(text.str(), &proto)) {
+    throw std::runtime_error("model params: cannot parse " + path + ": " + errors.first);
+  }
+  return FromProto(proto);
+}
+
+}  // namespace ramone::sim

@@ -1,0 +1,418 @@
+#include "sim/simulation.h"
+
+#include <ode/ode.h>
+
+#include <cmath>
+#include <mutex>
+#include <stdexcept>
+
+#include "sim/actuator.h"
+#include "sim/contacts.h"
+#include "sim/electrics.h"
+
+namespace ramone::sim {
+namespace {
+
+// Collision shapes besides the feet (they only decide what touches the ground), m.
+constexpr double kMainBoxWidth = 0.12;   // along x
+constexpr double kMainBoxHeight = 0.30;  // along the body's up axis
+constexpr double kMainBoxDepth = 0.10;   // along z
+constexpr double kMainBoxBelowHip = 0.03;
+constexpr double kThighRadius = 0.02;
+constexpr double kShankRadius = 0.015;
+constexpr double kShankEndAboveFoot = 0.03;  // the shank capsule stops short of the foot
+
+constexpr int kNumGeoms = 7;  // main box, 2 thigh capsules, 2 shank capsules, 2 feet
+constexpr int kMaxContactsPerGeom = 4;
+constexpr int kMaxContacts = kNumGeoms * kMaxContactsPerGeom;
+
+std::once_flag ode_init_once;
+
+double WrapAngle(double a) { return std::remainder(a, 2.0 * M_PI); }
+
+// Pitch of a body held in the plane: its rotation about z.
+double BodyAngle(dBodyID body) {
+  const dReal* q = dBodyGetQuaternion(body);
+  return 2.0 * std::atan2(q[3], q[0]);
+}
+
+void SetBodyState(dBodyID body, const BodyState& s) {
+  dBodySetPosition(body, s.position.x, s.position.y, 0.0);
+  dQuaternion q = {std::cos(0.5 * s.angle), 0.0, 0.0, std::sin(0.5 * s.angle)};
+  dBodySetQuaternion(body, q);
+  dBodySetLinearVel(body, s.velocity.x, s.velocity.y, 0.0);
+  dBodySetAngularVel(body, 0.0, 0.0, s.angular_velocity);
+  dBodySetForce(body, 0.0, 0.0, 0.0);
+  dBodySetTorque(body, 0.0, 0.0, 0.0);
+}
+
+// A capsule geom lying along the body's y axis (ODE capsules lie along z).
+dGeomID CreateYCapsule(dBodyID body, double radius, double length, double offset_y) {
+  dGeomID g = dCreateCapsule(nullptr, radius, length);
+  dGeomSetBody(g, body);
+  dMatrix3 r;
+  dRFromAxisAndAngle(r, 1.0, 0.0, 0.0, M_PI / 2.0);
+  dGeomSetOffsetRotation(g, r);
+  dGeomSetOffsetPosition(g, 0.0, offset_y, 0.0);
+  return g;
+}
+
+bool AllFinite(const ActuatorArray& a) {
+  for (double v : a) {
+    if (!std::isfinite(v)) return false;
+  }
+  return true;
+}
+
+bool Finite(const Configuration& c) {
+  return std::isfinite(c.x) && std::isfinite(c.y) && std::isfinite(c.pitch) && AllFinite(c.joint);
+}
+
+}  // namespace
+
+struct Simulation::World {
+  dWorldID world = nullptr;
+  dJointGroupID contact_group = nullptr;
+  dGeomID ground = nullptr;
+  std::array<dBodyID, kNumBodies> bodies{};
+  std::array<dJointID, kNumBodies> planes{};  // main body's is null with a fixed base
+  std::array<dJointID, kNumActuators> hinges{};
+  dJointID fixed = nullptr;
+  std::array<dGeomID, kNumGeoms> geoms{};
+  std::array<Body, kNumGeoms> geom_body{};
+  std::array<int, kNumGeoms> geom_foot{};  // leg index for feet, -1 otherwise
+  SoftContact soft;
+
+  // Ground contacts of the current pose (found after every step and at Reset).
+  std::array<dContactGeom, kMaxContacts> contacts{};
+  std::array<int, kMaxContacts> contact_geom{};
+  std::array<dJointFeedback, kMaxContacts> feedback{};
+  int num_contacts = 0;
+
+  ActuatorArray phi{};
+  ActuatorArray phi_dot{};
+  EnergyAccount energy;
+  bool non_finite = false;
+
+  ~World() {
+    for (dGeomID g : geoms) {
+      if (g != nullptr) dGeomDestroy(g);
+    }
+    if (ground != nullptr) dGeomDestroy(ground);
+    if (contact_group != nullptr) dJointGroupDestroy(contact_group);
+    if (world != nullptr) dWorldDestroy(world);  // destroys bodies and joints
+  }
+};
+
+Simulation::Simulation(const ModelParams& params) : params_(params), world_(new World) {
+  Validate(params_);
+  std::call_once(ode_init_once, [] { dInitODE2(0); });
+  dAllocateODEDataForThread(dAllocateMaskAll);
+
+  World& w = *world_;
+  const ModelParams& p = params_;
+  w.world = dWorldCreate();
+  dWorldSetGravity(w.world, 0.0, -p.gravity, 0.0);
+  dWorldSetERP(w.world, 0.2);
+  dWorldSetCFM(w.world, 1e-9);
+  w.contact_group = dJointGroupCreate(0);
+  w.ground = dCreatePlane(nullptr, 0.0, 1.0, 0.0, 0.0);
+  w.soft = ErpCfm(p.ground_stiffness, p.ground_damping, p.time_step);
+
+  // Bodies, built in the zero configuration so that every hinge angle starts at 0.
+  const double masses[kNumBodies] = {p.main_body_mass, p.thigh_mass, p.shank_mass, p.thigh_mass,
+                                     p.shank_mass};
+  const double inertias[kNumBodies] = {p.main_body_inertia, p.thigh_inertia, p.shank_inertia,
+                                       p.thigh_inertia, p.shank_inertia};
+  Configuration zero;
+  zero.y = 1.0;
+  const auto zero_states = BodyStates(p, zero, Configuration{});
+  for (int i = 0; i < kNumBodies; ++i) {
+    w.bodies[i] = dBodyCreate(w.world);
+    dMass m;
+    dMassSetParameters(&m, masses[i], 0.0, 0.0, 0.0, inertias[i], inertias[i], inertias[i], 0.0,
+                       0.0, 0.0);
+    dBodySetMass(w.bodies[i], &m);
+    SetBodyState(w.bodies[i], zero_states[i]);
+    if (i == kMainBodyIndex && p.fixed_base) continue;
+    w.planes[i] = dJointCreatePlane2D(w.world, nullptr);
+    dJointAttach(w.planes[i], w.bodies[i], nullptr);
+  }
+  if (p.fixed_base) {
+    w.fixed = dJointCreateFixed(w.world, nullptr);
+    dJointAttach(w.fixed, w.bodies[kMainBodyIndex], nullptr);
+    dJointSetFixed(w.fixed);
+  }
+
+  // Hinges attach (child, parent) so that the angle is child minus parent, counter-clockwise.
+  for (int leg = 0; leg < kNumLegs; ++leg) {
+    const LegPoints pts = LegGeometry(p, zero, leg);
+    const int hip = ActuatorIndex(leg, kHip);
+    const int knee = ActuatorIndex(leg, kKnee);
+    w.hinges[hip] = dJointCreateHinge(w.world, nullptr);
+    dJointAttach(w.hinges[hip], w.bodies[ThighIndex(leg)], w.bodies[kMainBodyIndex]);
+    dJointSetHingeAnchor(w.hinges[hip], pts.hip.x, pts.hip.y, 0.0);
+    dJointSetHingeAxis(w.hinges[hip], 0.0, 0.0, 1.0);
+    w.hinges[knee] = dJointCreateHinge(w.world, nullptr);
+    dJointAttach(w.hinges[knee], w.bodies[ShankIndex(leg)], w.bodies[ThighIndex(leg)]);
+    dJointSetHingeAnchor(w.hinges[knee], pts.knee.x, pts.knee.y, 0.0);
+    dJointSetHingeAxis(w.hinges[knee], 0.0, 0.0, 1.0);
+    if (p.joint_limits) {
+      dJointSetHingeParam(w.hinges[hip], dParamLoStop, p.hip_min);
+      dJointSetHingeParam(w.hinges[hip], dParamHiStop, p.hip_max);
+      dJointSetHingeParam(w.hinges[knee], dParamLoStop, p.knee_min);
+      dJointSetHingeParam(w.hinges[knee], dParamHiStop, p.knee_max);
+      for (int j : {hip, knee}) dJointSetHingeParam(w.hinges[j], dParamBounce, 0.0);
+    }
+  }
+
+  // Collision geoms; offsets are relative to each body's COM.
+  w.geoms[0] = dCreateBox(nullptr, kMainBoxWidth, kMainBoxHeight, kMainBoxDepth);
+  dGeomSetBody(w.geoms[0], w.bodies[kMainBodyIndex]);
+  dGeomSetOffsetPosition(w.geoms[0], 0.0,
+                         0.5 * kMainBoxHeight - kMainBoxBelowHip - p.main_body_com_above_hip, 0.0);
+  w.geom_body[0] = Body::kMainBody;
+  w.geom_foot[0] = -1;
+  for (int leg = 0; leg < kNumLegs; ++leg) {
+    const int thigh_geom = 1 + 3 * leg;
+    const int shank_geom = 2 + 3 * leg;
+    const int foot_geom = 3 + 3 * leg;
+    w.geoms[thigh_geom] = CreateYCapsule(w.bodies[ThighIndex(leg)], kThighRadius, p.thigh_length,
+                                         p.thigh_com_below_hip - 0.5 * p.thigh_length);
+    const double shank_len = p.shank_length - kShankEndAboveFoot;
+    w.geoms[shank_geom] = CreateYCapsule(w.bodies[ShankIndex(leg)], kShankRadius, shank_len,
+                                         p.shank_com_below_knee - 0.5 * shank_len);
+    w.geoms[foot_geom] = dCreateSphere(nullptr, p.foot_radius);
+    dGeomSetBody(w.geoms[foot_geom], w.bodies[ShankIndex(leg)]);
+    dGeomSetOffsetPosition(w.geoms[foot_geom], 0.0, p.shank_com_below_knee - p.shank_length, 0.0);
+    w.geom_body[thigh_geom] = leg == 0 ? Body::kThigh0 : Body::kThigh1;
+    w.geom_body[shank_geom] = leg == 0 ? Body::kShank0 : Body::kShank1;
+    w.geom_body[foot_geom] = w.geom_body[shank_geom];
+    w.geom_foot[thigh_geom] = -1;
+    w.geom_foot[shank_geom] = -1;
+    w.geom_foot[foot_geom] = leg;
+  }
+
+  // A valid state from the start: standing straight with the feet on the ground.
+  Configuration stand;
+  stand.y = HipHeightForFootOnGround(p, stand, 0);
+  Reset(RobotState::WithMotorsAtJoints(stand, Configuration{}));
+}
+
+Simulation::~Simulation() = default;
+
+void Simulation::Reset(const RobotState& s) {
+  if (!Finite(s.q) || !Finite(s.q_dot) || !AllFinite(s.motor) || !AllFinite(s.motor_rate)) {
+    throw std::invalid_argument("Simulation::Reset: state is not finite");
+  }
+  World& w = *world_;
+  const auto states = BodyStates(params_, s.q, s.q_dot);
+  for (int i = 0; i < kNumBodies; ++i) SetBodyState(w.bodies[i], states[i]);
+  if (w.fixed != nullptr) dJointSetFixed(w.fixed);
+  dJointGroupEmpty(w.contact_group);
+  w.phi = s.motor;
+  w.phi_dot = s.motor_rate;
+  w.energy.Reset();
+  w.non_finite = false;
+  w.num_contacts = 0;
+  sensors_ = Sensors{};
+  sensors_.motor_torque = {};
+  UpdateSensors();
+  for (auto& c : sensors_.contact) c.force = Vec2{};
+  x0_ = sensors_.q.x;
+}
+
+StepReport Simulation::Step(const ActuatorArray& u) {
+  StepReport report;
+  World& w = *world_;
+  if (w.non_finite) {
+    report.non_finite = true;
+    return report;
+  }
+  const double h = params_.time_step;
+
+  // Motor limits and series springs; the spring torque acts on the joint and the motor alike.
+  ActuatorArray u_applied{};
+  ActuatorArray tau_s{};
+  for (int i = 0; i < kNumActuators; ++i) {
+    const ActuatorParams& a = (i % 2 == kHip) ? params_.hip : params_.knee;
+    bool limited = false;
+    u_applied[i] = LimitTorque(a, std::isfinite(u[i]) ? u[i] : 0.0, w.phi_dot[i], &limited);
+    report.torque_limited = report.torque_limited || limited || !std::isfinite(u[i]);
+    tau_s[i] =
+        SpringTorque(a, w.phi[i], w.phi_dot[i], sensors_.q.joint[i], sensors_.q_dot.joint[i]);
+    dJointAddHingeTorque(w.hinges[i], tau_s[i]);
+  }
+
+  // Ground contacts found for the current pose become soft contact joints for this step.
+  for (int c = 0; c < w.num_contacts; ++c) {
+    const int g = w.contact_geom[c];
+    if (w.geom_foot[g] < 0 && !report.illegal_contact) {
+      report.illegal_contact = true;
+      report.illegal_body = w.geom_body[g];
+    }
+    dContact contact{};
+    contact.geom = w.contacts[c];
+    contact.surface.mode = dContactSoftERP | dContactSoftCFM | dContactApprox1 | dContactFDir1;
+    contact.surface.mu = params_.friction;
+    contact.surface.soft_erp = w.soft.erp;
+    contact.surface.soft_cfm = w.soft.cfm;
+    contact.fdir1[0] = 1.0;
+    dJointID j = dJointCreateContact(w.world, w.contact_group, &contact);
+    dJointAttach(j, dGeomGetBody(w.geoms[g]), nullptr);
+    dJointSetFeedback(j, &w.feedback[c]);
+  }
+
+  dWorldStep(w.world, h);
+  dJointGroupEmpty(w.contact_group);
+
+  // Contact forces of this step, per foot.
+  for (auto& fc : sensors_.contact) fc.force = Vec2{};
+  for (int c = 0; c < w.num_contacts; ++c) {
+    const int leg = w.geom_foot[w.contact_geom[c]];
+    if (leg < 0) continue;
+    sensors_.contact[leg].force.x += w.feedback[c].f1[0];
+    sensors_.contact[leg].force.y += w.feedback[c].f1[1];
+  }
+
+  // Motor sides (semi-implicit Euler) and the energy account with the work u dphi / h.
+  for (int i = 0; i < kNumActuators; ++i) {
+    const ActuatorParams& a = (i % 2 == kHip) ? params_.hip : params_.knee;
+    StepMotor(a, u_applied[i], tau_s[i], h, &w.phi[i], &w.phi_dot[i]);
+  }
+  const double power = ElectricalPower(params_, u_applied, w.phi_dot);
+  w.energy.Add(power, h);
+
+  // Plane2D fixes position drift only: keep each body's rotation about z alone.
+  for (dBodyID b : w.bodies) {
+    const dReal* q = dBodyGetQuaternion(b);
+    const double norm = std::hypot(q[0], q[3]);
+    if (norm > 0.0 && std::isfinite(norm)) {
+      dQuaternion planar = {q[0] / norm, 0.0, 0.0, q[3] / norm};
+      dBodySetQuaternion(b, planar);
+    }
+    const dReal* omega = dBodyGetAngularVel(b);
+    dBodySetAngularVel(b, 0.0, 0.0, omega[2]);
+  }
+
+  sensors_.time += h;
+  sensors_.motor_torque = u_applied;
+  sensors_.spring_torque = tau_s;
+  sensors_.electrical_power = power;
+  UpdateSensors();
+  if (w.non_finite) report.non_finite = true;
+  return report;
+}
+
+void Simulation::UpdateSensors() {
+  World& w = *world_;
+  const ModelParams& p = params_;
+  Sensors& s = sensors_;
+
+  double angle[kNumBodies];
+  double rate[kNumBodies];
+  for (int i = 0; i < kNumBodies; ++i) {
+    angle[i] = BodyAngle(w.bodies[i]);
+    rate[i] = dBodyGetAngularVel(w.bodies[i])[2];
+  }
+  // Hip point: main body COM minus the COM offset, and its velocity.
+  const dReal* com = dBodyGetPosition(w.bodies[kMainBodyIndex]);
+  const dReal* v = dBodyGetLinearVel(w.bodies[kMainBodyIndex]);
+  const double rx = -p.main_body_com_above_hip * std::sin(angle[kMainBodyIndex]);
+  const double ry = p.main_body_com_above_hip * std::cos(angle[kMainBodyIndex]);
+  const double w_main = rate[kMainBodyIndex];
+  s.q.x = com[0] - rx;
+  s.q.y = com[1] - ry;
+  s.q.pitch = WrapAngle(angle[kMainBodyIndex]);
+  s.q_dot.x = v[0] + w_main * ry;
+  s.q_dot.y = v[1] - w_main * rx;
+  s.q_dot.pitch = w_main;
+  for (int leg = 0; leg < kNumLegs; ++leg) {
+    const int hip = ActuatorIndex(leg, kHip);
+    const int knee = ActuatorIndex(leg, kKnee);
+    s.q.joint[hip] = WrapAngle(angle[ThighIndex(leg)] - angle[kMainBodyIndex]);
+    s.q.joint[knee] = WrapAngle(angle[ShankIndex(leg)] - angle[ThighIndex(leg)]);
+    s.q_dot.joint[hip] = rate[ThighIndex(leg)] - rate[kMainBodyIndex];
+    s.q_dot.joint[knee] = rate[ShankIndex(leg)] - rate[ThighIndex(leg)];
+    const dReal* foot = dGeomGetPosition(w.geoms[3 + 3 * leg]);
+    s.foot[leg] = Vec2{foot[0], foot[1]};
+  }
+  s.motor = w.phi;
+  s.motor_rate = w.phi_dot;
+
+  if (!Finite(s.q) || !Finite(s.q_dot) || !AllFinite(s.motor) || !AllFinite(s.motor_rate)) {
+    w.non_finite = true;
+    w.num_contacts = 0;
+    return;
+  }
+
+  // Ground contacts of the new pose: robot geoms against the plane only (no self-collision).
+  w.num_contacts = 0;
+  for (auto& c : s.contact) {
+    c.touching = false;
+    c.penetration = 0.0;
+  }
+  if (!p.ground_contact) return;
+  for (int g = 0; g < kNumGeoms; ++g) {
+    dContactGeom* out = &w.contacts[w.num_contacts];
+    const int n = dCollide(w.geoms[g], w.ground, kMaxContactsPerGeom, out, sizeof(dContactGeom));
+    for (int k = 0; k < n; ++k) {
+      w.contact_geom[w.num_contacts + k] = g;
+      const int leg = w.geom_foot[g];
+      if (leg >= 0) {
+        FootContact& fc = s.contact[leg];
+        fc.touching = true;
+        fc.point = Vec2{out[k].pos[0], out[k].pos[1]};
+        fc.penetration = std::max(fc.penetration, static_cast<double>(out[k].depth));
+      }
+    }
+    w.num_contacts += n;
+  }
+}
+
+double Simulation::energy() const { return world_->energy.energy(); }
+
+RobotState Simulation::state() const {
+  RobotState r;
+  r.q = sensors_.q;
+  r.q_dot = sensors_.q_dot;
+  r.motor = sensors_.motor;
+  r.motor_rate = sensors_.motor_rate;
+  return r;
+}
+
+std::array<BodyState, kNumBodies> Simulation::bodies() const {
+  std::array<BodyState, kNumBodies> out{};
+  for (int i = 0; i < kNumBodies; ++i) {
+    dBodyID b = world_->bodies[i];
+    const dReal* pos = dBodyGetPosition(b);
+    const dReal* vel = dBodyGetLinearVel(b);
+    out[i] = BodyState{Vec2{pos[0], pos[1]}, BodyAngle(b), Vec2{vel[0], vel[1]},
+                       dBodyGetAngularVel(b)[2]};
+  }
+  return out;
+}
+
+double Simulation::MechanicalEnergy() const {
+  const ModelParams& p = params_;
+  const double masses[kNumBodies] = {p.main_body_mass, p.thigh_mass, p.shank_mass, p.thigh_mass,
+                                     p.shank_mass};
+  const double inertias[kNumBodies] = {p.main_body_inertia, p.thigh_inertia, p.shank_inertia,
+                                       p.thigh_inertia, p.shank_inertia};
+  const auto b = bodies();
+  double e = 0.0;
+  for (int i = 0; i < kNumBodies; ++i) {
+    const double v2 = b[i].velocity.x * b[i].velocity.x + b[i].velocity.y * b[i].velocity.y;
+    e += 0.5 * masses[i] * v2 + 0.5 * inertias[i] * b[i].angular_velocity * b[i].angular_velocity +
+         masses[i] * p.gravity * b[i].position.y;
+  }
+  for (int i = 0; i < kNumActuators; ++i) {
+    const ActuatorParams& a = (i % 2 == kHip) ? p.hip : p.knee;
+    const double d = sensors_.motor[i] - sensors_.q.joint[i];
+    e += 0.5 * a.spring_stiffness * d * d +
+         0.5 * a.motor_inertia * sensors_.motor_rate[i] * sensors_.motor_rate[i];
+  }
+  return e;
+}
+
+}  // namespace ramone::sim
