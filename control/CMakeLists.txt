@@ -1,1 +1,33 @@
-# control/ targets
+# control/: the HZD-style walking controller, gait library, episodes and the cost.
+add_library(ramone_control STATIC
+  bezier.cc
+  cost.cc
+  episode.cc
+  gait_design.cc
+  gait_library.cc
+  hzd_controller.cc)
+target_link_libraries(ramone_control PUBLIC ramone_sim ramone_proto PRIVATE Eigen3::Eigen)
+ramone_warnings(ramone_control)
+
+# The gait library control/gaits/gaits.textproto compiled in (DefaultGaitLibrary); the build
+# reconfigures when the file changes. Regenerate it with ramone-gait-design (README).
+set(RAMONE_GAITS_FILE ${CMAKE_CURRENT_SOURCE_DIR}/gaits/gaits.textproto)
+if(EXISTS ${RAMONE_GAITS_FILE})
+  file(READ ${RAMONE_GAITS_FILE} RAMONE_GAITS_TEXT)
+  set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${RAMONE_GAITS_FILE})
+else()
+  set(RAMONE_GAITS_TEXT "")
+endif()
+configure_file(default_gaits.cc.in ${CMAKE_CURRENT_BINARY_DIR}/default_gaits.cc @ONLY)
+add_library(ramone_gaits STATIC ${CMAKE_CURRENT_BINARY_DIR}/default_gaits.cc)
+target_link_libraries(ramone_gaits PUBLIC ramone_control)
+
+add_executable(ramone-episode episode_main.cc)
+target_link_libraries(ramone-episode PRIVATE ramone_gaits CLI11::CLI11 spdlog::spdlog)
+ramone_warnings(ramone-episode)
+
+# The gait design tool: writes the gait library (needs no existing library).
+add_executable(ramone-gait-design gait_design_main.cc)
+target_link_libraries(ramone-gait-design PRIVATE ramone_control Eigen3::Eigen CLI11::CLI11
+  spdlog::spdlog)
+ramone_warnings(ramone-gait-design)

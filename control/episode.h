@@ -17,6 +17,9 @@ struct EpisodeHooks {
   // Called with the sensors, the controller's stance leg and the commands to edit.
   void (*override_commands)(void* user, const sim::Sensors&, int stance_leg,
                             sim::ActuatorArray* u) = nullptr;
+  // Called after the controller detected a touchdown, before the step is simulated, with the
+  // simulation, the number of touchdowns so far and the new stance leg.
+  void (*on_touchdown)(void* user, const sim::Simulation&, int steps, int stance_leg) = nullptr;
   void* user = nullptr;
 };
 

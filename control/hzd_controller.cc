@@ -46,7 +46,7 @@ HzdController::HzdController(const sim::ModelParams& model, const Gait& gait, co
 
 void HzdController::Reset(const sim::Sensors& sensors, int stance_leg) {
   stance_leg_ = stance_leg;
-  p_td_ = gait_.hip_offset_start;
+  p_td_ = sensors.q.x - sensors.foot[stance_leg].x;
   step_start_time_ = sensors.time;
   step_start_x_ = sensors.q.x;
   step_speed_ = desired_speed_;

@@ -46,7 +46,7 @@ struct ControllerParams {
 //                d = 2 zeta sqrt(k J),  r_dot = B'(s) s_dot   (J the motor's inertia)
 // A touchdown is a ground contact of the swing foot ahead of the stance foot with
 // s >= touchdown_phase; the legs then swap roles and p_td is measured anew. On the first
-// step v = v_des (no correction) and p_td = hip_offset_start.
+// step v = v_des (no correction) and p_td is measured at Reset.
 //
 // The object holds only what Reset sets and Update advances; no allocation.
 class HzdController {

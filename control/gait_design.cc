@@ -1,0 +1,151 @@
+#include "control/gait_design.h"
+
+#include <Eigen/Dense>
+#include <cmath>
+#include <functional>
+#include <stdexcept>
+#include <string>
+
+#include "control/bezier.h"
+
+namespace ramone::control {
+namespace {
+
+constexpr int kDegree = 6;
+constexpr int kSamples = 61;
+
+struct Leg {
+  double lt, ls;
+  double Length(double b) const { return std::sqrt(lt * lt + ls * ls + 2.0 * lt * ls * std::cos(b)); }
+  double Offset(double b) const { return std::atan2(ls * std::sin(b), lt + ls * std::cos(b)); }
+};
+
+double Binomial(int n, int k) {
+  double r = 1.0;
+  for (int i = 1; i <= k; ++i) r = r * (n - k + i) / i;
+  return r;
+}
+
+// Least-squares Bezier of kDegree through f(0) and f(1) exactly.
+pb::BezierCurve Fit(const std::function<double(double)>& f) {
+  const double c0 = f(0.0), cn = f(1.0);
+  Eigen::MatrixXd a(kSamples, kDegree - 1);
+  Eigen::VectorXd y(kSamples);
+  for (int i = 0; i < kSamples; ++i) {
+    const double s = static_cast<double>(i) / (kSamples - 1);
+    auto basis = [&](int k) { return Binomial(kDegree, k) * std::pow(s, k) * std::pow(1.0 - s, kDegree - k); };
+    for (int k = 1; k < kDegree; ++k) a(i, k - 1) = basis(k);
+    y(i) = f(s) - c0 * basis(0) - cn * basis(kDegree);
+  }
+  const Eigen::VectorXd inner = a.colPivHouseholderQr().solve(y);
+  pb::BezierCurve c;
+  c.add_control_points(c0);
+  for (int k = 0; k < kDegree - 1; ++k) c.add_control_points(inner(k));
+  c.add_control_points(cn);
+  return c;
+}
+
+void Check(bool ok, const char* field) {
+  if (!ok) throw std::invalid_argument(std::string("GaitDesign.") + field + " is out of range");
+}
+
+}  // namespace
+
+pb::GaitDesign DefaultDesign(double speed) {
+  pb::GaitDesign d;
+  d.set_pitch(-0.14);
+  d.set_stance_knee_start(-0.55);
+  d.set_stance_knee_mid(-0.5);
+  d.set_stance_knee_end(-0.4);
+  d.set_swing_knee_lift(0.6);
+  d.set_swing_knee_peak(0.55);
+  d.set_swing_leg_shape(0.0);
+  d.set_swing_leg_retraction(0.05);
+  d.set_step_length(std::min(0.08 + 0.25 * speed, 0.8 * speed + 0.01));
+  d.set_initial_speed(speed);
+  return d;
+}
+
+pb::Gait DesignGait(const sim::ModelParams& model, const pb::GaitDesign& d, double speed) {
+  Check(std::isfinite(speed) && speed > 0.0, "speed");
+  Check(std::isfinite(d.pitch()) && std::abs(d.pitch()) < 1.0, "pitch");
+  Check(std::isfinite(d.stance_knee_start()) && d.stance_knee_start() < 0.0, "stance_knee_start");
+  Check(std::isfinite(d.stance_knee_mid()) && d.stance_knee_mid() < 0.0, "stance_knee_mid");
+  Check(std::isfinite(d.stance_knee_end()) && d.stance_knee_end() < 0.0, "stance_knee_end");
+  Check(std::isfinite(d.swing_knee_lift()), "swing_knee_lift");
+  Check(std::isfinite(d.swing_knee_peak()) && d.swing_knee_peak() > 0.05 && d.swing_knee_peak() < 0.95,
+        "swing_knee_peak");
+  Check(std::isfinite(d.swing_leg_shape()), "swing_leg_shape");
+  Check(std::isfinite(d.swing_leg_retraction()), "swing_leg_retraction");
+  Check(std::isfinite(d.initial_speed()), "initial_speed");
+  const double L = d.step_length();
+  Check(std::isfinite(L) && L > 0.0, "step_length");
+
+  const Leg leg{model.thigh_length, model.shank_length};
+  const double th = d.pitch();
+  const double k0 = d.stance_knee_start(), k1 = d.stance_knee_end();
+  const double kq = 2.0 * d.stance_knee_mid() - 0.5 * (k0 + k1);  // quadratic through the mid
+  auto stance_knee = [&](double s) { return (1 - s) * (1 - s) * k0 + 2 * s * (1 - s) * kq + s * s * k1; };
+  const double l_front = leg.Length(k0), l_rear = leg.Length(k1);
+  const double a = 0.5 * (L + (l_front * l_front - l_rear * l_rear) / L);
+  const double p0 = -a;
+  Check(a < 0.95 * l_front && L - a < 0.95 * l_rear && a > -0.5 * L, "step_length");
+
+  auto stance_angle = [&](double s) {  // hip-to-foot line of the stance leg
+    const double p = p0 + s * L;
+    return std::asin(std::clamp(-p / leg.Length(stance_knee(s)), -1.0, 1.0));
+  };
+  auto stance_hip = [&](double s) {
+    return stance_angle(s) - leg.Offset(stance_knee(s)) - th;
+  };
+
+  const double ga = stance_angle(1.0), gb = stance_angle(0.0);
+  const Bezier swing_angle(std::array<double, 5>{ga, ga, ga + (0.5 + d.swing_leg_shape()) * (gb - ga),
+                                                 gb + d.swing_leg_retraction(), gb});
+  const double m = 4.0 * d.swing_knee_peak(), n = 4.0 * (1.0 - d.swing_knee_peak());
+  const double bump_max = std::pow(d.swing_knee_peak(), m) * std::pow(1.0 - d.swing_knee_peak(), n);
+  auto swing_knee = [&](double s) {
+    const double base = (1 - s) * k1 + s * k0;
+    return base - d.swing_knee_lift() * std::pow(s, m) * std::pow(1.0 - s, n) / bump_max;
+  };
+  auto swing_hip = [&](double s) {
+    return swing_angle.Value(s) - leg.Offset(swing_knee(s)) - th;
+  };
+
+  pb::Gait g;
+  g.set_speed(speed);
+  g.set_step_length(L);
+  g.set_hip_offset_start(p0);
+  *g.mutable_stance_hip() = Fit(stance_hip);
+  *g.mutable_stance_knee() = Fit(stance_knee);
+  *g.mutable_swing_hip() = Fit(swing_hip);
+  *g.mutable_swing_knee() = Fit(swing_knee);
+  *g.mutable_design() = d;
+
+  // Initial state at s = 0: the hip moves on the circle about the stance foot.
+  const double v = d.initial_speed();
+  const double h = leg.Length(k0) * std::cos(gb);
+  const double s_dot = v / L;
+  pb::GaitInitialState* init = g.mutable_initial();
+  init->set_pitch(th);
+  init->set_body_vx(v);
+  init->set_body_vy(-v * p0 / h);
+  init->set_pitch_rate(0.0);
+  auto set_leg = [&](pb::LegState* l, const pb::BezierCurve& hip, const pb::BezierCurve& knee) {
+    const Bezier bh({hip.control_points().data(), static_cast<std::size_t>(hip.control_points_size())});
+    const Bezier bk({knee.control_points().data(), static_cast<std::size_t>(knee.control_points_size())});
+    l->set_hip(bh.Value(0.0));
+    l->set_knee(bk.Value(0.0));
+    l->set_hip_rate(bh.Derivative(0.0) * s_dot);
+    l->set_knee_rate(bk.Derivative(0.0) * s_dot);
+    l->set_hip_motor(l->hip());
+    l->set_knee_motor(l->knee());
+    l->set_hip_motor_rate(l->hip_rate());
+    l->set_knee_motor_rate(l->knee_rate());
+  };
+  set_leg(init->mutable_stance(), g.stance_hip(), g.stance_knee());
+  set_leg(init->mutable_swing(), g.swing_hip(), g.swing_knee());
+  return g;
+}
+
+}  // namespace ramone::control
