@@ -6,6 +6,7 @@ add_library(ramone_sim STATIC
   kinematics.cc
   model_params.cc
   simulation.cc
+  standing.cc
   state.cc
   trace_writer.cc)
 target_link_libraries(ramone_sim PUBLIC ramone_proto PRIVATE PkgConfig::ODE)

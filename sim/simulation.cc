@@ -2,6 +2,7 @@
 
 #include <ode/ode.h>
 
+#include <algorithm>
 #include <cmath>
 #include <mutex>
 #include <stdexcept>
@@ -391,6 +392,19 @@ std::array<BodyState, kNumBodies> Simulation::bodies() const {
                        dBodyGetAngularVel(b)[2]};
   }
   return out;
+}
+
+double Simulation::MaxOutOfPlane() const {
+  double worst = 0.0;
+  for (dBodyID b : world_->bodies) {
+    const dReal* pos = dBodyGetPosition(b);
+    const dReal* vel = dBodyGetLinearVel(b);
+    const dReal* r = dBodyGetRotation(b);  // row-major 3x4
+    // A pure z rotation has r[2] = r[6] = r[8] = r[9] = 0 (sines of roll and yaw terms).
+    worst = std::max({worst, std::abs(pos[2]), std::abs(vel[2]), std::abs(r[2]), std::abs(r[6]),
+                      std::abs(r[8]), std::abs(r[9])});
+  }
+  return worst;
 }
 
 double Simulation::MechanicalEnergy() const {

@@ -64,6 +64,10 @@ class Simulation {
   // potential + motor kinetic (1/2 J phi_dot^2). For conservation tests.
   double MechanicalEnergy() const;
 
+  // Largest out-of-plane deviation over all bodies: max of |z| (m), |v_z| (m/s) and the
+  // roll and yaw angles (rad) of each body's rotation. For planarity tests.
+  double MaxOutOfPlane() const;
+
  private:
   struct World;  // the ODE objects
   void UpdateSensors();

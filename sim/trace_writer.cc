@@ -2,6 +2,8 @@
 
 #include <stdexcept>
 
+#include "sim/kinematics.h"
+
 namespace ramone::sim {
 namespace {
 
@@ -22,7 +24,8 @@ TraceWriter::TraceWriter(const std::string& path) : path_(path) {
     std::fprintf(file_, ",alpha_%s,phi_%s,tau_s_%s,u_%s", a, a, a, a);
   }
   for (int leg = 0; leg < kNumLegs; ++leg) {
-    std::fprintf(file_, ",foot%d_x,foot%d_y,contact%d,contact%d_x", leg, leg, leg, leg);
+    std::fprintf(file_, ",knee%d_x,knee%d_y,foot%d_x,foot%d_y,contact%d,contact%d_x", leg, leg, leg,
+                 leg, leg, leg);
   }
   std::fprintf(file_, ",p_el,energy,illegal\n");
 }
@@ -45,8 +48,9 @@ void TraceWriter::Write(const Simulation& sim, const StepReport& report) {
                  s.motor_torque[i]);
   }
   for (int leg = 0; leg < kNumLegs; ++leg) {
-    std::fprintf(file_, ",%.7g,%.7g,%d,%.7g", s.foot[leg].x, s.foot[leg].y,
-                 s.contact[leg].touching ? 1 : 0, s.contact[leg].point.x);
+    const Vec2 knee = LegGeometry(sim.params(), s.q, leg).knee;
+    std::fprintf(file_, ",%.7g,%.7g,%.7g,%.7g,%d,%.7g", knee.x, knee.y, s.foot[leg].x,
+                 s.foot[leg].y, s.contact[leg].touching ? 1 : 0, s.contact[leg].point.x);
   }
   std::fprintf(file_, ",%.7g,%.7g,%d\n", s.electrical_power, sim.energy(),
                report.illegal_contact ? 1 : 0);
