@@ -116,6 +116,7 @@ pb::Gait DesignGait(const sim::ModelParams& model, const pb::GaitDesign& d, doub
   g.set_speed(speed);
   g.set_step_length(L);
   g.set_hip_offset_start(p0);
+  g.set_pitch(th);
   *g.mutable_stance_hip() = Fit(stance_hip);
   *g.mutable_stance_knee() = Fit(stance_knee);
   *g.mutable_swing_hip() = Fit(swing_hip);

@@ -26,6 +26,7 @@
 #include "control/gait_library.h"
 #include "control/hzd_controller.h"
 #include "sim/simulation.h"
+#include "sim/trace_writer.h"
 
 namespace {
 
@@ -241,6 +242,10 @@ int main(int argc, char** argv) {
                  "speeds in search order; each starts from the previous speed's best design");
   app.add_option("--evaluations", evaluations, "episodes per speed")->check(CLI::Range(1, 100000));
   app.add_option("--seed", seed, "search seed");
+  std::string trace_path, gains_text;
+  app.add_option("--trace", trace_path, "write a CSV trace of the last speed's best gait");
+  app.add_option("--gains", gains_text,
+                 "k_fc,k_fp,k_hip,k_knee to design with instead of the hand-tuned gains");
   app.add_option("--from", from_path,
                  "start from the designs of this library (per speed) instead of the defaults");
   try {
@@ -272,8 +277,17 @@ int main(int argc, char** argv) {
     }
   }
 
+  Gains gains = ramone::control::HandTunedGains();
+  if (!gains_text.empty()) {
+    double g[4];
+    if (std::sscanf(gains_text.c_str(), "%lf,%lf,%lf,%lf", &g[0], &g[1], &g[2], &g[3]) != 4) {
+      std::fprintf(stderr, "ramone-gait-design: --gains needs k_fc,k_fp,k_hip,k_knee\n");
+      return 2;
+    }
+    gains = {g[0], g[1], g[2], g[3]};
+  }
   ramone::sim::Simulation sim{ramone::sim::ModelParams{}};
-  const Evaluator eval{&sim, ramone::control::HandTunedGains(),
+  const Evaluator eval{&sim, gains,
                        ramone::control::ResolveEpisodeParams(pb::EpisodeConfig{})};
   std::map<long, pb::Gait> done;
   std::string command = "ramone-gait-design --out " + out_path + " --speeds " + speeds_text +
@@ -339,6 +353,14 @@ int main(int argc, char** argv) {
     spdlog::info("v={:.1f} done: cost {:.3f} walking {} steps {} speed {:.3f} cot {:.3f}", v,
                  best.result.cost(), best.result.walking(), best.result.steps(),
                  best.result.mean_speed(), best.result.cot());
+    if (i + 1 == speeds.size() && !trace_path.empty()) {
+      ramone::sim::TraceWriter trace(trace_path);
+      ramone::control::EpisodeHooks hooks;
+      hooks.trace = &trace;
+      ramone::control::RunEpisode(&sim, ramone::control::GaitFromProto(best.gait), gains, v,
+                                  eval.params, hooks);
+      trace.Close();
+    }
   }
   return 0;
 }

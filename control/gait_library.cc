@@ -76,6 +76,8 @@ Gait GaitFromProto(const pb::Gait& p) {
   g.speed = p.speed();
   g.step_length = p.step_length();
   g.hip_offset_start = p.hip_offset_start();
+  CheckFinite(p.pitch(), "pitch");
+  g.pitch = p.pitch();
   g.stance_hip = CurveFromProto(p.stance_hip(), "stance_hip");
   g.stance_knee = CurveFromProto(p.stance_knee(), "stance_knee");
   g.swing_hip = CurveFromProto(p.swing_hip(), "swing_hip");

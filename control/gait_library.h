@@ -20,6 +20,7 @@ struct Gait {
   double speed = 0.0;             // m/s
   double step_length = 0.0;       // m
   double hip_offset_start = 0.0;  // m
+  double pitch = 0.0;             // rad, main body pitch the references hold
   Bezier stance_hip, stance_knee, swing_hip, swing_knee;
   pb::GaitInitialState initial;
   pb::Gait proto;  // the source, for the record

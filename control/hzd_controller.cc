@@ -84,14 +84,17 @@ bool HzdController::Update(const sim::Sensors& sensors, sim::ActuatorArray* u) {
   const double sc = std::clamp(s, 0.0, 1.0);
   const double bump_rate = 6.75 * (2.0 * sc - 3.0 * sc * sc) * inside;
   const double fp = gains_.k_fp * (step_speed_ - desired_speed_);
+  const double pitch_error = params_.pitch_feedback * (sensors.q.pitch - gait_.pitch);
+  const double pitch_rate = params_.pitch_feedback * sensors.q_dot.pitch;
   sim::ActuatorArray r{}, r_dot{};
-  r[sim::ActuatorIndex(st, sim::kHip)] = gait_.stance_hip.Value(s);
+  r[sim::ActuatorIndex(st, sim::kHip)] = gait_.stance_hip.Value(s) + pitch_error;
   r[sim::ActuatorIndex(st, sim::kKnee)] = gait_.stance_knee.Value(s);
-  r[sim::ActuatorIndex(sw, sim::kHip)] = gait_.swing_hip.Value(s) + fp * sc;
+  r[sim::ActuatorIndex(sw, sim::kHip)] = gait_.swing_hip.Value(s) - pitch_error + fp * sc;
   r[sim::ActuatorIndex(sw, sim::kKnee)] = gait_.swing_knee.Value(s) - gains_.k_fc * ClearanceBump(s);
-  r_dot[sim::ActuatorIndex(st, sim::kHip)] = gait_.stance_hip.Derivative(s) * s_dot;
+  r_dot[sim::ActuatorIndex(st, sim::kHip)] = gait_.stance_hip.Derivative(s) * s_dot + pitch_rate;
   r_dot[sim::ActuatorIndex(st, sim::kKnee)] = gait_.stance_knee.Derivative(s) * s_dot;
-  r_dot[sim::ActuatorIndex(sw, sim::kHip)] = (gait_.swing_hip.Derivative(s) + fp * inside) * s_dot;
+  r_dot[sim::ActuatorIndex(sw, sim::kHip)] =
+      (gait_.swing_hip.Derivative(s) + fp * inside) * s_dot - pitch_rate;
   r_dot[sim::ActuatorIndex(sw, sim::kKnee)] =
       (gait_.swing_knee.Derivative(s) - gains_.k_fc * bump_rate) * s_dot;
 

@@ -28,6 +28,7 @@ void ValidateGains(const Gains& gains);
 // Fixed controller constants (not tuned).
 struct ControllerParams {
   double damping_ratio = 0.7;     // motor loop damping d = 2 zeta sqrt(k J) per joint
+  double pitch_feedback = 1.0;    // c: share of the pitch error moved into the hip references
   double touchdown_phase = 0.5;   // a swing-foot contact counts as touchdown only for s >= this
   double min_phase_span = 0.3;    // p_end - p_td is clamped below at this fraction of a step
 };
@@ -38,12 +39,16 @@ struct ControllerParams {
 // Per control step (0.5 ms), with stance leg st and swing leg sw:
 //   p = x_hip - x_foot[st],  s = (p - p_td) / max(p_end - p_td, min_phase_span * L)
 //   s_dot = x_hip_dot / max(p_end - p_td, min_phase_span * L)
-//   stance hip   r = B_sh(s)
+//   stance hip   r = B_sh(s) + c (theta - theta_g)        theta_g: the gait's pitch
 //   stance knee  r = B_sk(s)
-//   swing hip    r = B_wh(s) + k_fp (v - v_des) s           v: mean hip speed of the last step
+//   swing hip    r = B_wh(s) - c (theta - theta_g) + k_fp (v - v_des) s
+//                                                           v: mean hip speed of the last step
 //   swing knee   r = B_wk(s) - k_fc b(s),  b(s) = 27/4 s^2 (1 - s)   (b(2/3) = 1, b(0)=b(1)=0)
 //   motor torque u = k (r - phi) + d (r_dot - phi_dot),  k = k_hip or k_knee,
-//                d = 2 zeta sqrt(k J),  r_dot = B'(s) s_dot   (J the motor's inertia)
+//                d = 2 zeta sqrt(k J),  r_dot = B'(s) s_dot (+/- c theta_dot at the hips)
+// (J the motor's inertia). With c = 1 the stance hip holds the main body at the gait's pitch
+// and the swing hip follows its reference relative to a body at that pitch, whatever the
+// body's actual pitch.
 // A touchdown is a ground contact of the swing foot ahead of the stance foot with
 // s >= touchdown_phase; the legs then swap roles and p_td is measured anew. On the first
 // step v = v_des (no correction) and p_td is measured at Reset.
