@@ -29,9 +29,10 @@ EpisodeParams ResolveEpisodeParams(const pb::EpisodeConfig& c) {
       Positive(c.has_min_distance_m(), c.min_distance_m(), p.min_distance_m, "min_distance_m");
   p.speed_tolerance =
       Positive(c.has_speed_tolerance(), c.speed_tolerance(), p.speed_tolerance, "speed_tolerance");
-  p.min_hip_height_m =
-      Positive(c.has_min_hip_height_m(), c.min_hip_height_m(), p.min_hip_height_m, "min_hip_height_m");
-  p.max_pitch_rad = Positive(c.has_max_pitch_rad(), c.max_pitch_rad(), p.max_pitch_rad, "max_pitch_rad");
+  p.min_hip_height_m = Positive(c.has_min_hip_height_m(), c.min_hip_height_m(), p.min_hip_height_m,
+                                "min_hip_height_m");
+  p.max_pitch_rad =
+      Positive(c.has_max_pitch_rad(), c.max_pitch_rad(), p.max_pitch_rad, "max_pitch_rad");
   if (c.has_min_steps()) {
     if (c.min_steps() < 1) {
       throw std::invalid_argument("EpisodeConfig.min_steps must be >= 1, got " +
@@ -44,12 +45,18 @@ EpisodeParams ResolveEpisodeParams(const pb::EpisodeConfig& c) {
 
 std::string_view FallReasonName(FallReason reason) {
   switch (reason) {
-    case FallReason::kNone: return "";
-    case FallReason::kLowBody: return "main body too low";
-    case FallReason::kPitch: return "main body pitched too far";
-    case FallReason::kIllegalContact: return "illegal ground contact";
-    case FallReason::kNonFinite: return "non-finite state";
-    case FallReason::kStall: return "stall: no touchdown";
+    case FallReason::kNone:
+      return "";
+    case FallReason::kLowBody:
+      return "main body too low";
+    case FallReason::kPitch:
+      return "main body pitched too far";
+    case FallReason::kIllegalContact:
+      return "illegal ground contact";
+    case FallReason::kNonFinite:
+      return "non-finite state";
+    case FallReason::kStall:
+      return "stall: no touchdown";
   }
   return "unknown";
 }
@@ -96,7 +103,8 @@ pb::EpisodeResult Score(const EpisodeLog& log, const EpisodeParams& params, doub
                         double mass_kg, double gravity) {
   pb::EpisodeResult r;
   const double distance = log.end_x() - log.start_x();
-  const double cot = log.energy_j() / (mass_kg * gravity * std::max(distance, params.min_distance_m));
+  const double cot =
+      log.energy_j() / (mass_kg * gravity * std::max(distance, params.min_distance_m));
   const double window = log.end_time() - log.window_start_time();
   const double mean_speed = window > 0.0 ? (log.end_x() - log.window_start_x()) / window : 0.0;
   const double error = mean_speed - desired_speed;
@@ -111,7 +119,8 @@ pb::EpisodeResult Score(const EpisodeLog& log, const EpisodeParams& params, doub
   r.set_distance_m(distance);
   r.set_fall_reason(std::string(FallReasonName(log.reason())));
   if (log.fell()) {
-    r.set_cost(kFallBase + kFallPerSecond * (params.duration_s - (log.fall_time() - log.start_time())));
+    r.set_cost(kFallBase +
+               kFallPerSecond * (params.duration_s - (log.fall_time() - log.start_time())));
   } else {
     r.set_cost(kCotWeight * cot + kSpeedWeight * error * error);
   }

@@ -10,13 +10,13 @@ namespace ramone::control {
 
 // What an episode is, resolved from pb::EpisodeConfig with these defaults.
 struct EpisodeParams {
-  double duration_s = 7.0;        // t_sim of the paper
-  double stall_time_s = 3.0;      // no touchdown for this long ends the episode as a fall
-  double min_distance_m = 0.10;   // CoT's distance is clamped below at this (m)
-  double speed_tolerance = 0.25;  // walking: |mean speed - desired| <= this * desired
-  int min_steps = 6;              // walking: at least this many alternating steps
-  double min_hip_height_m = 0.25; // fall: hip axis below this height (m)
-  double max_pitch_rad = 0.9;     // fall: |main body pitch| above this (rad)
+  double duration_s = 7.0;         // t_sim of the paper
+  double stall_time_s = 3.0;       // no touchdown for this long ends the episode as a fall
+  double min_distance_m = 0.10;    // CoT's distance is clamped below at this (m)
+  double speed_tolerance = 0.25;   // walking: |mean speed - desired| <= this * desired
+  int min_steps = 6;               // walking: at least this many alternating steps
+  double min_hip_height_m = 0.25;  // fall: hip axis below this height (m)
+  double max_pitch_rad = 0.9;      // fall: |main body pitch| above this (rad)
 };
 
 // Fills the defaults of unset fields. Throws std::invalid_argument naming the field when a set
@@ -25,13 +25,20 @@ struct EpisodeParams {
 EpisodeParams ResolveEpisodeParams(const pb::EpisodeConfig& config);
 
 // The paper's cost constants ("Evaluating Performance").
-inline constexpr double kFallBase = 100.0;        // cost of any fall
-inline constexpr double kFallPerSecond = 20.0;    // per second of t_sim left after the fall
+inline constexpr double kFallBase = 100.0;      // cost of any fall
+inline constexpr double kFallPerSecond = 20.0;  // per second of t_sim left after the fall
 inline constexpr double kCotWeight = 30.0;
-inline constexpr double kSpeedWeight = 1000.0;    // per (m/s)^2 of speed error
-inline constexpr int kSpeedWindowSteps = 6;       // mean speed over the last six steps
+inline constexpr double kSpeedWeight = 1000.0;  // per (m/s)^2 of speed error
+inline constexpr int kSpeedWindowSteps = 6;     // mean speed over the last six steps
 
-enum class FallReason : std::uint8_t { kNone, kLowBody, kPitch, kIllegalContact, kNonFinite, kStall };
+enum class FallReason : std::uint8_t {
+  kNone,
+  kLowBody,
+  kPitch,
+  kIllegalContact,
+  kNonFinite,
+  kStall
+};
 std::string_view FallReasonName(FallReason reason);
 
 // The bookkeeping of one episode: the touchdowns, the main body's travel, the energy and how

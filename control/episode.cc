@@ -31,7 +31,8 @@ pb::EpisodeResult RunEpisode(sim::Simulation* sim, const Gait& gait, const Gains
     const sim::Sensors& before = sim->sensors();
     if (controller.Update(before, &u)) {
       log.Touchdown(before.time, before.q.x, controller.stance_leg());
-      if (hooks.on_touchdown) hooks.on_touchdown(hooks.user, *sim, log.steps(), controller.stance_leg());
+      if (hooks.on_touchdown)
+        hooks.on_touchdown(hooks.user, *sim, log.steps(), controller.stance_leg());
     }
     if (hooks.override_commands) {
       hooks.override_commands(hooks.user, before, controller.stance_leg(), &u);

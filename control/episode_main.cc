@@ -1,8 +1,8 @@
 // ramone-episode: runs one 7 s episode of the walking controller and prints its result as JSON.
-#include <CLI/CLI.hpp>
 #include <spdlog/sinks/stdout_color_sinks.h>
 #include <spdlog/spdlog.h>
 
+#include <CLI/CLI.hpp>
 #include <cmath>
 #include <cstdio>
 #include <exception>

@@ -16,7 +16,9 @@ constexpr int kSamples = 61;
 
 struct Leg {
   double lt, ls;
-  double Length(double b) const { return std::sqrt(lt * lt + ls * ls + 2.0 * lt * ls * std::cos(b)); }
+  double Length(double b) const {
+    return std::sqrt(lt * lt + ls * ls + 2.0 * lt * ls * std::cos(b));
+  }
   double Offset(double b) const { return std::atan2(ls * std::sin(b), lt + ls * std::cos(b)); }
 };
 
@@ -33,7 +35,9 @@ pb::BezierCurve Fit(const std::function<double(double)>& f) {
   Eigen::VectorXd y(kSamples);
   for (int i = 0; i < kSamples; ++i) {
     const double s = static_cast<double>(i) / (kSamples - 1);
-    auto basis = [&](int k) { return Binomial(kDegree, k) * std::pow(s, k) * std::pow(1.0 - s, kDegree - k); };
+    auto basis = [&](int k) {
+      return Binomial(kDegree, k) * std::pow(s, k) * std::pow(1.0 - s, kDegree - k);
+    };
     for (int k = 1; k < kDegree; ++k) a(i, k - 1) = basis(k);
     y(i) = f(s) - c0 * basis(0) - cn * basis(kDegree);
   }
@@ -73,7 +77,8 @@ pb::Gait DesignGait(const sim::ModelParams& model, const pb::GaitDesign& d, doub
   Check(std::isfinite(d.stance_knee_mid()) && d.stance_knee_mid() < 0.0, "stance_knee_mid");
   Check(std::isfinite(d.stance_knee_end()) && d.stance_knee_end() < 0.0, "stance_knee_end");
   Check(std::isfinite(d.swing_knee_lift()), "swing_knee_lift");
-  Check(std::isfinite(d.swing_knee_peak()) && d.swing_knee_peak() > 0.05 && d.swing_knee_peak() < 0.95,
+  Check(std::isfinite(d.swing_knee_peak()) && d.swing_knee_peak() > 0.05 &&
+            d.swing_knee_peak() < 0.95,
         "swing_knee_peak");
   Check(std::isfinite(d.swing_leg_shape()), "swing_leg_shape");
   Check(std::isfinite(d.swing_leg_retraction()), "swing_leg_retraction");
@@ -85,7 +90,9 @@ pb::Gait DesignGait(const sim::ModelParams& model, const pb::GaitDesign& d, doub
   const double th = d.pitch();
   const double k0 = d.stance_knee_start(), k1 = d.stance_knee_end();
   const double kq = 2.0 * d.stance_knee_mid() - 0.5 * (k0 + k1);  // quadratic through the mid
-  auto stance_knee = [&](double s) { return (1 - s) * (1 - s) * k0 + 2 * s * (1 - s) * kq + s * s * k1; };
+  auto stance_knee = [&](double s) {
+    return (1 - s) * (1 - s) * k0 + 2 * s * (1 - s) * kq + s * s * k1;
+  };
   const double l_front = leg.Length(k0), l_rear = leg.Length(k1);
   const double a = 0.5 * (L + (l_front * l_front - l_rear * l_rear) / L);
   const double p0 = -a;
@@ -95,22 +102,18 @@ pb::Gait DesignGait(const sim::ModelParams& model, const pb::GaitDesign& d, doub
     const double p = p0 + s * L;
     return std::asin(std::clamp(-p / leg.Length(stance_knee(s)), -1.0, 1.0));
   };
-  auto stance_hip = [&](double s) {
-    return stance_angle(s) - leg.Offset(stance_knee(s)) - th;
-  };
+  auto stance_hip = [&](double s) { return stance_angle(s) - leg.Offset(stance_knee(s)) - th; };
 
   const double ga = stance_angle(1.0), gb = stance_angle(0.0);
-  const Bezier swing_angle(std::array<double, 5>{ga, ga, ga + (0.5 + d.swing_leg_shape()) * (gb - ga),
-                                                 gb + d.swing_leg_retraction(), gb});
+  const Bezier swing_angle(std::array<double, 5>{
+      ga, ga, ga + (0.5 + d.swing_leg_shape()) * (gb - ga), gb + d.swing_leg_retraction(), gb});
   const double m = 4.0 * d.swing_knee_peak(), n = 4.0 * (1.0 - d.swing_knee_peak());
   const double bump_max = std::pow(d.swing_knee_peak(), m) * std::pow(1.0 - d.swing_knee_peak(), n);
   auto swing_knee = [&](double s) {
     const double base = (1 - s) * k1 + s * k0;
     return base - d.swing_knee_lift() * std::pow(s, m) * std::pow(1.0 - s, n) / bump_max;
   };
-  auto swing_hip = [&](double s) {
-    return swing_angle.Value(s) - leg.Offset(swing_knee(s)) - th;
-  };
+  auto swing_hip = [&](double s) { return swing_angle.Value(s) - leg.Offset(swing_knee(s)) - th; };
 
   pb::Gait g;
   g.set_speed(speed);
@@ -133,8 +136,10 @@ pb::Gait DesignGait(const sim::ModelParams& model, const pb::GaitDesign& d, doub
   init->set_body_vy(-v * p0 / h);
   init->set_pitch_rate(0.0);
   auto set_leg = [&](pb::LegState* l, const pb::BezierCurve& hip, const pb::BezierCurve& knee) {
-    const Bezier bh({hip.control_points().data(), static_cast<std::size_t>(hip.control_points_size())});
-    const Bezier bk({knee.control_points().data(), static_cast<std::size_t>(knee.control_points_size())});
+    const Bezier bh(
+        {hip.control_points().data(), static_cast<std::size_t>(hip.control_points_size())});
+    const Bezier bk(
+        {knee.control_points().data(), static_cast<std::size_t>(knee.control_points_size())});
     l->set_hip(bh.Value(0.0));
     l->set_knee(bk.Value(0.0));
     l->set_hip_rate(bh.Derivative(0.0) * s_dot);

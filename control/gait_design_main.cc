@@ -7,11 +7,11 @@
 // DefaultDesign and continues to the neighbouring speeds from the best design found. The best
 // design's periodic initial state is then taken from its own walking (the state at the
 // touchdown that begins step 5) when that walks at least as cheaply. Deterministic for a seed.
-#include <CLI/CLI.hpp>
 #include <google/protobuf/text_format.h>
 #include <spdlog/sinks/stdout_color_sinks.h>
 #include <spdlog/spdlog.h>
 
+#include <CLI/CLI.hpp>
 #include <Eigen/Dense>
 #include <algorithm>
 #include <cmath>
@@ -35,6 +35,10 @@ namespace pb = ramone::pb;
 
 constexpr int kDim = 10;
 constexpr double kNotWalkingPenalty = 50.0;
+// A swing foot must clear the ground: the lowest per-step peak clearance (from the third step
+// on) below kMinClearance costs kClearancePenalty per metre missing.
+constexpr double kMinClearance = 0.025;
+constexpr double kClearancePenalty = 1000.0;
 
 // Box of the design parameters for speed v, in the order of pb::GaitDesign's fields.
 struct Box {
@@ -48,9 +52,9 @@ Box BoxFor(double v) {
 }
 
 std::array<double, kDim> ToArray(const pb::GaitDesign& d) {
-  return {d.pitch(), d.stance_knee_start(), d.stance_knee_mid(), d.stance_knee_end(),
-          d.swing_knee_lift(), d.swing_knee_peak(), d.swing_leg_shape(),
-          d.swing_leg_retraction(), d.step_length(), d.initial_speed()};
+  return {d.pitch(),           d.stance_knee_start(), d.stance_knee_mid(), d.stance_knee_end(),
+          d.swing_knee_lift(), d.swing_knee_peak(),   d.swing_leg_shape(), d.swing_leg_retraction(),
+          d.step_length(),     d.initial_speed()};
 }
 
 pb::GaitDesign FromArray(const std::array<double, kDim>& a) {
@@ -72,6 +76,7 @@ struct Scored {
   pb::Gait gait;
   pb::EpisodeResult result;
   double score = 1e9;
+  double clearance = 0.0;  // m, lowest per-step peak swing-foot clearance
 };
 
 // Episode of a designed gait with the hand-tuned gains; optionally records the state at the
@@ -94,20 +99,30 @@ struct Evaluator {
     struct Capture {
       ramone::sim::RobotState* state;
       int* leg;
-    } capture{periodic, periodic_leg};
+      double foot_radius;
+      double peak = 0.0;         // this step's highest swing-foot clearance
+      double lowest_peak = 1.0;  // lowest of the steps' peaks, from the third step on
+    } capture{periodic, periodic_leg, sim->params().foot_radius};
     ramone::control::EpisodeHooks hooks;
-    if (periodic) {
-      hooks.user = &capture;
-      hooks.on_touchdown = [](void* user, const ramone::sim::Simulation& s, int steps, int leg) {
-        auto* c = static_cast<Capture*>(user);
-        if (steps == 4) {
-          *c->state = s.state();
-          *c->leg = leg;
-        }
-      };
-    }
+    hooks.user = &capture;
+    hooks.on_touchdown = [](void* user, const ramone::sim::Simulation& s, int steps, int leg) {
+      auto* c = static_cast<Capture*>(user);
+      if (steps >= 3) c->lowest_peak = std::min(c->lowest_peak, c->peak);
+      c->peak = 0.0;
+      if (steps == 4 && c->state) {
+        *c->state = s.state();
+        *c->leg = leg;
+      }
+    };
+    hooks.override_commands = [](void* user, const ramone::sim::Sensors& s, int stance,
+                                 ramone::sim::ActuatorArray*) {
+      auto* c = static_cast<Capture*>(user);
+      c->peak = std::max(c->peak, s.foot[1 - stance].y - c->foot_radius);
+    };
     out.result = ramone::control::RunEpisode(sim, gait, gains, speed, params, hooks);
-    out.score = out.result.cost() + (out.result.walking() ? 0.0 : kNotWalkingPenalty);
+    out.score = out.result.cost() + (out.result.walking() ? 0.0 : kNotWalkingPenalty) +
+                kClearancePenalty * std::max(0.0, kMinClearance - capture.lowest_peak);
+    out.clearance = capture.lowest_peak;
     return out;
   }
 };
@@ -128,9 +143,11 @@ Scored Search(const Evaluator& eval, double speed, const pb::GaitDesign& start, 
   const double cc = (4.0 + mueff / n) / (n + 4.0 + 2.0 * mueff / n);
   const double cs = (mueff + 2.0) / (n + mueff + 5.0);
   const double c1 = 2.0 / ((n + 1.3) * (n + 1.3) + mueff);
-  const double cmu = std::min(1.0 - c1, 2.0 * (mueff - 2.0 + 1.0 / mueff) / ((n + 2) * (n + 2) + mueff));
+  const double cmu =
+      std::min(1.0 - c1, 2.0 * (mueff - 2.0 + 1.0 / mueff) / ((n + 2) * (n + 2) + mueff));
   const double damps = 1.0 + 2.0 * std::max(0.0, std::sqrt((mueff - 1.0) / (n + 1.0)) - 1.0) + cs;
-  const double chin = std::sqrt(static_cast<double>(n)) * (1.0 - 1.0 / (4.0 * n) + 1.0 / (21.0 * n * n));
+  const double chin =
+      std::sqrt(static_cast<double>(n)) * (1.0 - 1.0 / (4.0 * n) + 1.0 / (21.0 * n * n));
 
   std::mt19937_64 rng(seed);
   std::normal_distribution<double> normal;
@@ -210,10 +227,11 @@ Scored Search(const Evaluator& eval, double speed, const pb::GaitDesign& start, 
     Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(0.5 * (c + c.transpose()));
     b = es.eigenvectors();
     dvec = es.eigenvalues().cwiseMax(1e-20).cwiseSqrt();
-    spdlog::info("v={:.1f} gen {} evals {} sigma {:.3f} gen-best {:.3f} best {:.3f} (walking {}, "
-                 "steps {}, speed {:.3f}, cot {:.3f})",
-                 speed, gen, used, sigma, f[order[0]], best.score, best.result.walking(),
-                 best.result.steps(), best.result.mean_speed(), best.result.cot());
+    spdlog::info(
+        "v={:.1f} gen {} evals {} sigma {:.3f} gen-best {:.3f} best {:.3f} (walking {}, "
+        "steps {}, speed {:.3f}, cot {:.3f}, clearance {:.3f})",
+        speed, gen, used, sigma, f[order[0]], best.score, best.result.walking(),
+        best.result.steps(), best.result.mean_speed(), best.result.cot(), best.clearance);
   }
   return best;
 }
@@ -235,7 +253,7 @@ int main(int argc, char** argv) {
   spdlog::set_default_logger(spdlog::stderr_color_st("ramone-gait-design"));
   CLI::App app{"Designs RAMone's reference gait library (control/gaits/gaits.textproto)."};
   std::string out_path, speeds_text = "0.4,0.3,0.2,0.1,0.5,0.6,0.7,0.8,0.9,1.0", from_path;
-  int evaluations = 300;
+  int evaluations = 400;
   std::uint64_t seed = 1;
   app.add_option("--out", out_path, "gait library textproto to write")->required();
   app.add_option("--speeds", speeds_text,
@@ -287,8 +305,7 @@ int main(int argc, char** argv) {
     gains = {g[0], g[1], g[2], g[3]};
   }
   ramone::sim::Simulation sim{ramone::sim::ModelParams{}};
-  const Evaluator eval{&sim, gains,
-                       ramone::control::ResolveEpisodeParams(pb::EpisodeConfig{})};
+  const Evaluator eval{&sim, gains, ramone::control::ResolveEpisodeParams(pb::EpisodeConfig{})};
   std::map<long, pb::Gait> done;
   std::string command = "ramone-gait-design --out " + out_path + " --speeds " + speeds_text +
                         " --evaluations " + std::to_string(evaluations) + " --seed " +

@@ -94,8 +94,7 @@ Gait GaitFromProto(const pb::Gait& p) {
   return g;
 }
 
-sim::RobotState InitialRobotState(const sim::ModelParams& model, const Gait& gait,
-                                  int stance_leg) {
+sim::RobotState InitialRobotState(const sim::ModelParams& model, const Gait& gait, int stance_leg) {
   sim::RobotState s;
   const pb::GaitInitialState& i = gait.initial;
   s.q.pitch = i.pitch();

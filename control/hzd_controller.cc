@@ -39,9 +39,10 @@ double HzdController::ClearanceBump(double s) {
 HzdController::HzdController(const sim::ModelParams& model, const Gait& gait, const Gains& gains,
                              double desired_speed, const ControllerParams& params)
     : gait_(gait), gains_(gains), desired_speed_(desired_speed), params_(params) {
-  d_hip_ = 2.0 * params_.damping_ratio * std::sqrt(std::max(gains_.k_hip, 0.0) * model.hip.motor_inertia);
-  d_knee_ =
-      2.0 * params_.damping_ratio * std::sqrt(std::max(gains_.k_knee, 0.0) * model.knee.motor_inertia);
+  d_hip_ = 2.0 * params_.damping_ratio *
+           std::sqrt(std::max(gains_.k_hip, 0.0) * model.hip.motor_inertia);
+  d_knee_ = 2.0 * params_.damping_ratio *
+            std::sqrt(std::max(gains_.k_knee, 0.0) * model.knee.motor_inertia);
 }
 
 void HzdController::Reset(const sim::Sensors& sensors, int stance_leg) {
@@ -61,6 +62,7 @@ bool HzdController::Update(const sim::Sensors& sensors, sim::ActuatorArray* u) {
   // Touchdown: the swing foot lands ahead of the stance foot late in the step.
   bool touchdown = false;
   const int swing = 1 - stance_leg_;
+  phase_ = (x - sensors.foot[stance_leg_].x - p_td_) / std::max(p_end - p_td_, min_span);
   if (phase_ >= params_.touchdown_phase && sensors.contact[swing].touching &&
       sensors.foot[swing].x > sensors.foot[stance_leg_].x) {
     const double dt = sensors.time - step_start_time_;
@@ -90,7 +92,8 @@ bool HzdController::Update(const sim::Sensors& sensors, sim::ActuatorArray* u) {
   r[sim::ActuatorIndex(st, sim::kHip)] = gait_.stance_hip.Value(s) + pitch_error;
   r[sim::ActuatorIndex(st, sim::kKnee)] = gait_.stance_knee.Value(s);
   r[sim::ActuatorIndex(sw, sim::kHip)] = gait_.swing_hip.Value(s) - pitch_error + fp * sc;
-  r[sim::ActuatorIndex(sw, sim::kKnee)] = gait_.swing_knee.Value(s) - gains_.k_fc * ClearanceBump(s);
+  r[sim::ActuatorIndex(sw, sim::kKnee)] =
+      gait_.swing_knee.Value(s) - gains_.k_fc * ClearanceBump(s);
   r_dot[sim::ActuatorIndex(st, sim::kHip)] = gait_.stance_hip.Derivative(s) * s_dot + pitch_rate;
   r_dot[sim::ActuatorIndex(st, sim::kKnee)] = gait_.stance_knee.Derivative(s) * s_dot;
   r_dot[sim::ActuatorIndex(sw, sim::kHip)] =
@@ -101,7 +104,8 @@ bool HzdController::Update(const sim::Sensors& sensors, sim::ActuatorArray* u) {
   // Motor position loops.
   for (int leg = 0; leg < sim::kNumLegs; ++leg) {
     const int h = sim::ActuatorIndex(leg, sim::kHip), k = sim::ActuatorIndex(leg, sim::kKnee);
-    (*u)[h] = gains_.k_hip * (r[h] - sensors.motor[h]) + d_hip_ * (r_dot[h] - sensors.motor_rate[h]);
+    (*u)[h] =
+        gains_.k_hip * (r[h] - sensors.motor[h]) + d_hip_ * (r_dot[h] - sensors.motor_rate[h]);
     (*u)[k] =
         gains_.k_knee * (r[k] - sensors.motor[k]) + d_knee_ * (r_dot[k] - sensors.motor_rate[k]);
   }

@@ -27,10 +27,10 @@ void ValidateGains(const Gains& gains);
 
 // Fixed controller constants (not tuned).
 struct ControllerParams {
-  double damping_ratio = 0.7;     // motor loop damping d = 2 zeta sqrt(k J) per joint
-  double pitch_feedback = 1.0;    // c: share of the pitch error moved into the hip references
-  double touchdown_phase = 0.5;   // a swing-foot contact counts as touchdown only for s >= this
-  double min_phase_span = 0.3;    // p_end - p_td is clamped below at this fraction of a step
+  double damping_ratio = 0.7;    // motor loop damping d = 2 zeta sqrt(k J) per joint
+  double pitch_feedback = 1.0;   // c: share of the pitch error moved into the hip references
+  double touchdown_phase = 0.5;  // a swing-foot contact counts as touchdown only for s >= this
+  double min_phase_span = 0.3;   // p_end - p_td is clamped below at this fraction of a step
 };
 
 // HZD-style walking controller (Westervelt, Grizzle and Koditschek 2003). The joints follow

@@ -1,0 +1,146 @@
+#include "control/hzd_controller.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <stdexcept>
+
+#include "control/gait_design.h"
+#include "control/gait_library.h"
+#include "sim/model_params.h"
+
+namespace ramone::control {
+namespace {
+
+// Fake sensors: the robot exactly on the gait's references at phase s, leg 0 in stance with
+// its foot at x = 0, moving at `speed`, motors at rest at the joint angles.
+sim::Sensors OnReference(const Gait& g, double s, double speed, int stance = 0) {
+  sim::Sensors x;
+  x.q.x = g.hip_offset_start + s * g.step_length;
+  x.q.y = 0.43;
+  x.q.pitch = g.pitch;
+  x.q_dot.x = speed;
+  const int sw = 1 - stance;
+  x.q.joint[sim::ActuatorIndex(stance, sim::kHip)] = g.stance_hip.Value(s);
+  x.q.joint[sim::ActuatorIndex(stance, sim::kKnee)] = g.stance_knee.Value(s);
+  x.q.joint[sim::ActuatorIndex(sw, sim::kHip)] = g.swing_hip.Value(s);
+  x.q.joint[sim::ActuatorIndex(sw, sim::kKnee)] = g.swing_knee.Value(s);
+  x.motor = x.q.joint;
+  x.foot[stance] = {0.0, 0.0282};
+  x.foot[sw] = {x.q.x - 0.1, 0.05};
+  x.contact[stance].touching = true;
+  return x;
+}
+
+class HzdControllerTest : public ::testing::Test {
+ protected:
+  sim::ModelParams model;
+  Gait gait = GaitFromProto(DesignGait(model, DefaultDesign(0.4), 0.4));
+};
+
+TEST_F(HzdControllerTest, PhaseIsTheNormalisedHipOffset) {
+  HzdController c(model, gait, {0.0, 0.0, 100.0, 100.0}, 0.4);
+  c.Reset(OnReference(gait, 0.0, 0.4), 0);
+  sim::ActuatorArray u{};
+  for (double s : {0.0, 0.3, 0.8}) {
+    EXPECT_FALSE(c.Update(OnReference(gait, s, 0.4), &u));
+    EXPECT_NEAR(c.phase(), s, 1e-12);
+  }
+}
+
+TEST_F(HzdControllerTest, OnTheReferenceOnlyTheRateTermActs) {
+  // Motors exactly at the references and moving at the reference rates: u = 0.
+  HzdController c(model, gait, {0.0, 0.0, 100.0, 100.0}, 0.4);
+  sim::Sensors x = OnReference(gait, 0.0, 0.4);
+  c.Reset(x, 0);
+  x = OnReference(gait, 0.4, 0.4);
+  const double s_dot = 0.4 / gait.step_length;
+  x.motor_rate[0] = gait.stance_hip.Derivative(0.4) * s_dot;
+  x.motor_rate[1] = gait.stance_knee.Derivative(0.4) * s_dot;
+  x.motor_rate[2] = gait.swing_hip.Derivative(0.4) * s_dot;
+  x.motor_rate[3] = gait.swing_knee.Derivative(0.4) * s_dot;
+  sim::ActuatorArray u{};
+  c.Update(x, &u);
+  for (double ui : u) EXPECT_NEAR(ui, 0.0, 1e-9);
+}
+
+TEST_F(HzdControllerTest, ProportionalGainsActOnTheirJoints) {
+  HzdController c(model, gait, {0.0, 0.0, 150.0, 60.0}, 0.4);
+  sim::Sensors x = OnReference(gait, 0.5, 0.0);
+  c.Reset(OnReference(gait, 0.0, 0.0), 0);
+  x.motor[0] -= 0.01;  // stance hip 0.01 rad behind its reference
+  x.motor[3] += 0.02;  // swing knee 0.02 rad ahead
+  sim::ActuatorArray u{};
+  c.Update(x, &u);
+  EXPECT_NEAR(u[0], 150.0 * 0.01, 1e-9);
+  EXPECT_NEAR(u[1], 0.0, 1e-9);
+  EXPECT_NEAR(u[3], -60.0 * 0.02, 1e-9);
+}
+
+TEST_F(HzdControllerTest, FootClearanceFlexesTheSwingKnee) {
+  sim::ActuatorArray u0{}, u1{};
+  const sim::Sensors x = OnReference(gait, 2.0 / 3.0, 0.0);
+  HzdController plain(model, gait, {0.0, 0.0, 100.0, 100.0}, 0.4);
+  plain.Reset(OnReference(gait, 0.0, 0.0), 0);
+  plain.Update(x, &u0);
+  HzdController lifted(model, gait, {0.2, 0.0, 100.0, 100.0}, 0.4);
+  lifted.Reset(OnReference(gait, 0.0, 0.0), 0);
+  lifted.Update(x, &u1);
+  // At the bump's peak the swing knee reference is 0.2 rad more bent (negative).
+  EXPECT_NEAR(u1[3] - u0[3], -100.0 * 0.2, 1e-9);
+  EXPECT_NEAR(u1[0] - u0[0], 0.0, 1e-12);
+  EXPECT_DOUBLE_EQ(HzdController::ClearanceBump(0.0), 0.0);
+  EXPECT_DOUBLE_EQ(HzdController::ClearanceBump(1.0), 0.0);
+  EXPECT_NEAR(HzdController::ClearanceBump(2.0 / 3.0), 1.0, 1e-12);
+}
+
+TEST_F(HzdControllerTest, TouchdownSwapsLegsAndFootPlacementFollowsSpeedError) {
+  const Gains g{0.0, 0.5, 100.0, 100.0};
+  HzdController c(model, gait, g, 0.4);
+  sim::Sensors x = OnReference(gait, 0.0, 0.4);
+  x.time = 0.0;
+  c.Reset(x, 0);
+  sim::ActuatorArray u{};
+  // Early swing contact (s < touchdown_phase) is not a touchdown.
+  x = OnReference(gait, 0.3, 0.4);
+  x.time = 0.2;
+  x.contact[1].touching = true;
+  x.foot[1] = {0.1, 0.0282};
+  EXPECT_FALSE(c.Update(x, &u));
+  // The swing foot lands ahead at s = 1 after 0.5 s: the step's speed is L / 0.5 s.
+  x = OnReference(gait, 1.0, 0.4);
+  x.time = 0.5;
+  x.contact[1].touching = true;
+  x.foot[1] = {gait.step_length, 0.0282};
+  EXPECT_TRUE(c.Update(x, &u));
+  EXPECT_EQ(c.stance_leg(), 1);
+  EXPECT_NEAR(c.last_step_speed(), gait.step_length / 0.5, 1e-12);
+  EXPECT_NEAR(c.phase(), 0.0, 1e-9);
+  // In the new step, leg 0 swings; at s = 1 its hip reference is offset by k_fp (v - v_des).
+  sim::Sensors y = OnReference(gait, 1.0, 0.0, 1);
+  y.foot[1] = {gait.step_length, 0.0282};
+  y.q.x += gait.step_length;
+  y.foot[0] = {y.q.x - 0.05, 0.05};
+  y.time = 0.9;
+  c.Update(y, &u);
+  const double offset = 0.5 * (gait.step_length / 0.5 - 0.4);
+  EXPECT_NEAR(u[sim::ActuatorIndex(0, sim::kHip)], 100.0 * offset, 1e-6);
+}
+
+TEST(Gains, HandTunedAreValidAndBadGainsAreRefused) {
+  EXPECT_NO_THROW(ValidateGains(HandTunedGains()));
+  try {
+    ValidateGains({0.1, -1.0, 100.0, 100.0});
+    FAIL();
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("k_fp"), std::string::npos);
+  }
+  EXPECT_THROW(ValidateGains({0.1, 0.1, std::nan(""), 100.0}), std::invalid_argument);
+  const pb::Gains p = GainsToProto({1, 2, 3, 4});
+  const Gains back = GainsFromProto(p);
+  EXPECT_EQ(back.k_fc, 1);
+  EXPECT_EQ(back.k_knee, 4);
+}
+
+}  // namespace
+}  // namespace ramone::control
