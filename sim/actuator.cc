@@ -15,13 +15,8 @@ double LimitTorque(const ActuatorParams& a, double u, double phi_dot, bool* limi
   // Torque-speed line, then the absolute torque limit.
   const double hi = std::min(a.torque_limit, stall * (1.0 - speed_ratio));
   const double lo = std::max(-a.torque_limit, -stall * (1.0 + speed_ratio));
-  double clipped = u;
-  if (lo > hi) {
-    // Beyond the no-load speed in one direction: only the braking side is available.
-    clipped = phi_dot > 0.0 ? std::min(u, hi) : std::max(u, lo);
-  } else {
-    clipped = std::clamp(u, lo, hi);
-  }
+  // Far beyond the no-load speed the two ranges do not meet: brake at the absolute limit.
+  const double clipped = lo > hi ? (phi_dot > 0.0 ? lo : hi) : std::clamp(u, lo, hi);
   if (limited != nullptr) *limited = clipped != u;
   return clipped;
 }

@@ -15,7 +15,9 @@ double SpringTorque(const ActuatorParams& a, double phi, double phi_dot, double 
 
 // Motor torque limits at motor speed phi_dot (joint side). The linear torque-speed line of
 // a voltage-limited DC motor, u in [-tau_0 (1 + phi_dot / omega_0), tau_0 (1 - phi_dot /
-// omega_0)], intersected with |u| <= torque_limit. Returns the clipped command; sets
+// omega_0)], intersected with |u| <= torque_limit. Above the no-load speed the back EMF
+// exceeds the supply and only braking is left (when the two ranges do not meet at all, the
+// result is the absolute limit against the motion). Returns the clipped command; sets
 // *limited (when given) when the command was clipped.
 double LimitTorque(const ActuatorParams& a, double u, double phi_dot, bool* limited = nullptr);
 

@@ -37,6 +37,23 @@ double HipHeightForFootOnGround(const ModelParams& p, const Configuration& q, in
   return q.y - LegGeometry(p, q, leg).foot.y + p.foot_radius;
 }
 
+bool LegAnglesForFoot(const ModelParams& p, const Configuration& q, Vec2 foot, double* hip,
+                      double* knee) {
+  const double dx = foot.x - q.x;
+  const double dy = foot.y - q.y;
+  const double l1 = p.thigh_length;
+  const double l2 = p.shank_length;
+  const double c = (dx * dx + dy * dy - l1 * l1 - l2 * l2) / (2.0 * l1 * l2);
+  if (!(c >= -1.0 && c <= 1.0)) return false;
+  const double k = -std::acos(c);
+  // Angle of the hip-to-foot line from straight down, minus its angle within the leg.
+  const double line = std::atan2(dx, -dy);
+  const double within = std::atan2(l2 * std::sin(k), l1 + l2 * std::cos(k));
+  *hip = line - within - q.pitch;
+  *knee = k;
+  return true;
+}
+
 std::array<BodyState, kNumBodies> BodyStates(const ModelParams& p, const Configuration& q,
                                              const Configuration& qd) {
   std::array<BodyState, kNumBodies> out{};

@@ -27,6 +27,13 @@ std::array<Vec2, kNumLegs> FootCentres(const ModelParams& params, const Configur
 // angles in q (q.y is ignored): y = q.y - foot.y + foot_radius.
 double HipHeightForFootOnGround(const ModelParams& params, const Configuration& q, int leg);
 
+// Inverse kinematics of one leg: the hip and knee angles (knee <= 0, bent the documented way)
+// that put the foot centre at `foot` with the main body at q.x, q.y, q.pitch (q.joint is
+// ignored). Returns false when the foot is out of reach (farther than thigh + shank or nearer
+// than |thigh - shank|); *hip and *knee are then untouched.
+bool LegAnglesForFoot(const ModelParams& params, const Configuration& q, Vec2 foot, double* hip,
+                      double* knee);
+
 // Pose and velocity of one rigid body's COM, and its pitch angle and rate.
 struct BodyState {
   Vec2 position;

@@ -23,6 +23,11 @@ constexpr double kThighRadius = 0.02;
 constexpr double kShankRadius = 0.015;
 constexpr double kShankEndAboveFoot = 0.03;  // the shank capsule stops short of the foot
 
+// Bounds of a sane state (Simulation's contract): m, m/s, rad/s.
+constexpr double kMaxPosition = 1e3;
+constexpr double kMaxSpeed = 1e3;
+constexpr double kMaxRate = 1e4;
+
 constexpr int kNumGeoms = 7;  // main box, 2 thigh capsules, 2 shank capsules, 2 feet
 constexpr int kMaxContactsPerGeom = 4;
 constexpr int kMaxContacts = kNumGeoms * kMaxContactsPerGeom;
@@ -67,6 +72,22 @@ bool AllFinite(const ActuatorArray& a) {
 
 bool Finite(const Configuration& c) {
   return std::isfinite(c.x) && std::isfinite(c.y) && std::isfinite(c.pitch) && AllFinite(c.joint);
+}
+
+bool AllBelow(const ActuatorArray& a, double bound) {
+  for (double v : a) {
+    if (!(std::abs(v) < bound)) return false;
+  }
+  return true;
+}
+
+// Finite and inside the range ODE can still integrate (a state beyond it is diverging).
+bool Sane(const Configuration& q, const Configuration& q_dot, const ActuatorArray& motor,
+          const ActuatorArray& motor_rate) {
+  return Finite(q) && std::abs(q.x) < kMaxPosition && std::abs(q.y) < kMaxPosition &&
+         Finite(q_dot) && std::abs(q_dot.x) < kMaxSpeed && std::abs(q_dot.y) < kMaxSpeed &&
+         std::abs(q_dot.pitch) < kMaxRate && AllBelow(q_dot.joint, kMaxRate) &&
+         AllBelow(motor, kMaxPosition) && AllBelow(motor_rate, kMaxRate);
 }
 
 }  // namespace
@@ -203,8 +224,10 @@ Simulation::Simulation(const ModelParams& params) : params_(params), world_(new 
 Simulation::~Simulation() = default;
 
 void Simulation::Reset(const RobotState& s) {
-  if (!Finite(s.q) || !Finite(s.q_dot) || !AllFinite(s.motor) || !AllFinite(s.motor_rate)) {
-    throw std::invalid_argument("Simulation::Reset: state is not finite");
+  if (!Sane(s.q, s.q_dot, s.motor, s.motor_rate)) {
+    throw std::invalid_argument(
+        "Simulation::Reset: state is not finite or out of range (|x|, |y|, |angle| < 1e3, "
+        "|speed| < 1e3 m/s, |rate| < 1e4 rad/s)");
   }
   World& w = *world_;
   const auto states = BodyStates(params_, s.q, s.q_dot);
@@ -341,7 +364,7 @@ void Simulation::UpdateSensors() {
   s.motor = w.phi;
   s.motor_rate = w.phi_dot;
 
-  if (!Finite(s.q) || !Finite(s.q_dot) || !AllFinite(s.motor) || !AllFinite(s.motor_rate)) {
+  if (!Sane(s.q, s.q_dot, s.motor, s.motor_rate)) {
     w.non_finite = true;
     w.num_contacts = 0;
     return;

@@ -38,7 +38,7 @@ class Simulation {
   // Places the robot: body poses and velocities from state.q / state.q_dot (forward
   // kinematics), motors at state.motor / motor_rate; time, energy and distance to zero.
   // Sensors are updated (contacts from the new pose). Throws std::invalid_argument when the
-  // state is not finite.
+  // state is not finite or out of the sane range (StepReport::non_finite).
   void Reset(const RobotState& state);
 
   // One step of h = params.time_step: limits the motor torque commands u (order and signs of
