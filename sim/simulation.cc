@@ -271,10 +271,6 @@ StepReport Simulation::Step(const ActuatorArray& u) {
   // Ground contacts found for the current pose become soft contact joints for this step.
   for (int c = 0; c < w.num_contacts; ++c) {
     const int g = w.contact_geom[c];
-    if (w.geom_foot[g] < 0 && !report.illegal_contact) {
-      report.illegal_contact = true;
-      report.illegal_body = w.geom_body[g];
-    }
     dContact contact{};
     contact.geom = w.contacts[c];
     contact.surface.mode = dContactSoftERP | dContactSoftCFM | dContactApprox1 | dContactFDir1;
@@ -325,6 +321,15 @@ StepReport Simulation::Step(const ActuatorArray& u) {
   sensors_.electrical_power = power;
   UpdateSensors();
   if (w.non_finite) report.non_finite = true;
+  // Anything but a foot on the ground in the new pose is a fall.
+  for (int c = 0; c < w.num_contacts; ++c) {
+    const int g = w.contact_geom[c];
+    if (w.geom_foot[g] < 0) {
+      report.illegal_contact = true;
+      report.illegal_body = w.geom_body[g];
+      break;
+    }
+  }
   return report;
 }
 

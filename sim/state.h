@@ -3,6 +3,8 @@
 #include <array>
 #include <cstdint>
 
+#include "proto/ramone.pb.h"
+
 namespace ramone::sim {
 
 // Conventions used by every sim/ and control/ interface.
@@ -55,7 +57,9 @@ struct RobotState {
                                        const ActuatorArray& pre_deflection = {});
 };
 
-// What the ground does to one foot this step.
+// One foot and the ground. touching, point and penetration describe the pose after the last
+// step (or Reset); force is what the ground exerted on the foot during that step (zero after
+// Reset). The soft contact lets the sphere sink in by about force / ground_stiffness.
 struct FootContact {
   bool touching = false;
   Vec2 point;                // contact point on the ground (valid when touching), m
@@ -77,16 +81,26 @@ struct Sensors {
   double electrical_power = 0.0;  // W, this step's total (may be negative)
 };
 
+// Conversions to and from the wire/config message pb::RobotState. FromProto throws
+// std::invalid_argument when a repeated field does not hold exactly four values.
+pb::RobotState ToProto(const RobotState& state);
+RobotState FromProto(const pb::RobotState& proto);
+
 // Bodies, for reporting which body touched the ground.
 enum class Body : std::uint8_t { kNone, kMainBody, kThigh0, kShank0, kThigh1, kShank1 };
 const char* BodyName(Body body);
 
 // What a step reports. A fall or a non-finite state is reported, never thrown.
 struct StepReport {
-  bool illegal_contact = false;     // something other than a foot touched the ground
-  Body illegal_body = Body::kNone;  // the first such body found this step
-  bool non_finite = false;          // a state value became NaN/inf (the state is then garbage)
-  bool torque_limited = false;      // at least one command was clipped by a motor limit
+  // Something other than a foot touches the ground in the pose after the step (checked in the
+  // order main body, thigh 0, shank 0, thigh 1, shank 1; illegal_body is the first found).
+  bool illegal_contact = false;
+  Body illegal_body = Body::kNone;
+  // A state value became NaN/inf or left the sane range (|position| >= 1e3 m, |speed| >=
+  // 1e3 m/s, |rate| >= 1e4 rad/s): the simulation diverged. Latched until Reset; further
+  // steps do nothing and report it again.
+  bool non_finite = false;
+  bool torque_limited = false;  // at least one command was clipped by a motor limit
   bool ok() const { return !illegal_contact && !non_finite; }
 };
 

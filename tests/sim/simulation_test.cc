@@ -11,6 +11,28 @@
 #include "sim/kinematics.h"
 #include "sim/standing.h"
 
+// Counts heap allocations made by anything in the process (ODE included): malloc and friends
+// forward to glibc's and count while counting is on.
+extern "C" void* __libc_malloc(size_t size);
+extern "C" void* __libc_calloc(size_t n, size_t size);
+extern "C" void* __libc_realloc(void* ptr, size_t size);
+namespace {
+bool counting = false;
+long allocations = 0;
+}  // namespace
+extern "C" void* malloc(size_t size) {
+  if (counting) ++allocations;
+  return __libc_malloc(size);
+}
+extern "C" void* calloc(size_t n, size_t size) {
+  if (counting) ++allocations;
+  return __libc_calloc(n, size);
+}
+extern "C" void* realloc(void* ptr, size_t size) {
+  if (counting) ++allocations;
+  return __libc_realloc(ptr, size);
+}
+
 namespace ramone::sim {
 namespace {
 
@@ -251,6 +273,43 @@ TEST(SimulationTest, MotionStaysInThePlane) {
   EXPECT_LT(out_of_plane, 1e-6);
   // It really moved: the robot ends up far from its start.
   EXPECT_LT(samples.back().q.y, samples.front().q.y - 0.1);
+}
+
+// The same motion as RunMotion, without recording: returns the number of heap allocations made
+// by Reset and the steps when `count` is set.
+long CountAllocations(Simulation* sim, bool count) {
+  const ModelParams& p = sim->params();
+  Configuration q = StandingPose(p, Sway::kSpread, Sway::kKnee);
+  q.y += 0.03;
+  Configuration qd;
+  qd.pitch = 0.3;
+  const RobotState start = RobotState::WithMotorsAtJoints(q, qd);
+  Sway sway;
+  sway.ref = q.joint;
+  allocations = 0;
+  counting = count;
+  sim->Reset(start);
+  for (int k = 0; k < 10000; ++k) {
+    const double t = k * p.time_step;
+    const ActuatorArray u =
+        t < 3.0 ? HoldTorque(sim->sensors(), sway.At(t), HoldGains{200.0, 8.0}) : ActuatorArray{};
+    sim->Step(u);
+  }
+  counting = false;
+  return allocations;
+}
+
+TEST(SimulationTest, ReusedSimulationDoesNotAllocate) {
+  Simulation sim(ModelParams{});
+  CountAllocations(&sim, false);  // the first episode may grow ODE's arenas
+  EXPECT_EQ(CountAllocations(&sim, true), 0);
+  // The counter works: a vector allocates.
+  counting = true;
+  allocations = 0;
+  std::vector<double> v(100);
+  counting = false;
+  EXPECT_GE(allocations, 1);
+  EXPECT_EQ(v.size(), 100u);
 }
 
 TEST(SimulationTest, EpisodesAreReproducibleAcrossResetsAndInstances) {
