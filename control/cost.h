@@ -12,7 +12,7 @@ namespace ramone::control {
 struct EpisodeParams {
   double duration_s = 7.0;         // t_sim of the paper
   double stall_time_s = 3.0;       // no touchdown for this long ends the episode as a fall
-  double min_distance_m = 0.10;    // CoT's distance is clamped below at this (m)
+  double min_distance_m = 0.05;    // CoT's distance is clamped below at this (m)
   double speed_tolerance = 0.25;   // walking: |mean speed - desired| <= this * desired
   int min_steps = 6;               // walking: at least this many alternating steps
   double min_hip_height_m = 0.25;  // fall: hip axis below this height (m)

@@ -22,15 +22,15 @@ pb::EpisodeResult RunEpisode(sim::Simulation* sim, const Gait& gait, const Gains
   controller.Reset(sim->sensors(), 0);
 
   EpisodeLog log;
-  log.Start(sim->time(), sim->sensors().q.x, 0);
-  double last_x = sim->sensors().q.x, last_energy = 0.0, last_time = sim->time();
+  log.Start(0.0, sim->sensors().q.x, 0);
+  double last_x = sim->sensors().q.x, last_energy = 0.0, last_time = 0.0;
   const long steps = std::lround(params.duration_s / model.time_step);
   sim::ActuatorArray u{};
   sim::StepReport report;
   for (long n = 0; n < steps; ++n) {
     const sim::Sensors& before = sim->sensors();
     if (controller.Update(before, &u)) {
-      log.Touchdown(before.time, before.q.x, controller.stance_leg());
+      log.Touchdown(static_cast<double>(n) * model.time_step, before.q.x, controller.stance_leg());
       if (hooks.on_touchdown)
         hooks.on_touchdown(hooks.user, *sim, log.steps(), controller.stance_leg());
     }
@@ -39,26 +39,27 @@ pb::EpisodeResult RunEpisode(sim::Simulation* sim, const Gait& gait, const Gains
     }
     report = sim->Step(u);
     const sim::Sensors& s = sim->sensors();
+    const double t = static_cast<double>(n + 1) * model.time_step;  // exact step multiples
     if (hooks.trace && (n % hooks.trace_every == 0 || n + 1 == steps)) {
       hooks.trace->Write(*sim, report);
     }
     // Falls, in order of precedence; a non-finite state keeps the last finite figures.
     if (report.non_finite || !Finite(s)) {
-      log.Fall(s.time, FallReason::kNonFinite);
-      last_time = s.time;
+      log.Fall(t, FallReason::kNonFinite);
+      last_time = t;
       break;
     }
     last_x = s.q.x;
     last_energy = sim->energy();
-    last_time = s.time;
+    last_time = t;
     if (report.illegal_contact) {
-      log.Fall(s.time, FallReason::kIllegalContact);
+      log.Fall(t, FallReason::kIllegalContact);
     } else if (s.q.y < params.min_hip_height_m) {
-      log.Fall(s.time, FallReason::kLowBody);
+      log.Fall(t, FallReason::kLowBody);
     } else if (std::abs(s.q.pitch) > params.max_pitch_rad) {
-      log.Fall(s.time, FallReason::kPitch);
-    } else if (s.time - log.last_touchdown_time() >= params.stall_time_s) {
-      log.Fall(s.time, FallReason::kStall);
+      log.Fall(t, FallReason::kPitch);
+    } else if (t - log.last_touchdown_time() >= params.stall_time_s) {
+      log.Fall(t, FallReason::kStall);
     }
     if (log.fell()) break;
   }

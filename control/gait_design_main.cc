@@ -265,7 +265,8 @@ int main(int argc, char** argv) {
   app.add_option("--gains", gains_text,
                  "k_fc,k_fp,k_hip,k_knee to design with instead of the hand-tuned gains");
   app.add_option("--from", from_path,
-                 "start from the designs of this library (per speed) instead of the defaults");
+                 "start each speed from this library's design and keep its gaits for the "
+                 "speeds not re-run");
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
@@ -285,10 +286,16 @@ int main(int argc, char** argv) {
     return 2;
   }
   std::map<long, pb::GaitDesign> starts;
+  std::map<long, pb::Gait> kept;  // --from's gaits: written back unless a speed is re-run
+  std::string from_generated_by;
   if (!from_path.empty()) {
     try {
       const auto lib = ramone::control::LoadGaitLibrary(from_path);
-      for (const auto& g : lib.gaits()) starts[std::lround(g.speed * 100)] = g.proto.design();
+      for (const auto& g : lib.gaits()) {
+        starts[std::lround(g.speed * 100)] = g.proto.design();
+        kept[std::lround(g.speed * 100)] = g.proto;
+      }
+      from_generated_by = lib.proto().generated_by();
     } catch (const std::exception& e) {
       std::fprintf(stderr, "ramone-gait-design: --from: %s\n", e.what());
       return 2;
@@ -310,7 +317,10 @@ int main(int argc, char** argv) {
   std::string command = "ramone-gait-design --out " + out_path + " --speeds " + speeds_text +
                         " --evaluations " + std::to_string(evaluations) + " --seed " +
                         std::to_string(seed);
-  if (!from_path.empty()) command += " --from " + from_path;
+  if (!from_path.empty()) {
+    command += " --from " + from_path;
+    if (!from_generated_by.empty()) command = from_generated_by + "; then " + command;
+  }
   const pb::GaitDesign* previous = nullptr;
   double previous_speed = 0.0;
   pb::GaitDesign carried;
@@ -358,7 +368,9 @@ int main(int argc, char** argv) {
     // Write after every speed, gaits sorted by speed.
     pb::GaitLibrary lib;
     lib.set_generated_by(command);
-    for (const auto& [key, g] : done) *lib.add_gaits() = g;
+    std::map<long, pb::Gait> all = kept;
+    for (const auto& [key, g] : done) all[key] = g;
+    for (const auto& [key, g] : all) *lib.add_gaits() = g;
     std::string text;
     google::protobuf::TextFormat::PrintToString(lib, &text);
     std::ofstream out(out_path);

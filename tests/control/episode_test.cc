@@ -9,6 +9,7 @@
 #include "control/gait_library.h"
 #include "control/hzd_controller.h"
 #include "sim/simulation.h"
+#include "sim/standing.h"
 
 namespace ramone::control {
 namespace {
@@ -52,21 +53,6 @@ TEST_F(EpisodeTest, HandTunedGainsWalkAt04) {
   EXPECT_DOUBLE_EQ(r.cost(), 30.0 * r.cot() + 1000.0 * r.speed_error() * r.speed_error());
 }
 
-TEST_F(EpisodeTest, ForcedFallAtAKnownTimeCostsTheFormula) {
-  // From t = 2 s the motor commands are NaN: the state stops being finite, which is a fall.
-  EpisodeHooks hooks;
-  hooks.override_commands = [](void*, const sim::Sensors& s, int, sim::ActuatorArray* u) {
-    if (s.time >= 2.0) u->fill(std::numeric_limits<double>::quiet_NaN());
-  };
-  const pb::EpisodeResult r = RunEpisode(&sim, Gait04(), HandTunedGains(), 0.4, params, hooks);
-  ASSERT_TRUE(r.fell());
-  EXPECT_GE(r.fall_time(), 2.0);
-  EXPECT_LE(r.fall_time(), 2.0 + 2 * sim.params().time_step);
-  EXPECT_DOUBLE_EQ(r.cost(), 100.0 + 20.0 * (7.0 - r.fall_time()));
-  EXPECT_EQ(r.fall_reason(), "non-finite state");
-  EXPECT_TRUE(std::isfinite(r.cot()));
-}
-
 TEST_F(EpisodeTest, GainsThatCannotWalkFall) {
   const Gains weak{0.1, 0.1, 0.5, 0.5};
   const pb::EpisodeResult limp = RunEpisode(&sim, Gait04(), weak, 0.4, params);
@@ -81,22 +67,28 @@ TEST_F(EpisodeTest, GainsThatCannotWalkFall) {
   EXPECT_FALSE(wrong.walking());
 }
 
-// Holds the motors at the pose they had when holding began.
+// Holds the robot's knees at the pose they had when holding began while both hips bring the
+// main body upright (the robot stands on both feet).
 struct Hold {
   int after_steps = 0;  // start holding once the controller has counted this many touchdowns
   int touchdowns = 0;
   bool holding = false;
   sim::ActuatorArray pose{};
+  double pitch = 0.0;
   static void Apply(void* user, const sim::Sensors& s, int stance, sim::ActuatorArray* u) {
     auto* h = static_cast<Hold*>(user);
     static_cast<void>(stance);
     if (!h->holding && h->touchdowns >= h->after_steps) {
       h->holding = true;
       h->pose = s.q.joint;
+      h->pitch = 0.0;  // upright: the COM over the hips, between the feet
     }
     if (!h->holding) return;
     for (int i = 0; i < sim::kNumActuators; ++i) {
-      (*u)[i] = 150.0 * (h->pose[i] - s.motor[i]) - 10.0 * s.motor_rate[i];
+      const bool hip = i % 2 == sim::kHip;
+      const double r = h->pose[i] + (hip ? s.q.pitch - h->pitch : 0.0);
+      const double r_dot = hip ? s.q_dot.pitch : 0.0;
+      (*u)[i] = 150.0 * (r - s.motor[i]) + 10.0 * (r_dot - s.motor_rate[i]);
     }
   }
   static void Count(void* user, const sim::Simulation&, int steps, int) {
@@ -104,20 +96,64 @@ struct Hold {
   }
 };
 
+// A gait that stands: constant references at sim's standing pose (feet 0.2 m apart, knees
+// bent 0.4 rad, upright), starting at rest. It is what an optimiser finds at 0.1 m/s when
+// standing is cheap.
+Gait StandingGait(const sim::ModelParams& m) {
+  const sim::Configuration q = sim::StandingPose(m, 0.20, -0.4);
+  pb::Gait p;
+  p.set_speed(0.1);
+  p.set_step_length(0.2);
+  p.set_hip_offset_start(-0.1);
+  auto constant = [](pb::BezierCurve* c, double v) {
+    c->add_control_points(v);
+    c->add_control_points(v);
+  };
+  constant(p.mutable_stance_hip(), q.joint[0]);
+  constant(p.mutable_stance_knee(), q.joint[1]);
+  constant(p.mutable_swing_hip(), q.joint[2]);
+  constant(p.mutable_swing_knee(), q.joint[3]);
+  sim::RobotState rest = sim::RobotState::WithMotorsAtJoints(q, sim::Configuration{});
+  *p.mutable_initial() = ToGaitInitialState(rest, 0);
+  return GaitFromProto(p);
+}
+
 TEST_F(EpisodeTest, RobotHeldStandingStallsAndScoresAboveHundred) {
-  Hold hold;
-  EpisodeHooks hooks;
-  hooks.override_commands = &Hold::Apply;
-  hooks.on_touchdown = &Hold::Count;
-  hooks.user = &hold;
-  const Gait& g = DefaultGaitLibrary().ForSpeed(0.1);
-  const pb::EpisodeResult r = RunEpisode(&sim, g, HandTunedGains(), 0.1, params, hooks);
+  const Gait standing = StandingGait(sim.params());
+  const pb::EpisodeResult r = RunEpisode(&sim, standing, HandTunedGains(), 0.1, params);
   EXPECT_TRUE(r.fell());
   EXPECT_EQ(r.fall_reason(), "stall: no touchdown");
   EXPECT_EQ(r.steps(), 0);
-  EXPECT_NEAR(r.fall_time(), 3.0, 1e-9);
+  EXPECT_DOUBLE_EQ(r.fall_time(), 3.0);
+  EXPECT_DOUBLE_EQ(r.cost(), 100.0 + 20.0 * 4.0);
   EXPECT_GT(r.cost(), 100.0);
   EXPECT_FALSE(r.walking());
+  // The distance is clamped at 5 cm: standing's CoT is its energy over m g 0.05 m, more than
+  // walking's at 0.4 m/s.
+  EXPECT_LT(std::abs(r.distance_m()), params.min_distance_m);
+  EXPECT_DOUBLE_EQ(r.cot(), r.energy_j() / (sim.params().total_mass() * 9.81 * 0.05));
+  const pb::EpisodeResult walked = RunEpisode(&sim, Gait04(), HandTunedGains(), 0.4, params);
+  EXPECT_GT(r.cot(), walked.cot());
+}
+
+TEST_F(EpisodeTest, ForcedFallAtAKnownTimeCostsTheFormula) {
+  // A standing robot with a 1.25 s stall limit falls at exactly 1.25 s.
+  pb::EpisodeConfig config;
+  config.set_stall_time_s(1.25);
+  const pb::EpisodeResult r = RunEpisode(&sim, StandingGait(sim.params()), HandTunedGains(), 0.1,
+                                         ResolveEpisodeParams(config));
+  ASSERT_TRUE(r.fell());
+  EXPECT_DOUBLE_EQ(r.fall_time(), 1.25);
+  EXPECT_DOUBLE_EQ(r.cost(), 100.0 + 20.0 * (7.0 - 1.25));
+  // A body-height limit above the standing robot: a fall at the first step.
+  config.Clear();
+  config.set_min_hip_height_m(0.6);
+  const pb::EpisodeResult low =
+      RunEpisode(&sim, Gait04(), HandTunedGains(), 0.4, ResolveEpisodeParams(config));
+  ASSERT_TRUE(low.fell());
+  EXPECT_EQ(low.fall_reason(), "main body too low");
+  EXPECT_DOUBLE_EQ(low.fall_time(), sim.params().time_step);
+  EXPECT_DOUBLE_EQ(low.cost(), 100.0 + 20.0 * (7.0 - sim.params().time_step));
 }
 
 TEST_F(EpisodeTest, ThreeStepsThenStoppingIsNotWalkingAndScoresWorse) {
