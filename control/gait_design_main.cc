@@ -2,11 +2,16 @@
 //
 // For each speed the gait is built analytically from ten design parameters
 // (control/gait_design.h) and the parameters are searched with a small CMA-ES (Hansen's
-// tutorial, default population) for the lowest episode cost with the hand-tuned gains, plus a
-// penalty of 50 for an episode that is not `walking`. The search starts at 0.4 m/s from
-// DefaultDesign and continues to the neighbouring speeds from the best design found. The best
-// design's periodic initial state is then taken from its own walking (the state at the
-// touchdown that begins step 5) when that walks at least as cheaply. Deterministic for a seed.
+// tutorial, default population) on their box scaled to [0, 1], for the lowest
+//   episode cost with the hand-tuned gains (or --gains)
+//   + 50 when the episode is not `walking`
+//   + 1000 per metre that the lowest per-step peak swing-foot clearance (from the third step
+//     on) falls short of 2.5 cm.
+// The search starts at the first speed of --speeds from DefaultDesign (or --from's design)
+// and continues to each next speed from the nearest finished speed's best design, its step
+// length and speed scaled. The best design's periodic initial state is then taken from its
+// own walking (the state at the touchdown that begins step 5) when that scores at least as
+// well. Deterministic for a seed; the library is written after every speed.
 #include <google/protobuf/text_format.h>
 #include <spdlog/sinks/stdout_color_sinks.h>
 #include <spdlog/spdlog.h>

@@ -3,13 +3,29 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
+#include <cstdlib>
 #include <limits>
+#include <new>
 
 #include "control/gait_library.h"
 #include "control/hzd_controller.h"
 #include "sim/simulation.h"
 #include "sim/standing.h"
+
+// Counts heap allocations, to show that the step loop allocates nothing.
+namespace {
+std::atomic<long> g_allocations{0};
+}  // namespace
+
+void* operator new(std::size_t n) {
+  g_allocations.fetch_add(1, std::memory_order_relaxed);
+  if (void* p = std::malloc(n == 0 ? 1 : n)) return p;
+  throw std::bad_alloc();
+}
+void operator delete(void* p) noexcept { std::free(p); }
+void operator delete(void* p, std::size_t) noexcept { std::free(p); }
 
 namespace ramone::control {
 namespace {
@@ -189,6 +205,21 @@ TEST_F(EpisodeTest, DeterministicOnOneModelAndAcrossModels) {
     EXPECT_EQ(a.energy_j(), x->energy_j());
     EXPECT_EQ(a.distance_m(), x->distance_m());
   }
+}
+
+TEST_F(EpisodeTest, StepLoopAllocatesNothing) {
+  // A 1 s and a 4 s episode allocate the same: the 6000 extra steps allocate nothing.
+  auto count = [&](double duration) {
+    pb::EpisodeConfig c;
+    c.set_duration_s(duration);
+    const EpisodeParams p = ResolveEpisodeParams(c);
+    const long before = g_allocations.load();
+    const pb::EpisodeResult r = RunEpisode(&sim, Gait04(), HandTunedGains(), 0.4, p);
+    EXPECT_FALSE(r.fell());
+    return g_allocations.load() - before;
+  };
+  count(1.0);  // warm-up
+  EXPECT_EQ(count(1.0), count(4.0));
 }
 
 }  // namespace
