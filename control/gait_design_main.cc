@@ -322,6 +322,7 @@ int main(int argc, char** argv) {
   std::string command = "ramone-gait-design --out " + out_path + " --speeds " + speeds_text +
                         " --evaluations " + std::to_string(evaluations) + " --seed " +
                         std::to_string(seed);
+  if (!gains_text.empty()) command += " --gains " + gains_text;
   if (!from_path.empty()) {
     command += " --from " + from_path;
     if (!from_generated_by.empty()) command = from_generated_by + "; then " + command;
