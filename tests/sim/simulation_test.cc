@@ -175,6 +175,42 @@ TEST(SimulationTest, EnergyErrorOfPreloadedSpringsIsFirstOrderInTheStep) {
   EXPECT_LT(e1 / e2, 2.5);
 }
 
+TEST(SimulationTest, SeaOnALockedJointRingsAtTwoPiSqrtJOverK) {
+  // Hip 0 locked by a +-1 mrad joint range, no gravity, no spring damping: the motor side
+  // oscillates against the spring alone.
+  ModelParams p = InTheAir();
+  p.gravity = 0.0;
+  p.hip_min = -0.001;
+  p.hip_max = 0.001;
+  p.hip.spring_damping = 0.0;
+  Simulation sim(p);
+  Configuration q;
+  q.y = 1.0;
+  q.joint = {0.0, -0.5, 0.0, -0.5};
+  sim.Reset(RobotState::WithMotorsAtJoints(q, Configuration{}, {0.1, 0.0, 0.0, 0.0}));
+  double first = -1.0;
+  double last = -1.0;
+  int crossings = 0;
+  double joint_max = 0.0;
+  for (int k = 0; k < 20000 && crossings < 11; ++k) {
+    const double before = sim.sensors().motor[0];
+    ASSERT_TRUE(sim.Step({}).ok());
+    const double after = sim.sensors().motor[0];
+    joint_max = std::max(joint_max, std::abs(sim.sensors().q.joint[0]));
+    if (before > 0.0 && after <= 0.0) {
+      const double t = (k + before / (before - after)) * p.time_step;
+      if (first < 0.0) first = t;
+      last = t;
+      ++crossings;
+    }
+  }
+  ASSERT_EQ(crossings, 11);
+  const double period = (last - first) / 10.0;
+  const double expected = 2.0 * M_PI * std::sqrt(p.hip.motor_inertia / p.hip.spring_stiffness);
+  EXPECT_NEAR(period / expected, 1.0, 0.01);
+  EXPECT_LT(joint_max, 0.003);  // the joint really stayed (nearly) fixed
+}
+
 // Standing robot swaying fore and aft by moving its knees in anti-phase.
 struct Sway {
   static constexpr double kSpread = 0.2;
