@@ -211,6 +211,23 @@ TEST(SimulationTest, SeaOnALockedJointRingsAtTwoPiSqrtJOverK) {
   EXPECT_LT(joint_max, 0.003);  // the joint really stayed (nearly) fixed
 }
 
+TEST(SimulationTest, JointLimitsStopTheJointsAtTheirRange) {
+  const ModelParams p = InTheAir();
+  Simulation sim(p);
+  for (double sign : {1.0, -1.0}) {
+    sim.Reset(RobotState::WithMotorsAtJoints(BentPose(1.0), Configuration{}));
+    // Full torque on every motor for 1.5 s drives each joint into one end of its range.
+    for (int k = 0; k < 3000; ++k) sim.Step({20.0 * sign, 20.0 * sign, 20.0 * sign, 20.0 * sign});
+    const Sensors& s = sim.sensors();
+    for (int leg = 0; leg < kNumLegs; ++leg) {
+      const double hip = s.q.joint[ActuatorIndex(leg, kHip)];
+      const double knee = s.q.joint[ActuatorIndex(leg, kKnee)];
+      EXPECT_NEAR(hip, sign > 0 ? p.hip_max : p.hip_min, 0.03) << leg;
+      EXPECT_NEAR(knee, sign > 0 ? p.knee_max : p.knee_min, 0.03) << leg;
+    }
+  }
+}
+
 // Standing robot swaying fore and aft by moving its knees in anti-phase.
 struct Sway {
   static constexpr double kSpread = 0.2;
