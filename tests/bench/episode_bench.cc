@@ -1,9 +1,10 @@
 // One 7 s episode at 0.4 m/s with the hand-tuned gains (target: < 0.25 s wall time on one
-// core), and the same 14000 physics steps with fixed motor commands, so that the controller's
-// and the bookkeeping's share shows as the difference.
+// core), the same 14000 physics steps alone, and the controller alone: the controller's and
+// the bookkeeping's share is Episode7s - Physics7s (target: at most 20 % of Physics7s).
 #include <benchmark/benchmark.h>
 
 #include <cmath>
+#include <vector>
 
 #include "control/episode.h"
 #include "control/gait_library.h"
@@ -29,19 +30,29 @@ void BM_Episode7s(benchmark::State& state) {
 }
 BENCHMARK(BM_Episode7s)->Unit(benchmark::kMillisecond);
 
-// Physics alone: the controller's first command held for the whole 7 s, from the same start.
+// Physics alone: the same 14000 steps from the same start with the episode's own motor
+// commands replayed open loop (the sim is deterministic, so the trajectory is the same).
 void BM_Physics7s(benchmark::State& state) {
   ramone::sim::Simulation sim{ramone::sim::ModelParams{}};
   const auto& gait = DefaultGaitLibrary().ForSpeed(0.4);
-  const long n = std::lround(7.0 / sim.params().time_step);
+  std::vector<ramone::sim::ActuatorArray> commands;
+  commands.reserve(14000);
+  ramone::control::EpisodeHooks hooks;
+  hooks.user = &commands;
+  hooks.override_commands = [](void* user, const ramone::sim::Sensors&, int,
+                               ramone::sim::ActuatorArray* u) {
+    static_cast<std::vector<ramone::sim::ActuatorArray>*>(user)->push_back(*u);
+  };
+  ramone::control::RunEpisode(&sim, gait, ramone::control::HandTunedGains(), 0.4,
+                              ramone::control::ResolveEpisodeParams({}), hooks);
+  double x = 0.0;
   for (auto _ : state) {
     sim.Reset(ramone::control::InitialRobotState(sim.params(), gait, 0));
-    ramone::control::HzdController c(sim.params(), gait, ramone::control::HandTunedGains(), 0.4);
-    c.Reset(sim.sensors(), 0);
-    ramone::sim::ActuatorArray u{};
-    c.Update(sim.sensors(), &u);
-    for (long i = 0; i < n; ++i) benchmark::DoNotOptimize(sim.Step(u));
+    for (const auto& u : commands) benchmark::DoNotOptimize(sim.Step(u));
+    x = sim.sensors().q.x;
   }
+  state.counters["steps"] = static_cast<double>(commands.size());
+  state.counters["x_end"] = x;
 }
 BENCHMARK(BM_Physics7s)->Unit(benchmark::kMillisecond);
 
