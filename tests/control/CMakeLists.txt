@@ -13,3 +13,11 @@ target_compile_definitions(episode_main_test PRIVATE
 add_dependencies(episode_main_test ramone-episode)
 ramone_warnings(episode_main_test)
 gtest_discover_tests(episode_main_test TEST_PREFIX control. DISCOVERY_TIMEOUT 60)
+
+add_executable(gait_design_main_test gait_design_main_test.cc)
+target_link_libraries(gait_design_main_test PRIVATE ramone_control GTest::gtest_main)
+target_compile_definitions(gait_design_main_test PRIVATE
+  RAMONE_GAIT_DESIGN_BIN="$<TARGET_FILE:ramone-gait-design>")
+add_dependencies(gait_design_main_test ramone-gait-design)
+ramone_warnings(gait_design_main_test)
+gtest_discover_tests(gait_design_main_test TEST_PREFIX control. DISCOVERY_TIMEOUT 60)
