@@ -3,3 +3,24 @@ add_library(ramone_proto STATIC ramone.proto)
 protobuf_generate(TARGET ramone_proto LANGUAGE cpp)
 target_include_directories(ramone_proto PUBLIC ${CMAKE_CURRENT_BINARY_DIR} ${CMAKE_BINARY_DIR})
 target_link_libraries(ramone_proto PUBLIC protobuf::libprotobuf)
+
+# envelope.idl: the DDS envelope around Protobuf bodies, compiled by idlc into
+# build/proto/envelope.{h,c} ("proto/envelope.h").
+# Compiled on its own, without the project's warnings (generated code).
+idlc_generate(TARGET ramone_envelope_idl FILES envelope.idl)
+add_library(ramone_envelope STATIC)
+target_link_libraries(ramone_envelope PRIVATE ramone_envelope_idl PUBLIC CycloneDDS::ddsc)
+
+# The DDS binding shared by coordinator and worker: participant, QoS, typed
+# Protobuf channels, waitsets.
+add_library(ramone_dds STATIC
+  dds_check.cc
+  dds_config.cc
+  dds_participant.cc
+  dds_channel.cc
+  dds_waitset.cc)
+target_link_libraries(ramone_dds
+  PUBLIC ramone_proto CycloneDDS::ddsc spdlog::spdlog
+  PRIVATE ramone_envelope)
+target_compile_definitions(ramone_dds PRIVATE RAMONE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+ramone_warnings(ramone_dds)

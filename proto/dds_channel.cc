@@ -1,0 +1,103 @@
+#include "proto/dds_channel.h"
+
+#include "proto/dds_check.h"
+#include "proto/envelope.h"
+
+namespace ramone::wire {
+
+namespace {
+
+// An Envelope pointing into caller-owned strings; valid while they live.
+ramone_wire_Envelope View(const std::string& worker_id, uint64_t task_id, const std::string& job_id,
+                          const std::string& body) {
+  ramone_wire_Envelope e{};
+  e.worker_id = const_cast<char*>(worker_id.c_str());
+  e.task_id = task_id;
+  e.job_id = const_cast<char*>(job_id.c_str());
+  e.body._length = static_cast<uint32_t>(body.size());
+  e.body._maximum = e.body._length;
+  e.body._buffer = reinterpret_cast<uint8_t*>(const_cast<char*>(body.data()));
+  e.body._release = false;
+  return e;
+}
+
+}  // namespace
+
+EnvelopeWriter::EnvelopeWriter(const Participant& participant, Channel channel,
+                               const std::string& partition)
+    : writer_(participant.CreateWriter(channel, partition)),
+      publisher_(Check(dds_get_parent(writer_), "dds_get_parent")) {}
+
+EnvelopeWriter::~EnvelopeWriter() { dds_delete(publisher_); }
+
+void EnvelopeWriter::Send(const std::string& worker_id, uint64_t task_id, const std::string& job_id,
+                          const google::protobuf::MessageLite& body) {
+  std::string bytes;
+  if (!body.SerializeToString(&bytes)) {
+    throw std::runtime_error("EnvelopeWriter::Send: cannot serialize " + body.GetTypeName());
+  }
+  SendBytes(worker_id, task_id, job_id, bytes);
+}
+
+void EnvelopeWriter::SendBytes(const std::string& worker_id, uint64_t task_id,
+                               const std::string& job_id, const std::string& body) {
+  const ramone_wire_Envelope e = View(worker_id, task_id, job_id, body);
+  Check(dds_write(writer_, &e), "dds_write");
+}
+
+void EnvelopeWriter::Dispose(const std::string& worker_id) {
+  const std::string empty;
+  const ramone_wire_Envelope e = View(worker_id, 0, empty, empty);
+  Check(dds_dispose(writer_, &e), "dds_dispose");
+}
+
+uint32_t EnvelopeWriter::MatchedReaders() const {
+  dds_publication_matched_status_t status;
+  Check(dds_get_publication_matched_status(writer_, &status), "dds_get_publication_matched_status");
+  return status.current_count;
+}
+
+EnvelopeReader::EnvelopeReader(const Participant& participant, Channel channel,
+                               const std::string& partition)
+    : reader_(participant.CreateReader(channel, partition)),
+      subscriber_(Check(dds_get_parent(reader_), "dds_get_parent")),
+      condition_(
+          Check(dds_create_readcondition(reader_, DDS_ANY_STATE), "dds_create_readcondition")) {}
+
+EnvelopeReader::~EnvelopeReader() { dds_delete(subscriber_); }
+
+uint32_t EnvelopeReader::MatchedWriters() const {
+  dds_subscription_matched_status_t status;
+  Check(dds_get_subscription_matched_status(reader_, &status),
+        "dds_get_subscription_matched_status");
+  return status.current_count;
+}
+
+std::vector<RawSample> EnvelopeReader::TakeRaw(uint32_t max) {
+  constexpr uint32_t kChunk = 64;
+  std::vector<RawSample> out;
+  void* samples[kChunk];
+  dds_sample_info_t infos[kChunk];
+  while (out.size() < max) {
+    const uint32_t want = std::min<uint32_t>(kChunk, max - static_cast<uint32_t>(out.size()));
+    samples[0] = nullptr;  // loan the samples from the reader
+    const int32_t n = Check(dds_take(reader_, samples, infos, want, want), "dds_take");
+    for (int32_t i = 0; i < n; ++i) {
+      const auto* e = static_cast<const ramone_wire_Envelope*>(samples[i]);
+      RawSample& s = out.emplace_back();
+      if (e->worker_id != nullptr) s.worker_id = e->worker_id;
+      s.has_data = infos[i].valid_data;
+      if (!s.has_data) continue;
+      s.task_id = e->task_id;
+      if (e->job_id != nullptr) s.job_id = e->job_id;
+      if (e->body._buffer != nullptr) {
+        s.body.assign(reinterpret_cast<const char*>(e->body._buffer), e->body._length);
+      }
+    }
+    if (n > 0) Check(dds_return_loan(reader_, samples, n), "dds_return_loan");
+    if (static_cast<uint32_t>(n) < want) break;
+  }
+  return out;
+}
+
+}  // namespace ramone::wire

@@ -1,0 +1,100 @@
+#pragma once
+
+#include <google/protobuf/message_lite.h>
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "dds/dds.h"
+#include "proto/dds_participant.h"
+
+namespace ramone::wire {
+
+// One sample taken from a channel, envelope fields copied out.
+//   has_data == false: no sample but a change of the worker's instance (its writer
+//     disposed it on a clean exit, or the writer is gone: lease expired); only
+//     worker_id is meaningful.
+//   has_data == true, parsed == false: the body is not a valid Msg (count it, drop it).
+template <class Msg>
+struct Received {
+  std::string worker_id;
+  uint64_t task_id = 0;
+  std::string job_id;
+  bool has_data = false;
+  bool parsed = false;
+  Msg body;
+};
+
+// Raw form of Received, before the body is parsed.
+struct RawSample {
+  std::string worker_id;
+  uint64_t task_id = 0;
+  std::string job_id;
+  bool has_data = false;
+  std::string body;
+};
+
+// A writer of one channel in one partition. Send serializes a Protobuf body into
+// an Envelope and writes it (reliable; blocks at most kMaxBlockingMs when the
+// readers fall behind, then throws DdsError). Thread-safe, as dds_write is.
+class EnvelopeWriter {
+ public:
+  EnvelopeWriter(const Participant& participant, Channel channel, const std::string& partition);
+  ~EnvelopeWriter();
+  EnvelopeWriter(const EnvelopeWriter&) = delete;
+  EnvelopeWriter& operator=(const EnvelopeWriter&) = delete;
+
+  void Send(const std::string& worker_id, uint64_t task_id, const std::string& job_id,
+            const google::protobuf::MessageLite& body);
+  // Writes `body` as it is, valid Protobuf or not (tests and fault injection use it).
+  void SendBytes(const std::string& worker_id, uint64_t task_id, const std::string& job_id,
+                 const std::string& body);
+  // Disposes the instance of `worker_id`: readers see has_data == false at once.
+  void Dispose(const std::string& worker_id);
+  // Readers currently matched (dds_get_publication_matched_status().current_count).
+  uint32_t MatchedReaders() const;
+
+ private:
+  dds_entity_t writer_;
+  dds_entity_t publisher_;
+};
+
+// A reader of one channel in one partition, with a read condition that is
+// triggered while anything waits to be taken (attach it to a Waitset).
+class EnvelopeReader {
+ public:
+  EnvelopeReader(const Participant& participant, Channel channel, const std::string& partition);
+  ~EnvelopeReader();
+  EnvelopeReader(const EnvelopeReader&) = delete;
+  EnvelopeReader& operator=(const EnvelopeReader&) = delete;
+
+  dds_entity_t condition() const { return condition_; }
+  // Writers currently matched (dds_get_subscription_matched_status().current_count).
+  uint32_t MatchedWriters() const;
+
+  // Takes up to `max` waiting samples (never blocks).
+  std::vector<RawSample> TakeRaw(uint32_t max = 256);
+
+  // TakeRaw, with each body parsed as Msg.
+  template <class Msg>
+  std::vector<Received<Msg>> Take(uint32_t max = 256) {
+    std::vector<Received<Msg>> out;
+    for (RawSample& raw : TakeRaw(max)) {
+      Received<Msg>& r = out.emplace_back();
+      r.worker_id = std::move(raw.worker_id);
+      r.task_id = raw.task_id;
+      r.job_id = std::move(raw.job_id);
+      r.has_data = raw.has_data;
+      if (raw.has_data) r.parsed = r.body.ParseFromString(raw.body);
+    }
+    return out;
+  }
+
+ private:
+  dds_entity_t reader_;
+  dds_entity_t subscriber_;
+  dds_entity_t condition_;
+};
+
+}  // namespace ramone::wire

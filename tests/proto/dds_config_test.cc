@@ -1,0 +1,51 @@
+#include "proto/dds_config.h"
+
+#include <gtest/gtest.h>
+
+#include <cstdlib>
+#include <fstream>
+#include <sstream>
+
+namespace ramone::wire {
+namespace {
+
+std::string ReadFile(const std::string& path) {
+  std::ifstream in(path);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+TEST(DdsConfig, FindsTheShippedLoopbackConfig) {
+  const std::string path = FindLoopbackConfig();
+  ASSERT_FALSE(path.empty());
+  EXPECT_NE(path.find("deploy/cyclonedds/loopback.xml"), std::string::npos);
+}
+
+TEST(DdsConfig, LoopbackConfigBindsOnlyToLoopback) {
+  const std::string xml = ReadFile(FindLoopbackConfig());
+  EXPECT_NE(xml.find("<NetworkInterface address=\"127.0.0.1\""), std::string::npos);
+  EXPECT_NE(xml.find("<AllowMulticast>false</AllowMulticast>"), std::string::npos);
+  EXPECT_NE(xml.find("<Peer address=\"127.0.0.1\"/>"), std::string::npos);
+  EXPECT_NE(xml.find("<LeaseDuration>2 s</LeaseDuration>"), std::string::npos);
+  // Room for 32 processes at least.
+  const auto at = xml.find("<MaxAutoParticipantIndex>");
+  ASSERT_NE(at, std::string::npos);
+  EXPECT_GE(std::stoi(xml.substr(at + std::string("<MaxAutoParticipantIndex>").size())), 32);
+}
+
+TEST(DdsConfig, KeepsAnExplicitUri) {
+  setenv("CYCLONEDDS_URI", "file:///somewhere/else.xml", 1);
+  EXPECT_EQ(UseLoopbackConfigByDefault(), "file:///somewhere/else.xml");
+}
+
+TEST(DdsConfig, SetsTheLoopbackConfigWhenUnset) {
+  unsetenv("CYCLONEDDS_URI");
+  const std::string uri = UseLoopbackConfigByDefault();
+  EXPECT_EQ(uri, "file://" + FindLoopbackConfig());
+  ASSERT_NE(std::getenv("CYCLONEDDS_URI"), nullptr);
+  EXPECT_EQ(std::string(std::getenv("CYCLONEDDS_URI")), uri);
+}
+
+}  // namespace
+}  // namespace ramone::wire
