@@ -1,1 +1,4 @@
 # coordinator/ targets
+add_library(ramone_coordinator_eval STATIC local_evaluator.cc)
+target_link_libraries(ramone_coordinator_eval PUBLIC ramone_proto Threads::Threads)
+ramone_warnings(ramone_coordinator_eval)
