@@ -1,0 +1,157 @@
+#include "worker/worker_service.h"
+
+#include <spdlog/spdlog.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <limits>
+#include <stdexcept>
+
+namespace ramone::worker {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+constexpr dds_attach_t kTasksTag = 1;
+
+}  // namespace
+
+WorkerService::WorkerService(const wire::Participant& participant, WorkerOptions options,
+                             pb::BackendKind backend_kind, const BackendFactory& make_backend)
+    : options_(std::move(options)),
+      backend_kind_(backend_kind),
+      tasks_(participant, wire::Channel::kTask,
+             wire::WorkerPartition(options_.job_id, options_.worker_id)),
+      results_(participant, wire::Channel::kResult, wire::JobPartition(options_.job_id)),
+      status_(participant, wire::Channel::kWorkerStatus, wire::JobPartition(options_.job_id)),
+      waitset_(participant) {
+  if (options_.slots < 1 || options_.slots > 256) {
+    throw std::invalid_argument("slots: must be 1..256, got " + std::to_string(options_.slots));
+  }
+  waitset_.Attach(tasks_.condition(), kTasksTag);
+  for (uint32_t i = 0; i < options_.slots; ++i) backends_.push_back(make_backend());
+  for (auto& b : backends_) slots_.emplace_back([this, p = b.get()] { SlotLoop(p); });
+}
+
+WorkerService::~WorkerService() { StopSlots(); }
+
+void WorkerService::StopSlots() {
+  {
+    std::lock_guard<std::mutex> lock(mu_);
+    stopping_ = true;
+  }
+  cv_.notify_all();
+  for (std::thread& t : slots_) {
+    if (t.joinable()) t.join();
+  }
+}
+
+void WorkerService::Run() {
+  spdlog::info("worker {}: job {}, {} slot(s), waiting for a coordinator", options_.worker_id,
+               options_.job_id, options_.slots);
+  auto next_heartbeat = Clock::now();
+  while (!waitset_.shutdown_requested()) {
+    const auto wait = std::max(next_heartbeat - Clock::now(), Clock::duration::zero());
+    waitset_.Wait(std::chrono::duration_cast<std::chrono::nanoseconds>(wait).count());
+    HandleTasks();
+    if (Clock::now() >= next_heartbeat) {
+      SendHeartbeat();
+      next_heartbeat = Clock::now() + std::chrono::milliseconds(wire::kHeartbeatPeriodMs);
+    }
+  }
+  StopSlots();
+  status_.Dispose(options_.worker_id);
+  spdlog::info("worker {}: shut down after {} result(s), {} task(s) dropped", options_.worker_id,
+               done_.load(), dropped_.load());
+}
+
+void WorkerService::HandleTasks() {
+  std::vector<wire::Received<pb::Task>> got = tasks_.Take<pb::Task>();
+  if (got.empty()) return;
+  std::lock_guard<std::mutex> lock(mu_);
+  for (auto& r : got) {
+    if (!r.has_data) continue;
+    const char* why = nullptr;
+    if (!r.parsed) {
+      why = "malformed body";
+    } else if (r.job_id != options_.job_id || r.body.job_id() != options_.job_id) {
+      why = "another job";
+    } else if (r.worker_id != options_.worker_id || r.body.worker_id() != options_.worker_id) {
+      why = "another worker";
+    } else if (r.body.task_id() != r.task_id) {
+      why = "task id of envelope and body differ";
+    }
+    if (why != nullptr) {
+      ++dropped_;
+      spdlog::warn("worker {}: dropped a task from the wire ({}; envelope worker '{}' task {})",
+                   options_.worker_id, why, r.worker_id, r.task_id);
+      continue;
+    }
+    queue_.push_back(std::move(r.body));
+  }
+  cv_.notify_all();
+}
+
+void WorkerService::SendHeartbeat() {
+  // Announce only once a coordinator reads results, so that no result is sent into the void.
+  if (results_.MatchedReaders() == 0) return;
+  if (!announced_) {
+    spdlog::info("worker {}: coordinator found, announcing", options_.worker_id);
+    announced_ = true;
+  }
+  pb::WorkerStatus s;
+  s.set_worker_id(options_.worker_id);
+  s.set_job_id(options_.job_id);
+  s.set_backend(backend_kind_);
+  s.set_slots(options_.slots);
+  {
+    std::lock_guard<std::mutex> lock(mu_);
+    const uint64_t taken = busy_ + queue_.size();
+    s.set_free_slots(taken >= options_.slots ? 0 : options_.slots - static_cast<uint32_t>(taken));
+  }
+  s.set_version(options_.version);
+  s.set_host(options_.host);
+  s.set_pid(static_cast<uint32_t>(getpid()));
+  s.set_tasks_done(done_);
+  s.set_tasks_dropped(dropped_);
+  status_.Send(options_.worker_id, 0, options_.job_id, s);
+}
+
+void WorkerService::SlotLoop(Backend* backend) {
+  for (;;) {
+    pb::Task task;
+    {
+      std::unique_lock<std::mutex> lock(mu_);
+      cv_.wait(lock, [this] { return stopping_ || !queue_.empty(); });
+      if (stopping_) return;
+      task = std::move(queue_.front());
+      queue_.pop_front();
+      ++busy_;
+    }
+    const auto t0 = Clock::now();
+    pb::Result result;
+    try {
+      result = backend->Evaluate(task);
+    } catch (const std::exception& e) {
+      result.Clear();
+      result.set_cost(std::numeric_limits<double>::infinity());
+      result.set_error(std::string("backend threw: ") + e.what());
+    }
+    result.set_task_id(task.task_id());
+    result.set_job_id(options_.job_id);
+    result.set_worker_id(options_.worker_id);
+    result.set_wall_time(std::chrono::duration<double>(Clock::now() - t0).count());
+    try {
+      results_.Send(options_.worker_id, task.task_id(), options_.job_id, result);
+      ++done_;
+    } catch (const std::exception& e) {
+      // The coordinator assigns the task again when no result comes.
+      spdlog::error("worker {}: result of task {} not sent: {}", options_.worker_id, task.task_id(),
+                    e.what());
+    }
+    std::lock_guard<std::mutex> lock(mu_);
+    --busy_;
+  }
+}
+
+}  // namespace ramone::worker

@@ -1,0 +1,85 @@
+#pragma once
+
+#include <atomic>
+#include <condition_variable>
+#include <cstdint>
+#include <deque>
+#include <functional>
+#include <memory>
+#include <mutex>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "proto/dds_channel.h"
+#include "proto/dds_participant.h"
+#include "proto/dds_waitset.h"
+#include "proto/ramone.pb.h"
+#include "worker/backend.h"
+
+namespace ramone::worker {
+
+struct WorkerOptions {
+  std::string job_id = "sweep";  // partition "ramone/<job>"; tasks in "ramone/<job>/<worker>"
+  std::string worker_id;         // unique on the domain; [A-Za-z0-9_.:-], 1..64 characters
+  uint32_t slots = 1;            // evaluation threads, one backend each
+  std::string version;
+  std::string host;
+};
+
+// Makes one backend per slot.
+using BackendFactory = std::function<std::unique_ptr<Backend>()>;
+
+// The worker's side of the wire. Run() takes the tasks addressed to this worker
+// (Task topic, partition of this worker), evaluates them in arrival order on
+// `slots` threads, each with its own backend, and writes every Result to the job
+// partition. It heartbeats a WorkerStatus every kHeartbeatPeriodMs once a
+// coordinator's result reader is matched. A task whose envelope or body names
+// another job or worker, or whose body does not parse, is dropped, logged and
+// counted (WorkerStatus::tasks_dropped). A backend that throws gives a Result
+// with `error` set and cost +inf, never a dead worker.
+//
+// Shutdown() (any thread) ends Run(): running evaluations finish and are sent,
+// queued ones are abandoned (the coordinator assigns them again), the status
+// instance is disposed so the coordinator sees the worker leave at once.
+// Throws std::invalid_argument for bad options, DdsError when DDS fails.
+class WorkerService {
+ public:
+  WorkerService(const wire::Participant& participant, WorkerOptions options,
+                pb::BackendKind backend_kind, const BackendFactory& make_backend);
+  ~WorkerService();
+  WorkerService(const WorkerService&) = delete;
+  WorkerService& operator=(const WorkerService&) = delete;
+
+  void Run();
+  void Shutdown() { waitset_.Shutdown(); }
+
+  uint64_t tasks_done() const { return done_; }
+  uint64_t tasks_dropped() const { return dropped_; }
+
+ private:
+  void HandleTasks();
+  void SendHeartbeat();
+  void SlotLoop(Backend* backend);
+  void StopSlots();
+
+  const WorkerOptions options_;
+  const pb::BackendKind backend_kind_;
+  wire::EnvelopeReader tasks_;
+  wire::EnvelopeWriter results_;
+  wire::EnvelopeWriter status_;
+  wire::Waitset waitset_;
+
+  std::vector<std::unique_ptr<Backend>> backends_;
+  std::vector<std::thread> slots_;
+  std::mutex mu_;
+  std::condition_variable cv_;
+  std::deque<pb::Task> queue_;
+  bool stopping_ = false;
+  uint32_t busy_ = 0;
+  std::atomic<uint64_t> done_{0};
+  std::atomic<uint64_t> dropped_{0};
+  bool announced_ = false;
+};
+
+}  // namespace ramone::worker
