@@ -56,7 +56,9 @@ void WorkerService::Run() {
     HandleTasks();
     if (Clock::now() >= next_heartbeat) {
       SendHeartbeat();
-      next_heartbeat = Clock::now() + std::chrono::milliseconds(wire::kHeartbeatPeriodMs);
+      // Until a coordinator is found, look for one more often than the heartbeat period.
+      const auto period = std::chrono::milliseconds(announced_ ? wire::kHeartbeatPeriodMs : 20);
+      next_heartbeat = Clock::now() + period;
     }
   }
   StopSlots();

@@ -1,0 +1,135 @@
+#pragma once
+
+#include <chrono>
+#include <cstdint>
+#include <map>
+#include <memory>
+#include <optional>
+#include <string>
+#include <unordered_map>
+#include <vector>
+
+#include "coordinator/evaluator.h"
+#include "proto/dds_channel.h"
+#include "proto/dds_participant.h"
+#include "proto/dds_waitset.h"
+#include "proto/ramone.pb.h"
+
+namespace ramone::coordinator {
+
+struct DdsEvaluatorOptions {
+  uint32_t domain_id = 0;
+  std::string job_id = "sweep";    // partitions "ramone/<job>" and "ramone/<job>/<worker>"
+  uint32_t min_workers = 1;        // the first batch waits until this many workers are live
+  double startup_timeout_s = 120;  // ... for at most this long, then throws
+  double task_timeout_s = 30;      // an assignment not answered within this is made again
+  double worker_timeout_s = 2;     // a worker silent (no heartbeat) this long is dead
+  uint32_t tasks_per_slot = 2;     // in flight per worker: slots * this (queued at the worker)
+  uint32_t max_attempts = 8;       // a task assigned this often without an answer throws
+};
+
+// Counts of everything unusual the evaluator saw; all are logged as they happen.
+struct DdsEvaluatorStats {
+  uint64_t results = 0;       // results accepted (one per task)
+  uint64_t malformed = 0;     // bodies that do not parse, or envelope and body disagree
+  uint64_t unknown = 0;       // results for tasks that were never assigned (to that worker)
+  uint64_t duplicates = 0;    // late or repeated results of tasks already answered
+  uint64_t foreign = 0;       // samples naming another job (in this job's partition)
+  uint64_t reassigned = 0;    // assignments made again (worker died, hung, or deadline)
+  uint64_t workers_lost = 0;  // workers declared dead or that left
+};
+
+// Evaluator over DDS: farms tasks out to ramone-worker processes of the same job
+// and domain (ramone/proto/dds_*.h for the wire).
+//
+// Assignment: a worker is usable when its heartbeats are fresh (worker_timeout_s),
+// its backend can evaluate the task's objective (sim or robot for episodes,
+// analytic for test functions) and the worker's task reader is matched to the
+// writer of its partition (so nothing is sent before it can be received). Each
+// task goes to the usable worker with the most free capacity (slots *
+// tasks_per_slot minus tasks in flight) under a fresh wire task id and a
+// deadline of task_timeout_s. An assignment is made again when its worker dies
+// (disposed status, or no heartbeat for worker_timeout_s: killed or stopped
+// processes) or its deadline passes; a worker that missed a deadline gets no
+// new task until it answers again. The first result for a task wins; every
+// later one is a duplicate and dropped. Results are returned in task order with
+// the caller's task ids, so the outcome is independent of how many workers took
+// part and of the order results arrived in.
+//
+// Never fatal: malformed bodies, unknown tasks, duplicates and other jobs' samples
+// are counted (stats()) and logged. Throws std::runtime_error when min_workers do
+// not come within startup_timeout_s, when a task reaches max_attempts, or when
+// RequestStop() was called; DdsError when DDS fails; std::invalid_argument for
+// bad options.
+class DdsEvaluator final : public Evaluator {
+ public:
+  explicit DdsEvaluator(const DdsEvaluatorOptions& options);
+  ~DdsEvaluator() override;
+  DdsEvaluator(const DdsEvaluator&) = delete;
+  DdsEvaluator& operator=(const DdsEvaluator&) = delete;
+
+  std::vector<pb::Result> EvaluateBatch(const std::vector<pb::Task>& tasks) override;
+
+  // Blocks until `n` workers are live, throwing after `timeout_s`.
+  void WaitForWorkers(uint32_t n, double timeout_s);
+  // Makes a running or later EvaluateBatch throw. Thread-safe.
+  void RequestStop() { waitset_.Shutdown(); }
+
+  uint32_t live_workers() const;
+  const DdsEvaluatorStats& stats() const { return stats_; }
+  // One line for the progress log: live workers and every non-zero count.
+  std::string Summary() const;
+
+ private:
+  using Clock = std::chrono::steady_clock;
+
+  struct Worker {
+    pb::WorkerStatus status;
+    Clock::time_point last_seen;
+    bool alive = false;
+    uint32_t in_flight = 0;
+    bool stalled = false;  // missed a deadline; gets no new task until it answers again
+    std::unique_ptr<wire::EnvelopeWriter> tasks;  // kept when the worker dies (no linger)
+  };
+  struct Attempt {
+    size_t index = 0;
+    std::string worker_id;
+    Clock::time_point deadline;
+    bool live = true;  // false once answered, given up (re-assigned) or its worker died
+  };
+  struct Batch {
+    const std::vector<pb::Task>* tasks = nullptr;
+    std::vector<std::optional<pb::Result>> results;
+    std::vector<uint32_t> attempts;  // per task
+    std::vector<size_t> pending;     // task indices waiting for a worker, in order
+    size_t done = 0;
+  };
+
+  void Poll(Batch* batch);
+  void HandleStatus(Batch* batch);
+  void HandleResults(Batch* batch);
+  void ExpireWorkers(Batch* batch);
+  void ExpireDeadlines(Batch* batch);
+  void Dispatch(Batch* batch);
+  void LoseWorker(const std::string& id, const char* why, Batch* batch);
+  void Requeue(Attempt* attempt, Batch* batch);
+  bool Usable(Worker& w, pb::Objective objective) const;
+
+  DdsEvaluatorOptions options_;
+  wire::Participant participant_;
+  wire::EnvelopeReader status_;
+  wire::EnvelopeReader results_;
+  wire::Waitset waitset_;
+  std::map<std::string, Worker> workers_;
+  std::unordered_map<uint64_t, Attempt> attempts_;  // wire task id -> attempt, this batch
+  uint64_t session_base_ = 0;                       // wire ids of this process: base + n
+  uint64_t next_wire_id_ = 0;
+  uint64_t batch_first_wire_id_ = 0;
+  DdsEvaluatorStats stats_;
+  bool waited_for_workers_ = false;
+};
+
+// Whether a worker with this backend can evaluate this objective.
+bool BackendServes(pb::BackendKind backend, pb::Objective objective);
+
+}  // namespace ramone::coordinator

@@ -1,0 +1,256 @@
+#include "coordinator/dds_evaluator.h"
+
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <chrono>
+#include <thread>
+
+#include "tests/proto/test_domain.h"
+#include "worker/analytic_backend.h"
+#include "worker/worker_service.h"
+
+namespace ramone::coordinator {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+// Sphere, slowly: gives the tests time to kill or stop a worker mid-batch.
+class SlowBackend final : public worker::Backend {
+ public:
+  explicit SlowBackend(int ms) : ms_(ms) {}
+  pb::BackendKind kind() const override { return pb::BACKEND_ANALYTIC; }
+  pb::Result Evaluate(const pb::Task& task) override {
+    std::this_thread::sleep_for(std::chrono::milliseconds(ms_));
+    return inner_.Evaluate(task);
+  }
+
+ private:
+  int ms_;
+  worker::AnalyticBackend inner_;
+};
+
+// A real WorkerService in a thread, with a participant of its own.
+class LocalWorker {
+ public:
+  LocalWorker(const std::string& job, const std::string& id, int ms_per_task = 0,
+              uint32_t slots = 1)
+      : participant_(wire::testing::TestDomain()),
+        service_(participant_, Options(job, id, slots), pb::BACKEND_ANALYTIC,
+                 [ms_per_task]() -> std::unique_ptr<worker::Backend> {
+                   if (ms_per_task == 0) return std::make_unique<worker::AnalyticBackend>();
+                   return std::make_unique<SlowBackend>(ms_per_task);
+                 }),
+        thread_([this] { service_.Run(); }) {}
+  ~LocalWorker() { Stop(); }
+  void Stop() {
+    service_.Shutdown();
+    if (thread_.joinable()) thread_.join();
+  }
+  uint64_t done() const { return service_.tasks_done(); }
+
+ private:
+  static worker::WorkerOptions Options(const std::string& job, const std::string& id,
+                                       uint32_t slots) {
+    worker::WorkerOptions o;
+    o.job_id = job;
+    o.worker_id = id;
+    o.slots = slots;
+    return o;
+  }
+  wire::Participant participant_;
+  worker::WorkerService service_;
+  std::thread thread_;
+};
+
+// Heartbeats like a worker (with the given backend) but never answers a task.
+class BlackHole {
+ public:
+  BlackHole(const std::string& job, const std::string& id, pb::BackendKind backend)
+      : participant_(wire::testing::TestDomain()),
+        status_(participant_, wire::Channel::kWorkerStatus, wire::JobPartition(job)),
+        tasks_(participant_, wire::Channel::kTask, wire::WorkerPartition(job, id)),
+        thread_([this, job, id, backend] {
+          pb::WorkerStatus s;
+          s.set_worker_id(id);
+          s.set_job_id(job);
+          s.set_backend(backend);
+          s.set_slots(1);
+          while (!stop_) {
+            status_.Send(id, 0, job, s);
+            received_ += tasks_.TakeRaw().size();
+            std::this_thread::sleep_for(std::chrono::milliseconds(100));
+          }
+        }) {}
+  ~BlackHole() {
+    stop_ = true;
+    thread_.join();
+  }
+  size_t received() const { return received_; }
+
+ private:
+  wire::Participant participant_;
+  wire::EnvelopeWriter status_;
+  wire::EnvelopeReader tasks_;
+  std::atomic<bool> stop_{false};
+  std::atomic<size_t> received_{0};
+  std::thread thread_;
+};
+
+DdsEvaluatorOptions Options(const std::string& job, uint32_t min_workers) {
+  DdsEvaluatorOptions o;
+  o.domain_id = wire::testing::TestDomain();
+  o.job_id = job;
+  o.min_workers = min_workers;
+  o.startup_timeout_s = 10;
+  return o;
+}
+
+std::vector<pb::Task> SphereTasks(int n, uint64_t first_id = 1000) {
+  std::vector<pb::Task> tasks;
+  for (int i = 0; i < n; ++i) {
+    pb::Task t;
+    t.set_task_id(first_id + static_cast<uint64_t>(i));
+    t.set_objective(pb::OBJECTIVE_SPHERE);
+    t.add_x(i);
+    t.add_x(0.5);
+    tasks.push_back(t);
+  }
+  return tasks;
+}
+
+void ExpectSphereResults(const std::vector<pb::Task>& tasks,
+                         const std::vector<pb::Result>& results) {
+  ASSERT_EQ(results.size(), tasks.size());
+  for (size_t i = 0; i < tasks.size(); ++i) {
+    EXPECT_EQ(results[i].task_id(), tasks[i].task_id());
+    EXPECT_EQ(results[i].cost(), tasks[i].x(0) * tasks[i].x(0) + 0.25) << "task " << i;
+    EXPECT_TRUE(results[i].error().empty());
+  }
+}
+
+TEST(DdsEvaluator, BatchesComeBackInTaskOrderFromTwoWorkers) {
+  LocalWorker a("order", "a"), b("order", "b");
+  DdsEvaluator eval(Options("order", 2));
+  for (int round = 0; round < 3; ++round) {
+    const auto tasks = SphereTasks(40, 1000 + 100 * round);
+    ExpectSphereResults(tasks, eval.EvaluateBatch(tasks));
+  }
+  EXPECT_EQ(eval.live_workers(), 2u);
+  EXPECT_EQ(eval.stats().results, 120u);
+  EXPECT_GT(a.done(), 0u);
+  EXPECT_GT(b.done(), 0u);
+  EXPECT_EQ(eval.stats().malformed + eval.stats().unknown + eval.stats().reassigned, 0u);
+}
+
+TEST(DdsEvaluator, NoWorkersMeansATimeoutNamingTheJob) {
+  DdsEvaluatorOptions o = Options("lonely", 1);
+  o.startup_timeout_s = 0.3;
+  DdsEvaluator eval(o);
+  try {
+    eval.EvaluateBatch(SphereTasks(1));
+    FAIL();
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("lonely"), std::string::npos);
+  }
+}
+
+TEST(DdsEvaluator, AWorkerThatLeavesMidBatchHasItsTasksAssignedAgain) {
+  auto quitter = std::make_unique<LocalWorker>("leave", "quitter", 20);
+  LocalWorker stayer("leave", "stayer", 20);
+  DdsEvaluator eval(Options("leave", 2));
+  eval.WaitForWorkers(2, 10);
+  const auto tasks = SphereTasks(30);
+  std::thread killer([&] {
+    const auto until = Clock::now() + std::chrono::seconds(5);
+    while (quitter->done() < 2 && Clock::now() < until) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(1));
+    }
+    quitter->Stop();
+  });
+  std::vector<pb::Result> results;
+  EXPECT_NO_THROW(results = eval.EvaluateBatch(tasks));
+  killer.join();
+  ExpectSphereResults(tasks, results);
+  EXPECT_GE(eval.stats().workers_lost, 1u);
+  EXPECT_GE(eval.stats().reassigned, 1u);
+  EXPECT_EQ(eval.live_workers(), 1u);
+}
+
+TEST(DdsEvaluator, AWorkerThatNeverAnswersIsWorkedAroundByTheDeadline) {
+  BlackHole hole("hole", "hole", pb::BACKEND_ANALYTIC);
+  DdsEvaluatorOptions o = Options("hole", 1);
+  o.task_timeout_s = 0.3;
+  DdsEvaluator eval(o);
+  eval.WaitForWorkers(1, 10);  // the black hole first, so it certainly gets tasks
+  LocalWorker real("hole", "real");
+  const auto tasks = SphereTasks(10);
+  ExpectSphereResults(tasks, eval.EvaluateBatch(tasks));
+  EXPECT_GE(eval.stats().reassigned, 1u);
+  EXPECT_GE(hole.received(), 1u);
+}
+
+TEST(DdsEvaluator, TasksGoOnlyToWorkersWhoseBackendServesTheObjective) {
+  BlackHole sim("route", "sim", pb::BACKEND_SIM);
+  LocalWorker analytic("route", "analytic");
+  DdsEvaluator eval(Options("route", 2));
+  const auto tasks = SphereTasks(20);
+  ExpectSphereResults(tasks, eval.EvaluateBatch(tasks));
+  EXPECT_EQ(sim.received(), 0u);
+  EXPECT_EQ(eval.stats().reassigned, 0u);
+}
+
+TEST(DdsEvaluator, GarbageUnknownAndForeignResultsAreCountedAndIgnored) {
+  LocalWorker w("noise", "w", 5);
+  DdsEvaluator eval(Options("noise", 1));
+  wire::Participant rogue_p(wire::testing::TestDomain());
+  wire::EnvelopeWriter rogue(rogue_p, wire::Channel::kResult, wire::JobPartition("noise"));
+  std::atomic<bool> stop{false};
+  std::thread noise([&] {
+    uint64_t n = 0;
+    while (!stop) {
+      rogue.SendBytes("w", 77, "noise", "\x08\x96\x01garbage\xff\xff");  // malformed
+      pb::Result fake;
+      fake.set_task_id(123456789 + n);
+      fake.set_job_id("noise");
+      fake.set_worker_id("w");
+      fake.set_cost(-1e9);
+      rogue.Send("w", fake.task_id(), "noise", fake);  // unknown task, cheating cost
+      fake.set_job_id("other");
+      rogue.Send("w", fake.task_id(), "other", fake);  // another job
+      ++n;
+      std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    }
+  });
+  const auto tasks = SphereTasks(20);
+  const auto results = eval.EvaluateBatch(tasks);
+  stop = true;
+  noise.join();
+  ExpectSphereResults(tasks, results);
+  EXPECT_GE(eval.stats().malformed, 1u);
+  EXPECT_GE(eval.stats().unknown, 1u);
+  EXPECT_GE(eval.stats().foreign, 1u);
+  EXPECT_NE(eval.Summary().find("malformed"), std::string::npos);
+}
+
+TEST(DdsEvaluator, RequestStopEndsAWaitingBatch) {
+  BlackHole hole("stop", "hole", pb::BACKEND_ANALYTIC);
+  DdsEvaluator eval(Options("stop", 1));
+  std::thread stopper([&] {
+    std::this_thread::sleep_for(std::chrono::milliseconds(300));
+    eval.RequestStop();
+  });
+  EXPECT_THROW(eval.EvaluateBatch(SphereTasks(3)), std::runtime_error);
+  stopper.join();
+}
+
+TEST(DdsEvaluator, BackendServes) {
+  EXPECT_TRUE(BackendServes(pb::BACKEND_SIM, pb::OBJECTIVE_EPISODE));
+  EXPECT_TRUE(BackendServes(pb::BACKEND_ROBOT, pb::OBJECTIVE_EPISODE));
+  EXPECT_FALSE(BackendServes(pb::BACKEND_ANALYTIC, pb::OBJECTIVE_EPISODE));
+  EXPECT_TRUE(BackendServes(pb::BACKEND_ANALYTIC, pb::OBJECTIVE_RASTRIGIN));
+  EXPECT_FALSE(BackendServes(pb::BACKEND_SIM, pb::OBJECTIVE_SPHERE));
+}
+
+}  // namespace
+}  // namespace ramone::coordinator
