@@ -12,3 +12,14 @@ ramone_warnings(dds_evaluator_test)
 add_test(NAME coordinator.dds_evaluator_test COMMAND dds_evaluator_test)
 set_tests_properties(coordinator.dds_evaluator_test PROPERTIES
   ENVIRONMENT "CYCLONEDDS_URI=${RAMONE_TEST_DDS_URI};RAMONE_TEST_DOMAIN=16" TIMEOUT 120)
+
+# Spawning real ramone-worker processes (domain 17).
+add_executable(worker_spawner_test worker_spawner_test.cc)
+target_link_libraries(worker_spawner_test PRIVATE ramone_coordinator_dds GTest::gtest_main)
+target_compile_definitions(worker_spawner_test PRIVATE
+  RAMONE_WORKER_BINARY="$<TARGET_FILE:ramone-worker>")
+add_dependencies(worker_spawner_test ramone-worker)
+ramone_warnings(worker_spawner_test)
+add_test(NAME coordinator.worker_spawner_test COMMAND worker_spawner_test)
+set_tests_properties(coordinator.worker_spawner_test PROPERTIES
+  ENVIRONMENT "CYCLONEDDS_URI=${RAMONE_TEST_DDS_URI};RAMONE_TEST_DOMAIN=17" TIMEOUT 60)
