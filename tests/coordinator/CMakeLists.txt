@@ -1,5 +1,7 @@
-add_executable(local_evaluator_test local_evaluator_test.cc)
-target_link_libraries(local_evaluator_test PRIVATE ramone_coordinator_eval ramone_worker_analytic
-                      GTest::gtest_main)
-ramone_warnings(local_evaluator_test)
-gtest_discover_tests(local_evaluator_test)
+foreach(unit local_evaluator rng cmaes stop_criteria)
+  add_executable(${unit}_test ${unit}_test.cc)
+  target_link_libraries(${unit}_test PRIVATE ramone_coordinator_eval ramone_cmaes
+                        ramone_worker_analytic GTest::gtest_main)
+  ramone_warnings(${unit}_test)
+  gtest_discover_tests(${unit}_test)
+endforeach()

@@ -1,0 +1,57 @@
+#include "coordinator/rng.h"
+
+#include <cmath>
+
+namespace ramone::coordinator {
+namespace {
+
+std::uint64_t SplitMix64(std::uint64_t* x) {
+  std::uint64_t z = (*x += 0x9e3779b97f4a7c15ULL);
+  z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;
+  z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
+  return z ^ (z >> 31);
+}
+
+std::uint64_t Rotl(std::uint64_t x, int k) { return (x << k) | (x >> (64 - k)); }
+
+}  // namespace
+
+Rng::Rng(std::uint64_t seed) {
+  std::uint64_t x = seed;
+  for (auto& word : state_.s) word = SplitMix64(&x);
+}
+
+std::uint64_t Rng::Next() {
+  auto& s = state_.s;
+  const std::uint64_t result = Rotl(s[1] * 5, 7) * 9;
+  const std::uint64_t t = s[1] << 17;
+  s[2] ^= s[0];
+  s[3] ^= s[1];
+  s[1] ^= s[2];
+  s[0] ^= s[3];
+  s[2] ^= t;
+  s[3] = Rotl(s[3], 45);
+  return result;
+}
+
+double Rng::Uniform() { return static_cast<double>(Next() >> 11) * 0x1.0p-53; }
+
+double Rng::Normal() {
+  if (state_.has_spare) {
+    state_.has_spare = false;
+    return state_.spare;
+  }
+  // Polar method: draw a point in the unit disc, map it to two deviates.
+  double u = 0.0, v = 0.0, s = 0.0;
+  do {
+    u = 2.0 * Uniform() - 1.0;
+    v = 2.0 * Uniform() - 1.0;
+    s = u * u + v * v;
+  } while (s >= 1.0 || s == 0.0);
+  const double factor = std::sqrt(-2.0 * std::log(s) / s);
+  state_.spare = v * factor;
+  state_.has_spare = true;
+  return u * factor;
+}
+
+}  // namespace ramone::coordinator
