@@ -3,9 +3,20 @@ add_library(ramone_coordinator_eval STATIC local_evaluator.cc)
 target_link_libraries(ramone_coordinator_eval PUBLIC ramone_proto Threads::Threads)
 ramone_warnings(ramone_coordinator_eval)
 
-add_library(ramone_cmaes STATIC rng.cc cmaes.cc stop_criteria.cc)
+# CMA-ES, stop criteria, search transform, job config and the sweep.
+add_library(ramone_cmaes STATIC rng.cc cmaes.cc stop_criteria.cc search_space.cc job_config.cc
+            sweep.cc)
 target_link_libraries(ramone_cmaes PUBLIC ramone_proto Eigen3::Eigen spdlog::spdlog)
 ramone_warnings(ramone_cmaes)
+
+add_library(ramone_coordinator_backends STATIC backend_factory.cc)
+target_link_libraries(ramone_coordinator_backends PUBLIC ramone_coordinator_eval ramone_cmaes
+                      ramone_worker_analytic)
+ramone_warnings(ramone_coordinator_backends)
+
+add_executable(ramone-coordinator main.cc)
+target_link_libraries(ramone-coordinator PRIVATE ramone_coordinator_backends CLI11::CLI11)
+ramone_warnings(ramone-coordinator)
 
 # The convergence benchmark (source in tests/bench).
 add_executable(ramone-cma-bench ${PROJECT_SOURCE_DIR}/tests/bench/cma_bench.cc)

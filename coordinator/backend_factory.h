@@ -1,0 +1,12 @@
+#pragma once
+
+#include "coordinator/local_evaluator.h"
+#include "proto/ramone.pb.h"
+
+namespace ramone::coordinator {
+
+// The in-process backend for a resolved job: AnalyticBackend for the analytic objectives,
+// SimBackend (one model per instance) for OBJECTIVE_EPISODE.
+LocalEvaluator::BackendFactory MakeBackendFactory(const pb::JobConfig& resolved);
+
+}  // namespace ramone::coordinator

@@ -1,0 +1,115 @@
+// ramone-coordinator: runs a job config's CMA-ES speed sweep and writes its results.
+//
+//   ramone-coordinator --config FILE --out DIR [--local-threads N] [--resume DIR]
+//
+// Exit codes: 0 done, 2 bad command line or config (the message names the field), 1 failure.
+#include <spdlog/sinks/stdout_color_sinks.h>
+#include <spdlog/spdlog.h>
+
+#include <CLI/CLI.hpp>
+#include <filesystem>
+#include <fstream>
+#include <memory>
+#include <optional>
+#include <string>
+#include <thread>
+
+#include "coordinator/backend_factory.h"
+#include "coordinator/job_config.h"
+#include "coordinator/local_evaluator.h"
+#include "coordinator/sweep.h"
+
+namespace {
+
+namespace fs = std::filesystem;
+using namespace ramone;
+
+constexpr int kBadInput = 2;
+
+struct Options {
+  std::string config;
+  std::string out;
+  std::string resume;
+  int local_threads = 0;  // 0: one per core
+  // Further evaluators (workers over DDS) add their options here and a branch in MakeEvaluator.
+};
+
+// The evaluator the options ask for. Throws coordinator::ConfigError for unusable options.
+std::unique_ptr<coordinator::Evaluator> MakeEvaluator(const Options& o, const pb::JobConfig& job) {
+  int threads = o.local_threads;
+  if (threads == 0) threads = std::max(1u, std::thread::hardware_concurrency());
+  spdlog::info("evaluator: {} local threads", threads);
+  return std::make_unique<coordinator::LocalEvaluator>(static_cast<std::size_t>(threads),
+                                                       coordinator::MakeBackendFactory(job));
+}
+
+coordinator::JobDefaults Defaults() { return {}; }
+
+int Run(const Options& o) {
+  pb::SweepCheckpoint checkpoint;
+  pb::JobConfig job;
+  fs::path out = o.out;
+  if (!o.resume.empty()) {
+    if (!out.empty() && fs::weakly_canonical(out) != fs::weakly_canonical(o.resume)) {
+      throw coordinator::ConfigError("--out: a resumed run writes into its --resume directory");
+    }
+    out = o.resume;
+    checkpoint = coordinator::Sweep::LoadCheckpoint(out);
+    job = checkpoint.config();
+    if (!o.config.empty()) {
+      const pb::JobConfig given =
+          coordinator::ResolveJobConfig(coordinator::LoadJobConfig(o.config), Defaults());
+      if (given.SerializeAsString() != job.SerializeAsString()) {
+        throw coordinator::ConfigError("--config: differs from the config of the run in --resume");
+      }
+    }
+    spdlog::info("resuming {} at stage {} of {}", out.string(), checkpoint.stage() + 1,
+                 job.speeds_size());
+  } else {
+    if (o.config.empty()) throw coordinator::ConfigError("--config is required (or --resume DIR)");
+    if (out.empty()) throw coordinator::ConfigError("--out is required");
+    job = coordinator::ResolveJobConfig(coordinator::LoadJobConfig(o.config), Defaults());
+    fs::create_directories(out);
+    std::ofstream(out / "config.textproto") << coordinator::ToTextproto(job);
+  }
+  auto evaluator = MakeEvaluator(o, job);
+  std::unique_ptr<coordinator::Sweep> sweep =
+      o.resume.empty() ? std::make_unique<coordinator::Sweep>(job, out, evaluator.get())
+                       : std::make_unique<coordinator::Sweep>(checkpoint, out, evaluator.get());
+  const pb::SweepCheckpoint done = sweep->Run();
+  for (const auto& d : done.done()) {
+    spdlog::info("speed {:.3g}: best cost {:.6g} after {} evaluations ({})", d.speed(),
+                 d.best().cost(), d.evaluations(), d.stop_name());
+  }
+  spdlog::info("results in {}", (out / "results.json").string());
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  spdlog::set_default_logger(spdlog::stderr_color_mt("ramone-coordinator"));
+  CLI::App app{"Runs a CMA-ES speed sweep of RAMone's walking controller gains."};
+  Options o;
+  app.add_option("--config", o.config, "job config (textproto, schema pb.JobConfig)");
+  app.add_option("--out", o.out, "output directory");
+  app.add_option("--resume", o.resume, "continue the run in this directory from its checkpoint");
+  app.add_option("--local-threads", o.local_threads,
+                 "in-process evaluation threads (0: one per core)")
+      ->check(CLI::Range(0, 1024));
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    const int rc = app.exit(e);
+    return rc == 0 ? 0 : kBadInput;
+  }
+  try {
+    return Run(o);
+  } catch (const coordinator::ConfigError& e) {
+    spdlog::error("{}", e.what());
+    return kBadInput;
+  } catch (const std::exception& e) {
+    spdlog::error("{}", e.what());
+    return 1;
+  }
+}

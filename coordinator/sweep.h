@@ -1,0 +1,55 @@
+#pragma once
+
+#include <cstdint>
+#include <filesystem>
+#include <string>
+
+#include "coordinator/evaluator.h"
+#include "proto/ramone.pb.h"
+
+namespace ramone::coordinator {
+
+// The paper's speed sweep ("Initialization of CMA"): one CMA-ES run per speed in the order of
+// config.speeds, stage k started from the best evaluated point of the finished stage whose speed
+// is nearest speeds[k] (ties: the one finished first), stage 0 from search.initial. With
+// evaluate_initial, search.initial (the hand-tuned gains) is also evaluated once at every speed.
+//
+// Every candidate is evaluated at its projection onto the search box (SearchSpace) through the
+// Evaluator; CMA-ES is told cost + bound penalty (+inf for a result with an error). A stage's
+// best is the evaluated point of lowest cost, with its full Result.
+//
+// Files in `out_dir`:
+//   evaluations.csv  one row per evaluation, appended as results arrive
+//   checkpoint.pb    SweepCheckpoint after every generation (written to a temporary, renamed)
+//   results.json     best per speed, written after every stage and at the end
+// A run from a checkpoint truncates evaluations.csv to the checkpoint's length and continues, so
+// a resumed run's files equal an uninterrupted run's. Throws std::runtime_error on I/O errors.
+class Sweep {
+ public:
+  // Starts a new run of a resolved config (ResolveJobConfig).
+  Sweep(const pb::JobConfig& resolved, std::filesystem::path out_dir, Evaluator* evaluator);
+  // Continues from a checkpoint.
+  Sweep(const pb::SweepCheckpoint& checkpoint, std::filesystem::path out_dir, Evaluator* evaluator);
+
+  // Runs the remaining stages; returns the final checkpoint (all stages done).
+  pb::SweepCheckpoint Run();
+
+  // Reads out_dir/checkpoint.pb; throws std::runtime_error when missing or unreadable.
+  static pb::SweepCheckpoint LoadCheckpoint(const std::filesystem::path& dir);
+
+ private:
+  void StartStage();
+  bool RunGeneration();  // true when the stage stopped
+  void WriteCheckpoint();
+  void WriteResults() const;
+  pb::Task MakeTask(const std::vector<double>& x);
+
+  pb::SweepCheckpoint state_;
+  std::filesystem::path out_dir_;
+  Evaluator* evaluator_;
+};
+
+// results.json for a checkpoint's finished stages (the keys in README).
+std::string ResultsJson(const pb::SweepCheckpoint& state);
+
+}  // namespace ramone::coordinator

@@ -1,0 +1,99 @@
+#include "coordinator/job_config.h"
+
+#include <gtest/gtest.h>
+
+namespace ramone::coordinator {
+namespace {
+
+JobDefaults Hand() {
+  JobDefaults d;
+  d.episode_initial = {0.1, 0.1, 120, 120};
+  d.episode.set_duration_s(7.0);
+  return d;
+}
+
+void ExpectError(const std::string& text, const std::string& field, const JobDefaults& d = Hand()) {
+  try {
+    ResolveJobConfig(ParseJobConfig(text, "job"), d);
+    FAIL() << "expected an error naming " << field;
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find(field), std::string::npos) << e.what();
+  }
+}
+
+TEST(JobConfigTest, EmptyEpisodeJobTakesThePapersDefaults) {
+  const pb::JobConfig r = ResolveJobConfig(ParseJobConfig("", "job"), Hand());
+  EXPECT_EQ(r.objective(), pb::OBJECTIVE_EPISODE);
+  EXPECT_EQ(r.seed(), 1u);
+  ASSERT_EQ(r.speeds_size(), 10);
+  const double order[] = {0.4, 0.3, 0.2, 0.1, 0.5, 0.6, 0.7, 0.8, 0.9, 1.0};
+  for (int i = 0; i < 10; ++i) EXPECT_EQ(r.speeds(i), order[i]);
+  ASSERT_EQ(r.search().initial_size(), 4);
+  EXPECT_EQ(r.search().initial(2), 120.0);
+  EXPECT_EQ(r.search().transform(), pb::TRANSFORM_LOG);
+  EXPECT_EQ(r.cmaes().lambda(), 8);  // 4 + floor(3 ln 4)
+  EXPECT_EQ(r.cmaes().mu(), 4);
+  EXPECT_DOUBLE_EQ(r.cmaes().sigma0(), 0.3);
+  EXPECT_EQ(r.stop().max_evaluations(), 16000);
+  EXPECT_TRUE(r.evaluate_initial());
+  EXPECT_DOUBLE_EQ(r.episode().duration_s(), 7.0);
+  // Resolving twice changes nothing: the written config reproduces the run.
+  EXPECT_EQ(ResolveJobConfig(r, Hand()).SerializeAsString(), r.SerializeAsString());
+  EXPECT_EQ(ParseJobConfig(ToTextproto(r), "dump").SerializeAsString(), r.SerializeAsString());
+}
+
+TEST(JobConfigTest, OverridesMergeAndStagesGetTheirOwnSeed) {
+  const pb::JobConfig r = ResolveJobConfig(ParseJobConfig(R"pb(
+                                                            speeds: [ 0.4, 0.3 ]
+                                                            cmaes { sigma0: 0.2 lambda: 12 }
+                                                            stop { max_evaluations: 500 }
+                                                            speed_overrides {
+                                                              speed: 0.3
+                                                              cmaes { sigma0: 0.1 }
+                                                              stop { max_evaluations: 100 }
+                                                            }
+                                                          )pb",
+                                                          "job"),
+                                           Hand());
+  const StageSettings a = StageFor(r, 0), b = StageFor(r, 1);
+  EXPECT_DOUBLE_EQ(a.sigma0, 0.2);
+  EXPECT_DOUBLE_EQ(b.sigma0, 0.1);
+  EXPECT_EQ(a.params.lambda, 12);
+  EXPECT_EQ(b.params.lambda, 12);
+  EXPECT_EQ(a.stop.max_evaluations, 500);
+  EXPECT_EQ(b.stop.max_evaluations, 100);
+  EXPECT_NE(a.seed, b.seed);
+  EXPECT_EQ(StageFor(r, 1).seed, b.seed);
+}
+
+TEST(JobConfigTest, BadConfigsNameTheField) {
+  ExpectError("speeds: [0.4, -0.1]", "speeds[1]");
+  ExpectError("speeds: [0.4, 0.4]", "speeds[1]");
+  ExpectError("speed_overrides { speed: 0.45 }", "speed_overrides[0].speed");
+  ExpectError("cmaes { sigma0: 0 }", "cmaes.sigma0");
+  ExpectError("cmaes { lambda: 1 }", "cmaes.lambda");
+  ExpectError("stop { max_evaluations: 0 }", "stop.max_evaluations");
+  ExpectError("speeds: [0.4] speed_overrides { speed: 0.4 stop { tol_fun: -1 } }",
+              "speed_overrides[0].stop.tol_fun");
+  ExpectError("search { lower: [0, 0.1, 1, 1] }", "search.lower[0]");
+  ExpectError("search { initial: [1, 1, 1] }", "search.");
+  ExpectError("objective: OBJECTIVE_SPHERE", "search.initial");
+  ExpectError("", "search.initial", JobDefaults{});
+  ExpectError("job_id: \"\"", "job_id");
+}
+
+TEST(JobConfigTest, SyntaxErrorsCarryLineAndColumn) {
+  try {
+    ParseJobConfig("seed: 1\nspeedz: [0.4]\n", "job.textproto");
+    FAIL();
+  } catch (const ConfigError& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find("job.textproto"), std::string::npos) << what;
+    EXPECT_NE(what.find("line 2"), std::string::npos) << what;
+    EXPECT_NE(what.find("speedz"), std::string::npos) << what;
+  }
+  EXPECT_THROW(LoadJobConfig("/nonexistent/job.textproto"), ConfigError);
+}
+
+}  // namespace
+}  // namespace ramone::coordinator

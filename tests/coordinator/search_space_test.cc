@@ -1,0 +1,84 @@
+#include "coordinator/search_space.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+namespace ramone::coordinator {
+namespace {
+
+pb::SearchSpace Box(pb::SearchTransform t) {
+  pb::SearchSpace c;
+  c.set_transform(t);
+  for (double v : {1.0, 10.0}) c.add_lower(v);
+  for (double v : {100.0, 1000.0}) c.add_upper(v);
+  for (double v : {10.0, 100.0}) c.add_initial(v);
+  return c;
+}
+
+TEST(SearchSpaceTest, LogRoundTripAndEqualRelativeSteps) {
+  SearchSpace s(Box(pb::TRANSFORM_LOG));
+  const Eigen::VectorXd x = s.ToSearch(s.initial());
+  EXPECT_NEAR(x[0], std::log(10.0), 1e-15);
+  EXPECT_NEAR(x[1], std::log(100.0), 1e-15);
+  const Eigen::VectorXd k = s.ToNatural(x);
+  EXPECT_NEAR(k[0], 10.0, 1e-12);
+  EXPECT_NEAR(k[1], 100.0, 1e-12);
+  // One unit step of 0.1 in both coordinates scales both gains by e^0.1.
+  const Eigen::VectorXd k2 = s.ToNatural(x.array() + 0.1);
+  EXPECT_NEAR(k2[0] / k[0], std::exp(0.1), 1e-12);
+  EXPECT_NEAR(k2[1] / k[1], std::exp(0.1), 1e-12);
+  EXPECT_EQ(s.Penalty(x), 0.0);
+}
+
+TEST(SearchSpaceTest, OutsideIsClippedAndPenalised) {
+  SearchSpace s(Box(pb::TRANSFORM_LOG));
+  Eigen::VectorXd x(2);
+  x << std::log(1000.0), std::log(1.0);  // above the first upper, below the second lower
+  const Eigen::VectorXd k = s.ToNatural(x);
+  EXPECT_DOUBLE_EQ(k[0], 100.0);
+  EXPECT_DOUBLE_EQ(k[1], 10.0);
+  const double d2 = std::pow(std::log(10.0), 2) * 2;
+  EXPECT_NEAR(s.Penalty(x), 1e4 * d2, 1e-6);
+}
+
+TEST(SearchSpaceTest, LinearTransform) {
+  SearchSpace s(Box(pb::TRANSFORM_LINEAR));
+  EXPECT_EQ(s.ToSearch(s.initial()), s.initial());
+  Eigen::VectorXd x(2);
+  x << 200.0, 50.0;
+  EXPECT_EQ(s.ToNatural(x)[0], 100.0);
+  EXPECT_EQ(s.ToNatural(x)[1], 50.0);
+  EXPECT_DOUBLE_EQ(s.Penalty(x), 1e4 * 100.0 * 100.0);
+}
+
+void ExpectFieldError(const pb::SearchSpace& c, const std::string& field) {
+  try {
+    SearchSpace s(c);
+    FAIL() << "expected an error naming " << field;
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find(field), std::string::npos) << e.what();
+  }
+}
+
+TEST(SearchSpaceTest, BadBoxesNameTheField) {
+  pb::SearchSpace c = Box(pb::TRANSFORM_LOG);
+  c.set_lower(0, 0.0);
+  ExpectFieldError(c, "search.lower[0]");
+  c = Box(pb::TRANSFORM_LOG);
+  c.set_upper(1, 5.0);
+  ExpectFieldError(c, "search.upper[1]");
+  c = Box(pb::TRANSFORM_LOG);
+  c.set_initial(1, 5000.0);
+  ExpectFieldError(c, "search.initial[1]");
+  c = Box(pb::TRANSFORM_LOG);
+  c.add_upper(3.0);
+  ExpectFieldError(c, "search.upper");
+  c = Box(pb::TRANSFORM_LOG);
+  c.set_bound_penalty(-1);
+  ExpectFieldError(c, "search.bound_penalty");
+  ExpectFieldError(pb::SearchSpace{}, "search.lower");
+}
+
+}  // namespace
+}  // namespace ramone::coordinator
