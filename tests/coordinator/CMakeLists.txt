@@ -1,8 +1,19 @@
-add_executable(local_evaluator_test local_evaluator_test.cc)
-target_link_libraries(local_evaluator_test PRIVATE ramone_coordinator_eval ramone_worker_analytic
-                      GTest::gtest_main)
-ramone_warnings(local_evaluator_test)
-gtest_discover_tests(local_evaluator_test)
+foreach(unit local_evaluator rng cmaes stop_criteria search_space job_config sweep)
+  add_executable(${unit}_test ${unit}_test.cc)
+  target_link_libraries(${unit}_test PRIVATE ramone_coordinator_eval ramone_cmaes
+                        ramone_worker_analytic GTest::gtest_main)
+  ramone_warnings(${unit}_test)
+  gtest_discover_tests(${unit}_test)
+endforeach()
+
+add_executable(coordinator_main_test coordinator_main_test.cc)
+target_link_libraries(coordinator_main_test PRIVATE GTest::gtest_main)
+target_compile_definitions(coordinator_main_test PRIVATE
+                           RAMONE_COORDINATOR_BIN="$<TARGET_FILE:ramone-coordinator>")
+add_dependencies(coordinator_main_test ramone-coordinator)
+ramone_warnings(coordinator_main_test)
+gtest_discover_tests(coordinator_main_test)
+
 
 # The DDS evaluator against in-process workers and fakes (domain 16).
 add_executable(dds_evaluator_test dds_evaluator_test.cc)
