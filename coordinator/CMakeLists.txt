@@ -15,7 +15,10 @@ target_link_libraries(ramone_coordinator_backends PUBLIC ramone_coordinator_eval
 ramone_warnings(ramone_coordinator_backends)
 
 add_executable(ramone-coordinator main.cc)
-target_link_libraries(ramone-coordinator PRIVATE ramone_coordinator_backends CLI11::CLI11)
+target_link_libraries(ramone-coordinator PRIVATE ramone_coordinator_backends ramone_coordinator_dds
+                                                 CLI11::CLI11)
+# --spawn-workers starts the ramone-worker next to this binary.
+add_dependencies(ramone-coordinator ramone-worker)
 ramone_warnings(ramone-coordinator)
 
 # The convergence benchmark (source in tests/bench).

@@ -133,6 +133,12 @@ std::vector<pb::Result> DdsEvaluator::EvaluateBatch(const std::vector<pb::Task>&
     auto it = workers_.find(a.worker_id);
     if (it != workers_.end() && it->second.in_flight > 0) --it->second.in_flight;
   }
+  const uint32_t live = live_workers();
+  if (live != logged_live_ || Clock::now() - last_progress_log_ > std::chrono::seconds(1)) {
+    spdlog::info("dds: progress: {}", Summary());
+    last_progress_log_ = Clock::now();
+    logged_live_ = live;
+  }
   std::vector<pb::Result> out;
   out.reserve(tasks.size());
   for (auto& r : batch.results) out.push_back(std::move(*r));
@@ -147,6 +153,7 @@ void DdsEvaluator::Poll(Batch* batch) {
   }
   const auto wait = std::max(wake - Clock::now(), Clock::duration::zero());
   waitset_.Wait(std::chrono::duration_cast<std::chrono::nanoseconds>(wait).count());
+  if (options_.watchdog) options_.watchdog();
   HandleStatus(batch);
   if (batch != nullptr) HandleResults(batch);
   ExpireWorkers(batch);

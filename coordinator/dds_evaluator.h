@@ -2,6 +2,7 @@
 
 #include <chrono>
 #include <cstdint>
+#include <functional>
 #include <map>
 #include <memory>
 #include <optional>
@@ -26,6 +27,9 @@ struct DdsEvaluatorOptions {
   double worker_timeout_s = 2;     // a worker silent (no heartbeat) this long is dead
   uint32_t tasks_per_slot = 2;     // in flight per worker: slots * this (queued at the worker)
   uint32_t max_attempts = 8;       // a task assigned this often without an answer throws
+  // Called at every poll (about every 100 ms while waiting); may throw to end the run
+  // (the coordinator uses it to notice that all of its spawned workers exited).
+  std::function<void()> watchdog;
 };
 
 // Counts of everything unusual the evaluator saw; all are logged as they happen.
@@ -55,6 +59,9 @@ struct DdsEvaluatorStats {
 // later one is a duplicate and dropped. Results are returned in task order with
 // the caller's task ids, so the outcome is independent of how many workers took
 // part and of the order results arrived in.
+//
+// Progress: a line "dds: progress: <Summary()>" at most once a second after a batch,
+// and at once when the number of live workers changes.
 //
 // Never fatal: malformed bodies, unknown tasks, duplicates and other jobs' samples
 // are counted (stats()) and logged. Throws std::runtime_error when min_workers do
@@ -127,6 +134,8 @@ class DdsEvaluator final : public Evaluator {
   uint64_t batch_first_wire_id_ = 0;
   DdsEvaluatorStats stats_;
   bool waited_for_workers_ = false;
+  Clock::time_point last_progress_log_{};
+  uint32_t logged_live_ = 0;
 };
 
 // Whether a worker with this backend can evaluate this objective.

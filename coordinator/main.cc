@@ -1,10 +1,16 @@
 // ramone-coordinator: runs a job config's CMA-ES speed sweep and writes its results.
 //
 //   ramone-coordinator --config FILE --out DIR [--local-threads N] [--resume DIR]
+//                      [--spawn-workers N] [--min-workers N] [--domain D] [--task-timeout S]
+//
+// Evaluates in-process (--local-threads) unless --spawn-workers or --min-workers asks for
+// workers over DDS; then deploy/cyclonedds/loopback.xml is the DDS config when CYCLONEDDS_URI
+// is unset.
 //
 // Exit codes: 0 done, 2 bad command line or config (the message names the field), 1 failure.
 #include <spdlog/sinks/stdout_color_sinks.h>
 #include <spdlog/spdlog.h>
+#include <unistd.h>
 
 #include <CLI/CLI.hpp>
 #include <filesystem>
@@ -15,9 +21,12 @@
 #include <thread>
 
 #include "coordinator/backend_factory.h"
+#include "coordinator/dds_evaluator.h"
 #include "coordinator/job_config.h"
 #include "coordinator/local_evaluator.h"
 #include "coordinator/sweep.h"
+#include "coordinator/worker_spawner.h"
+#include "proto/dds_config.h"
 
 namespace {
 
@@ -31,11 +40,56 @@ struct Options {
   std::string out;
   std::string resume;
   int local_threads = 0;  // 0: one per core
-  // Further evaluators (workers over DDS) add their options here and a branch in MakeEvaluator.
+  // Workers over DDS.
+  int spawn_workers = 0;     // local ramone-worker processes started (and stopped) here
+  int min_workers = 0;       // 0: --spawn-workers, or no DDS at all
+  int domain = 0;            // DDS domain id
+  double task_timeout = 30;  // s, an unanswered task is assigned again after this
+  bool UsesDds() const { return spawn_workers > 0 || min_workers > 0; }
 };
 
+// Workers over DDS; with --spawn-workers, started here and watched: the run fails when all of
+// them have exited.
+std::unique_ptr<coordinator::Evaluator> MakeDdsEvaluator(const Options& o, const pb::JobConfig& job,
+                                                         coordinator::WorkerSpawner* spawner) {
+  const std::string uri = wire::UseLoopbackConfigByDefault();
+  coordinator::DdsEvaluatorOptions d;
+  d.domain_id = static_cast<uint32_t>(o.domain);
+  d.job_id = job.job_id();
+  d.min_workers = static_cast<uint32_t>(o.min_workers > 0 ? o.min_workers : o.spawn_workers);
+  d.task_timeout_s = o.task_timeout;
+  try {
+    wire::ValidateId(d.job_id, "job_id");
+  } catch (const std::invalid_argument& e) {
+    throw coordinator::ConfigError(e.what());
+  }
+  if (o.spawn_workers > 0) {
+    const int spawned = o.spawn_workers;
+    d.watchdog = [spawner, spawned] {
+      for (const auto& [pid, code] : spawner->Reap()) {
+        spdlog::warn("spawned worker pid {} exited with code {}", pid, code);
+      }
+      if (spawner->pids().empty()) {
+        throw std::runtime_error("all " + std::to_string(spawned) + " spawned workers exited");
+      }
+    };
+  }
+  spdlog::info("evaluator: workers over DDS, domain {}, job {}, config {}", o.domain, d.job_id,
+               uri);
+  auto eval = std::make_unique<coordinator::DdsEvaluator>(d);
+  if (o.spawn_workers > 0) {
+    const char* backend = job.objective() == pb::OBJECTIVE_EPISODE ? "sim" : "analytic";
+    spawner->Spawn(o.spawn_workers, coordinator::WorkerBinaryNextToThisExecutable(),
+                   {"--backend", backend, "--domain", std::to_string(o.domain), "--job", d.job_id},
+                   "local-" + std::to_string(getpid()));
+  }
+  return eval;
+}
+
 // The evaluator the options ask for. Throws coordinator::ConfigError for unusable options.
-std::unique_ptr<coordinator::Evaluator> MakeEvaluator(const Options& o, const pb::JobConfig& job) {
+std::unique_ptr<coordinator::Evaluator> MakeEvaluator(const Options& o, const pb::JobConfig& job,
+                                                      coordinator::WorkerSpawner* spawner) {
+  if (o.UsesDds()) return MakeDdsEvaluator(o, job, spawner);
   int threads = o.local_threads;
   if (threads == 0) threads = std::max(1u, std::thread::hardware_concurrency());
   spdlog::info("evaluator: {} local threads", threads);
@@ -72,7 +126,8 @@ int Run(const Options& o) {
     fs::create_directories(out);
     std::ofstream(out / "config.textproto") << coordinator::ToTextproto(job);
   }
-  auto evaluator = MakeEvaluator(o, job);
+  coordinator::WorkerSpawner spawner;  // outlives the evaluator: workers stop after it
+  auto evaluator = MakeEvaluator(o, job, &spawner);
   std::unique_ptr<coordinator::Sweep> sweep =
       o.resume.empty() ? std::make_unique<coordinator::Sweep>(job, out, evaluator.get())
                        : std::make_unique<coordinator::Sweep>(checkpoint, out, evaluator.get());
@@ -97,6 +152,16 @@ int main(int argc, char** argv) {
   app.add_option("--local-threads", o.local_threads,
                  "in-process evaluation threads (0: one per core)")
       ->check(CLI::Range(0, 1024));
+  app.add_option("--spawn-workers", o.spawn_workers,
+                 "start N local ramone-worker processes and evaluate on them over DDS")
+      ->check(CLI::Range(0, 32));
+  app.add_option("--min-workers", o.min_workers,
+                 "evaluate on DDS workers; wait until N are live (default: --spawn-workers)")
+      ->check(CLI::Range(0, 1024));
+  app.add_option("--domain", o.domain, "DDS domain id (0..232)")->check(CLI::Range(0, 232));
+  app.add_option("--task-timeout", o.task_timeout,
+                 "seconds before an unanswered task is assigned to another worker")
+      ->check(CLI::PositiveNumber);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
