@@ -72,7 +72,7 @@ uint32_t DdsEvaluator::live_workers() const {
 
 std::string DdsEvaluator::Summary() const {
   std::ostringstream s;
-  s << live_workers() << " live worker(s)";
+  s << "live workers " << live_workers();
   const std::pair<const char*, uint64_t> counts[] = {
       {"results", stats_.results},          {"malformed", stats_.malformed},
       {"unknown", stats_.unknown},          {"duplicates", stats_.duplicates},
