@@ -11,7 +11,7 @@ ramone_warnings(ramone_cmaes)
 
 add_library(ramone_coordinator_backends STATIC backend_factory.cc)
 target_link_libraries(ramone_coordinator_backends PUBLIC ramone_coordinator_eval ramone_cmaes
-                      ramone_worker_analytic)
+                      ramone_worker_analytic ramone_worker_sim ramone_gaits)
 ramone_warnings(ramone_coordinator_backends)
 
 add_executable(ramone-coordinator main.cc)

@@ -14,6 +14,8 @@
 #include <string>
 #include <thread>
 
+#include "control/cost.h"
+#include "control/hzd_controller.h"
 #include "coordinator/backend_factory.h"
 #include "coordinator/job_config.h"
 #include "coordinator/local_evaluator.h"
@@ -43,7 +45,19 @@ std::unique_ptr<coordinator::Evaluator> MakeEvaluator(const Options& o, const pb
                                                        coordinator::MakeBackendFactory(job));
 }
 
-coordinator::JobDefaults Defaults() { return {}; }
+// The episode objective's defaults: the hand-tuned gains and the episode settings.
+coordinator::JobDefaults Defaults() {
+  coordinator::JobDefaults d;
+  const control::Gains g = control::HandTunedGains();
+  d.episode_initial = {g.k_fc, g.k_fp, g.k_hip, g.k_knee};
+  const control::EpisodeParams e;
+  d.episode.set_duration_s(e.duration_s);
+  d.episode.set_stall_time_s(e.stall_time_s);
+  d.episode.set_min_distance_m(e.min_distance_m);
+  d.episode.set_speed_tolerance(e.speed_tolerance);
+  d.episode.set_min_steps(e.min_steps);
+  return d;
+}
 
 int Run(const Options& o) {
   pb::SweepCheckpoint checkpoint;

@@ -2,3 +2,7 @@
 add_library(ramone_worker_analytic STATIC analytic_backend.cc)
 target_link_libraries(ramone_worker_analytic PUBLIC ramone_proto)
 ramone_warnings(ramone_worker_analytic)
+
+add_library(ramone_worker_sim STATIC sim_backend.cc)
+target_link_libraries(ramone_worker_sim PUBLIC ramone_control ramone_sim ramone_proto)
+ramone_warnings(ramone_worker_sim)

@@ -2,3 +2,8 @@ add_executable(analytic_backend_test analytic_backend_test.cc)
 target_link_libraries(analytic_backend_test PRIVATE ramone_worker_analytic GTest::gtest_main)
 ramone_warnings(analytic_backend_test)
 gtest_discover_tests(analytic_backend_test)
+
+add_executable(sim_backend_test sim_backend_test.cc)
+target_link_libraries(sim_backend_test PRIVATE ramone_worker_sim GTest::gtest_main)
+ramone_warnings(sim_backend_test)
+gtest_discover_tests(sim_backend_test)
