@@ -3,6 +3,10 @@ add_library(ramone_worker_analytic STATIC analytic_backend.cc)
 target_link_libraries(ramone_worker_analytic PUBLIC ramone_proto)
 ramone_warnings(ramone_worker_analytic)
 
+add_library(ramone_worker_sim STATIC sim_backend.cc)
+target_link_libraries(ramone_worker_sim PUBLIC ramone_control ramone_sim ramone_proto)
+ramone_warnings(ramone_worker_sim)
+
 # The worker's side of the wire, and the worker process.
 add_library(ramone_worker_service STATIC worker_service.cc)
 target_link_libraries(ramone_worker_service PUBLIC ramone_dds Threads::Threads)
@@ -10,6 +14,6 @@ ramone_warnings(ramone_worker_service)
 
 add_executable(ramone-worker main.cc)
 target_link_libraries(ramone-worker PRIVATE ramone_worker_service ramone_worker_analytic
-                                            CLI11::CLI11)
+                                            ramone_worker_sim ramone_gaits CLI11::CLI11)
 target_compile_definitions(ramone-worker PRIVATE RAMONE_VERSION="${PROJECT_VERSION}")
 ramone_warnings(ramone-worker)

@@ -19,6 +19,7 @@
 #include "proto/dds_config.h"
 #include "proto/dds_participant.h"
 #include "worker/analytic_backend.h"
+#include "worker/sim_backend.h"
 #include "worker/worker_service.h"
 
 namespace {
@@ -69,10 +70,14 @@ int main(int argc, char** argv) {
   if (backend_name == "analytic") {
     factory = [] { return std::make_unique<ramone::worker::AnalyticBackend>(); };
   } else {
-    spdlog::error(
-        "--backend sim: this build has no sim backend yet (worker/sim_backend); use --backend "
-        "analytic");
-    return 2;
+    // The built-in gait library, shared by the slots; one model per slot. The same as the
+    // coordinator's in-process evaluation, so results do not depend on where they ran.
+    kind = ramone::pb::BACKEND_SIM;
+    auto gaits =
+        std::make_shared<const ramone::control::GaitLibrary>(ramone::control::DefaultGaitLibrary());
+    factory = [gaits] {
+      return std::make_unique<ramone::worker::SimBackend>(ramone::sim::ModelParams{}, gaits);
+    };
   }
   if (worker_id.empty()) worker_id = Sanitize(HostName()) + "-" + std::to_string(getpid());
   try {

@@ -3,6 +3,11 @@ target_link_libraries(analytic_backend_test PRIVATE ramone_worker_analytic GTest
 ramone_warnings(analytic_backend_test)
 gtest_discover_tests(analytic_backend_test)
 
+add_executable(sim_backend_test sim_backend_test.cc)
+target_link_libraries(sim_backend_test PRIVATE ramone_worker_sim GTest::gtest_main)
+ramone_warnings(sim_backend_test)
+gtest_discover_tests(sim_backend_test)
+
 # The worker's side of the wire, against a fake coordinator in the same process.
 add_executable(worker_service_test worker_service_test.cc)
 target_link_libraries(worker_service_test PRIVATE ramone_worker_service ramone_worker_analytic
