@@ -6,7 +6,7 @@
 //     (coord_cpu_us: user + system time of this process, all its threads, DDS's included,
 //     divided by the evaluations; the workers' CPU is not in it).
 //   BM_SimScaling/workers
-//     a fixed batch of 8 walking episodes (hand-tuned gains, 0.4 m/s, 7 s) on 1 or 2 sim
+//     a fixed batch of 16 walking episodes (hand-tuned gains, 0.4 m/s, 7 s) on 1 or 2 sim
 //     workers with one slot each: wall time per batch.
 //
 // Uses deploy/cyclonedds/loopback.xml unless CYCLONEDDS_URI is set; domains 40..49.
@@ -88,7 +88,7 @@ void BM_SimScaling(benchmark::State& state) {
   const int workers = static_cast<int>(state.range(0));
   Service s(46 + static_cast<uint32_t>(workers), "bench-sim", workers, "sim", 1);
   const control::Gains g = control::HandTunedGains();
-  std::vector<pb::Task> tasks(8);
+  std::vector<pb::Task> tasks(16);
   for (size_t i = 0; i < tasks.size(); ++i) {
     tasks[i].set_task_id(i);
     tasks[i].set_objective(pb::OBJECTIVE_EPISODE);

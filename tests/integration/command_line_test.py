@@ -1,0 +1,42 @@
+"""Bad command lines exit with code 2 and name the option; a worker ends cleanly (code 0) on
+SIGTERM and on SIGINT."""
+import signal
+import subprocess
+import sys
+import time
+
+from harness import check, main
+
+
+def expect_bad(args, word):
+    p = subprocess.run(args, capture_output=True, text=True, timeout=30)
+    out = p.stdout + p.stderr
+    check(p.returncode == 2, f"{args[1:]}: exit {p.returncode}, expected 2:\n{out}")
+    check(word in out, f"{args[1:]}: message does not name {word}:\n{out}")
+
+
+def test(env):
+    w, c = env.worker, env.coordinator
+    expect_bad([w], "--backend")
+    expect_bad([w, "--backend", "robot"], "--backend")
+    expect_bad([w, "--backend", "analytic", "--slots", "0"], "--slots")
+    expect_bad([w, "--backend", "analytic", "--domain", "300"], "--domain")
+    expect_bad([w, "--backend", "analytic", "--job", "a/b"], "--job")
+    expect_bad([w, "--backend", "analytic", "--id", "x*"], "--id")
+    expect_bad([c, "--config", env.job, "--out", env.path("x"), "--spawn-workers", "99"],
+               "--spawn-workers")
+    expect_bad([c, "--config", env.job, "--out", env.path("x"), "--task-timeout", "0"],
+               "--task-timeout")
+    for sig in (signal.SIGTERM, signal.SIGINT):
+        p = env.start_worker(f"sig{int(sig)}", "cli-job")
+        time.sleep(0.5)
+        p.send_signal(sig)
+        rc = p.wait(timeout=5)
+        check(rc == 0, f"worker exited with {rc} on {sig.name}")
+        check("shut down after 0 result(s)" in env.log(f"worker-sig{int(sig)}.log"),
+              f"no clean shutdown on {sig.name}")
+    print("command lines: bad ones refused with 2, signals end workers cleanly")
+
+
+if __name__ == "__main__":
+    main(test, sys.argv)
