@@ -9,15 +9,41 @@ namespace ramone::coordinator {
 
 LocalEvaluator::LocalEvaluator(std::size_t threads, const BackendFactory& factory) {
   if (threads == 0) throw std::invalid_argument("LocalEvaluator: threads must be >= 1");
+  backends_.resize(threads);
+  // Each thread makes its own backend (ODE worlds must be built on the thread that steps them).
   for (std::size_t i = 0; i < threads; ++i) {
-    auto backend = factory();
-    if (!backend) throw std::invalid_argument("LocalEvaluator: backend factory returned null");
-    backends_.push_back(std::move(backend));
+    threads_.emplace_back([this, i, &factory] {
+      std::unique_ptr<worker::Backend> backend;
+      std::exception_ptr error;
+      try {
+        backend = factory();
+        if (!backend) throw std::invalid_argument("LocalEvaluator: backend factory returned null");
+      } catch (...) {
+        error = std::current_exception();
+      }
+      {
+        std::lock_guard lock(mutex_);
+        backends_[i] = std::move(backend);
+        if (error && !init_error_) init_error_ = error;
+        ++ready_;
+      }
+      batch_done_.notify_all();
+      if (!error) Run(i);
+    });
   }
-  for (std::size_t i = 0; i < threads; ++i) threads_.emplace_back([this, i] { Run(i); });
+  std::unique_lock lock(mutex_);
+  batch_done_.wait(lock, [&] { return ready_ == threads; });
+  if (init_error_) {
+    stop_ = true;
+    lock.unlock();
+    work_ready_.notify_all();
+    for (auto& t : threads_) t.join();
+    std::rethrow_exception(init_error_);
+  }
 }
 
 LocalEvaluator::~LocalEvaluator() {
+  if (threads_.empty() || !threads_.front().joinable()) return;
   {
     std::lock_guard lock(mutex_);
     stop_ = true;

@@ -1,6 +1,7 @@
 #pragma once
 
 #include <condition_variable>
+#include <exception>
 #include <cstddef>
 #include <functional>
 #include <memory>
@@ -14,13 +15,14 @@
 namespace ramone::coordinator {
 
 // Runs tasks in-process on a fixed pool of N threads. Each thread owns one
-// Backend made by `factory` (so a sim backend's model is built once per thread
-// and reused for every task that thread takes). EvaluateBatch hands tasks out
+// Backend made by `factory` on that thread (so a sim backend's ODE world is built
+// on the thread that steps it, once, and reused for every task that thread takes). EvaluateBatch hands tasks out
 // in index order to whichever thread is free and returns the results in the
 // order of `tasks`; a backend that throws gives a Result with `error` set and
 // cost +inf. One batch at a time: EvaluateBatch is not reentrant.
 //
-// Throws std::invalid_argument for threads == 0 or a factory that returns null.
+// Throws std::invalid_argument for threads == 0 or a factory that returns null, and
+// rethrows what the factory throws.
 class LocalEvaluator final : public Evaluator {
  public:
   using BackendFactory = std::function<std::unique_ptr<worker::Backend>()>;
@@ -47,6 +49,8 @@ class LocalEvaluator final : public Evaluator {
   std::size_t next_ = 0;
   std::size_t done_ = 0;
   bool stop_ = false;
+  std::size_t ready_ = 0;
+  std::exception_ptr init_error_;
 };
 
 }  // namespace ramone::coordinator

@@ -1,6 +1,7 @@
 #include "sim/simulation.h"
 
 #include <ode/ode.h>
+#include <ode/threading_impl.h>
 
 #include <algorithm>
 #include <cmath>
@@ -94,6 +95,9 @@ bool Sane(const Configuration& q, const Configuration& q_dot, const ActuatorArra
 
 struct Simulation::World {
   dWorldID world = nullptr;
+  // ODE's default stepper threading is one process-wide object; a world of its own keeps
+  // Simulations on different threads apart.
+  dThreadingImplementationID threading = nullptr;
   dJointGroupID contact_group = nullptr;
   dGeomID ground = nullptr;
   std::array<dBodyID, kNumBodies> bodies{};
@@ -123,6 +127,7 @@ struct Simulation::World {
     if (ground != nullptr) dGeomDestroy(ground);
     if (contact_group != nullptr) dJointGroupDestroy(contact_group);
     if (world != nullptr) dWorldDestroy(world);  // destroys bodies and joints
+    if (threading != nullptr) dThreadingFreeImplementation(threading);
   }
 };
 
@@ -134,6 +139,11 @@ Simulation::Simulation(const ModelParams& params) : params_(params), world_(new 
   World& w = *world_;
   const ModelParams& p = params_;
   w.world = dWorldCreate();
+  w.threading = dThreadingAllocateSelfThreadedImplementation();
+  if (w.threading == nullptr)
+    throw std::runtime_error("dThreadingAllocateSelfThreadedImplementation failed");
+  dWorldSetStepThreadingImplementation(w.world, dThreadingImplementationGetFunctions(w.threading),
+                                       w.threading);
   dWorldSetGravity(w.world, 0.0, -p.gravity, 0.0);
   dWorldSetERP(w.world, 0.2);
   dWorldSetCFM(w.world, 1e-9);

@@ -16,12 +16,13 @@ namespace {
 // Records which thread used it; fails the test if two threads share an instance.
 class ThreadCheckingBackend final : public worker::Backend {
  public:
-  explicit ThreadCheckingBackend(std::atomic<int>* created) { ++*created; }
+  explicit ThreadCheckingBackend(std::atomic<int>* created) : owner_(std::this_thread::get_id()) {
+    ++*created;
+  }
   pb::BackendKind kind() const override { return pb::BACKEND_ANALYTIC; }
   pb::Result Evaluate(const pb::Task& task) override {
-    const auto id = std::this_thread::get_id();
-    if (owner_ == std::thread::id()) owner_ = id;
-    EXPECT_EQ(owner_, id) << "a backend instance was used by two threads";
+    // Made and used on the same thread, which is never the caller's.
+    EXPECT_EQ(owner_, std::this_thread::get_id()) << "a backend was used off its own thread";
     if (task.x(0) < 0) throw std::runtime_error("negative");
     pb::Result r = inner_.Evaluate(task);
     return r;
@@ -74,6 +75,16 @@ TEST(LocalEvaluatorTest, EmptyBatchAndThrowingBackend) {
   EXPECT_TRUE(std::isinf(results[2].cost()));
   EXPECT_EQ(results[2].task_id(), tasks[2].task_id());
   EXPECT_DOUBLE_EQ(results[3].cost(), 10.0);
+}
+
+TEST(LocalEvaluatorTest, FactoryErrorsReachTheCaller) {
+  std::atomic<int> calls = 0;
+  EXPECT_THROW(LocalEvaluator(3,
+                              [&]() -> std::unique_ptr<worker::Backend> {
+                                if (++calls == 2) throw std::runtime_error("no model");
+                                return std::make_unique<worker::AnalyticBackend>();
+                              }),
+               std::runtime_error);
 }
 
 TEST(LocalEvaluatorTest, RejectsZeroThreadsAndNullFactory) {

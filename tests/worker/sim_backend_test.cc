@@ -3,6 +3,8 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <thread>
+#include <vector>
 
 #include "control/gait_design.h"
 #include "control/hzd_controller.h"
@@ -50,6 +52,30 @@ TEST(SimBackendTest, ZeroGainsFallAndEpisodesRepeatExactly) {
   EXPECT_EQ(a.episode().steps(), c.episode().steps());
   EXPECT_GT(a.wall_time(), 0.0);
   (void)b;
+}
+
+TEST(SimBackendTest, BackendsOnTwoThreadsMatchOneThread) {
+  // Each backend built and stepped on its own thread, at the same time, as LocalEvaluator does.
+  const sim::ModelParams model;
+  const auto gaits = Library(model);
+  const std::vector<control::Gains> gains = {
+      control::HandTunedGains(), {0.2, 0.3, 150, 90}, {0.05, 0.05, 300, 200}, {0.4, 0.1, 80, 140}};
+  std::vector<double> sequential;
+  {
+    SimBackend backend(model, gaits);
+    for (const auto& g : gains) sequential.push_back(backend.Evaluate(EpisodeTask(g, 0.4)).cost());
+  }
+  std::vector<double> parallel(gains.size());
+  auto work = [&](std::size_t first) {
+    SimBackend backend(model, gaits);
+    for (std::size_t i = first; i < gains.size(); i += 2) {
+      parallel[i] = backend.Evaluate(EpisodeTask(gains[i], 0.4)).cost();
+    }
+  };
+  std::thread a(work, 0), b(work, 1);
+  a.join();
+  b.join();
+  EXPECT_EQ(parallel, sequential);
 }
 
 TEST(SimBackendTest, TasksItCannotRunComeBackAsErrors) {
