@@ -195,22 +195,41 @@ void Sweep::StartStage() {
       "speed {:.3g}: stage {}/{}, starting from {}", s.speed, k + 1, c.speeds_size(),
       from ? fmt::format("the best of {:.3g} m/s", from->speed()) : std::string("search.initial"));
 
-  // The initial (hand-tuned) point at this speed.
+  // The initial (hand-tuned) point and the stage's start point at this speed, in one batch; the
+  // start is the stage's first best, so a stage never reports worse than where it began.
+  const std::vector<double> x0(c.search().initial().begin(), c.search().initial().end());
+  const std::vector<double> xs(cur->start().begin(), cur->start().end());
+  std::vector<pb::Task> tasks;
+  std::vector<const char*> kinds;
   if (c.evaluate_initial()) {
-    const std::vector<double> x0(c.search().initial().begin(), c.search().initial().end());
-    const std::vector<pb::Task> tasks = {MakeTask(x0)};
-    const auto results = evaluator_->EvaluateBatch(tasks);
-    *cur->mutable_initial() = results.at(0);
-    AppendCsv(out_dir_ / kCsv,
-              CsvRow(s.speed, "initial", -1, 0, tasks[0], results[0], results[0].cost()));
-    state_.set_csv_bytes(fs::file_size(out_dir_ / kCsv));
-    spdlog::info("speed {:.3g}: initial point cost {:.6g}{}", s.speed, results[0].cost(),
-                 results[0].has_episode()
-                     ? fmt::format(" (walking {}, fell {})", results[0].episode().walking(),
-                                   results[0].episode().fell())
+    tasks.push_back(MakeTask(x0));
+    kinds.push_back("initial");
+  }
+  if (!c.evaluate_initial() || xs != x0) {
+    tasks.push_back(MakeTask(xs));
+    kinds.push_back("start");
+  }
+  const auto results = evaluator_->EvaluateBatch(tasks);
+  if (results.size() != tasks.size()) throw std::runtime_error("evaluator returned a short batch");
+  std::string rows;
+  for (std::size_t i = 0; i < tasks.size(); ++i) {
+    rows +=
+        CsvRow(s.speed, kinds[i], -1, static_cast<int>(i), tasks[i], results[i], results[i].cost());
+    const pb::Result& r = results[i];
+    spdlog::info("speed {:.3g}: {} point cost {:.6g}{}", s.speed, kinds[i], r.cost(),
+                 r.has_episode()
+                     ? fmt::format(" (walking {}, fell {}, speed {:.3f})", r.episode().walking(),
+                                   r.episode().fell(), r.episode().mean_speed())
                      : std::string());
   }
-  cur->mutable_best()->set_cost(std::numeric_limits<double>::infinity());
+  AppendCsv(out_dir_ / kCsv, rows);
+  state_.set_csv_bytes(fs::file_size(out_dir_ / kCsv));
+  if (c.evaluate_initial()) *cur->mutable_initial() = results.front();
+  *cur->mutable_best() = results.back();
+  cur->mutable_best_x()->CopyFrom(cur->start());
+  if (!cur->best().error().empty() || std::isnan(cur->best().cost())) {
+    cur->mutable_best()->set_cost(std::numeric_limits<double>::infinity());
+  }
   Cmaes es(s.params, space.ToSearch(ToEigen(cur->start())), s.sigma0, s.seed);
   *state_.mutable_cmaes() = es.State();
 }

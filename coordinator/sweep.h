@@ -13,8 +13,10 @@ namespace ramone::coordinator {
 // config.speeds, stage k started from the best evaluated point of the finished stage whose speed
 // is nearest speeds[k] (ties: the one finished first), stage 0 from search.initial. With
 // evaluate_initial, search.initial (the hand-tuned gains) is also evaluated once at every speed.
+// Each stage's start point is evaluated at the stage's speed (once: it is search.initial at stage
+// 0) and is the stage's first best, so a stage's best is never worse than its start.
 //
-// Every candidate is evaluated at its projection onto the search box (SearchSpace) through the
+// Every CMA-ES candidate is evaluated at its projection onto the search box (SearchSpace) through the
 // Evaluator; CMA-ES is told cost + bound penalty (+inf for a result with an error). A stage's
 // best is the evaluated point of lowest cost, with its full Result.
 //

@@ -13,3 +13,8 @@ target_compile_definitions(coordinator_main_test PRIVATE
 add_dependencies(coordinator_main_test ramone-coordinator)
 ramone_warnings(coordinator_main_test)
 gtest_discover_tests(coordinator_main_test)
+
+add_executable(backend_factory_test backend_factory_test.cc)
+target_link_libraries(backend_factory_test PRIVATE ramone_coordinator_backends GTest::gtest_main)
+ramone_warnings(backend_factory_test)
+gtest_discover_tests(backend_factory_test)

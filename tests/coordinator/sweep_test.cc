@@ -104,7 +104,9 @@ TEST(SweepTest, RunsEveryStageFromItsNeighbour) {
   long rows = std::count(csv.begin(), csv.end(), '\n');
   long evals = 0;
   for (const auto& d : done.done()) evals += d.evaluations();
-  EXPECT_EQ(rows, 1 + 3 + evals);
+  // 0.4's start is search.initial (one row); 0.3 and 0.5 add their start point.
+  EXPECT_EQ(rows, 1 + 3 + 2 + evals);
+  EXPECT_NE(csv.find(",start,-1,1,"), std::string::npos);
   const std::string json = Slurp(dir / "results.json");
   for (const char* key :
        {"\"speed\"", "\"gains\"", "\"cost\"", "\"cot\"", "\"mean_speed\"", "\"speed_error\"",
