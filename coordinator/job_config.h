@@ -26,8 +26,8 @@ struct JobDefaults {
 
 // Default box of the four gains for the episode objective (natural units: rad, rad per m/s,
 // N m/rad, N m/rad).
-inline const std::vector<double> kDefaultGainLower = {0.005, 0.005, 20.0, 20.0};
-inline const std::vector<double> kDefaultGainUpper = {0.8, 1.5, 800.0, 800.0};
+inline const std::vector<double> kDefaultGainLower = {0.005, 0.005, 5.0, 5.0};
+inline const std::vector<double> kDefaultGainUpper = {1.0, 2.0, 2000.0, 2000.0};
 
 // Parses a JobConfig textproto; throws ConfigError with `what`, line and column on a syntax error
 // or an unknown field. LoadJobConfig reads a file first (ConfigError when unreadable).
