@@ -7,12 +7,19 @@
 //     divided by the evaluations; the workers' CPU is not in it).
 //   BM_SimScaling/workers
 //     a fixed batch of 16 walking episodes (hand-tuned gains, 0.4 m/s, 7 s) on 1 or 2 sim
-//     workers with one slot each: wall time per batch.
+//     workers with one slot each: wall time per batch, the workers' CPU time per episode, and
+//     worker_cpu_share = workers' CPU time / (wall time * workers), which shows how much of the
+//     machine the workers had (other processes on the cores lower it).
 //
 // Uses deploy/cyclonedds/loopback.xml unless CYCLONEDDS_URI is set; domains 40..49.
 #include <benchmark/benchmark.h>
 #include <sys/resource.h>
+#include <unistd.h>
 
+#include <chrono>
+#include <fstream>
+#include <iterator>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -30,6 +37,19 @@ double ProcessCpuSeconds() {
   getrusage(RUSAGE_SELF, &u);
   return static_cast<double>(u.ru_utime.tv_sec + u.ru_stime.tv_sec) +
          1e-6 * static_cast<double>(u.ru_utime.tv_usec + u.ru_stime.tv_usec);
+}
+
+// CPU seconds (user + system) a process has used so far, from /proc/<pid>/stat.
+double ProcessCpuSeconds(pid_t pid) {
+  std::ifstream in("/proc/" + std::to_string(pid) + "/stat");
+  std::string stat((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  std::istringstream fields(stat.substr(stat.rfind(')') + 2));
+  std::string f;
+  double ticks = 0;
+  for (int i = 3; i <= 15 && fields >> f; ++i) {
+    if (i == 14 || i == 15) ticks += std::stod(f);  // utime, stime
+  }
+  return ticks / static_cast<double>(sysconf(_SC_CLK_TCK));
 }
 
 struct Service {
@@ -97,13 +117,24 @@ void BM_SimScaling(benchmark::State& state) {
     for (double v : {g.k_fc * f, g.k_fp * f, g.k_hip * f, g.k_knee * f}) tasks[i].add_x(v);
     tasks[i].set_speed(0.4);
   }
+  double worker_cpu0 = 0;
+  for (pid_t pid : s.spawner.pids()) worker_cpu0 += ProcessCpuSeconds(pid);
+  const auto t0 = std::chrono::steady_clock::now();
   for (auto _ : state) {
     const auto results = s.eval.EvaluateBatch(tasks);
     for (const auto& r : results) {
       if (!r.error().empty()) state.SkipWithError(r.error().c_str());
     }
   }
+  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  double worker_cpu = -worker_cpu0;
+  for (pid_t pid : s.spawner.pids()) worker_cpu += ProcessCpuSeconds(pid);
   state.SetItemsProcessed(state.iterations() * static_cast<int64_t>(tasks.size()));
+  // Share of the workers' wall time they actually ran: about 1 on an otherwise idle machine,
+  // lower when other processes take the cores.
+  state.counters["worker_cpu_share"] = worker_cpu / (wall * workers);
+  state.counters["worker_cpu_s_per_episode"] =
+      worker_cpu / static_cast<double>(state.iterations() * static_cast<int64_t>(tasks.size()));
 }
 BENCHMARK(BM_SimScaling)
     ->ArgName("workers")
