@@ -29,8 +29,38 @@ WorkerService::WorkerService(const wire::Participant& participant, WorkerOptions
     throw std::invalid_argument("slots: must be 1..256, got " + std::to_string(options_.slots));
   }
   waitset_.Attach(tasks_.condition(), kTasksTag);
-  for (uint32_t i = 0; i < options_.slots; ++i) backends_.push_back(make_backend());
-  for (auto& b : backends_) slots_.emplace_back([this, p = b.get()] { SlotLoop(p); });
+  // Each slot builds its backend on its own thread (an ODE world is stepped on the thread that
+  // built it); the constructor waits for all of them and rethrows the first failure.
+  backends_.resize(options_.slots);
+  std::exception_ptr error;
+  uint32_t ready = 0;
+  for (uint32_t i = 0; i < options_.slots; ++i) {
+    slots_.emplace_back([this, i, &make_backend, &error, &ready] {
+      std::unique_ptr<Backend> backend;
+      std::exception_ptr e;
+      try {
+        backend = make_backend();
+        if (!backend) throw std::invalid_argument("backend factory returned null");
+      } catch (...) {
+        e = std::current_exception();
+      }
+      {
+        std::lock_guard<std::mutex> lock(mu_);
+        backends_[i] = std::move(backend);
+        if (e && !error) error = e;
+        ++ready;
+      }
+      cv_.notify_all();
+      if (!e) SlotLoop(backends_[i].get());
+    });
+  }
+  std::unique_lock<std::mutex> lock(mu_);
+  cv_.wait(lock, [&] { return ready == options_.slots; });
+  lock.unlock();
+  if (error) {
+    StopSlots();
+    std::rethrow_exception(error);
+  }
 }
 
 WorkerService::~WorkerService() { StopSlots(); }

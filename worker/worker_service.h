@@ -32,12 +32,11 @@ using BackendFactory = std::function<std::unique_ptr<Backend>()>;
 
 // The worker's side of the wire. Run() takes the tasks addressed to this worker
 // (Task topic, partition of this worker), evaluates them in arrival order on
-// `slots` threads, each with its own backend, and writes every Result to the job
-// partition. It heartbeats a WorkerStatus every kHeartbeatPeriodMs once a
-// coordinator's result reader is matched. A task whose envelope or body names
-// another job or worker, or whose body does not parse, is dropped, logged and
-// counted (WorkerStatus::tasks_dropped). A backend that throws gives a Result
-// with `error` set and cost +inf, never a dead worker.
+// `slots` threads, each with its own backend built on that thread, and writes every Result to the
+// job partition. It heartbeats a WorkerStatus every kHeartbeatPeriodMs once a coordinator's result
+// reader is matched. A task whose envelope or body names another job or worker, or whose body does
+// not parse, is dropped, logged and counted (WorkerStatus::tasks_dropped). A backend that throws
+// gives a Result with `error` set and cost +inf, never a dead worker.
 //
 // Shutdown() (any thread) ends Run(): running evaluations finish and are sent,
 // queued ones are abandoned (the coordinator assigns them again), the status

@@ -40,8 +40,8 @@ class Env:
         check(rc == 0, f"coordinator for {out} exited with {rc}; log:\n{self.log(out + '.log')}")
         return self.log(out + ".log")
 
-    def start_worker(self, wid, job_id, *extra):
-        return self.start([self.worker, "--backend", "analytic", "--domain", str(self.domain),
+    def start_worker(self, wid, job_id, *extra, backend="analytic"):
+        return self.start([self.worker, "--backend", backend, "--domain", str(self.domain),
                            "--job", job_id, "--id", wid, *extra], f"worker-{wid}.log")
 
     def reference(self):

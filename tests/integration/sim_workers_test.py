@@ -1,5 +1,5 @@
 """Walking episodes on sim workers over DDS: results.json and evaluations.csv bit-identical to
-the in-process run, with 1 and 2 workers."""
+the in-process run, with 1 and 2 workers and with one worker of two slots."""
 import os
 import sys
 
@@ -18,6 +18,14 @@ def test(env):
         check(env.read(f"sim{n}", "evaluations.csv") == ref_csv,
               f"evaluations.csv differs with {n} sim workers")
         print(f"{n} sim worker(s): identical; {final_counts(log)}")
+    # One worker with two slots: two ODE worlds stepped on two threads of one process.
+    w = env.start_worker("two-slots", "sim-short", "--slots", "2", backend="sim")
+    log = env.run_coordinator("slots2", "--min-workers", "1")
+    check(env.read("slots2", "results.json") == ref_json, "results.json differs with 2 slots")
+    check(env.read("slots2", "evaluations.csv") == ref_csv, "evaluations.csv differs with 2 slots")
+    print(f"1 sim worker with 2 slots: identical; {final_counts(log)}")
+    w.terminate()
+    check(w.wait(timeout=10) == 0, "the two-slot worker did not shut down cleanly")
 
 
 if __name__ == "__main__":

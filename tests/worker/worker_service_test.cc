@@ -4,6 +4,8 @@
 
 #include <chrono>
 #include <cmath>
+#include <mutex>
+#include <set>
 #include <thread>
 
 #include "proto/dds_channel.h"
@@ -150,6 +152,37 @@ TEST(WorkerService, ShutdownDisposesTheStatus) {
     }
   }
   EXPECT_TRUE(disposed);
+}
+
+TEST(WorkerService, BuildsEachBackendOnItsSlotThread) {
+  wire::Participant p(wire::testing::TestDomain());
+  WorkerOptions o;
+  o.job_id = "threads";
+  o.worker_id = "w";
+  o.slots = 3;
+  std::mutex mu;
+  std::set<std::thread::id> ids;
+  {
+    WorkerService service(p, o, pb::BACKEND_ANALYTIC, [&] {
+      std::lock_guard<std::mutex> lock(mu);
+      ids.insert(std::this_thread::get_id());
+      return std::make_unique<AnalyticBackend>();
+    });
+  }
+  EXPECT_EQ(ids.size(), 3u);
+  EXPECT_EQ(ids.count(std::this_thread::get_id()), 0u);
+}
+
+TEST(WorkerService, AFailingBackendFactoryIsReported) {
+  wire::Participant p(wire::testing::TestDomain());
+  WorkerOptions o;
+  o.job_id = "fail";
+  o.worker_id = "w";
+  o.slots = 2;
+  EXPECT_THROW(
+      WorkerService(p, o, pb::BACKEND_SIM,
+                    []() -> std::unique_ptr<Backend> { throw std::invalid_argument("bad model"); }),
+      std::invalid_argument);
 }
 
 TEST(WorkerService, RejectsBadOptions) {
