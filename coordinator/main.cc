@@ -91,7 +91,14 @@ std::unique_ptr<coordinator::Evaluator> MakeDdsEvaluator(const Options& o, const
 // The evaluator the options ask for. Throws coordinator::ConfigError for unusable options.
 std::unique_ptr<coordinator::Evaluator> MakeEvaluator(const Options& o, const pb::JobConfig& job,
                                                       coordinator::WorkerSpawner* spawner) {
-  if (o.UsesDds()) return MakeDdsEvaluator(o, job, spawner);
+  if (o.UsesDds()) {
+    if (o.local_threads != 0) {
+      throw coordinator::ConfigError(
+          "--local-threads: in-process threads and DDS workers (--spawn-workers, --min-workers) "
+          "exclude each other");
+    }
+    return MakeDdsEvaluator(o, job, spawner);
+  }
   int threads = o.local_threads;
   if (threads == 0) threads = std::max(1u, std::thread::hardware_concurrency());
   spdlog::info("evaluator: {} local threads", threads);
