@@ -190,6 +190,25 @@ TEST(DdsEvaluator, AWorkerThatNeverAnswersIsWorkedAroundByTheDeadline) {
   EXPECT_GE(hole.received(), 1u);
 }
 
+TEST(DdsEvaluator, LateAnswersAfterADeadlineAreDroppedAsDuplicates) {
+  LocalWorker slow("late", "slow", 400);
+  DdsEvaluatorOptions o = Options("late", 1);
+  o.task_timeout_s = 0.1;
+  DdsEvaluator eval(o);
+  eval.WaitForWorkers(1, 10);  // the slow one first, so it certainly gets tasks
+  LocalWorker fast("late", "fast");
+  eval.WaitForWorkers(2, 10);
+  const auto tasks = SphereTasks(6);
+  ExpectSphereResults(tasks, eval.EvaluateBatch(tasks));
+  EXPECT_GE(eval.stats().reassigned, 1u);
+  // The slow worker's answers come in after the batch: dropped, counted, results unchanged.
+  std::this_thread::sleep_for(std::chrono::milliseconds(900));
+  const auto next = SphereTasks(4, 5000);
+  ExpectSphereResults(next, eval.EvaluateBatch(next));
+  EXPECT_GE(eval.stats().duplicates, 1u);
+  EXPECT_EQ(eval.stats().unknown, 0u);
+}
+
 TEST(DdsEvaluator, TasksGoOnlyToWorkersWhoseBackendServesTheObjective) {
   BlackHole sim("route", "sim", pb::BACKEND_SIM);
   LocalWorker analytic("route", "analytic");
