@@ -23,4 +23,6 @@ target_link_libraries(ramone_dds
   PUBLIC ramone_proto CycloneDDS::ddsc spdlog::spdlog
   PRIVATE ramone_envelope)
 target_compile_definitions(ramone_dds PRIVATE RAMONE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+# The generated proto/envelope.h must exist before the binding compiles.
+add_dependencies(ramone_dds ramone_envelope_idl_generate)
 ramone_warnings(ramone_dds)
