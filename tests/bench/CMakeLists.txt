@@ -7,3 +7,11 @@ ramone_warnings(sim_step_bench)
 add_executable(episode_bench episode_bench.cc)
 target_link_libraries(episode_bench PRIVATE ramone_gaits benchmark::benchmark)
 ramone_warnings(episode_bench)
+
+# The service over loopback DDS with real worker processes: analytic throughput, coordinator
+# CPU per evaluation, sim scaling with 1 and 2 workers.
+add_executable(dds_bench dds_bench.cc)
+target_link_libraries(dds_bench PRIVATE ramone_coordinator_dds ramone_gaits benchmark::benchmark)
+target_compile_definitions(dds_bench PRIVATE RAMONE_WORKER_BINARY="$<TARGET_FILE:ramone-worker>")
+add_dependencies(dds_bench ramone-worker)
+ramone_warnings(dds_bench)
