@@ -1,1 +1,32 @@
 # coordinator/ targets
+add_library(ramone_coordinator_eval STATIC local_evaluator.cc)
+target_link_libraries(ramone_coordinator_eval PUBLIC ramone_proto Threads::Threads)
+ramone_warnings(ramone_coordinator_eval)
+
+# CMA-ES, stop criteria, search transform, job config and the sweep.
+add_library(ramone_cmaes STATIC rng.cc cmaes.cc stop_criteria.cc search_space.cc job_config.cc
+            sweep.cc)
+target_link_libraries(ramone_cmaes PUBLIC ramone_proto Eigen3::Eigen spdlog::spdlog)
+ramone_warnings(ramone_cmaes)
+
+add_library(ramone_coordinator_backends STATIC backend_factory.cc)
+target_link_libraries(ramone_coordinator_backends PUBLIC ramone_coordinator_eval ramone_cmaes
+                      ramone_worker_analytic ramone_worker_sim ramone_gaits)
+ramone_warnings(ramone_coordinator_backends)
+
+add_executable(ramone-coordinator main.cc)
+target_link_libraries(ramone-coordinator PRIVATE ramone_coordinator_backends ramone_coordinator_dds
+                                                 CLI11::CLI11)
+# --spawn-workers starts the ramone-worker next to this binary.
+add_dependencies(ramone-coordinator ramone-worker)
+ramone_warnings(ramone-coordinator)
+
+# The convergence benchmark (source in tests/bench).
+add_executable(ramone-cma-bench ${PROJECT_SOURCE_DIR}/tests/bench/cma_bench.cc)
+target_link_libraries(ramone-cma-bench PRIVATE ramone_cmaes ramone_worker_analytic CLI11::CLI11)
+ramone_warnings(ramone-cma-bench)
+
+# The evaluator over DDS workers.
+add_library(ramone_coordinator_dds STATIC dds_evaluator.cc worker_spawner.cc)
+target_link_libraries(ramone_coordinator_dds PUBLIC ramone_dds)
+ramone_warnings(ramone_coordinator_dds)
