@@ -19,3 +19,9 @@ ramone_integration_test(worker_failure_test 21)
 ramone_integration_test(coordinator_resume_test 22)
 ramone_integration_test(noise_test 23)
 ramone_integration_test(sim_workers_test 24)
+
+# The report of a tiny real sweep: figures, gaits, report.html, rendered in headless Chromium.
+add_test(NAME integration.report_test
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/report_test.py ${PROJECT_SOURCE_DIR}
+                 $<TARGET_FILE_DIR:ramone-coordinator> ${CMAKE_CURRENT_BINARY_DIR}/report_test)
+set_tests_properties(integration.report_test PROPERTIES TIMEOUT 300)
