@@ -2,11 +2,16 @@
 //
 // For each speed the gait is built analytically from ten design parameters
 // (control/gait_design.h) and the parameters are searched with a small CMA-ES (Hansen's
-// tutorial, default population) for the lowest episode cost with the hand-tuned gains, plus a
-// penalty of 50 for an episode that is not `walking`. The search starts at 0.4 m/s from
-// DefaultDesign and continues to the neighbouring speeds from the best design found. The best
-// design's periodic initial state is then taken from its own walking (the state at the
-// touchdown that begins step 5) when that walks at least as cheaply. Deterministic for a seed.
+// tutorial, default population) on their box scaled to [0, 1], for the lowest
+//   episode cost with the hand-tuned gains (or --gains)
+//   + 50 when the episode is not `walking`
+//   + 1000 per metre that the lowest per-step peak swing-foot clearance (from the third step
+//     on) falls short of 2.5 cm.
+// The search starts at the first speed of --speeds from DefaultDesign (or --from's design)
+// and continues to each next speed from the nearest finished speed's best design, its step
+// length and speed scaled. The best design's periodic initial state is then taken from its
+// own walking (the state at the touchdown that begins step 5) when that scores at least as
+// well. Deterministic for a seed; the library is written after every speed.
 #include <google/protobuf/text_format.h>
 #include <spdlog/sinks/stdout_color_sinks.h>
 #include <spdlog/spdlog.h>
@@ -265,7 +270,8 @@ int main(int argc, char** argv) {
   app.add_option("--gains", gains_text,
                  "k_fc,k_fp,k_hip,k_knee to design with instead of the hand-tuned gains");
   app.add_option("--from", from_path,
-                 "start from the designs of this library (per speed) instead of the defaults");
+                 "start each speed from this library's design and keep its gaits for the "
+                 "speeds not re-run");
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
@@ -285,10 +291,16 @@ int main(int argc, char** argv) {
     return 2;
   }
   std::map<long, pb::GaitDesign> starts;
+  std::map<long, pb::Gait> kept;  // --from's gaits: written back unless a speed is re-run
+  std::string from_generated_by;
   if (!from_path.empty()) {
     try {
       const auto lib = ramone::control::LoadGaitLibrary(from_path);
-      for (const auto& g : lib.gaits()) starts[std::lround(g.speed * 100)] = g.proto.design();
+      for (const auto& g : lib.gaits()) {
+        starts[std::lround(g.speed * 100)] = g.proto.design();
+        kept[std::lround(g.speed * 100)] = g.proto;
+      }
+      from_generated_by = lib.proto().generated_by();
     } catch (const std::exception& e) {
       std::fprintf(stderr, "ramone-gait-design: --from: %s\n", e.what());
       return 2;
@@ -310,7 +322,11 @@ int main(int argc, char** argv) {
   std::string command = "ramone-gait-design --out " + out_path + " --speeds " + speeds_text +
                         " --evaluations " + std::to_string(evaluations) + " --seed " +
                         std::to_string(seed);
-  if (!from_path.empty()) command += " --from " + from_path;
+  if (!gains_text.empty()) command += " --gains " + gains_text;
+  if (!from_path.empty()) {
+    command += " --from " + from_path;
+    if (!from_generated_by.empty()) command = from_generated_by + "; then " + command;
+  }
   const pb::GaitDesign* previous = nullptr;
   double previous_speed = 0.0;
   pb::GaitDesign carried;
@@ -358,7 +374,9 @@ int main(int argc, char** argv) {
     // Write after every speed, gaits sorted by speed.
     pb::GaitLibrary lib;
     lib.set_generated_by(command);
-    for (const auto& [key, g] : done) *lib.add_gaits() = g;
+    std::map<long, pb::Gait> all = kept;
+    for (const auto& [key, g] : done) all[key] = g;
+    for (const auto& [key, g] : all) *lib.add_gaits() = g;
     std::string text;
     google::protobuf::TextFormat::PrintToString(lib, &text);
     std::ofstream out(out_path);
