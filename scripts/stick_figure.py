@@ -30,15 +30,15 @@ def read_trace(path):
     return rows
 
 
-def draw_robot(ax, r, alpha=1.0):
+def draw_robot(ax, r, alpha=1.0, body_width=4.0, leg_width=2.5):
     """Draws one frame; returns the artists so an animation can remove them."""
     hx, hy, th = r["hip_x"], r["hip_y"], r["pitch"]
     top = (hx - MAIN_BODY_DRAWN_HEIGHT * math.sin(th), hy + MAIN_BODY_DRAWN_HEIGHT * math.cos(th))
-    artists = ax.plot([hx, top[0]], [hy, top[1]], color="k", lw=4, alpha=alpha)
+    artists = ax.plot([hx, top[0]], [hy, top[1]], color="k", lw=body_width, alpha=alpha)
     for leg, color in LEG_COLORS:
         kx, ky = r[f"knee{leg}_x"], r[f"knee{leg}_y"]
         fx, fy = r[f"foot{leg}_x"], r[f"foot{leg}_y"]
-        artists += ax.plot([hx, kx, fx], [hy, ky, fy], color=color, lw=2.5, alpha=alpha)
+        artists += ax.plot([hx, kx, fx], [hy, ky, fy], color=color, lw=leg_width, alpha=alpha)
         foot = plt.Circle((fx, fy), FOOT_RADIUS, color=color, fill=r[f"contact{leg}"] > 0.5,
                           alpha=alpha)
         ax.add_patch(foot)
