@@ -1,8 +1,8 @@
 #pragma once
 
 #include <condition_variable>
-#include <exception>
 #include <cstddef>
+#include <exception>
 #include <functional>
 #include <memory>
 #include <mutex>
@@ -16,10 +16,10 @@ namespace ramone::coordinator {
 
 // Runs tasks in-process on a fixed pool of N threads. Each thread owns one
 // Backend made by `factory` on that thread (so a sim backend's ODE world is built
-// on the thread that steps it, once, and reused for every task that thread takes). EvaluateBatch hands tasks out
-// in index order to whichever thread is free and returns the results in the
-// order of `tasks`; a backend that throws gives a Result with `error` set and
-// cost +inf. One batch at a time: EvaluateBatch is not reentrant.
+// on the thread that steps it, once, and reused for every task that thread takes). EvaluateBatch
+// hands tasks out in index order to whichever thread is free and returns the results in the order
+// of `tasks`; a backend that throws gives a Result with `error` set and cost +inf. One batch at a
+// time: EvaluateBatch is not reentrant.
 //
 // Throws std::invalid_argument for threads == 0 or a factory that returns null, and
 // rethrows what the factory throws.

@@ -83,6 +83,11 @@ int Run(const Options& o) {
     if (o.config.empty()) throw coordinator::ConfigError("--config is required (or --resume DIR)");
     if (out.empty()) throw coordinator::ConfigError("--out is required");
     job = coordinator::ResolveJobConfig(coordinator::LoadJobConfig(o.config), Defaults());
+    if (fs::exists(out / "checkpoint.pb")) {
+      throw coordinator::ConfigError("--out: " + out.string() +
+                                     " already holds a run; continue it with --resume or choose "
+                                     "another directory");
+    }
     fs::create_directories(out);
     std::ofstream(out / "config.textproto") << coordinator::ToTextproto(job);
   }

@@ -16,8 +16,8 @@ namespace ramone::coordinator {
 // Each stage's start point is evaluated at the stage's speed (once: it is search.initial at stage
 // 0) and is the stage's first best, so a stage's best is never worse than its start.
 //
-// Every CMA-ES candidate is evaluated at its projection onto the search box (SearchSpace) through the
-// Evaluator; CMA-ES is told cost + bound penalty (+inf for a result with an error). A stage's
+// Every CMA-ES candidate is evaluated at its projection onto the search box (SearchSpace) through
+// the Evaluator; CMA-ES is told cost + bound penalty (+inf for a result with an error). A stage's
 // best is the evaluated point of lowest cost, with its full Result.
 //
 // Files in `out_dir`:

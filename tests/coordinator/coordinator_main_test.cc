@@ -91,7 +91,11 @@ TEST_F(CoordinatorMainTest, AnalyticJobWritesItsFilesAndResumesToTheSameResults)
                   dir_);
   ASSERT_EQ(r.rc, 0) << r.err;
   EXPECT_EQ(Slurp(out / "results.json"), results);
-  // A different config for the same directory is refused.
+  // A new run into a directory that holds one is refused, as is a different config on resume.
+  r = Coordinator("--config " + job.string() + " --out " + out.string(), dir_);
+  EXPECT_EQ(r.rc, 2);
+  EXPECT_NE(r.err.find("--resume"), std::string::npos) << r.err;
+  EXPECT_EQ(Slurp(out / "results.json"), results);
   r = Coordinator(
       "--resume " + out.string() + " --config " + Write("other.textproto", "seed: 9").string(),
       dir_);
