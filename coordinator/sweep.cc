@@ -101,6 +101,14 @@ std::string CsvRow(double speed, const char* kind, std::int64_t generation, int 
   return fmt::format("{},{}\n", row, err);
 }
 
+// A stage's best: a walking episode beats one that does not walk, then the lower cost wins.
+bool Better(const pb::Result& r, double cost, const pb::Result& best) {
+  const bool walks = r.has_episode() && r.episode().walking();
+  const bool best_walks = best.has_episode() && best.episode().walking();
+  if (walks != best_walks) return walks;
+  return cost < best.cost();
+}
+
 void AppendCsv(const fs::path& path, const std::string& text) {
   std::ofstream out(path, std::ios::binary | std::ios::app);
   out << text;
@@ -267,7 +275,7 @@ bool Sweep::RunGeneration() {
     costs.push_back(cost);
     rows +=
         CsvRow(s.speed, "cma", candidates[i].generation, candidates[i].index, tasks[i], r, told);
-    if (cost < cur->best().cost()) {
+    if (Better(r, cost, cur->best())) {
       *cur->mutable_best() = r;
       cur->mutable_best_x()->CopyFrom(tasks[i].x());
     }

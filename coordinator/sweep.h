@@ -18,7 +18,9 @@ namespace ramone::coordinator {
 //
 // Every CMA-ES candidate is evaluated at its projection onto the search box (SearchSpace) through
 // the Evaluator; CMA-ES is told cost + bound penalty (+inf for a result with an error). A stage's
-// best is the evaluated point of lowest cost, with its full Result.
+// best is the evaluated point of lowest cost among those whose episode verdict is `walking`
+// (the lowest cost overall while none walks; analytic results never walk), with its full Result.
+// CMA-ES itself sees only the costs.
 //
 // Files in `out_dir`:
 //   evaluations.csv  one row per evaluation, appended as results arrive

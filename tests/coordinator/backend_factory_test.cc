@@ -5,6 +5,8 @@
 #include <filesystem>
 #include <fstream>
 #include <sstream>
+#include <string>
+#include <vector>
 
 #include "control/hzd_controller.h"
 #include "coordinator/job_config.h"
@@ -59,6 +61,20 @@ TEST(BackendFactoryTest, EpisodeSweepIsIdenticalOnOneAndTwoThreads) {
       EXPECT_EQ(d.evaluations(), 16);
     }
     const std::string csv = Slurp(dir / "evaluations.csv");
+    // A speed with any walking evaluation reports walking gains (the stage-best rule).
+    for (const auto& d : done.done()) {
+      std::istringstream lines(csv);
+      std::string line;
+      bool any_walks = false;
+      std::getline(lines, line);  // header; walking is the 16th column
+      while (std::getline(lines, line)) {
+        std::vector<std::string> f;
+        std::stringstream ls(line);
+        for (std::string c; std::getline(ls, c, ',');) f.push_back(c);
+        if (f.size() > 15 && std::stod(f[0]) == d.speed() && f[15] == "1") any_walks = true;
+      }
+      EXPECT_EQ(d.best().episode().walking(), any_walks) << d.speed();
+    }
     EXPECT_NE(csv.find("k_fc,k_fp,k_hip,k_knee"), std::string::npos);
     if (first.empty()) {
       first = csv + Slurp(dir / "results.json");
