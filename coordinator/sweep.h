@@ -16,9 +16,11 @@ namespace ramone::coordinator {
 // Each stage's start point is evaluated at the stage's speed (once: it is search.initial at stage
 // 0) and is the stage's first best, so a stage's best is never worse than its start.
 //
-// Every CMA-ES candidate is evaluated at its projection onto the search box (SearchSpace) through the
-// Evaluator; CMA-ES is told cost + bound penalty (+inf for a result with an error). A stage's
-// best is the evaluated point of lowest cost, with its full Result.
+// Every CMA-ES candidate is evaluated at its projection onto the search box (SearchSpace) through
+// the Evaluator; CMA-ES is told cost + bound penalty (+inf for a result with an error). A stage's
+// best is the evaluated point of lowest cost among those whose episode verdict is `walking`
+// (the lowest cost overall while none walks; analytic results never walk), with its full Result.
+// CMA-ES itself sees only the costs.
 //
 // Files in `out_dir`:
 //   evaluations.csv  one row per evaluation, appended as results arrive
