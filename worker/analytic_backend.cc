@@ -42,11 +42,7 @@ double Rastrigin(std::span<const double> x) {
 
 pb::Result AnalyticBackend::Evaluate(const pb::Task& task) {
   const auto start = std::chrono::steady_clock::now();
-  pb::Result result;
-  result.set_task_id(task.task_id());
-  result.set_job_id(task.job_id());
-  result.set_worker_id(task.worker_id());
-  result.set_cost(std::numeric_limits<double>::infinity());
+  pb::Result result = UnscoredResult(task);
 
   const std::span<const double> x(task.x().data(), static_cast<std::size_t>(task.x_size()));
   std::string error;

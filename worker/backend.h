@@ -1,5 +1,7 @@
 #pragma once
 
+#include <limits>
+
 #include "proto/ramone.pb.h"
 
 namespace ramone::worker {
@@ -17,5 +19,16 @@ class Backend {
   virtual pb::BackendKind kind() const = 0;
   virtual pb::Result Evaluate(const pb::Task& task) = 0;
 };
+
+// The result a backend starts from: the task's ids, and a cost of +infinity until it is
+// scored.
+inline pb::Result UnscoredResult(const pb::Task& task) {
+  pb::Result result;
+  result.set_task_id(task.task_id());
+  result.set_job_id(task.job_id());
+  result.set_worker_id(task.worker_id());
+  result.set_cost(std::numeric_limits<double>::infinity());
+  return result;
+}
 
 }  // namespace ramone::worker

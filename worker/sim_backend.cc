@@ -21,11 +21,7 @@ SimBackend::SimBackend(const sim::ModelParams& model,
 
 pb::Result SimBackend::Evaluate(const pb::Task& task) {
   const auto start = std::chrono::steady_clock::now();
-  pb::Result result;
-  result.set_task_id(task.task_id());
-  result.set_job_id(task.job_id());
-  result.set_worker_id(task.worker_id());
-  result.set_cost(std::numeric_limits<double>::infinity());
+  pb::Result result = UnscoredResult(task);
   try {
     if (task.objective() != pb::OBJECTIVE_EPISODE) {
       throw std::invalid_argument("task.objective " + pb::Objective_Name(task.objective()) +
