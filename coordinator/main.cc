@@ -2,6 +2,7 @@
 //
 //   ramone-coordinator --config FILE --out DIR [--local-threads N] [--resume DIR]
 //                      [--spawn-workers N] [--min-workers N] [--domain D] [--task-timeout S]
+//                      [--tasks-per-slot K]
 //
 // Evaluates in-process (--local-threads) unless --spawn-workers or --min-workers asks for
 // workers over DDS; then deploy/cyclonedds/loopback.xml is the DDS config when CYCLONEDDS_URI
@@ -47,6 +48,7 @@ struct Options {
   int min_workers = 0;       // 0: --spawn-workers, or no DDS at all
   int domain = 0;            // DDS domain id
   double task_timeout = 30;  // s, an unanswered task is assigned again after this
+  int tasks_per_slot = 2;    // tasks in flight per worker slot (queued at the worker)
   bool UsesDds() const { return spawn_workers > 0 || min_workers > 0; }
 };
 
@@ -60,6 +62,7 @@ std::unique_ptr<coordinator::Evaluator> MakeDdsEvaluator(const Options& o, const
   d.job_id = job.job_id();
   d.min_workers = static_cast<uint32_t>(o.min_workers > 0 ? o.min_workers : o.spawn_workers);
   d.task_timeout_s = o.task_timeout;
+  d.tasks_per_slot = static_cast<uint32_t>(o.tasks_per_slot);
   try {
     wire::ValidateId(d.job_id, "job_id");
   } catch (const std::invalid_argument& e) {
@@ -188,6 +191,9 @@ int main(int argc, char** argv) {
   app.add_option("--task-timeout", o.task_timeout,
                  "seconds before an unanswered task is assigned to another worker")
       ->check(CLI::PositiveNumber);
+  app.add_option("--tasks-per-slot", o.tasks_per_slot,
+                 "tasks in flight per worker slot; more hides the round trip of cheap evaluations")
+      ->check(CLI::Range(1, 1024));
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -27,6 +27,8 @@ def test(env):
                "--spawn-workers")
     expect_bad([c, "--config", env.job, "--out", env.path("x"), "--task-timeout", "0"],
                "--task-timeout")
+    expect_bad([c, "--config", env.job, "--out", env.path("x"), "--tasks-per-slot", "0"],
+               "--tasks-per-slot")
     expect_bad([c, "--config", env.job, "--out", env.path("x"), "--spawn-workers", "1",
                 "--local-threads", "2"], "--local-threads")
     for sig in (signal.SIGTERM, signal.SIGINT):

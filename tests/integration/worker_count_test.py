@@ -1,5 +1,5 @@
-"""results.json and evaluations.csv are bit-identical with 1, 2 and 4 workers, and equal to an
-in-process run."""
+"""results.json and evaluations.csv are bit-identical with 1, 2 and 4 workers (and with 2
+workers holding 64 tasks in flight per slot), and equal to an in-process run."""
 import sys
 
 from harness import check, final_counts, main
@@ -7,14 +7,16 @@ from harness import check, final_counts, main
 
 def test(env):
     ref_json, ref_csv = env.reference()
-    for n in (1, 2, 4):
-        log = env.run_coordinator(f"w{n}", "--spawn-workers", str(n))
-        check(env.read(f"w{n}", "results.json") == ref_json, f"results.json differs with {n} workers")
-        check(env.read(f"w{n}", "evaluations.csv") == ref_csv,
-              f"evaluations.csv differs with {n} workers")
+    for n, per_slot in ((1, 2), (2, 2), (4, 2), (2, 64)):
+        name = f"w{n}-k{per_slot}"
+        log = env.run_coordinator(name, "--spawn-workers", str(n), "--tasks-per-slot",
+                                  str(per_slot))
+        what = f"{n} workers, {per_slot} tasks per slot"
+        check(env.read(name, "results.json") == ref_json, f"results.json differs with {what}")
+        check(env.read(name, "evaluations.csv") == ref_csv, f"evaluations.csv differs with {what}")
         counts = final_counts(log)
         check(counts["live workers"] == n, f"{n} workers spawned, {counts} at the end")
-        print(f"{n} worker(s): identical; {counts}")
+        print(f"{what}: identical; {counts}")
 
 
 if __name__ == "__main__":
