@@ -107,6 +107,11 @@ TEST(WorkerService, EvaluatesTasksAndReturnsResults) {
   EXPECT_EQ(got[0].body.job_id(), "eval");
   EXPECT_EQ(got[1].body.cost(), 0.0);
   EXPECT_TRUE(got[1].body.error().empty());
+  // The count goes up once Send has returned, which may be just after the reader has the result.
+  const auto until = Clock::now() + std::chrono::seconds(2);
+  while (h.service.tasks_done() < 2u && Clock::now() < until) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  }
   EXPECT_EQ(h.service.tasks_done(), 2u);
 }
 
