@@ -1,12 +1,9 @@
 #include "control/gait_library.h"
 
-#include <google/protobuf/text_format.h>
-
 #include <cmath>
-#include <fstream>
-#include <sstream>
 #include <stdexcept>
 
+#include "proto/textproto.h"
 #include "sim/kinematics.h"
 
 namespace ramone::control {
@@ -141,18 +138,19 @@ const Gait& GaitLibrary::ForSpeed(double speed) const {
 
 GaitLibrary ParseGaitLibrary(const std::string& text, const std::string& what) {
   pb::GaitLibrary proto;
-  if (!google::protobuf::TextFormat::ParseFromString(text, &proto)) {
-    throw std::runtime_error("cannot parse gait library " + what + " as ramone.pb.GaitLibrary");
+  const std::string error = wire::ParseTextproto(text, &proto);
+  if (!error.empty()) {
+    throw std::runtime_error("cannot parse gait library " + what +
+                             " as ramone.pb.GaitLibrary: " + error);
   }
   return GaitLibrary(proto);
 }
 
 GaitLibrary LoadGaitLibrary(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw std::runtime_error("cannot read gait library " + path);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ParseGaitLibrary(ss.str(), path);
+  std::string text;
+  if (!wire::ReadTextFile(path, &text))
+    throw std::runtime_error("cannot read gait library " + path);
+  return ParseGaitLibrary(text, path);
 }
 
 }  // namespace ramone::control

@@ -1,26 +1,15 @@
 #include "coordinator/job_config.h"
 
-#include <google/protobuf/io/tokenizer.h>
 #include <google/protobuf/text_format.h>
 
 #include <cmath>
-#include <fstream>
 #include <set>
-#include <sstream>
 
+#include "proto/textproto.h"
 #include "spdlog/fmt/fmt.h"
 
 namespace ramone::coordinator {
 namespace {
-
-class Collector final : public google::protobuf::io::ErrorCollector {
- public:
-  void AddError(int line, google::protobuf::io::ColumnNumber column,
-                const std::string& message) override {
-    if (first.empty()) first = fmt::format("line {}, column {}: {}", line + 1, column + 1, message);
-  }
-  std::string first;
-};
 
 const std::vector<double> kPaperSpeeds = {0.4, 0.3, 0.2, 0.1, 0.5, 0.6, 0.7, 0.8, 0.9, 1.0};
 
@@ -77,21 +66,15 @@ StageSettings Settings(const pb::CmaesConfig& cmaes, const pb::StopCriteria& sto
 
 pb::JobConfig ParseJobConfig(const std::string& text, const std::string& what) {
   pb::JobConfig config;
-  google::protobuf::TextFormat::Parser parser;
-  Collector collector;
-  parser.RecordErrorsTo(&collector);
-  if (!parser.ParseFromString(text, &config)) {
-    throw ConfigError(what + ": " + (collector.first.empty() ? "parse error" : collector.first));
-  }
+  const std::string error = wire::ParseTextproto(text, &config);
+  if (!error.empty()) throw ConfigError(what + ": " + error);
   return config;
 }
 
 pb::JobConfig LoadJobConfig(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw ConfigError("--config: cannot read " + path);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ParseJobConfig(ss.str(), path);
+  std::string text;
+  if (!wire::ReadTextFile(path, &text)) throw ConfigError("--config: cannot read " + path);
+  return ParseJobConfig(text, path);
 }
 
 pb::JobConfig ResolveJobConfig(const pb::JobConfig& config, const JobDefaults& defaults) {

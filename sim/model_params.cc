@@ -1,12 +1,9 @@
 #include "sim/model_params.h"
 
-#include <google/protobuf/io/tokenizer.h>
-#include <google/protobuf/text_format.h>
-
 #include <cmath>
-#include <fstream>
-#include <sstream>
 #include <stdexcept>
+
+#include "proto/textproto.h"
 
 namespace ramone::sim {
 namespace {
@@ -153,27 +150,14 @@ pb::ModelParams ToProto(const ModelParams& p) {
 }
 
 ModelParams LoadModelParams(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw std::runtime_error("model params: cannot read " + path);
-  std::stringstream text;
-  text << in.rdbuf();
-
-  // Collect parse errors with line and column instead of protobuf's default stderr log.
-  class Collector : public google::protobuf::io::ErrorCollector {
-   public:
-    void AddError(int line, int column, const std::string& message) override {
-      if (first.empty()) {
-        first =
-            "line " + std::to_string(line + 1) + ":" + std::to_string(column + 1) + ": " + message;
-      }
-    }
-    std::string first;
-  } errors;
-  google::protobuf::TextFormat::Parser parser;
-  parser.RecordErrorsTo(&errors);
+  std::string text;
+  if (!wire::ReadTextFile(path, &text)) {
+    throw std::runtime_error("model params: cannot read " + path);
+  }
   pb::ModelParams proto;
-  if (!parser.ParseFromString(text.str(), &proto)) {
-    throw std::runtime_error("model params: cannot parse " + path + ": " + errors.first);
+  const std::string error = wire::ParseTextproto(text, &proto);
+  if (!error.empty()) {
+    throw std::runtime_error("model params: cannot parse " + path + ": " + error);
   }
   return FromProto(proto);
 }
