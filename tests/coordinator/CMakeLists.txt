@@ -7,7 +7,7 @@ foreach(unit local_evaluator rng cmaes stop_criteria search_space job_config swe
 endforeach()
 
 add_executable(coordinator_main_test coordinator_main_test.cc)
-target_link_libraries(coordinator_main_test PRIVATE GTest::gtest_main)
+target_link_libraries(coordinator_main_test PRIVATE ramone_proto GTest::gtest_main)
 target_compile_definitions(coordinator_main_test PRIVATE
                            RAMONE_COORDINATOR_BIN="$<TARGET_FILE:ramone-coordinator>")
 add_dependencies(coordinator_main_test ramone-coordinator)

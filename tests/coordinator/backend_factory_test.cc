@@ -11,6 +11,7 @@
 #include "control/hzd_controller.h"
 #include "coordinator/job_config.h"
 #include "coordinator/sweep.h"
+#include "proto/textproto.h"
 
 namespace ramone::coordinator {
 namespace {
@@ -18,10 +19,9 @@ namespace {
 namespace fs = std::filesystem;
 
 std::string Slurp(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
+  std::string text;
+  wire::ReadTextFile(p.string(), &text);
+  return text;
 }
 
 pb::JobConfig EpisodeJob() {

@@ -9,15 +9,16 @@
 #include <sstream>
 #include <string>
 
+#include "proto/textproto.h"
+
 namespace {
 
 namespace fs = std::filesystem;
 
 std::string Slurp(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
+  std::string text;
+  ramone::wire::ReadTextFile(p.string(), &text);
+  return text;
 }
 
 struct Outcome {

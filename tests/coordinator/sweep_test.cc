@@ -9,6 +9,7 @@
 
 #include "coordinator/job_config.h"
 #include "coordinator/local_evaluator.h"
+#include "proto/textproto.h"
 #include "worker/analytic_backend.h"
 
 namespace ramone::coordinator {
@@ -39,10 +40,9 @@ pb::JobConfig Job() {
 }
 
 std::string Slurp(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
+  std::string text;
+  wire::ReadTextFile(p.string(), &text);
+  return text;
 }
 
 // Passes batches on until `limit`, then throws as a killed process would stop.

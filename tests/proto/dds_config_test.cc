@@ -6,14 +6,15 @@
 #include <fstream>
 #include <sstream>
 
+#include "proto/textproto.h"
+
 namespace ramone::wire {
 namespace {
 
 std::string ReadFile(const std::string& path) {
-  std::ifstream in(path);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
+  std::string text;
+  wire::ReadTextFile(path, &text);
+  return text;
 }
 
 TEST(DdsConfig, FindsTheShippedLoopbackConfig) {
