@@ -3,6 +3,8 @@
 #include <google/protobuf/text_format.h>
 
 #include <cmath>
+#include <cstdint>
+#include <filesystem>
 #include <set>
 
 #include "proto/textproto.h"
@@ -12,6 +14,122 @@ namespace ramone::coordinator {
 namespace {
 
 const std::vector<double> kPaperSpeeds = {0.4, 0.3, 0.2, 0.1, 0.5, 0.6, 0.7, 0.8, 0.9, 1.0};
+
+constexpr bool kOpen = true;
+constexpr double kMaxSpeed = 5.0;      // m/s; RAMone's gaits go to 1 m/s
+constexpr double kMaxEpisode = 600.0;  // s, as ramone-episode --duration
+constexpr int kMaxDim = 100;           // search dimensions (C is n x n)
+constexpr int kMaxSpeeds = 100;
+constexpr double kU64Max = 18446744073709551615.0;
+
+// The range of every numeric field of a JobConfig (see job_config.h). One row per field; a
+// section validated by its own module goes into kValidatedElsewhere instead.
+const FieldRange kFieldRanges[] = {
+    {"ramone.pb.JobConfig.seed", 0, kU64Max},
+    {"ramone.pb.JobConfig.speeds", 0, kMaxSpeed, kOpen, kMaxSpeeds, "m/s"},
+    {"ramone.pb.JobConfig.speed_overrides", 0, 0, false, kMaxSpeeds},  // count only
+    {"ramone.pb.SpeedOverride.speed", 0, kMaxSpeed, kOpen, 0, "m/s"},
+    {"ramone.pb.SearchSpace.initial", -1e12, 1e12, false, kMaxDim},
+    {"ramone.pb.SearchSpace.lower", -1e12, 1e12, false, kMaxDim},
+    {"ramone.pb.SearchSpace.upper", -1e12, 1e12, false, kMaxDim},
+    {"ramone.pb.SearchSpace.bound_penalty", 0, 1e12},
+    {"ramone.pb.CmaesConfig.lambda", 2, 10000},
+    {"ramone.pb.CmaesConfig.mu", 1, 10000},
+    {"ramone.pb.CmaesConfig.sigma0", 0, 1e6, kOpen},
+    {"ramone.pb.StopCriteria.max_evaluations", 1, 1e10},
+    {"ramone.pb.StopCriteria.max_generations", 0, 1e9},
+    {"ramone.pb.StopCriteria.target_cost", -1e300, 1e300},
+    {"ramone.pb.StopCriteria.tol_fun", 0, 1e12},
+    {"ramone.pb.StopCriteria.tol_x", 0, 1e12},
+    {"ramone.pb.StopCriteria.max_condition", 1, 1e300, kOpen},
+    {"ramone.pb.EpisodeConfig.duration_s", 0, kMaxEpisode, kOpen, 0, "s"},
+    {"ramone.pb.EpisodeConfig.stall_time_s", 0, kMaxEpisode, kOpen, 0, "s"},
+    {"ramone.pb.EpisodeConfig.min_distance_m", 0, 100, kOpen, 0, "m"},
+    {"ramone.pb.EpisodeConfig.speed_tolerance", 0, 10, kOpen},
+    {"ramone.pb.EpisodeConfig.min_steps", 1, 10000},
+    {"ramone.pb.EpisodeConfig.min_hip_height_m", 0, 2, kOpen, 0, "m"},
+    {"ramone.pb.EpisodeConfig.max_pitch_rad", 0, 3.14159265358979, kOpen, 0, "rad"},
+};
+
+// Message types whose own module checks them (by full name); CheckRanges does not descend.
+const char* const kValidatedElsewhere[] = {""};
+
+bool ValidatedElsewhere(const google::protobuf::Descriptor* d) {
+  for (const char* name : kValidatedElsewhere) {
+    if (d->full_name() == name) return true;
+  }
+  return false;
+}
+
+bool IsNumeric(const google::protobuf::FieldDescriptor* f) {
+  using FD = google::protobuf::FieldDescriptor;
+  switch (f->cpp_type()) {
+    case FD::CPPTYPE_INT32:
+    case FD::CPPTYPE_INT64:
+    case FD::CPPTYPE_UINT32:
+    case FD::CPPTYPE_UINT64:
+    case FD::CPPTYPE_DOUBLE:
+    case FD::CPPTYPE_FLOAT:
+      return true;
+    default:
+      return false;
+  }
+}
+
+// The value of a numeric field (element `i` of a repeated one) as a double, and as text.
+double NumberOf(const google::protobuf::Message& m, const google::protobuf::FieldDescriptor* f,
+                int i, std::string* text) {
+  using FD = google::protobuf::FieldDescriptor;
+  const auto* r = m.GetReflection();
+  const bool rep = f->is_repeated();
+  switch (f->cpp_type()) {
+    case FD::CPPTYPE_INT32: {
+      const auto v = rep ? r->GetRepeatedInt32(m, f, i) : r->GetInt32(m, f);
+      *text = std::to_string(v);
+      return v;
+    }
+    case FD::CPPTYPE_INT64: {
+      const auto v = rep ? r->GetRepeatedInt64(m, f, i) : r->GetInt64(m, f);
+      *text = std::to_string(v);
+      return static_cast<double>(v);
+    }
+    case FD::CPPTYPE_UINT32: {
+      const auto v = rep ? r->GetRepeatedUInt32(m, f, i) : r->GetUInt32(m, f);
+      *text = std::to_string(v);
+      return v;
+    }
+    case FD::CPPTYPE_UINT64: {
+      const auto v = rep ? r->GetRepeatedUInt64(m, f, i) : r->GetUInt64(m, f);
+      *text = std::to_string(v);
+      return static_cast<double>(v);
+    }
+    case FD::CPPTYPE_FLOAT: {
+      const double v = rep ? r->GetRepeatedFloat(m, f, i) : r->GetFloat(m, f);
+      *text = fmt::format("{}", v);
+      return v;
+    }
+    default: {
+      const double v = rep ? r->GetRepeatedDouble(m, f, i) : r->GetDouble(m, f);
+      *text = fmt::format("{}", v);
+      return v;
+    }
+  }
+}
+
+std::string Interval(const FieldRange& r) {
+  return fmt::format("{}{:g}, {:g}]{}{}", r.lo_open ? "(" : "[", r.lo, r.hi, *r.unit ? " " : "",
+                     r.unit);
+}
+
+void CheckNumber(const google::protobuf::Message& m, const google::protobuf::FieldDescriptor* f,
+                 int i, const FieldRange& range, const std::string& name) {
+  std::string text;
+  const double v = NumberOf(m, f, i, &text);
+  const bool above_lo = range.lo_open ? v > range.lo : v >= range.lo;
+  if (!(above_lo && v <= range.hi)) {
+    throw ConfigError(fmt::format("{} = {} is outside {}", name, text, Interval(range)));
+  }
+}
 
 pb::StopCriteria ResolvedStop(const StopSettings& s) {
   pb::StopCriteria c;
@@ -64,6 +182,69 @@ StageSettings Settings(const pb::CmaesConfig& cmaes, const pb::StopCriteria& sto
 
 }  // namespace
 
+const FieldRange* FindFieldRange(const std::string& full_name) {
+  for (const FieldRange& r : kFieldRanges) {
+    if (full_name == r.field) return &r;
+  }
+  return nullptr;
+}
+
+void CheckRanges(const google::protobuf::Message& m, const std::string& path) {
+  using FD = google::protobuf::FieldDescriptor;
+  const auto* reflection = m.GetReflection();
+  std::vector<const FD*> fields;
+  reflection->ListFields(m, &fields);
+  for (const FD* f : fields) {
+    const std::string name = path + f->name();
+    const FieldRange* range = FindFieldRange(f->full_name());
+    const int count = f->is_repeated() ? reflection->FieldSize(m, f) : 1;
+    if (f->is_repeated()) {
+      const int limit = range && range->max_count > 0 ? range->max_count : 1;
+      if (count > limit) {
+        throw ConfigError(fmt::format("{} has {} entries, at most {} allowed", name, count, limit));
+      }
+    }
+    for (int i = 0; i < count; ++i) {
+      const std::string at = f->is_repeated() ? fmt::format("{}[{}]", name, i) : name;
+      if (f->cpp_type() == FD::CPPTYPE_MESSAGE) {
+        const auto& sub = f->is_repeated() ? reflection->GetRepeatedMessage(m, f, i)
+                                           : reflection->GetMessage(m, f);
+        if (!ValidatedElsewhere(f->message_type())) CheckRanges(sub, at + ".");
+      } else if (f->cpp_type() == FD::CPPTYPE_ENUM) {
+        const int v = f->is_repeated() ? reflection->GetRepeatedEnumValue(m, f, i)
+                                       : reflection->GetEnumValue(m, f);
+        if (f->enum_type()->FindValueByNumber(v) == nullptr) {
+          throw ConfigError(
+              fmt::format("{} = {} is not a value of {}", at, v, f->enum_type()->name()));
+        }
+      } else if (IsNumeric(f) && range != nullptr) {
+        // A field without a row is a gap job_config_test reports (FieldsWithoutRange).
+        CheckNumber(m, f, i, *range, at);
+      }
+    }
+  }
+}
+
+std::vector<std::string> FieldsWithoutRange(const google::protobuf::Descriptor* type) {
+  std::vector<std::string> missing;
+  std::set<const google::protobuf::Descriptor*> seen;
+  std::vector<const google::protobuf::Descriptor*> todo = {type};
+  while (!todo.empty()) {
+    const auto* d = todo.back();
+    todo.pop_back();
+    if (!seen.insert(d).second || ValidatedElsewhere(d)) continue;
+    for (int i = 0; i < d->field_count(); ++i) {
+      const auto* f = d->field(i);
+      if (f->message_type() != nullptr) {
+        todo.push_back(f->message_type());
+      } else if (IsNumeric(f) && FindFieldRange(f->full_name()) == nullptr) {
+        missing.push_back(f->full_name());
+      }
+    }
+  }
+  return missing;
+}
+
 pb::JobConfig ParseJobConfig(const std::string& text, const std::string& what) {
   pb::JobConfig config;
   const std::string error = wire::ParseTextproto(text, &config);
@@ -73,11 +254,24 @@ pb::JobConfig ParseJobConfig(const std::string& text, const std::string& what) {
 
 pb::JobConfig LoadJobConfig(const std::string& path) {
   std::string text;
+  std::error_code ec;
+  if (std::filesystem::is_directory(path, ec)) {
+    throw ConfigError("--config: " + path + " is a directory, not a job config");
+  }
   if (!wire::ReadTextFile(path, &text)) throw ConfigError("--config: cannot read " + path);
-  return ParseJobConfig(text, path);
+  // Comments and blank lines only would also run every default; ask for at least one field.
+  if (text.find_first_not_of(" \t\r\n") == std::string::npos) {
+    throw ConfigError("--config: " + path + " is empty");
+  }
+  pb::JobConfig config = ParseJobConfig(text, path);
+  if (config.ByteSizeLong() == 0) {
+    throw ConfigError("--config: " + path + " sets no field (comments only)");
+  }
+  return config;
 }
 
 pb::JobConfig ResolveJobConfig(const pb::JobConfig& config, const JobDefaults& defaults) {
+  CheckRanges(config);
   pb::JobConfig r = config;
   if (!r.has_job_id()) r.set_job_id("sweep");
   if (r.job_id().empty()) throw ConfigError("job_id must not be empty");
@@ -157,6 +351,7 @@ pb::JobConfig ResolveJobConfig(const pb::JobConfig& config, const JobDefaults& d
     *r.mutable_episode() = e;
   }
   if (!r.has_evaluate_initial()) r.set_evaluate_initial(true);
+  CheckRanges(r);  // the defaults too
   return r;
 }
 

@@ -1,5 +1,8 @@
 #pragma once
 
+#include <google/protobuf/descriptor.h>
+#include <google/protobuf/message.h>
+
 #include <optional>
 #include <stdexcept>
 #include <string>
@@ -29,15 +32,40 @@ struct JobDefaults {
 inline const std::vector<double> kDefaultGainLower = {0.005, 0.005, 5.0, 5.0};
 inline const std::vector<double> kDefaultGainUpper = {1.0, 2.0, 2000.0, 2000.0};
 
+// Range validation. Every numeric field of JobConfig and of the messages inside it has a range
+// in one table, kFieldRanges in job_config.cc, keyed by the field's full proto name
+// ("ramone.pb.CmaesConfig.lambda"), so a range holds wherever its message appears (cmaes and
+// speed_overrides[i].cmaes alike). CheckRanges walks a message by reflection and checks every set
+// field: a number outside its range (NaN always is) or a repeated field with more entries than
+// its limit throws ConfigError naming the path ("speed_overrides[0].cmaes.lambda = 10000000 is
+// outside [2, 10000]"), and an enum must be one of its named values. A message type listed in
+// kValidatedElsewhere (job_config.cc) is skipped: its own module validates it.
+// To extend: add a row per new numeric field (tests/coordinator/job_config_test.cc fails for any
+// numeric field of a JobConfig without a range), then keep only the cross-field checks (lower <
+// upper, mu <= lambda, ...) in code.
+struct FieldRange {
+  const char* field;      // full proto name
+  double lo, hi;          // the allowed interval
+  bool lo_open = false;   // (lo, ...] instead of [lo, ...]
+  int max_count = 0;      // repeated fields: at most this many entries (0: 1)
+  const char* unit = "";  // shown in the message
+};
+const FieldRange* FindFieldRange(const std::string& full_name);
+void CheckRanges(const google::protobuf::Message& message, const std::string& path = "");
+// Full names of the numeric fields reachable from `type` that have no range (for the test).
+std::vector<std::string> FieldsWithoutRange(const google::protobuf::Descriptor* type);
+
 // Parses a JobConfig textproto; throws ConfigError with `what`, line and column on a syntax error
-// or an unknown field. LoadJobConfig reads a file first (ConfigError when unreadable).
+// or an unknown field. LoadJobConfig reads a file first: ConfigError when it is unreadable, a
+// directory or empty (an empty config would silently run the default 10-speed sweep).
 pb::JobConfig ParseJobConfig(const std::string& text, const std::string& what);
 pb::JobConfig LoadJobConfig(const std::string& path);
 
 // Fills every default (seed 1, the paper's speed order 0.4 0.3 0.2 0.1 0.5 ... 1.0, the gain box,
 // sigma0 0.3, lambda and mu from n, the stop criteria's defaults, episode defaults) and checks
-// everything a run would otherwise trip on. The result is what the run uses and what it writes
-// as config.textproto. Throws ConfigError naming the field.
+// everything a run would otherwise trip on: CheckRanges first (before anything is sized from a
+// field), then the cross-field rules, then CheckRanges again on the result. The result is what the
+// run uses and what it writes as config.textproto. Throws ConfigError naming the field.
 pb::JobConfig ResolveJobConfig(const pb::JobConfig& config, const JobDefaults& defaults);
 
 // The settings of stage k (speeds[k]) of a resolved config, overrides merged.

@@ -1,6 +1,12 @@
 #include "coordinator/job_config.h"
 
 #include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <filesystem>
+#include <fstream>
+
+#include "spdlog/fmt/fmt.h"
 
 namespace ramone::coordinator {
 namespace {
@@ -80,6 +86,68 @@ TEST(JobConfigTest, BadConfigsNameTheField) {
   ExpectError("objective: OBJECTIVE_SPHERE", "search.initial");
   ExpectError("", "search.initial", JobDefaults{});
   ExpectError("job_id: \"\"", "job_id");
+}
+
+TEST(JobConfigTest, EveryNumericFieldHasARange) {
+  const std::vector<std::string> missing = FieldsWithoutRange(pb::JobConfig::descriptor());
+  std::string list;
+  for (const auto& f : missing) list += " " + f;
+  EXPECT_TRUE(missing.empty()) << "add a row to kFieldRanges (coordinator/job_config.cc) for:"
+                               << list;
+}
+
+TEST(JobConfigTest, OutOfRangeValuesAreRefusedNamingTheField) {
+  ExpectError("cmaes { lambda: 10000000 }", "cmaes.lambda = 10000000 is outside [2, 10000]");
+  ExpectError("speeds: [100]", "speeds[0] = 100 is outside (0, 5] m/s");
+  ExpectError("cmaes { sigma0: 1e300 }", "cmaes.sigma0");
+  ExpectError("cmaes { sigma0: nan }", "cmaes.sigma0");
+  ExpectError("cmaes { mu: -3 }", "cmaes.mu");
+  ExpectError("stop { max_evaluations: 100000000000 }", "stop.max_evaluations");
+  ExpectError("stop { max_condition: inf }", "stop.max_condition");
+  ExpectError("stop { target_cost: -inf }", "stop.target_cost");
+  ExpectError("episode { duration_s: -1 }", "episode.duration_s = -1 is outside (0, 600] s");
+  ExpectError("episode { duration_s: nan }", "episode.duration_s");
+  ExpectError("episode { duration_s: 1e9 }", "episode.duration_s");
+  ExpectError("episode { stall_time_s: 0 }", "episode.stall_time_s");
+  ExpectError("episode { min_steps: 0 }", "episode.min_steps");
+  ExpectError("episode { max_pitch_rad: 4 }", "episode.max_pitch_rad");
+  ExpectError("search { bound_penalty: 1e300 }", "search.bound_penalty");
+  ExpectError("search { upper: [1, 1, 1, 1e13] }", "search.upper[3]");
+  ExpectError("objective: 77", "objective = 77");
+  ExpectError("search { transform: 9 }", "search.transform = 9");
+  ExpectError("speeds: [0.4] speed_overrides { speed: 0.4 cmaes { lambda: 20000 } }",
+              "speed_overrides[0].cmaes.lambda");
+  std::string many = "speeds: [";
+  for (int i = 1; i <= 101; ++i) many += fmt::format("{}{}", i > 1 ? ", " : "", i * 0.01);
+  ExpectError(many + "]", "speeds has 101 entries");
+  // The episode section is checked for analytic jobs too, where it is unused.
+  ExpectError(
+      "objective: OBJECTIVE_SPHERE search { initial: [1] lower: [0] upper: [2] transform: "
+      "TRANSFORM_LINEAR } episode { duration_s: -1 }",
+      "episode.duration_s");
+  // The edges are inside.
+  EXPECT_NO_THROW(ResolveJobConfig(
+      ParseJobConfig("speeds: [5] cmaes { lambda: 2 mu: 1 } episode { duration_s: 600 }", "job"),
+      Hand()));
+}
+
+TEST(JobConfigTest, EmptyFilesAndDirectoriesAreRefused) {
+  const auto dir =
+      std::filesystem::temp_directory_path() / ("ramone_job_config_" + std::to_string(::getpid()));
+  std::filesystem::create_directories(dir);
+  EXPECT_THROW(LoadJobConfig(dir.string()), ConfigError);
+  for (const char* text : {"", "\n  \n", "# only a comment\n"}) {
+    std::ofstream(dir / "empty.textproto") << text;
+    try {
+      LoadJobConfig((dir / "empty.textproto").string());
+      ADD_FAILURE() << "accepted '" << text << "'";
+    } catch (const ConfigError& e) {
+      EXPECT_NE(std::string(e.what()).find("--config"), std::string::npos) << e.what();
+    }
+  }
+  std::ofstream(dir / "one.textproto") << "seed: 3\n";
+  EXPECT_EQ(LoadJobConfig((dir / "one.textproto").string()).seed(), 3u);
+  std::filesystem::remove_all(dir);
 }
 
 TEST(JobConfigTest, SyntaxErrorsCarryLineAndColumn) {
