@@ -11,9 +11,11 @@
 #include <vector>
 
 #include "coordinator/cmaes.h"
+#include "coordinator/durable_file.h"
 #include "coordinator/job_config.h"
 #include "coordinator/search_space.h"
 #include "coordinator/stop_criteria.h"
+#include "proto/textproto.h"
 
 namespace ramone::coordinator {
 namespace {
@@ -48,15 +50,74 @@ std::string JsonString(const std::string& s) {
   return out + "\"";
 }
 
-void WriteFileAtomically(const fs::path& path, const std::string& bytes) {
-  const fs::path tmp = path.string() + ".tmp";
-  {
-    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    out << bytes;
-    out.flush();
-    if (!out) throw std::runtime_error("cannot write " + tmp.string());
+constexpr const char* kConfig = "config.textproto";
+
+// checkpoint.pb: the two integrity fields (30 and 31, fixed64) first, then the body.
+constexpr std::size_t kIntegrityBytes = 20;
+constexpr unsigned char kTagBodyBytes[2] = {0xf1, 0x01};  // field 30, wire type 1 (fixed64)
+constexpr unsigned char kTagBodyHash[2] = {0xf9, 0x01};   // field 31, wire type 1
+
+std::uint64_t Fnv1a(const std::string& bytes) {
+  std::uint64_t h = 0xcbf29ce484222325ull;
+  for (unsigned char c : bytes) {
+    h ^= c;
+    h *= 0x100000001b3ull;
   }
-  fs::rename(tmp, path);
+  return h;
+}
+
+void PutFixed64(std::string* out, std::uint64_t v) {
+  for (int i = 0; i < 8; ++i) out->push_back(static_cast<char>((v >> (8 * i)) & 0xff));
+}
+
+std::uint64_t GetFixed64(const std::string& in, std::size_t at) {
+  std::uint64_t v = 0;
+  for (int i = 0; i < 8; ++i)
+    v |= static_cast<std::uint64_t>(static_cast<unsigned char>(in[at + i])) << (8 * i);
+  return v;
+}
+
+}  // namespace
+
+std::string CheckpointBytes(const pb::SweepCheckpoint& state) {
+  pb::SweepCheckpoint body = state;
+  body.clear_body_bytes();
+  body.clear_body_fnv1a();
+  std::string b;
+  if (!body.SerializeToString(&b)) throw std::runtime_error("cannot serialise the checkpoint");
+  std::string out(reinterpret_cast<const char*>(kTagBodyBytes), 2);
+  PutFixed64(&out, b.size());
+  out.append(reinterpret_cast<const char*>(kTagBodyHash), 2);
+  PutFixed64(&out, Fnv1a(b));
+  return out + b;
+}
+
+namespace {
+
+// Parses checkpoint.pb's bytes; an empty string, or what is wrong.
+std::string DecodeCheckpoint(const std::string& file, pb::SweepCheckpoint* out) {
+  if (file.size() < kIntegrityBytes) {
+    return fmt::format("{} bytes, shorter than its {}-byte integrity header", file.size(),
+                       kIntegrityBytes);
+  }
+  if (file.compare(0, 2, reinterpret_cast<const char*>(kTagBodyBytes), 2) != 0 ||
+      file.compare(10, 2, reinterpret_cast<const char*>(kTagBodyHash), 2) != 0) {
+    return "no integrity header (not a checkpoint of this version, or damaged)";
+  }
+  const std::uint64_t length = GetFixed64(file, 2);
+  const std::uint64_t hash = GetFixed64(file, 12);
+  const std::string body = file.substr(kIntegrityBytes);
+  if (body.size() != length) {
+    return fmt::format(
+        "{} bytes after the header where {} were written (truncated or appended "
+        "to)",
+        body.size(), length);
+  }
+  if (Fnv1a(body) != hash) return "checksum mismatch (damaged)";
+  if (!out->ParseFromString(body)) return "does not parse as a SweepCheckpoint";
+  out->clear_body_bytes();
+  out->clear_body_fnv1a();
+  return "";
 }
 
 double Median(std::vector<double> v) {
@@ -141,8 +202,9 @@ Sweep::Sweep(const pb::JobConfig& resolved, fs::path out_dir, Evaluator* evaluat
   state_.set_stage(0);
   state_.set_next_task_id(1);
   fs::create_directories(out_dir_);
+  WriteFileDurably(out_dir_ / kConfig, ToTextproto(resolved));
   const std::string header = CsvHeader(resolved);
-  WriteFileAtomically(out_dir_ / kCsv, header);
+  WriteFileDurably(out_dir_ / kCsv, header);
   state_.set_csv_bytes(header.size());
 }
 
@@ -155,13 +217,117 @@ Sweep::Sweep(const pb::SweepCheckpoint& checkpoint, fs::path out_dir, Evaluator*
                              " is missing or shorter than the checkpoint");
   }
   fs::resize_file(csv, state_.csv_bytes());
+  evaluations_at_start_ = evaluations();
 }
 
 pb::SweepCheckpoint Sweep::LoadCheckpoint(const fs::path& dir) {
-  std::ifstream in(dir / kCheckpoint, std::ios::binary);
+  const fs::path path = dir / kCheckpoint;
+  const auto fail = [&](const std::string& what) {
+    throw ConfigError("--resume: " + path.string() + ": " + what + "; nothing was changed");
+  };
+  std::string file;
+  std::error_code ec;
+  if (!fs::is_regular_file(path, ec) || !wire::ReadTextFile(path.string(), &file)) {
+    throw ConfigError("--resume: cannot read " + path.string());
+  }
   pb::SweepCheckpoint c;
-  if (!in || !c.ParseFromIstream(&in)) {
-    throw std::runtime_error("--resume: cannot read " + (dir / kCheckpoint).string());
+  if (const std::string e = DecodeCheckpoint(file, &c); !e.empty()) fail(e);
+
+  // The config: the run's config.textproto, and one that resolves to itself.
+  const pb::JobConfig& job = c.config();
+  std::string config_text;
+  if (!wire::ReadTextFile((dir / kConfig).string(), &config_text)) {
+    fail("the run's " + std::string(kConfig) + " is missing");
+  }
+  pb::JobConfig written;
+  try {
+    written = ParseJobConfig(config_text, (dir / kConfig).string());
+  } catch (const ConfigError& e) {
+    fail(e.what());
+  }
+  if (written.SerializeAsString() != job.SerializeAsString()) {
+    fail(fmt::format("its config (job {}) is not the run's {} (job {})", job.job_id(), kConfig,
+                     written.job_id()));
+  }
+  try {
+    if (ResolveJobConfig(job, JobDefaults{}).SerializeAsString() != job.SerializeAsString()) {
+      fail("its config is not a resolved config");
+    }
+  } catch (const ConfigError& e) {
+    fail(std::string("its config: ") + e.what());
+  }
+
+  // Stages and the running stage's CMA-ES state.
+  const int n_stages = job.speeds_size();
+  const int n = job.search().initial_size();
+  if (c.stage() < 0 || c.stage() > n_stages) {
+    fail(fmt::format("stage {} is outside [0, {}]", c.stage(), n_stages));
+  }
+  if (c.done_size() != c.stage()) {
+    fail(fmt::format("{} stages done at stage {}", c.done_size(), c.stage()));
+  }
+  for (int k = 0; k < c.done_size(); ++k) {
+    if (c.done(k).speed() != job.speeds(k) || c.done(k).best_x_size() != n) {
+      fail(fmt::format("done[{}] is not the stage of speed {}", k, job.speeds(k)));
+    }
+  }
+  if (c.stage() == n_stages && (c.has_current() || c.cmaes().dim() != 0)) {
+    fail("a finished run with a running stage");
+  }
+  if (c.has_current() && c.current().speed() != job.speeds(c.stage())) {
+    fail(fmt::format("the running stage's speed {} is not speeds[{}]", c.current().speed(),
+                     c.stage()));
+  }
+  if (c.cmaes().dim() != 0) {
+    if (!c.has_current()) fail("a CMA-ES state without a running stage");
+    const StageSettings s = StageFor(job, c.stage());
+    const pb::CmaesState& es = c.cmaes();
+    if (es.dim() != n || es.lambda() != s.params.lambda || es.mu() != s.params.mu ||
+        es.active() != s.params.active) {
+      fail("its CMA-ES state does not belong to the config's stage");
+    }
+    if (es.generation() < 0 || es.generation() != c.current().generations() ||
+        es.evaluations() != es.generation() * es.lambda() ||
+        c.current().evaluations() != es.evaluations() ||
+        es.evaluations() > s.stop.max_evaluations + es.lambda()) {
+      fail(fmt::format("generation {} / evaluations {} out of range", es.generation(),
+                       es.evaluations()));
+    }
+    try {
+      Cmaes check(es);
+    } catch (const std::exception& e) {
+      fail(std::string("its CMA-ES state: ") + e.what());
+    }
+  }
+
+  // evaluations.csv: the header, then rows with task ids 1, 2, ... up to csv_bytes, which ends
+  // where next_task_id - 1's row ends.
+  std::string csv;
+  if (!wire::ReadTextFile((dir / kCsv).string(), &csv))
+    fail("the run's evaluations.csv is missing");
+  const std::string header = CsvHeader(job);
+  if (c.csv_bytes() < header.size() || c.csv_bytes() > csv.size()) {
+    fail(fmt::format("csv_bytes {} is outside [{}, {}] (the header, the file's length)",
+                     c.csv_bytes(), header.size(), csv.size()));
+  }
+  if (csv.compare(0, header.size(), header) != 0) fail("evaluations.csv has another header");
+  if (csv[c.csv_bytes() - 1] != '\n') fail("csv_bytes does not end a row");
+  std::uint64_t expect = 1;
+  for (std::size_t at = header.size(); at < c.csv_bytes(); ++expect) {
+    const std::size_t end = csv.find('\n', at);
+    // speed,kind,generation,index,task_id,...
+    std::size_t field = at;
+    for (int i = 0; i < 4 && field < end; ++i) field = csv.find(',', field) + 1;
+    const std::size_t comma = csv.find(',', field);
+    if (field == 0 || field >= end || comma > end ||
+        csv.compare(field, comma - field, std::to_string(expect)) != 0) {
+      fail(fmt::format("evaluations.csv row {} does not carry task id {}", expect, expect));
+    }
+    at = end + 1;
+  }
+  if (c.next_task_id() != expect) {
+    fail(fmt::format("next_task_id {} does not follow the {} evaluations before csv_bytes",
+                     c.next_task_id(), expect - 1));
   }
   return c;
 }
@@ -263,10 +429,12 @@ bool Sweep::RunGeneration() {
   std::string rows;
   std::vector<double> costs;
   int falls = 0, errors = 0;
+  std::string first_error;
   for (std::size_t i = 0; i < candidates.size(); ++i) {
     const pb::Result& r = results[i];
     double cost = r.cost();
     if (!r.error().empty() || std::isnan(cost)) {
+      if (errors == 0) first_error = r.error().empty() ? "cost NaN" : r.error();
       ++errors;
       cost = std::numeric_limits<double>::infinity();
     }
@@ -289,13 +457,23 @@ bool Sweep::RunGeneration() {
   const double seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   spdlog::info(
-      "speed {:.3g} gen {:4d}: best {:.6g} median {:.6g} (stage best {:.6g}) sigma {:.4g} "
-      "falls {}/{}{} | {:.1f} evals/s",
-      s.speed, es.generation() - 1, *std::min_element(costs.begin(), costs.end()), Median(costs),
-      cur->best().cost(), es.sigma(), falls, costs.size(),
-      errors ? fmt::format(" errors {}", errors) : std::string(),
-      static_cast<double>(costs.size()) / std::max(seconds, 1e-9));
-  if (errors) spdlog::warn("speed {:.3g}: {} evaluations came back with an error", s.speed, errors);
+      "stage {}/{} speed {:.3g} gen {:4d}: best {:.6g} median {:.6g} (stage best {:.6g}) sigma "
+      "{:.4g} falls {}/{}{} | {:.1f} evals/s | {}",
+      state_.stage() + 1, c.speeds_size(), s.speed, es.generation() - 1,
+      *std::min_element(costs.begin(), costs.end()), Median(costs), cur->best().cost(), es.sigma(),
+      falls, costs.size(), errors ? fmt::format(" errors {}", errors) : std::string(),
+      static_cast<double>(costs.size()) / std::max(seconds, 1e-9), ProgressLine());
+  if (errors) {
+    spdlog::warn("speed {:.3g}: {} evaluations came back with an error, e.g. {}", s.speed, errors,
+                 first_error);
+  }
+  // Nothing of this stage has succeeded (its best is still an error): the job cannot run.
+  if (!cur->best().error().empty() && errors == static_cast<int>(costs.size())) {
+    throw std::runtime_error(fmt::format(
+        "speed {:.3g}: every evaluation of this stage came back with an error ({} so far), "
+        "e.g. \"{}\"; stopping (results.json holds only the stages before it)",
+        s.speed, cur->evaluations(), first_error));
+  }
 
   *state_.mutable_cmaes() = es.State();
   const auto stop = CheckStop(s.stop, es);
@@ -307,11 +485,59 @@ bool Sweep::RunGeneration() {
   return true;
 }
 
+void Sweep::CheckStopFlag() {
+  if (stop_ == nullptr || stop_->load() == 0) return;
+  WriteCheckpoint(true);  // between generations the state is whole
+  throw Interrupted(stop_->load());
+}
+
+std::int64_t Sweep::evaluations() const {
+  std::int64_t n = state_.has_current() ? state_.current().evaluations() : 0;
+  for (const auto& d : state_.done()) n += d.evaluations();
+  return n;
+}
+
+std::int64_t Sweep::budget() const {
+  const pb::JobConfig& c = state_.config();
+  std::int64_t total = 0;
+  for (int k = 0; k < c.speeds_size(); ++k) {
+    if (k < state_.done_size()) {
+      total += state_.done(k).evaluations();
+      continue;
+    }
+    const StageSettings s = StageFor(c, k);
+    const std::int64_t lambda = s.params.lambda;
+    std::int64_t generations = (s.stop.max_evaluations + lambda - 1) / lambda;
+    if (s.stop.max_generations > 0) generations = std::min(generations, s.stop.max_generations);
+    total += generations * lambda;
+  }
+  return total;
+}
+
+// "evaluations 120/16080, at most 1h02m left at this rate"
+std::string Sweep::ProgressLine() const {
+  const std::int64_t done = evaluations(), total = budget();
+  const double seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - started_).count();
+  const std::int64_t here = done - evaluations_at_start_;
+  std::string left = "time left unknown";
+  if (here > 0 && seconds > 0) {
+    const double s = static_cast<double>(total - done) * seconds / static_cast<double>(here);
+    const auto whole = static_cast<std::int64_t>(s + 0.5);
+    left = whole >= 3600 ? fmt::format("at most {}h{:02d}m left", whole / 3600, whole % 3600 / 60)
+           : whole >= 60 ? fmt::format("at most {}m{:02d}s left", whole / 60, whole % 60)
+                         : fmt::format("at most {}s left", whole);
+  }
+  return fmt::format("evaluations {}/{}, {}", done, total, left);
+}
+
 pb::SweepCheckpoint Sweep::Run() {
   while (state_.stage() < state_.config().speeds_size()) {
+    CheckStopFlag();
     if (!state_.has_current() || state_.cmaes().dim() == 0) {
       StartStage();
-      WriteCheckpoint();
+      WriteCheckpoint(false);
+      CheckStopFlag();
     }
     if (RunGeneration()) {
       *state_.add_done() = state_.current();
@@ -319,21 +545,26 @@ pb::SweepCheckpoint Sweep::Run() {
       state_.clear_cmaes();
       state_.set_stage(state_.stage() + 1);
       WriteResults();
+      WriteCheckpoint(true);
+    } else {
+      WriteCheckpoint(false);
     }
-    WriteCheckpoint();
   }
   WriteResults();
   return state_;
 }
 
-void Sweep::WriteCheckpoint() {
-  std::string bytes;
-  if (!state_.SerializeToString(&bytes))
-    throw std::runtime_error("cannot serialise the checkpoint");
-  WriteFileAtomically(out_dir_ / kCheckpoint, bytes);
+void Sweep::WriteCheckpoint(bool now) {
+  const auto t = std::chrono::steady_clock::now();
+  // Three fsyncs each: at most once a checkpoint period, except when asked for one now.
+  if (!now && t - last_checkpoint_ < checkpoint_period_) return;
+  last_checkpoint_ = t;
+  // The rows the checkpoint counts reach the disk before the checkpoint does.
+  SyncFile(out_dir_ / kCsv);
+  WriteFileDurably(out_dir_ / kCheckpoint, CheckpointBytes(state_));
 }
 
-void Sweep::WriteResults() const { WriteFileAtomically(out_dir_ / kResults, ResultsJson(state_)); }
+void Sweep::WriteResults() const { WriteFileDurably(out_dir_ / kResults, ResultsJson(state_)); }
 
 std::string ResultsJson(const pb::SweepCheckpoint& state) {
   const pb::JobConfig& c = state.config();

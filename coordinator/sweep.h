@@ -1,7 +1,10 @@
 #pragma once
 
+#include <atomic>
+#include <chrono>
 #include <cstdint>
 #include <filesystem>
+#include <stdexcept>
 #include <string>
 
 #include "coordinator/evaluator.h"
@@ -24,10 +27,38 @@ namespace ramone::coordinator {
 //
 // Files in `out_dir`:
 //   evaluations.csv  one row per evaluation, appended as results arrive
-//   checkpoint.pb    SweepCheckpoint after every generation (written to a temporary, renamed)
+//   config.textproto the resolved config, written when a new run starts
+//   checkpoint.pb    SweepCheckpoint after a generation when the last one is a second old
+//                    (SetCheckpointPeriod), and at every stage's end; led by its length and
+//                    checksum
 //   results.json     best per speed, written after every stage and at the end
-// A run from a checkpoint truncates evaluations.csv to the checkpoint's length and continues, so
-// a resumed run's files equal an uninterrupted run's. Throws std::runtime_error on I/O errors.
+// Every file but the appended CSV is replaced whole (WriteFileDurably: fsync of the file and its
+// directory); the CSV is fsynced before each checkpoint that counts its rows. A run from a
+// checkpoint truncates evaluations.csv to the checkpoint's length and continues, so a resumed
+// run's files equal an uninterrupted run's. Throws std::runtime_error on I/O errors.
+//
+// A stage in which no evaluation succeeded (every one came back with an error) ends the run
+// after its first generation with std::runtime_error, leaving results.json without it, so a job
+// whose evaluations all fail never looks finished.
+//
+// Progress: after every generation one line with the stage (k/n), the speed, the generation's
+// and the stage's best, the run's evaluations against its budget (every stage run to its
+// max_evaluations, rounded up to whole generations) and the time that budget would still take at
+// this process's rate (an upper bound: stages often stop earlier).
+//
+// Stopping: with a stop flag set (SetStopFlag), Run() returns control by throwing Interrupted at
+// the next point where the checkpoint is complete (after a generation's checkpoint; the batch in
+// flight is finished first unless the evaluator itself is stopped).
+class Interrupted : public std::runtime_error {
+ public:
+  explicit Interrupted(int signal)
+      : std::runtime_error("interrupted by signal " + std::to_string(signal)), signal_(signal) {}
+  int signal() const { return signal_; }
+
+ private:
+  int signal_;
+};
+
 class Sweep {
  public:
   // Starts a new run of a resolved config (ResolveJobConfig).
@@ -38,20 +69,43 @@ class Sweep {
   // Runs the remaining stages; returns the final checkpoint (all stages done).
   pb::SweepCheckpoint Run();
 
-  // Reads out_dir/checkpoint.pb; throws std::runtime_error when missing or unreadable.
+  // A non-zero value (the signal number) makes Run() throw Interrupted at its next checkpoint.
+  void SetStopFlag(const std::atomic<int>* flag) { stop_ = flag; }
+  // Checkpoints within a stage at most this often (default 1 s; 0: after every generation).
+  void SetCheckpointPeriod(std::chrono::milliseconds period) { checkpoint_period_ = period; }
+  // Evaluations of CMA-ES candidates so far (all stages) and the run's budget of them.
+  std::int64_t evaluations() const;
+  std::int64_t budget() const;
+  int stages_done() const { return state_.done_size(); }
+
+  // Reads and checks dir/checkpoint.pb without changing anything: its length and checksum, its
+  // config against dir/config.textproto (and resolving to itself), stage and generation in
+  // range, its CMA-ES state belonging to the stage, csv_bytes at least the header and ending a
+  // row of evaluations.csv, the rows up to it carrying task ids 1, 2, ... and next_task_id the
+  // next one. Throws ConfigError saying what is wrong (the coordinator exits 2).
   static pb::SweepCheckpoint LoadCheckpoint(const std::filesystem::path& dir);
 
  private:
   void StartStage();
-  bool RunGeneration();  // true when the stage stopped
-  void WriteCheckpoint();
+  bool RunGeneration();            // true when the stage stopped
+  void WriteCheckpoint(bool now);  // now = false: only after checkpoint_period_
   void WriteResults() const;
   pb::Task MakeTask(const std::vector<double>& x);
+  void CheckStopFlag();  // writes the checkpoint and throws Interrupted when asked to stop
+  std::string ProgressLine() const;
 
   pb::SweepCheckpoint state_;
   std::filesystem::path out_dir_;
   Evaluator* evaluator_;
+  const std::atomic<int>* stop_ = nullptr;
+  std::chrono::steady_clock::time_point started_ = std::chrono::steady_clock::now();
+  std::int64_t evaluations_at_start_ = 0;  // evaluations() when this process took over
+  std::chrono::steady_clock::time_point last_checkpoint_{};
+  std::chrono::milliseconds checkpoint_period_{1000};
 };
+
+// The bytes of checkpoint.pb for a state: the integrity fields, then the body.
+std::string CheckpointBytes(const pb::SweepCheckpoint& state);
 
 // results.json for a checkpoint's finished stages (the keys in README).
 std::string ResultsJson(const pb::SweepCheckpoint& state);

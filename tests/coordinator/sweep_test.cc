@@ -2,8 +2,12 @@
 
 #include <gtest/gtest.h>
 
+#include <atomic>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <limits>
+#include <map>
 #include <sstream>
 #include <stdexcept>
 
@@ -147,13 +151,245 @@ TEST(SweepTest, ResumeAndThreadCountGiveIdenticalFiles) {
 
 TEST(SweepTest, ResumeNeedsTheCheckpointAndTheCsv) {
   const fs::path dir = TempDir("missing");
-  EXPECT_THROW(Sweep::LoadCheckpoint(dir), std::runtime_error);
+  EXPECT_THROW(Sweep::LoadCheckpoint(dir), ConfigError);
   fs::create_directories(dir);
   pb::SweepCheckpoint c;
   c.set_csv_bytes(100);
   LocalEvaluator eval(1, Analytic());
   EXPECT_THROW(Sweep(c, dir, &eval), std::runtime_error);
   fs::remove_all(dir);
+}
+
+// Every evaluation fails, as a worker whose backend cannot run the task would answer.
+class FailingEvaluator final : public Evaluator {
+ public:
+  std::vector<pb::Result> EvaluateBatch(const std::vector<pb::Task>& tasks) override {
+    std::vector<pb::Result> out(tasks.size());
+    for (size_t i = 0; i < tasks.size(); ++i) {
+      out[i].set_task_id(tasks[i].task_id());
+      out[i].set_cost(std::numeric_limits<double>::infinity());
+      out[i].set_error("backend threw: bad episode");
+    }
+    return out;
+  }
+};
+
+TEST(SweepTest, AStageWhoseEveryEvaluationFailsEndsTheRunWithoutResults) {
+  const fs::path dir = TempDir("errors");
+  FailingEvaluator eval;
+  try {
+    Sweep(Job(), dir, &eval).Run();
+    FAIL() << "a run of errors finished";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("every evaluation"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("bad episode"), std::string::npos) << e.what();
+  }
+  EXPECT_FALSE(fs::exists(dir / "results.json"));
+  fs::remove_all(dir);
+}
+
+// Raises the stop flag after `after` batches, as the coordinator's signal thread does.
+class SignallingEvaluator final : public Evaluator {
+ public:
+  SignallingEvaluator(Evaluator* inner, std::atomic<int>* flag, int after)
+      : inner_(inner), flag_(flag), after_(after) {}
+  std::vector<pb::Result> EvaluateBatch(const std::vector<pb::Task>& tasks) override {
+    if (++batches_ == after_) *flag_ = 15;
+    return inner_->EvaluateBatch(tasks);
+  }
+
+ private:
+  Evaluator* inner_;
+  std::atomic<int>* flag_;
+  int after_;
+  int batches_ = 0;
+};
+
+TEST(SweepTest, AStopFlagEndsAtACheckpointThatResumesToTheSameFiles) {
+  const fs::path ref = TempDir("stop_ref"), dir = TempDir("stop");
+  {
+    LocalEvaluator eval(1, Analytic());
+    Sweep(Job(), ref, &eval).Run();
+  }
+  {
+    std::atomic<int> flag{0};
+    LocalEvaluator eval(1, Analytic());
+    SignallingEvaluator signalling(&eval, &flag, 30);
+    Sweep sweep(Job(), dir, &signalling);
+    sweep.SetStopFlag(&flag);
+    try {
+      sweep.Run();
+      FAIL() << "not interrupted";
+    } catch (const Interrupted& e) {
+      EXPECT_EQ(e.signal(), 15);
+    }
+    // The batch that saw the flag was finished and is in the checkpoint.
+    const pb::SweepCheckpoint c = Sweep::LoadCheckpoint(dir);
+    const std::string csv = Slurp(dir / "evaluations.csv");
+    EXPECT_EQ(c.next_task_id() - 1,
+              static_cast<uint64_t>(std::count(csv.begin(), csv.end(), '\n') - 1));
+    EXPECT_EQ(c.csv_bytes(), csv.size());
+    EXPECT_EQ(sweep.evaluations(), 29 * 7);  // 30 batches: the start point and 29 generations
+    EXPECT_GT(sweep.budget(), sweep.evaluations());
+  }
+  LocalEvaluator eval(1, Analytic());
+  Sweep(Sweep::LoadCheckpoint(dir), dir, &eval).Run();
+  EXPECT_EQ(Slurp(dir / "evaluations.csv"), Slurp(ref / "evaluations.csv"));
+  EXPECT_EQ(Slurp(dir / "results.json"), Slurp(ref / "results.json"));
+  fs::remove_all(dir);
+  fs::remove_all(ref);
+}
+
+// Every file of a directory, by name.
+std::map<std::string, std::string> Snapshot(const fs::path& dir) {
+  std::map<std::string, std::string> files;
+  for (const auto& e : fs::directory_iterator(dir)) files[e.path().filename()] = Slurp(e.path());
+  return files;
+}
+
+// A run killed in its second stage: a real mid-run checkpoint.
+fs::path KilledRun(const std::string& name, const pb::JobConfig& job, int kill_at) {
+  const fs::path dir = TempDir(name);
+  LocalEvaluator eval(1, Analytic());
+  DyingEvaluator dying(&eval, kill_at);
+  Sweep sweep(job, dir, &dying);
+  sweep.SetCheckpointPeriod(std::chrono::milliseconds(0));
+  EXPECT_THROW(sweep.Run(), std::runtime_error);
+  return dir;
+}
+
+// Writes `bytes` as the checkpoint and asserts that loading it is refused and that nothing in the
+// directory changed. Returns the number of cases (1).
+int ExpectRefused(const fs::path& dir, const std::string& bytes, const std::string& what) {
+  std::ofstream(dir / "checkpoint.pb", std::ios::binary | std::ios::trunc) << bytes;
+  const auto before = Snapshot(dir);
+  try {
+    Sweep::LoadCheckpoint(dir);
+    ADD_FAILURE() << "accepted: " << what;
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("--resume"), std::string::npos) << e.what();
+  }
+  EXPECT_EQ(Snapshot(dir), before) << what;
+  return 1;
+}
+
+// Job() with a short first stage (three generations), so that a run reaches its second stage soon.
+pb::JobConfig ShortFirstStage(std::uint64_t seed) {
+  pb::JobConfig job = Job();
+  job.set_seed(seed);
+  pb::SpeedOverride* o = job.add_speed_overrides();
+  o->set_speed(0.4);
+  o->mutable_stop()->set_max_evaluations(21);
+  return ResolveJobConfig(job, {});
+}
+
+TEST(SweepTest, DamagedCheckpointsAreRefusedAndChangeNothing) {
+  const fs::path dir = KilledRun("damage", ShortFirstStage(3), 7);
+  const std::string good = Slurp(dir / "checkpoint.pb");
+  ASSERT_GT(good.size(), 100u);
+  const pb::SweepCheckpoint state = Sweep::LoadCheckpoint(dir);
+  ASSERT_EQ(state.stage(), 1);
+  ASSERT_GT(state.cmaes().generation(), 0);
+  int cases = 0;
+
+  // Every truncation, an empty file included, and bytes appended.
+  for (std::size_t n = 0; n < good.size(); ++n) {
+    cases += ExpectRefused(dir, good.substr(0, n), "cut at " + std::to_string(n));
+  }
+  cases += ExpectRefused(dir, good + std::string(1, '\0'), "one byte appended");
+  cases += ExpectRefused(dir, good + good, "written twice");
+  // Every byte flipped (one bit, then all bits).
+  for (std::size_t i = 0; i < good.size(); ++i) {
+    for (unsigned char mask : {0x01, 0xff}) {
+      std::string bad = good;
+      bad[i] = static_cast<char>(bad[i] ^ mask);
+      cases += ExpectRefused(dir, bad, "byte " + std::to_string(i) + " ^ " + std::to_string(mask));
+    }
+  }
+  // Another run's checkpoint (other seed), written whole and valid on its own.
+  const fs::path other = KilledRun("damage_other", ShortFirstStage(4), 7);
+  cases += ExpectRefused(dir, Slurp(other / "checkpoint.pb"), "another run's checkpoint");
+  fs::remove_all(other);
+  // An old-format checkpoint (the bare message).
+  cases += ExpectRefused(dir, state.SerializeAsString(), "no integrity header");
+
+  // Whole and checksummed, but inconsistent with the run.
+  const auto variant = [&](const std::string& what, auto edit) {
+    pb::SweepCheckpoint c = state;
+    edit(&c);
+    cases += ExpectRefused(dir, CheckpointBytes(c), what);
+  };
+  variant("stage past the end", [](pb::SweepCheckpoint* c) { c->set_stage(4); });
+  variant("stage negative", [](pb::SweepCheckpoint* c) { c->set_stage(-1); });
+  variant("stage 0 with a done stage", [](pb::SweepCheckpoint* c) { c->set_stage(0); });
+  variant("csv_bytes 0", [](pb::SweepCheckpoint* c) { c->set_csv_bytes(0); });
+  variant("csv_bytes in the header", [](pb::SweepCheckpoint* c) { c->set_csv_bytes(10); });
+  variant("csv_bytes mid-row",
+          [](pb::SweepCheckpoint* c) { c->set_csv_bytes(c->csv_bytes() - 3); });
+  variant("csv_bytes past the file",
+          [](pb::SweepCheckpoint* c) { c->set_csv_bytes(c->csv_bytes() + 1000000); });
+  variant("next_task_id ahead",
+          [](pb::SweepCheckpoint* c) { c->set_next_task_id(c->next_task_id() + 1); });
+  variant("next_task_id behind",
+          [](pb::SweepCheckpoint* c) { c->set_next_task_id(c->next_task_id() - 1); });
+  variant("next_task_id 0", [](pb::SweepCheckpoint* c) { c->set_next_task_id(0); });
+  variant("generation ahead", [](pb::SweepCheckpoint* c) {
+    c->mutable_cmaes()->set_generation(c->cmaes().generation() + 1);
+  });
+  variant("generation negative",
+          [](pb::SweepCheckpoint* c) { c->mutable_cmaes()->set_generation(-1); });
+  variant("CMA-ES of another dimension",
+          [](pb::SweepCheckpoint* c) { c->mutable_cmaes()->set_dim(2); });
+  variant("CMA-ES mean cut",
+          [](pb::SweepCheckpoint* c) { c->mutable_cmaes()->mutable_mean()->RemoveLast(); });
+  variant("running stage of another speed",
+          [](pb::SweepCheckpoint* c) { c->mutable_current()->set_speed(0.5); });
+  variant("job id", [](pb::SweepCheckpoint* c) { c->mutable_config()->set_job_id("other"); });
+  variant("seed", [](pb::SweepCheckpoint* c) { c->mutable_config()->set_seed(99); });
+  variant("unresolved config", [](pb::SweepCheckpoint* c) { c->mutable_config()->clear_stop(); });
+  variant("no config", [](pb::SweepCheckpoint* c) { c->clear_config(); });
+  variant("done stage of another speed",
+          [](pb::SweepCheckpoint* c) { c->mutable_done(0)->set_speed(0.3); });
+
+  // The run's other files damaged under a good checkpoint.
+  const std::string config = Slurp(dir / "config.textproto");
+  const std::string csv = Slurp(dir / "evaluations.csv");
+  std::ofstream(dir / "config.textproto", std::ios::trunc) << "seed: 99\n" << config;
+  cases += ExpectRefused(dir, good, "config.textproto edited");
+  fs::remove(dir / "config.textproto");
+  cases += ExpectRefused(dir, good, "config.textproto missing");
+  std::ofstream(dir / "config.textproto", std::ios::trunc) << config;
+  std::ofstream(dir / "evaluations.csv", std::ios::binary | std::ios::trunc)
+      << csv.substr(0, state.csv_bytes() - 1);
+  cases += ExpectRefused(dir, good, "evaluations.csv shorter than csv_bytes");
+  // Row 7's task id (the fifth column) made 8.
+  std::string swapped = csv;
+  std::size_t row = 0;
+  for (int i = 0; i < 7; ++i) row = swapped.find('\n', row) + 1;
+  std::size_t col = row;
+  for (int i = 0; i < 4; ++i) col = swapped.find(',', col) + 1;
+  ASSERT_EQ(swapped.substr(col, 2), "7,");
+  swapped[col] = '8';
+  std::ofstream(dir / "evaluations.csv", std::ios::binary | std::ios::trunc) << swapped;
+  cases += ExpectRefused(dir, good, "a row's task id");
+  fs::remove(dir / "evaluations.csv");
+  cases += ExpectRefused(dir, good, "evaluations.csv missing");
+
+  // Restored, it loads and resumes to the uninterrupted run's files.
+  std::ofstream(dir / "evaluations.csv", std::ios::binary | std::ios::trunc) << csv;
+  std::ofstream(dir / "checkpoint.pb", std::ios::binary | std::ios::trunc) << good;
+  const fs::path ref = TempDir("damage_ref");
+  {
+    LocalEvaluator eval(1, Analytic());
+    Sweep(ShortFirstStage(3), ref, &eval).Run();
+  }
+  LocalEvaluator eval(1, Analytic());
+  Sweep(Sweep::LoadCheckpoint(dir), dir, &eval).Run();
+  EXPECT_EQ(Slurp(dir / "results.json"), Slurp(ref / "results.json"));
+  EXPECT_EQ(Slurp(dir / "evaluations.csv"), Slurp(ref / "evaluations.csv"));
+  std::printf("%d damaged checkpoints refused (checkpoint of %zu bytes)\n", cases, good.size());
+  fs::remove_all(dir);
+  fs::remove_all(ref);
 }
 
 }  // namespace
