@@ -4,6 +4,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <cmath>
 #include <sstream>
 #include <stdexcept>
 
@@ -56,6 +57,7 @@ DdsEvaluator::DdsEvaluator(const DdsEvaluatorOptions& options)
   if (options_.worker_timeout_s <= 0) throw std::invalid_argument("worker_timeout_s: must be > 0");
   if (options_.tasks_per_slot < 1) throw std::invalid_argument("tasks_per_slot: must be >= 1");
   if (options_.max_attempts < 1) throw std::invalid_argument("max_attempts: must be >= 1");
+  if (options_.max_workers < 1) throw std::invalid_argument("max_workers: must be >= 1");
   waitset_.Attach(status_.condition(), kStatusTag);
   waitset_.Attach(results_.condition(), kResultsTag);
   spdlog::info("dds: job {} on domain {}, waiting for workers", options_.job_id,
@@ -70,14 +72,77 @@ uint32_t DdsEvaluator::live_workers() const {
   return n;
 }
 
+bool DdsEvaluator::Serves(const Worker& w) const {
+  return options_.objective == pb::OBJECTIVE_UNSPECIFIED ||
+         BackendServes(w.status.backend(), options_.objective);
+}
+
+uint32_t DdsEvaluator::serving_workers() const {
+  uint32_t n = 0;
+  for (const auto& [id, w] : workers_) n += w.alive && Serves(w) ? 1 : 0;
+  return n;
+}
+
+std::string DdsEvaluator::LiveBackends() const {
+  std::map<std::string, uint32_t> by_backend;
+  for (const auto& [id, w] : workers_) {
+    if (w.alive) ++by_backend[pb::BackendKind_Name(w.status.backend())];
+  }
+  std::string out;
+  for (const auto& [name, n] : by_backend)
+    out += (out.empty() ? "" : ", ") + std::to_string(n) + " " + name;
+  return out.empty() ? "none" : out;
+}
+
+DdsEvaluator::Worker* DdsEvaluator::Admit(const std::string& id) {
+  auto it = workers_.find(id);
+  if (it != workers_.end()) return &it->second;
+  if (workers_.size() >= options_.max_workers) {
+    // Make room by forgetting the worker gone longest; never a live one.
+    auto oldest = workers_.end();
+    for (auto w = workers_.begin(); w != workers_.end(); ++w) {
+      if (!w->second.alive &&
+          (oldest == workers_.end() || w->second.gone_since < oldest->second.gone_since)) {
+        oldest = w;
+      }
+    }
+    if (oldest == workers_.end()) {
+      if (stats_.refused++ % 1000 == 0) {
+        spdlog::warn(
+            "dds: worker table full ({} live workers): status of new worker '{}' "
+            "dropped (refused {})",
+            workers_.size(), id, stats_.refused);
+      }
+      return nullptr;
+    }
+    workers_.erase(oldest);
+    ++stats_.forgotten;
+  }
+  return &workers_[id];
+}
+
+void DdsEvaluator::ForgetGone() {
+  const auto now = Clock::now();
+  const auto after = std::chrono::duration<double>(options_.forget_after_s);
+  for (auto it = workers_.begin(); it != workers_.end();) {
+    if (!it->second.alive && now - it->second.gone_since > after) {
+      it = workers_.erase(it);  // frees its task writer
+      ++stats_.forgotten;
+    } else {
+      ++it;
+    }
+  }
+}
+
 std::string DdsEvaluator::Summary() const {
   std::ostringstream s;
   s << "live workers " << live_workers();
   const std::pair<const char*, uint64_t> counts[] = {
-      {"results", stats_.results},          {"malformed", stats_.malformed},
-      {"unknown", stats_.unknown},          {"duplicates", stats_.duplicates},
-      {"foreign", stats_.foreign},          {"reassigned", stats_.reassigned},
-      {"workers lost", stats_.workers_lost}};
+      {"results", stats_.results},     {"malformed", stats_.malformed},
+      {"unknown", stats_.unknown},     {"duplicates", stats_.duplicates},
+      {"foreign", stats_.foreign},     {"reassigned", stats_.reassigned},
+      {"missed", stats_.missed},       {"workers lost", stats_.workers_lost},
+      {"forgotten", stats_.forgotten}, {"refused", stats_.refused}};
   for (const auto& [name, n] : counts) s << ", " << name << " " << n;
   return s.str();
 }
@@ -85,16 +150,20 @@ std::string DdsEvaluator::Summary() const {
 void DdsEvaluator::WaitForWorkers(uint32_t n, double timeout_s) {
   const auto start = Clock::now();
   auto next_log = start + kWaitLogPeriod;
-  while (live_workers() < n) {
+  const std::string serving = options_.objective == pb::OBJECTIVE_UNSPECIFIED
+                                  ? std::string()
+                                  : " serving " + pb::Objective_Name(options_.objective);
+  while (serving_workers() < n) {
     if (waitset_.shutdown_requested()) throw std::runtime_error("dds: stopped");
     if (Clock::now() - start > std::chrono::duration<double>(timeout_s)) {
-      throw std::runtime_error("dds: only " + std::to_string(live_workers()) + " of " +
-                               std::to_string(n) + " workers of job " + options_.job_id +
-                               " on domain " + std::to_string(options_.domain_id) + " after " +
-                               std::to_string(timeout_s) + " s");
+      throw std::runtime_error(
+          fmt::format("dds: only {} of {} workers{} of job {} on domain {} after {} s (live: {})",
+                      serving_workers(), n, serving, options_.job_id, options_.domain_id, timeout_s,
+                      LiveBackends()));
     }
     if (Clock::now() >= next_log) {
-      spdlog::info("dds: waiting for workers: {} of {} live", live_workers(), n);
+      spdlog::info("dds: waiting for workers{}: {} of {} live (live: {})", serving,
+                   serving_workers(), n, LiveBackends());
       next_log += kWaitLogPeriod;
     }
     Poll(nullptr);
@@ -111,13 +180,24 @@ std::vector<pb::Result> DdsEvaluator::EvaluateBatch(const std::vector<pb::Task>&
   batch.tasks = &tasks;
   batch.results.resize(tasks.size());
   batch.attempts.assign(tasks.size(), 0);
+  batch.holders.resize(tasks.size());
+  batch.retried.assign(tasks.size(), false);
   for (size_t i = 0; i < tasks.size(); ++i) batch.pending.push_back(i);
   attempts_.clear();
   batch_first_wire_id_ = next_wire_id_;
 
   auto next_log = Clock::now() + kWaitLogPeriod;
+  auto served_at = Clock::now();  // the last time a serving worker was live
+  const auto no_server_limit = std::chrono::duration<double>(options_.startup_timeout_s);
   while (batch.done < tasks.size()) {
     if (waitset_.shutdown_requested()) throw std::runtime_error("dds: stopped");
+    if (serving_workers() > 0) {
+      served_at = Clock::now();
+    } else if (Clock::now() - served_at > no_server_limit) {
+      throw std::runtime_error(fmt::format(
+          "dds: no worker able to serve job {} for {} s with {} task(s) left (live: {})",
+          options_.job_id, options_.startup_timeout_s, tasks.size() - batch.done, LiveBackends()));
+    }
     Dispatch(&batch);
     Poll(&batch);
     if (Clock::now() >= next_log) {
@@ -180,7 +260,9 @@ void DdsEvaluator::HandleStatus(Batch* batch) {
                    r.body.job_id(), stats_.foreign);
       continue;
     }
-    Worker& w = workers_[r.worker_id];
+    Worker* entry = Admit(r.worker_id);
+    if (entry == nullptr) continue;  // table full of live workers: counted in Admit
+    Worker& w = *entry;
     if (!w.alive) {
       try {
         if (!w.tasks) {
@@ -188,17 +270,23 @@ void DdsEvaluator::HandleStatus(Batch* batch) {
               participant_, wire::Channel::kTask,
               wire::WorkerPartition(options_.job_id, r.worker_id));
         }
-      } catch (const std::invalid_argument& e) {
+      } catch (const std::exception& e) {
+        // A bad id, or DDS out of resources for yet another writer: drop, never die.
         ++stats_.malformed;
-        spdlog::warn("dds: worker status with a bad worker id dropped: {}", e.what());
+        spdlog::warn("dds: status of worker '{}' dropped: {}", r.worker_id, e.what());
         workers_.erase(r.worker_id);
         continue;
       }
-      spdlog::info("dds: worker {} joined ({} on {}, pid {}, {} slot(s), version {})", r.worker_id,
-                   pb::BackendKind_Name(r.body.backend()), r.body.host(), r.body.pid(),
-                   r.body.slots(), r.body.version());
+      // Every join is logged while the table is small; in a flood, every 1000th.
+      if (workers_.size() <= 64 || joins_ % 1000 == 0) {
+        spdlog::info("dds: worker {} joined ({} on {}, pid {}, {} slot(s), version {}; {} known)",
+                     r.worker_id, pb::BackendKind_Name(r.body.backend()), r.body.host(),
+                     r.body.pid(), r.body.slots(), r.body.version(), workers_.size());
+      }
+      ++joins_;
       w.alive = true;
-      w.stalled = false;
+      w.misses = 0;
+      w.answered = 0;
       w.in_flight = 0;
     }
     w.status = std::move(r.body);
@@ -238,7 +326,10 @@ void DdsEvaluator::HandleResults(Batch* batch) {
     }
     Attempt& a = it->second;
     auto sender = workers_.find(r.worker_id);
-    if (sender != workers_.end()) sender->second.stalled = false;
+    if (sender != workers_.end()) {
+      sender->second.misses = 0;  // it answers: no more backoff
+      ++sender->second.answered;
+    }
     if (a.live) {
       a.live = false;
       auto wit = workers_.find(a.worker_id);
@@ -265,25 +356,32 @@ void DdsEvaluator::ExpireWorkers(Batch* batch) {
     if (w.alive && now - w.last_seen > timeout) dead.push_back(id);
   }
   for (const auto& id : dead) LoseWorker(id, "silent", batch);
+  ForgetGone();
 }
 
 void DdsEvaluator::LoseWorker(const std::string& id, const char* why, Batch* batch) {
   Worker& w = workers_.at(id);
   w.alive = false;
   w.in_flight = 0;
+  w.gone_since = Clock::now();
   ++stats_.workers_lost;
   size_t requeued = 0;
   for (auto& [wire_id, a] : attempts_) {
     if (a.live && a.worker_id == id) {
       a.live = false;
       if (batch != nullptr) {
+        batch->retried[a.index] = true;
         Requeue(&a, batch);
         ++requeued;
       }
     }
   }
-  spdlog::warn("dds: worker {} lost ({}), {} task(s) assigned again; {} live", id, why, requeued,
-               live_workers());
+  // Workers that never answered (a flood of fake ids) are lost quietly after the first 64.
+  if (w.answered > 0 || requeued > 0 || stats_.workers_lost <= 64 ||
+      stats_.workers_lost % 1000 == 0) {
+    spdlog::warn("dds: worker {} lost ({}), {} task(s) assigned again; {} live (lost {})", id, why,
+                 requeued, live_workers(), stats_.workers_lost);
+  }
 }
 
 void DdsEvaluator::Requeue(Attempt* attempt, Batch* batch) {
@@ -302,21 +400,46 @@ void DdsEvaluator::ExpireDeadlines(Batch* batch) {
   const auto now = Clock::now();
   for (auto& [wire_id, a] : attempts_) {
     if (!a.live || a.deadline > now) continue;
-    spdlog::warn("dds: task {} not answered by {} within {} s, assigning it again", wire_id,
-                 a.worker_id, options_.task_timeout_s);
     a.live = false;
+    ++stats_.missed;
+    batch->retried[a.index] = true;
     auto wit = workers_.find(a.worker_id);
+    double backoff = 0;
     if (wit != workers_.end()) {
-      if (wit->second.in_flight > 0) --wit->second.in_flight;
-      wit->second.stalled = true;
+      Worker& w = wit->second;
+      if (w.in_flight > 0) --w.in_flight;
+      // Back off: task_timeout * 2^(misses - 1), capped; one probe task after it.
+      ++w.misses;
+      backoff = std::min(
+          options_.max_backoff_s,
+          options_.task_timeout_s * std::ldexp(1.0, static_cast<int>(std::min(w.misses - 1, 30u))));
+      w.backoff_until =
+          now + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(backoff));
+    }
+    if (stats_.missed <= 64 || stats_.missed % 1000 == 0) {
+      spdlog::warn(
+          "dds: task {} not answered by {} within {} s, assigning it again; {} backed off {} s "
+          "(missed {})",
+          wire_id, a.worker_id, options_.task_timeout_s, a.worker_id, backoff, stats_.missed);
     }
     Requeue(&a, batch);
   }
 }
 
-bool DdsEvaluator::Usable(Worker& w, pb::Objective objective) const {
-  return w.alive && !w.stalled && BackendServes(w.status.backend(), objective) && w.tasks &&
-         w.tasks->MatchedReaders() > 0;
+int64_t DdsEvaluator::FreeCapacity(const Worker& w, pb::Objective objective,
+                                   Clock::time_point now) const {
+  if (!w.alive || !BackendServes(w.status.backend(), objective) || !w.tasks) return 0;
+  int64_t capacity =
+      static_cast<int64_t>(std::max<uint32_t>(w.status.slots(), 1)) * options_.tasks_per_slot;
+  if (w.misses > 0) {
+    if (now < w.backoff_until) return 0;  // backed off after a missed deadline
+    capacity = 1;                         // then probed with one task at a time
+  } else if (w.answered == 0) {
+    capacity = 1;  // not answered yet: one task until it does
+  }
+  const int64_t free = capacity - static_cast<int64_t>(w.in_flight);
+  if (free <= 0 || w.tasks->MatchedReaders() == 0) return 0;
+  return free;
 }
 
 void DdsEvaluator::Dispatch(Batch* batch) {
@@ -327,34 +450,53 @@ void DdsEvaluator::Dispatch(Batch* batch) {
   std::vector<size_t> left;
   const auto deadline_after = std::chrono::duration_cast<Clock::duration>(
       std::chrono::duration<double>(options_.task_timeout_s));
-  // Usable workers and their free capacity, checked once per round.
+  // Live workers, checked once per round; whether any that answered is live.
+  const auto now = Clock::now();
   std::vector<std::pair<Worker*, std::string>> usable;
   for (auto& [id, w] : workers_) {
     if (w.alive) usable.emplace_back(&w, id);
   }
+  std::map<pb::Objective, bool> proven_live;  // per objective: a live worker that answered
+  const auto any_proven = [&](pb::Objective objective) {
+    auto it = proven_live.find(objective);
+    if (it != proven_live.end()) return it->second;
+    bool any = false;
+    for (auto& [w, id] : usable) {
+      any = any ||
+            (w->answered > 0 && w->misses == 0 && BackendServes(w->status.backend(), objective));
+    }
+    return proven_live[objective] = any;
+  };
   for (size_t i : todo) {
     const pb::Task& task = (*batch->tasks)[i];
+    // Workers that answered first, then the most free capacity. A task that already missed a
+    // deadline or lost its worker waits for one that answered, while any is live.
+    const bool proven_only = batch->retried[i] && any_proven(task.objective());
     Worker* best = nullptr;
     const std::string* best_id = nullptr;
-    int64_t best_free = 0;
+    std::pair<bool, int64_t> best_key{false, 0};
     for (auto& [w, id] : usable) {
-      if (!w->alive) continue;
-      const int64_t free =
-          static_cast<int64_t>(std::max<uint32_t>(w->status.slots(), 1)) * options_.tasks_per_slot -
-          w->in_flight;
-      if (free > best_free && Usable(*w, task.objective())) {
+      const bool proven = w->answered > 0 && w->misses == 0;
+      if (proven_only && !proven) continue;
+      const int64_t free = FreeCapacity(*w, task.objective(), now);
+      const std::pair<bool, int64_t> key{proven, free};
+      if (free > 0 && (best == nullptr || key > best_key)) {
         best = w;
         best_id = &id;
-        best_free = free;
+        best_key = key;
       }
     }
     if (best == nullptr) {
       left.push_back(i);
       continue;
     }
-    if (batch->attempts[i] >= options_.max_attempts) {
-      throw std::runtime_error("dds: task " + std::to_string(task.task_id()) + " assigned " +
-                               std::to_string(batch->attempts[i]) + " times without an answer");
+    std::vector<std::string>& holders = batch->holders[i];
+    const bool new_holder = std::find(holders.begin(), holders.end(), *best_id) == holders.end();
+    if ((new_holder && holders.size() >= options_.max_attempts) ||
+        batch->attempts[i] >= 4 * options_.max_attempts) {
+      throw std::runtime_error(
+          fmt::format("dds: task {} assigned {} times to {} distinct workers without an answer",
+                      task.task_id(), batch->attempts[i], holders.size()));
     }
     const uint64_t wire_id = next_wire_id_++;
     pb::Task out = task;
@@ -371,6 +513,7 @@ void DdsEvaluator::Dispatch(Batch* batch) {
       continue;
     }
     ++batch->attempts[i];
+    if (new_holder) holders.push_back(*best_id);
     ++best->in_flight;
     attempts_[wire_id] = Attempt{i, *best_id, Clock::now() + deadline_after, true};
   }

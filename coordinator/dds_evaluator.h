@@ -26,7 +26,20 @@ struct DdsEvaluatorOptions {
   double task_timeout_s = 30;      // an assignment not answered within this is made again
   double worker_timeout_s = 2;     // a worker silent (no heartbeat) this long is dead
   uint32_t tasks_per_slot = 2;     // in flight per worker: slots * this (queued at the worker)
-  uint32_t max_attempts = 8;       // a task assigned this often without an answer throws
+  // A task held by this many distinct workers without an answer throws (the same worker holding
+  // it again does not count); so does one assigned 4 * max_attempts times in all.
+  uint32_t max_attempts = 8;
+  // The job's objective: only workers whose backend serves it count as serving (min_workers, and
+  // the wait when none is live). OBJECTIVE_UNSPECIFIED: every worker counts.
+  pb::Objective objective = pb::OBJECTIVE_UNSPECIFIED;
+  // The worker table: live workers and recently gone ones, at most max_workers entries. A gone
+  // worker's entry and task writer are freed forget_after_s after it went; when the table is full
+  // of live workers, statuses of new ids are dropped and counted (refused).
+  uint32_t max_workers = 2048;
+  double forget_after_s = 10;
+  // After a missed deadline a worker gets no task for task_timeout_s * 2^(misses - 1), at most
+  // this, then one probe task at a time until it answers.
+  double max_backoff_s = 600;
   // Called at every poll (about every 100 ms while waiting); may throw to end the run
   // (the coordinator uses it to notice that all of its spawned workers exited).
   std::function<void()> watchdog;
@@ -41,6 +54,9 @@ struct DdsEvaluatorStats {
   uint64_t foreign = 0;       // samples naming another job (in this job's partition)
   uint64_t reassigned = 0;    // assignments made again (worker died, hung, or deadline)
   uint64_t workers_lost = 0;  // workers declared dead or that left
+  uint64_t forgotten = 0;     // gone workers whose entry and writer were freed
+  uint64_t refused = 0;       // statuses of new worker ids dropped because the table was full
+  uint64_t missed = 0;        // deadlines missed
 };
 
 // Evaluator over DDS: farms tasks out to ramone-worker processes of the same job
@@ -52,10 +68,13 @@ struct DdsEvaluatorStats {
 // writer of its partition (so nothing is sent before it can be received). Each
 // task goes to the usable worker with the most free capacity (slots *
 // tasks_per_slot minus tasks in flight) under a fresh wire task id and a
-// deadline of task_timeout_s. An assignment is made again when its worker dies
-// (disposed status, or no heartbeat for worker_timeout_s: killed or stopped
-// processes) or its deadline passes; a worker that missed a deadline gets no
-// new task until it answers again. The first result for a task wins; every
+// deadline of task_timeout_s. Workers that have answered come first: a worker that
+// has not answered yet holds one task at a time, and a task that already missed a
+// deadline or lost its worker goes only to workers that have answered while any is
+// live. An assignment is made again when its worker dies (disposed status, or no
+// heartbeat for worker_timeout_s: killed or stopped processes) or its deadline
+// passes; a worker that missed a deadline is backed off (max_backoff_s) and then
+// probed with one task until it answers again. The first result for a task wins; every
 // later one is a duplicate and dropped. Results are returned in task order with
 // the caller's task ids, so the outcome is independent of how many workers took
 // part and of the order results arrived in.
@@ -63,9 +82,11 @@ struct DdsEvaluatorStats {
 // Progress: a line "dds: progress: <Summary()>" at most once a second after a batch,
 // and at once when the number of live workers changes.
 //
-// Never fatal: malformed bodies, unknown tasks, duplicates and other jobs' samples
-// are counted (stats()) and logged. Throws std::runtime_error when min_workers do
-// not come within startup_timeout_s, when a task reaches max_attempts, or when
+// Never fatal: malformed bodies, unknown tasks, duplicates, other jobs' samples and a
+// flood of worker ids are counted (stats()) and logged (rate-limited). Throws
+// std::runtime_error when min_workers serving workers do not come within
+// startup_timeout_s, when no serving worker is live for startup_timeout_s during a
+// batch (both say which backends are live), when a task reaches max_attempts, or when
 // RequestStop() was called; DdsError when DDS fails; std::invalid_argument for
 // bad options.
 class DdsEvaluator final : public Evaluator {
@@ -77,12 +98,17 @@ class DdsEvaluator final : public Evaluator {
 
   std::vector<pb::Result> EvaluateBatch(const std::vector<pb::Task>& tasks) override;
 
-  // Blocks until `n` workers are live, throwing after `timeout_s`.
+  // Blocks until `n` serving workers are live, throwing after `timeout_s`.
   void WaitForWorkers(uint32_t n, double timeout_s);
   // Makes a running or later EvaluateBatch throw. Thread-safe.
   void RequestStop() { waitset_.Shutdown(); }
 
   uint32_t live_workers() const;
+  // Live workers whose backend serves options.objective.
+  uint32_t serving_workers() const;
+  // The live workers by backend ("2 BACKEND_ANALYTIC, 1 BACKEND_SIM", or "none").
+  std::string LiveBackends() const;
+  size_t table_size() const { return workers_.size(); }
   const DdsEvaluatorStats& stats() const { return stats_; }
   // One line for the progress log: live workers and every non-zero count.
   std::string Summary() const;
@@ -95,8 +121,11 @@ class DdsEvaluator final : public Evaluator {
     Clock::time_point last_seen;
     bool alive = false;
     uint32_t in_flight = 0;
-    bool stalled = false;  // missed a deadline; gets no new task until it answers again
-    std::unique_ptr<wire::EnvelopeWriter> tasks;  // kept when the worker dies (no linger)
+    uint64_t answered = 0;                        // results accepted from it
+    uint32_t misses = 0;                          // deadlines missed since its last answer
+    Clock::time_point backoff_until{};            // after a miss: no new task before this
+    Clock::time_point gone_since{};               // when it died or left (alive == false)
+    std::unique_ptr<wire::EnvelopeWriter> tasks;  // freed when the entry is forgotten
   };
   struct Attempt {
     size_t index = 0;
@@ -107,8 +136,10 @@ class DdsEvaluator final : public Evaluator {
   struct Batch {
     const std::vector<pb::Task>* tasks = nullptr;
     std::vector<std::optional<pb::Result>> results;
-    std::vector<uint32_t> attempts;  // per task
-    std::vector<size_t> pending;     // task indices waiting for a worker, in order
+    std::vector<uint32_t> attempts;                 // per task
+    std::vector<std::vector<std::string>> holders;  // per task: distinct workers that held it
+    std::vector<bool> retried;                      // per task: missed a deadline or lost a worker
+    std::vector<size_t> pending;                    // task indices waiting for a worker, in order
     size_t done = 0;
   };
 
@@ -120,7 +151,12 @@ class DdsEvaluator final : public Evaluator {
   void Dispatch(Batch* batch);
   void LoseWorker(const std::string& id, const char* why, Batch* batch);
   void Requeue(Attempt* attempt, Batch* batch);
-  bool Usable(Worker& w, pb::Objective objective) const;
+  // The worker table.
+  Worker* Admit(const std::string& id);  // the entry of a new or known id; null when full
+  void ForgetGone();                     // frees entries gone longer than forget_after_s
+  bool Serves(const Worker& w) const;
+  // Tasks `w` may take now besides those in flight (backoff, probation, capacity).
+  int64_t FreeCapacity(const Worker& w, pb::Objective objective, Clock::time_point now) const;
 
   DdsEvaluatorOptions options_;
   wire::Participant participant_;
@@ -136,6 +172,7 @@ class DdsEvaluator final : public Evaluator {
   bool waited_for_workers_ = false;
   Clock::time_point last_progress_log_{};
   uint32_t logged_live_ = 0;
+  uint64_t joins_ = 0;
 };
 
 // Whether a worker with this backend can evaluate this objective.

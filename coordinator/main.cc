@@ -8,14 +8,22 @@
 // workers over DDS; then deploy/cyclonedds/loopback.xml is the DDS config when CYCLONEDDS_URI
 // is unset.
 //
-// Exit codes: 0 done, 2 bad command line or config (the message names the field), 1 failure.
+// SIGINT/SIGTERM: the run stops at its next complete checkpoint (in-process: after the running
+// generation; over DDS: at once, the last generation's checkpoint stands), prints its final counts
+// and exits 130/143; --resume continues it. A second signal ends the process at once.
+//
+// Exit codes: 0 done, 2 bad command line, config or checkpoint (the message names the field),
+// 1 failure, 130/143 stopped by SIGINT/SIGTERM.
+#include <pthread.h>
+#include <signal.h>
 #include <spdlog/sinks/stdout_color_sinks.h>
 #include <spdlog/spdlog.h>
 #include <unistd.h>
 
 #include <CLI/CLI.hpp>
+#include <atomic>
+#include <cstdlib>
 #include <filesystem>
-#include <fstream>
 #include <memory>
 #include <optional>
 #include <string>
@@ -37,6 +45,11 @@ namespace fs = std::filesystem;
 using namespace ramone;
 
 constexpr int kBadInput = 2;
+constexpr double kMaxTaskTimeout = 1e6;  // s; ~11.6 days, far from the ns clock's overflow
+
+// The signal that asked the run to stop (0: none) and the DDS evaluator to stop with it.
+std::atomic<int> g_stop_signal{0};
+std::atomic<coordinator::DdsEvaluator*> g_dds{nullptr};
 
 struct Options {
   std::string config;
@@ -63,6 +76,7 @@ std::unique_ptr<coordinator::Evaluator> MakeDdsEvaluator(const Options& o, const
   d.min_workers = static_cast<uint32_t>(o.min_workers > 0 ? o.min_workers : o.spawn_workers);
   d.task_timeout_s = o.task_timeout;
   d.tasks_per_slot = static_cast<uint32_t>(o.tasks_per_slot);
+  d.objective = job.objective();
   try {
     wire::ValidateId(d.job_id, "job_id");
   } catch (const std::invalid_argument& e) {
@@ -82,6 +96,7 @@ std::unique_ptr<coordinator::Evaluator> MakeDdsEvaluator(const Options& o, const
   spdlog::info("evaluator: workers over DDS, domain {}, job {}, config {}", o.domain, d.job_id,
                uri);
   auto eval = std::make_unique<coordinator::DdsEvaluator>(d);
+  g_dds = eval.get();
   if (o.spawn_workers > 0) {
     const char* backend = job.objective() == pb::OBJECTIVE_EPISODE ? "sim" : "analytic";
     spawner->Spawn(o.spawn_workers, coordinator::WorkerBinaryNextToThisExecutable(),
@@ -123,6 +138,27 @@ coordinator::JobDefaults Defaults() {
   return d;
 }
 
+// A new run's --out: a directory that does not hold a run yet, created when missing and
+// writable. Every problem is bad input (ConfigError, exit 2), named after the option.
+void PrepareOutDir(const fs::path& out) {
+  std::error_code ec;
+  if (fs::exists(out / "checkpoint.pb", ec) || fs::exists(out / "config.textproto", ec)) {
+    throw coordinator::ConfigError("--out: " + out.string() +
+                                   " already holds a run; continue it with --resume or choose "
+                                   "another directory");
+  }
+  if (fs::exists(out, ec) && !fs::is_directory(out, ec)) {
+    throw coordinator::ConfigError("--out: " + out.string() + " exists and is not a directory");
+  }
+  fs::create_directories(out, ec);
+  if (ec) {
+    throw coordinator::ConfigError("--out: cannot create " + out.string() + ": " + ec.message());
+  }
+  if (::access(out.c_str(), W_OK | X_OK) != 0) {
+    throw coordinator::ConfigError("--out: " + out.string() + " is not writable");
+  }
+}
+
 int Run(const Options& o) {
   pb::SweepCheckpoint checkpoint;
   pb::JobConfig job;
@@ -147,20 +183,42 @@ int Run(const Options& o) {
     if (o.config.empty()) throw coordinator::ConfigError("--config is required (or --resume DIR)");
     if (out.empty()) throw coordinator::ConfigError("--out is required");
     job = coordinator::ResolveJobConfig(coordinator::LoadJobConfig(o.config), Defaults());
-    if (fs::exists(out / "checkpoint.pb")) {
-      throw coordinator::ConfigError("--out: " + out.string() +
-                                     " already holds a run; continue it with --resume or choose "
-                                     "another directory");
+    try {
+      wire::ValidateId(job.job_id(), "job_id");
+    } catch (const std::invalid_argument& e) {
+      throw coordinator::ConfigError(e.what());
     }
-    fs::create_directories(out);
-    std::ofstream(out / "config.textproto") << coordinator::ToTextproto(job);
+    PrepareOutDir(out);  // the Sweep writes config.textproto into it
   }
   coordinator::WorkerSpawner spawner;  // outlives the evaluator: workers stop after it
   auto evaluator = MakeEvaluator(o, job, &spawner);
+  if (g_stop_signal != 0 && g_dds != nullptr) g_dds.load()->RequestStop();
   std::unique_ptr<coordinator::Sweep> sweep =
       o.resume.empty() ? std::make_unique<coordinator::Sweep>(job, out, evaluator.get())
                        : std::make_unique<coordinator::Sweep>(checkpoint, out, evaluator.get());
-  const pb::SweepCheckpoint done = sweep->Run();
+  sweep->SetStopFlag(&g_stop_signal);
+  const auto final_counts = [&] {
+    spdlog::info("final counts: {} of {} stages done, evaluations {} of a budget of {}",
+                 sweep->stages_done(), job.speeds_size(), sweep->evaluations(), sweep->budget());
+  };
+  pb::SweepCheckpoint done;
+  try {
+    done = sweep->Run();
+  } catch (const std::exception& e) {
+    const int sig = g_stop_signal;
+    if (sig == 0) {
+      final_counts();
+      throw;
+    }
+    g_dds = nullptr;
+    evaluator.reset();  // its own final counts (DDS)
+    final_counts();
+    spdlog::warn("stopped by signal {}; continue with --resume {}", sig, out.string());
+    return 128 + sig;
+  }
+  g_dds = nullptr;
+  evaluator.reset();
+  final_counts();
   for (const auto& d : done.done()) {
     spdlog::info("speed {:.3g}: best cost {:.6g} after {} evaluations ({})", d.speed(),
                  d.best().cost(), d.evaluations(), d.stop_name());
@@ -189,8 +247,21 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(0, 1024));
   app.add_option("--domain", o.domain, "DDS domain id (0..232)")->check(CLI::Range(0, 232));
   app.add_option("--task-timeout", o.task_timeout,
-                 "seconds before an unanswered task is assigned to another worker")
-      ->check(CLI::PositiveNumber);
+                 "seconds before an unanswered task is assigned to another worker (0, 1e6]")
+      ->check(CLI::Validator(
+          [](std::string& text) -> std::string {
+            double v = 0;
+            try {
+              std::size_t used = 0;
+              v = std::stod(text, &used);
+              if (used != text.size()) return "not a number: " + text;
+            } catch (const std::exception&) {
+              return "not a number: " + text;
+            }
+            if (!(v > 0 && v <= kMaxTaskTimeout)) return "must be within (0, 1e6] s, got " + text;
+            return "";
+          },
+          "(0, 1e6] s"));
   app.add_option("--tasks-per-slot", o.tasks_per_slot,
                  "tasks in flight per worker slot; more hides the round trip of cheap evaluations")
       ->check(CLI::Range(1, 1024));
@@ -200,13 +271,39 @@ int main(int argc, char** argv) {
     const int rc = app.exit(e);
     return rc == 0 ? 0 : kBadInput;
   }
+  // SIGINT/SIGTERM go to one thread (blocked in all others, DDS's included).
+  sigset_t signals;
+  sigemptyset(&signals);
+  sigaddset(&signals, SIGINT);
+  sigaddset(&signals, SIGTERM);
+  pthread_sigmask(SIG_BLOCK, &signals, nullptr);
+  std::atomic<bool> running{true};
+  std::thread signal_thread([&] {
+    for (;;) {
+      int sig = 0;
+      sigwait(&signals, &sig);
+      if (!running) return;
+      if (g_stop_signal.exchange(sig) != 0) {
+        spdlog::warn("signal {} again: exiting at once", sig);
+        std::_Exit(128 + sig);
+      }
+      spdlog::warn("signal {}: stopping at the next checkpoint (again to exit at once)", sig);
+      if (auto* dds = g_dds.load()) dds->RequestStop();
+    }
+  });
+  const auto finish = [&](int rc) {
+    running = false;
+    pthread_kill(signal_thread.native_handle(), SIGTERM);
+    signal_thread.join();
+    return rc;
+  };
   try {
-    return Run(o);
+    return finish(Run(o));
   } catch (const coordinator::ConfigError& e) {
     spdlog::error("{}", e.what());
-    return kBadInput;
+    return finish(kBadInput);
   } catch (const std::exception& e) {
     spdlog::error("{}", e.what());
-    return 1;
+    return finish(g_stop_signal != 0 ? 128 + g_stop_signal : 1);
   }
 }

@@ -59,10 +59,17 @@ int main(int argc, char** argv) {
   app.add_option("--domain", domain, "DDS domain id")->check(CLI::Range(0, 232));
   app.add_option("--job", job_id, "job id (the coordinator's job_id), default sweep");
   app.add_option("--id", worker_id, "worker id, default <host>-<pid>");
+  double progress_s = 30;
+  app.add_option("--progress-seconds", progress_s, "a progress line this often (s), default 30")
+      ->check(CLI::Range(0.1, 86400.0));
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
     return app.exit(e) == 0 ? 0 : 2;
+  }
+  if (!(progress_s >= 0.1 && progress_s <= 86400.0)) {  // NaN passes CLI::Range
+    spdlog::error("--progress-seconds: must be within [0.1, 86400], got {}", progress_s);
+    return 2;
   }
 
   ramone::pb::BackendKind kind = ramone::pb::BACKEND_ANALYTIC;
@@ -106,6 +113,7 @@ int main(int argc, char** argv) {
     options.slots = slots;
     options.version = RAMONE_VERSION;
     options.host = HostName();
+    options.progress_period_s = progress_s;
     ramone::worker::WorkerService service(participant, options, kind, factory);
     std::atomic<bool> running{true};
     std::thread signal_thread([&] {

@@ -80,6 +80,9 @@ void WorkerService::Run() {
   spdlog::info("worker {}: job {}, {} slot(s), waiting for a coordinator", options_.worker_id,
                options_.job_id, options_.slots);
   auto next_heartbeat = Clock::now();
+  const auto progress_period = std::chrono::duration_cast<Clock::duration>(
+      std::chrono::duration<double>(options_.progress_period_s));
+  auto next_progress = Clock::now() + progress_period;
   while (!waitset_.shutdown_requested()) {
     const auto wait = std::max(next_heartbeat - Clock::now(), Clock::duration::zero());
     waitset_.Wait(std::chrono::duration_cast<std::chrono::nanoseconds>(wait).count());
@@ -90,9 +93,14 @@ void WorkerService::Run() {
       const auto period = std::chrono::milliseconds(announced_ ? wire::kHeartbeatPeriodMs : 20);
       next_heartbeat = Clock::now() + period;
     }
+    if (Clock::now() >= next_progress) {
+      if (done_ != logged_done_) LogProgress();
+      next_progress = Clock::now() + progress_period;
+    }
   }
   StopSlots();
   status_.Dispose(options_.worker_id);
+  if (done_ != logged_done_) LogProgress();
   spdlog::info("worker {}: shut down after {} result(s), {} task(s) dropped", options_.worker_id,
                done_.load(), dropped_.load());
 }
@@ -126,7 +134,16 @@ void WorkerService::HandleTasks() {
 
 void WorkerService::SendHeartbeat() {
   // Announce only once a coordinator reads results, so that no result is sent into the void.
-  if (results_.MatchedReaders() == 0) return;
+  if (results_.MatchedReaders() == 0) {
+    if (announced_) {
+      spdlog::warn(
+          "worker {}: coordinator gone (no result reader matched) after {} result(s); "
+          "waiting for a coordinator",
+          options_.worker_id, done_.load());
+      announced_ = false;
+    }
+    return;
+  }
   if (!announced_) {
     spdlog::info("worker {}: coordinator found, announcing", options_.worker_id);
     announced_ = true;
@@ -147,6 +164,22 @@ void WorkerService::SendHeartbeat() {
   s.set_tasks_done(done_);
   s.set_tasks_dropped(dropped_);
   status_.Send(options_.worker_id, 0, options_.job_id, s);
+}
+
+void WorkerService::LogProgress() {
+  const uint64_t done = done_;
+  size_t queued = 0;
+  {
+    std::lock_guard<std::mutex> lock(mu_);
+    queued = queue_.size();
+  }
+  const double mean_s =
+      done > 0 ? static_cast<double>(busy_ns_.load()) * 1e-9 / static_cast<double>(done) : 0.0;
+  spdlog::info(
+      "worker {}: progress: {} results served (+{}), mean evaluation {:.3f} s, {} "
+      "dropped, {} queued",
+      options_.worker_id, done, done - logged_done_, mean_s, dropped_.load(), queued);
+  logged_done_ = done;
 }
 
 void WorkerService::SlotLoop(Backend* backend) {
@@ -172,9 +205,12 @@ void WorkerService::SlotLoop(Backend* backend) {
     result.set_task_id(task.task_id());
     result.set_job_id(options_.job_id);
     result.set_worker_id(options_.worker_id);
-    result.set_wall_time(std::chrono::duration<double>(Clock::now() - t0).count());
+    const auto spent = Clock::now() - t0;
+    result.set_wall_time(std::chrono::duration<double>(spent).count());
     try {
       results_.Send(options_.worker_id, task.task_id(), options_.job_id, result);
+      busy_ns_ += static_cast<uint64_t>(
+          std::chrono::duration_cast<std::chrono::nanoseconds>(spent).count());
       ++done_;
     } catch (const std::exception& e) {
       // The coordinator assigns the task again when no result comes.

@@ -25,6 +25,7 @@ struct WorkerOptions {
   uint32_t slots = 1;            // evaluation threads, one backend each
   std::string version;
   std::string host;
+  double progress_period_s = 30;  // a progress line this often while results are served
 };
 
 // Makes one backend per slot.
@@ -37,6 +38,10 @@ using BackendFactory = std::function<std::unique_ptr<Backend>()>;
 // reader is matched. A task whose envelope or body names another job or worker, or whose body does
 // not parse, is dropped, logged and counted (WorkerStatus::tasks_dropped). A backend that throws
 // gives a Result with `error` set and cost +inf, never a dead worker.
+//
+// Logs: when a coordinator is found, when it goes away (its result reader no longer matched:
+// the worker keeps waiting for the next one), and every progress_period_s while serving
+// ("progress: N results served (+n), mean evaluation 0.84 s, D dropped, Q queued").
 //
 // Shutdown() (any thread) ends Run(): running evaluations finish and are sent,
 // queued ones are abandoned (the coordinator assigns them again), the status
@@ -61,6 +66,7 @@ class WorkerService {
   void SendHeartbeat();
   void SlotLoop(Backend* backend);
   void StopSlots();
+  void LogProgress();
 
   const WorkerOptions options_;
   const pb::BackendKind backend_kind_;
@@ -78,7 +84,9 @@ class WorkerService {
   uint32_t busy_ = 0;
   std::atomic<uint64_t> done_{0};
   std::atomic<uint64_t> dropped_{0};
+  std::atomic<uint64_t> busy_ns_{0};  // evaluation time summed over the results sent
   bool announced_ = false;
+  uint64_t logged_done_ = 0;
 };
 
 }  // namespace ramone::worker

@@ -11,12 +11,15 @@
 //     worker_cpu_share = workers' CPU time / (wall time * workers), which shows how much of the
 //     machine the workers had (other processes on the cores lower it).
 //
-// Uses deploy/cyclonedds/loopback.xml unless CYCLONEDDS_URI is set; domains 40..49.
+// Uses deploy/cyclonedds/loopback.xml unless CYCLONEDDS_URI is set; DDS domains D..D+9 with
+// --domain D (default 40, 0..223), so that two users of one host need not collide.
 #include <benchmark/benchmark.h>
 #include <sys/resource.h>
 #include <unistd.h>
 
 #include <chrono>
+#include <cstdio>
+#include <cstdlib>
 #include <fstream>
 #include <iterator>
 #include <sstream>
@@ -52,6 +55,8 @@ double ProcessCpuSeconds(pid_t pid) {
   return ticks / static_cast<double>(sysconf(_SC_CLK_TCK));
 }
 
+uint32_t g_domain = 40;  // --domain: the first of the ten domains used
+
 struct Service {
   Service(uint32_t domain, const std::string& job, int workers, const char* backend,
           uint32_t tasks_per_slot)
@@ -76,7 +81,8 @@ void BM_AnalyticThroughput(benchmark::State& state) {
   const int workers = static_cast<int>(state.range(0));
   const int batch = static_cast<int>(state.range(1));
   const auto per_slot = static_cast<uint32_t>(state.range(2));
-  Service s(40 + static_cast<uint32_t>(workers), "bench-analytic", workers, "analytic", per_slot);
+  Service s(g_domain + static_cast<uint32_t>(workers), "bench-analytic", workers, "analytic",
+            per_slot);
   std::vector<pb::Task> tasks(static_cast<size_t>(batch));
   for (int i = 0; i < batch; ++i) {
     tasks[i].set_task_id(static_cast<uint64_t>(i));
@@ -106,7 +112,7 @@ BENCHMARK(BM_AnalyticThroughput)
 
 void BM_SimScaling(benchmark::State& state) {
   const int workers = static_cast<int>(state.range(0));
-  Service s(46 + static_cast<uint32_t>(workers), "bench-sim", workers, "sim", 1);
+  Service s(g_domain + 6 + static_cast<uint32_t>(workers), "bench-sim", workers, "sim", 1);
   const control::Gains g = control::HandTunedGains();
   std::vector<pb::Task> tasks(16);
   for (size_t i = 0; i < tasks.size(); ++i) {
@@ -146,8 +152,37 @@ BENCHMARK(BM_SimScaling)
 
 }  // namespace
 
+// Takes "--domain D" or "--domain=D" out of argv (google benchmark refuses flags it does not
+// know). Returns false for a bad value.
+static bool TakeDomain(int* argc, char** argv) {
+  int out = 1;
+  for (int i = 1; i < *argc; ++i) {
+    std::string a = argv[i];
+    std::string value;
+    if (a == "--domain" && i + 1 < *argc) {
+      value = argv[++i];
+    } else if (a.rfind("--domain=", 0) == 0) {
+      value = a.substr(9);
+    } else {
+      argv[out++] = argv[i];
+      continue;
+    }
+    char* end = nullptr;
+    const long d = std::strtol(value.c_str(), &end, 10);
+    if (value.empty() || *end != '\0' || d < 0 || d > 223) {
+      std::fprintf(stderr, "--domain: must be an integer within [0, 223], got '%s'\n",
+                   value.c_str());
+      return false;
+    }
+    g_domain = static_cast<uint32_t>(d);
+  }
+  *argc = out;
+  return true;
+}
+
 int main(int argc, char** argv) {
   ramone::wire::UseLoopbackConfigByDefault();
+  if (!TakeDomain(&argc, argv)) return 2;
   benchmark::Initialize(&argc, argv);
   if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 2;
   benchmark::RunSpecifiedBenchmarks();

@@ -6,6 +6,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <sstream>
 #include <string>
 
@@ -101,6 +102,82 @@ TEST_F(CoordinatorMainTest, AnalyticJobWritesItsFilesAndResumesToTheSameResults)
       "--resume " + out.string() + " --config " + Write("other.textproto", "seed: 9").string(),
       dir_);
   EXPECT_EQ(r.rc, 2);
+}
+
+// Every file of a directory, by name.
+std::map<std::string, std::string> Snapshot(const fs::path& dir) {
+  std::map<std::string, std::string> files;
+  for (const auto& e : fs::directory_iterator(dir)) files[e.path().filename()] = Slurp(e.path());
+  return files;
+}
+
+constexpr const char* kSphere = R"pb(
+  job_id: "main-test"
+  objective: OBJECTIVE_SPHERE
+  speeds: [ 0.4, 0.3 ]
+  search {
+    initial: [ 1, 2, 3 ]
+    lower: [ 0.001, 0.001, 0.001 ]
+    upper: [ 10, 10, 10 ]
+  }
+  stop { max_evaluations: 300 target_cost: 1e-6 }
+)pb";
+
+TEST_F(CoordinatorMainTest, BadOptionsAndConfigFilesExit2NamingThem) {
+  const std::string job = Write("job.textproto", kSphere).string();
+  const std::string out = " --out " + (dir_ / "o").string();
+  const std::pair<std::string, std::string> cases[] = {
+      {"--config " + dir_.string() + out, "directory"},
+      {"--config " + Write("empty.textproto", "").string() + out, "empty"},
+      {"--config " + Write("comments.textproto", "# nothing\n").string() + out, "--config"},
+      {"--config " + job + out + " --task-timeout nan", "--task-timeout"},
+      {"--config " + job + out + " --task-timeout 1e10", "--task-timeout"},
+      {"--config " + job + out + " --task-timeout -1", "--task-timeout"},
+      {"--config " + job + " --out " + job, "--out"},
+      {"--config " + job + " --out " + job + "/sub", "--out"},
+      {"--config " +
+           Write("lambda.textproto", std::string(kSphere) + "cmaes { lambda: 10000000 }").string() +
+           out,
+       "cmaes.lambda"},
+      {"--config " +
+           Write("dur.textproto", std::string(kSphere) + "episode { duration_s: -1 }").string() +
+           out,
+       "episode.duration_s"},
+      {"--config " + Write("id.textproto", std::string(kSphere) + "job_id: \"a/b\"").string() + out,
+       "job_id"},
+  };
+  for (const auto& [args, word] : cases) {
+    const Outcome r = Coordinator(args, dir_);
+    EXPECT_EQ(r.rc, 2) << args << "\n" << r.err;
+    EXPECT_NE(r.err.find(word), std::string::npos) << args << "\n" << r.err;
+  }
+  EXPECT_FALSE(fs::exists(dir_ / "o" / "checkpoint.pb"));
+}
+
+TEST_F(CoordinatorMainTest, DamagedCheckpointsExit2AndLeaveTheRunAlone) {
+  const auto job = Write("job.textproto", kSphere);
+  const fs::path run = dir_ / "run", other = dir_ / "other";
+  ASSERT_EQ(Coordinator(
+                "--config " + job.string() + " --out " + run.string() + " --local-threads 1", dir_)
+                .rc,
+            0);
+  const auto other_job = Write("other.textproto", std::string(kSphere) + "seed: 5");
+  ASSERT_EQ(Coordinator("--config " + other_job.string() + " --out " + other.string() +
+                            " --local-threads 1",
+                        dir_)
+                .rc,
+            0);
+  const std::string good = Slurp(run / "checkpoint.pb");
+  const std::string damaged[] = {"", good.substr(0, good.size() / 2), good.substr(0, 256),
+                                 good.substr(0, 20), Slurp(other / "checkpoint.pb")};
+  for (const std::string& bytes : damaged) {
+    std::ofstream(run / "checkpoint.pb", std::ios::binary | std::ios::trunc) << bytes;
+    const auto before = Snapshot(run);
+    const Outcome r = Coordinator("--resume " + run.string() + " --local-threads 1", dir_);
+    EXPECT_EQ(r.rc, 2) << bytes.size() << " bytes\n" << r.err;
+    EXPECT_NE(r.err.find("checkpoint.pb"), std::string::npos) << r.err;
+    EXPECT_EQ(Snapshot(run), before) << bytes.size() << " bytes";
+  }
 }
 
 }  // namespace
