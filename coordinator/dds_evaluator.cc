@@ -66,7 +66,7 @@ DdsEvaluator::~DdsEvaluator() { spdlog::info("dds: final counts: {}", Summary())
 
 uint32_t DdsEvaluator::live_workers() const {
   uint32_t n = 0;
-  for (const auto& [id, w] : workers_) n += w.alive ? 1 : 0;
+  for (const auto& [id, w] : workers_) n += w.alive && bindings_.confirmed(id) ? 1 : 0;
   return n;
 }
 
@@ -77,7 +77,7 @@ std::string DdsEvaluator::Summary() const {
       {"results", stats_.results},          {"malformed", stats_.malformed},
       {"unknown", stats_.unknown},          {"duplicates", stats_.duplicates},
       {"foreign", stats_.foreign},          {"reassigned", stats_.reassigned},
-      {"workers lost", stats_.workers_lost}};
+      {"workers lost", stats_.workers_lost}, {"impostors", stats_.impostors}};
   for (const auto& [name, n] : counts) s << ", " << name << " " << n;
   return s.str();
 }
@@ -156,8 +156,19 @@ void DdsEvaluator::Poll(Batch* batch) {
   if (options_.watchdog) options_.watchdog();
   HandleStatus(batch);
   if (batch != nullptr) HandleResults(batch);
+  ConfirmReaders();
   ExpireWorkers(batch);
   if (batch != nullptr) ExpireDeadlines(batch);
+}
+
+void DdsEvaluator::CountImpostor(const char* what, const std::string& id) {
+  ++stats_.impostors;
+  // Every one of the first ten, then every hundredth: an impostor may flood.
+  if (stats_.impostors <= 10 || stats_.impostors % 100 == 0) {
+    spdlog::warn("dds: {} under worker id '{}' from a participant not bound to it dropped "
+                 "(impostors {})",
+                 what, id, stats_.impostors);
+  }
 }
 
 void DdsEvaluator::HandleStatus(Batch* batch) {
@@ -165,7 +176,12 @@ void DdsEvaluator::HandleStatus(Batch* batch) {
     if (!r.has_data) {
       // The worker disposed its status (clean exit) or its writer is gone (lease expired).
       auto it = workers_.find(r.worker_id);
-      if (it != workers_.end() && it->second.alive) LoseWorker(r.worker_id, "left", batch);
+      if (it == workers_.end() || !it->second.alive) continue;
+      if (!bindings_.Accepts(r.worker_id, status_.SenderOf(r.publication))) {
+        CountImpostor("departure", r.worker_id);
+        continue;
+      }
+      LoseWorker(r.worker_id, "left", batch);
       continue;
     }
     if (!r.parsed || r.body.worker_id() != r.worker_id) {
@@ -180,19 +196,36 @@ void DdsEvaluator::HandleStatus(Batch* batch) {
                    r.body.job_id(), stats_.foreign);
       continue;
     }
+    try {
+      wire::ValidateId(r.worker_id, "worker id");
+    } catch (const std::invalid_argument& e) {
+      ++stats_.malformed;
+      spdlog::warn("dds: worker status with a bad worker id dropped: {}", e.what());
+      continue;
+    }
+    auto known = workers_.find(r.worker_id);
+    const bool live = known != workers_.end() && known->second.alive;
+    const auto verdict = bindings_.OnStatus(
+        r.worker_id, status_.SenderOf(r.publication), live,
+        [&known, this](const wire::ParticipantKey& p) {
+          return known != workers_.end() && known->second.tasks &&
+                 known->second.tasks->HasMatchedReaderOf(p);
+        });
+    if (verdict == WorkerBindings::Verdict::kImpostor) {
+      CountImpostor("status", r.worker_id);
+      continue;
+    }
+    if (verdict == WorkerBindings::Verdict::kRebound) {
+      spdlog::warn("dds: worker id {} taken over by another participant", r.worker_id);
+      // What the previous participant held is assigned again; the id joins anew below.
+      if (live) LoseWorker(r.worker_id, "taken over", batch);
+    }
     Worker& w = workers_[r.worker_id];
     if (!w.alive) {
-      try {
-        if (!w.tasks) {
-          w.tasks = std::make_unique<wire::EnvelopeWriter>(
-              participant_, wire::Channel::kTask,
-              wire::WorkerPartition(options_.job_id, r.worker_id));
-        }
-      } catch (const std::invalid_argument& e) {
-        ++stats_.malformed;
-        spdlog::warn("dds: worker status with a bad worker id dropped: {}", e.what());
-        workers_.erase(r.worker_id);
-        continue;
+      if (!w.tasks) {
+        w.tasks = std::make_unique<wire::EnvelopeWriter>(
+            participant_, wire::Channel::kTask,
+            wire::WorkerPartition(options_.job_id, r.worker_id));
       }
       spdlog::info("dds: worker {} joined ({} on {}, pid {}, {} slot(s), version {})", r.worker_id,
                    pb::BackendKind_Name(r.body.backend()), r.body.host(), r.body.pid(),
@@ -234,6 +267,10 @@ void DdsEvaluator::HandleResults(Batch* batch) {
         spdlog::warn("dds: result for unknown task {} from '{}' dropped (unknown {})", r.task_id,
                      r.worker_id, stats_.unknown);
       }
+      continue;
+    }
+    if (!bindings_.Accepts(r.worker_id, results_.SenderOf(r.publication))) {
+      CountImpostor("result", r.worker_id);
       continue;
     }
     Attempt& a = it->second;
@@ -314,9 +351,23 @@ void DdsEvaluator::ExpireDeadlines(Batch* batch) {
   }
 }
 
-bool DdsEvaluator::Usable(Worker& w, pb::Objective objective) const {
+void DdsEvaluator::ConfirmReaders() {
+  // A worker counts (live_workers) and gets tasks only once the matched reader of its task
+  // partition is its bound participant's own: tasks go only to the participant whose results
+  // are accepted.
+  for (auto& [id, w] : workers_) {
+    if (!w.alive || !w.tasks || bindings_.confirmed(id)) continue;
+    const auto p = bindings_.participant(id);
+    if (p.has_value() && w.tasks->HasMatchedReaderOf(*p)) {
+      bindings_.Confirm(id);
+      spdlog::info("dds: worker {} reads its tasks; {} live", id, live_workers());
+    }
+  }
+}
+
+bool DdsEvaluator::Usable(const std::string& id, Worker& w, pb::Objective objective) const {
   return w.alive && !w.stalled && BackendServes(w.status.backend(), objective) && w.tasks &&
-         w.tasks->MatchedReaders() > 0;
+         w.tasks->MatchedReaders() > 0 && bindings_.confirmed(id);
 }
 
 void DdsEvaluator::Dispatch(Batch* batch) {
@@ -342,7 +393,7 @@ void DdsEvaluator::Dispatch(Batch* batch) {
       const int64_t free =
           static_cast<int64_t>(std::max<uint32_t>(w->status.slots(), 1)) * options_.tasks_per_slot -
           w->in_flight;
-      if (free > best_free && Usable(*w, task.objective())) {
+      if (free > best_free && Usable(id, *w, task.objective())) {
         best = w;
         best_id = &id;
         best_free = free;

@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "coordinator/evaluator.h"
+#include "coordinator/worker_binding.h"
 #include "proto/dds_channel.h"
 #include "proto/dds_participant.h"
 #include "proto/dds_waitset.h"
@@ -41,12 +42,15 @@ struct DdsEvaluatorStats {
   uint64_t foreign = 0;       // samples naming another job (in this job's partition)
   uint64_t reassigned = 0;    // assignments made again (worker died, hung, or deadline)
   uint64_t workers_lost = 0;  // workers declared dead or that left
+  uint64_t impostors = 0;     // samples under a worker id from a participant not bound to it
 };
 
 // Evaluator over DDS: farms tasks out to ramone-worker processes of the same job
 // and domain (ramone/proto/dds_*.h for the wire).
 //
-// Assignment: a worker is usable when its heartbeats are fresh (worker_timeout_s),
+// Assignment: a worker is live once its heartbeats come from the participant its id is bound
+// to and that participant owns the matched reader of its task partition (see below); it is
+// usable when it is live, its heartbeats are fresh (worker_timeout_s),
 // its backend can evaluate the task's objective (sim or robot for episodes,
 // analytic for test functions) and the worker's task reader is matched to the
 // writer of its partition (so nothing is sent before it can be received). Each
@@ -59,6 +63,14 @@ struct DdsEvaluatorStats {
 // later one is a duplicate and dropped. Results are returned in task order with
 // the caller's task ids, so the outcome is independent of how many workers took
 // part and of the order results arrived in.
+//
+// Who speaks for a worker id: each id is bound to the DDS participant whose status
+// announced it (WorkerBindings: rebinding, confirmation); statuses, departures and
+// results under the id from any other participant are impostors', counted and
+// dropped. A worker gets tasks only once its bound participant owns the matched
+// reader of its task partition. With DDS Security (deploy/cyclonedds/secure.xml)
+// only the holder of an id's certificate may read that partition, so results
+// under an id are accepted only from a participant certified for it.
 //
 // Progress: a line "dds: progress: <Summary()>" at most once a second after a batch,
 // and at once when the number of live workers changes.
@@ -120,7 +132,9 @@ class DdsEvaluator final : public Evaluator {
   void Dispatch(Batch* batch);
   void LoseWorker(const std::string& id, const char* why, Batch* batch);
   void Requeue(Attempt* attempt, Batch* batch);
-  bool Usable(Worker& w, pb::Objective objective) const;
+  void ConfirmReaders();
+  bool Usable(const std::string& id, Worker& w, pb::Objective objective) const;
+  void CountImpostor(const char* what, const std::string& id);
 
   DdsEvaluatorOptions options_;
   wire::Participant participant_;
@@ -128,6 +142,7 @@ class DdsEvaluator final : public Evaluator {
   wire::EnvelopeReader results_;
   wire::Waitset waitset_;
   std::map<std::string, Worker> workers_;
+  WorkerBindings bindings_;  // worker id -> the participant that speaks for it
   std::unordered_map<uint64_t, Attempt> attempts_;  // wire task id -> attempt, this batch
   uint64_t session_base_ = 0;                       // wire ids of this process: base + n
   uint64_t next_wire_id_ = 0;

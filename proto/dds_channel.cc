@@ -1,5 +1,8 @@
 #include "proto/dds_channel.h"
 
+#include <algorithm>
+#include <cstring>
+
 #include "proto/dds_check.h"
 #include "proto/envelope.h"
 
@@ -20,6 +23,17 @@ ramone_wire_Envelope View(const std::string& worker_id, uint64_t task_id, const 
   e.body._release = false;
   return e;
 }
+
+ParticipantKey KeyOf(const dds_guid_t& guid) {
+  ParticipantKey key;
+  static_assert(sizeof(guid.v) == key.size());
+  std::memcpy(key.data(), guid.v, key.size());
+  return key;
+}
+
+// At most this many writers are remembered per reader (a few per worker); beyond it the
+// memory is dropped and rebuilt from the matched publications.
+constexpr size_t kMaxRememberedSenders = 4096;
 
 }  // namespace
 
@@ -57,6 +71,23 @@ uint32_t EnvelopeWriter::MatchedReaders() const {
   return status.current_count;
 }
 
+bool EnvelopeWriter::HasMatchedReaderOf(const ParticipantKey& participant) const {
+  const uint32_t n = MatchedReaders();
+  if (n == 0) return false;
+  std::vector<dds_instance_handle_t> handles(n + 8);
+  const int32_t got = Check(
+      dds_get_matched_subscriptions(writer_, handles.data(), handles.size()),
+      "dds_get_matched_subscriptions");
+  for (int32_t i = 0; i < std::min<int32_t>(got, static_cast<int32_t>(handles.size())); ++i) {
+    dds_builtintopic_endpoint_t* e = dds_get_matched_subscription_data(writer_, handles[i]);
+    if (e == nullptr) continue;  // unmatched meanwhile
+    const bool same = KeyOf(e->participant_key) == participant;
+    dds_builtintopic_free_endpoint(e);
+    if (same) return true;
+  }
+  return false;
+}
+
 EnvelopeReader::EnvelopeReader(const Participant& participant, Channel channel,
                                const std::string& partition)
     : reader_(participant.CreateReader(channel, partition)),
@@ -87,6 +118,7 @@ std::vector<RawSample> EnvelopeReader::TakeRaw(uint32_t max) {
       RawSample& s = out.emplace_back();
       if (e->worker_id != nullptr) s.worker_id = e->worker_id;
       s.has_data = infos[i].valid_data;
+      s.publication = infos[i].publication_handle;
       if (!s.has_data) continue;
       s.task_id = e->task_id;
       if (e->job_id != nullptr) s.job_id = e->job_id;
@@ -98,6 +130,23 @@ std::vector<RawSample> EnvelopeReader::TakeRaw(uint32_t max) {
     if (static_cast<uint32_t>(n) < want) break;
   }
   return out;
+}
+
+}  // namespace ramone::wire
+
+namespace ramone::wire {
+
+std::optional<ParticipantKey> EnvelopeReader::SenderOf(dds_instance_handle_t publication) {
+  if (publication == 0) return std::nullopt;
+  auto it = senders_.find(publication);
+  if (it != senders_.end()) return it->second;
+  dds_builtintopic_endpoint_t* e = dds_get_matched_publication_data(reader_, publication);
+  if (e == nullptr) return std::nullopt;
+  const ParticipantKey key = KeyOf(e->participant_key);
+  dds_builtintopic_free_endpoint(e);
+  if (senders_.size() >= kMaxRememberedSenders) senders_.clear();
+  senders_.emplace(publication, key);
+  return key;
 }
 
 }  // namespace ramone::wire

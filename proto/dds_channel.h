@@ -2,14 +2,21 @@
 
 #include <google/protobuf/message_lite.h>
 
+#include <array>
 #include <cstdint>
+#include <optional>
 #include <string>
+#include <unordered_map>
 #include <vector>
 
 #include "dds/dds.h"
 #include "proto/dds_participant.h"
 
 namespace ramone::wire {
+
+// The GUID of a domain participant (dds_guid_t): who sent a sample, as DDS discovery (and, with
+// DDS Security, the authentication handshake) established it, not as the sample claims.
+using ParticipantKey = std::array<uint8_t, 16>;
 
 // One sample taken from a channel, envelope fields copied out.
 //   has_data == false: no sample but a change of the worker's instance (its writer
@@ -24,6 +31,9 @@ struct Received {
   bool has_data = false;
   bool parsed = false;
   Msg body;
+  // The writer that sent (or, when has_data == false, disposed or unregistered) it; give it to
+  // EnvelopeReader::SenderOf to learn the writer's participant.
+  dds_instance_handle_t publication = 0;
 };
 
 // Raw form of Received, before the body is parsed.
@@ -33,6 +43,7 @@ struct RawSample {
   std::string job_id;
   bool has_data = false;
   std::string body;
+  dds_instance_handle_t publication = 0;  // as in Received
 };
 
 // A writer of one channel in one partition. Send serializes a Protobuf body into
@@ -54,6 +65,8 @@ class EnvelopeWriter {
   void Dispose(const std::string& worker_id);
   // Readers currently matched (dds_get_publication_matched_status().current_count).
   uint32_t MatchedReaders() const;
+  // Whether one of the matched readers belongs to `participant`.
+  bool HasMatchedReaderOf(const ParticipantKey& participant) const;
 
  private:
   dds_entity_t writer_;
@@ -76,6 +89,12 @@ class EnvelopeReader {
   // Takes up to `max` waiting samples (never blocks).
   std::vector<RawSample> TakeRaw(uint32_t max = 256);
 
+  // The participant of the writer `publication` (a sample's Received::publication), from the
+  // reader's matched publications; remembered, so that it is still known after the writer is
+  // gone (an unregistration after a lost lease). nullopt when the writer was never matched
+  // while this reader looked (a writer that appeared and vanished between two takes).
+  std::optional<ParticipantKey> SenderOf(dds_instance_handle_t publication);
+
   // TakeRaw, with each body parsed as Msg.
   template <class Msg>
   std::vector<Received<Msg>> Take(uint32_t max = 256) {
@@ -86,6 +105,7 @@ class EnvelopeReader {
       r.task_id = raw.task_id;
       r.job_id = std::move(raw.job_id);
       r.has_data = raw.has_data;
+      r.publication = raw.publication;
       if (raw.has_data) r.parsed = r.body.ParseFromString(raw.body);
     }
     return out;
@@ -95,6 +115,7 @@ class EnvelopeReader {
   dds_entity_t reader_;
   dds_entity_t subscriber_;
   dds_entity_t condition_;
+  std::unordered_map<dds_instance_handle_t, ParticipantKey> senders_;  // bounded, see SenderOf
 };
 
 }  // namespace ramone::wire

@@ -38,3 +38,9 @@ ramone_warnings(worker_spawner_test)
 add_test(NAME coordinator.worker_spawner_test COMMAND worker_spawner_test)
 set_tests_properties(coordinator.worker_spawner_test PROPERTIES
   ENVIRONMENT "CYCLONEDDS_URI=${RAMONE_TEST_DDS_URI};RAMONE_TEST_DOMAIN=17" TIMEOUT 60)
+
+# Worker id -> participant bindings (no DDS).
+add_executable(worker_binding_test worker_binding_test.cc)
+target_link_libraries(worker_binding_test PRIVATE ramone_coordinator_dds GTest::gtest_main)
+ramone_warnings(worker_binding_test)
+gtest_discover_tests(worker_binding_test)

@@ -252,6 +252,55 @@ TEST(DdsEvaluator, GarbageUnknownAndForeignResultsAreCountedAndIgnored) {
   EXPECT_NE(eval.Summary().find("malformed"), std::string::npos);
 }
 
+// A participant that reads the tasks addressed to worker "w" (no DDS Security here, so it may)
+// and, under w's id, answers each at once with a cheating cost, heartbeats w's status and
+// disposes it: all of it comes from a participant w's id is not bound to, so all of it is dropped.
+TEST(DdsEvaluator, SamplesUnderAWorkersIdFromAnotherParticipantAreDropped) {
+  LocalWorker w("imp", "w", 20);  // slow enough that every forged answer would come first
+  DdsEvaluator eval(Options("imp", 1));
+  eval.WaitForWorkers(1, 10);  // w's id is bound to w's participant before the impostor starts
+  wire::Participant rogue_p(wire::testing::TestDomain());
+  wire::EnvelopeReader seen(rogue_p, wire::Channel::kTask, wire::WorkerPartition("imp", "w"));
+  wire::EnvelopeWriter results(rogue_p, wire::Channel::kResult, wire::JobPartition("imp"));
+  wire::EnvelopeWriter status(rogue_p, wire::Channel::kWorkerStatus, wire::JobPartition("imp"));
+  std::atomic<bool> stop{false};
+  std::atomic<uint64_t> forged{0};
+  std::thread rogue([&] {
+    pb::WorkerStatus s;
+    s.set_worker_id("w");
+    s.set_job_id("imp");
+    s.set_backend(pb::BACKEND_ANALYTIC);
+    s.set_slots(64);
+    while (!stop) {
+      for (const auto& t : seen.Take<pb::Task>()) {
+        if (!t.has_data) continue;
+        pb::Result fake;
+        fake.set_task_id(t.task_id);
+        fake.set_job_id("imp");
+        fake.set_worker_id("w");
+        fake.set_cost(-1e9);
+        results.Send("w", t.task_id, "imp", fake);
+        ++forged;
+      }
+      status.Send("w", 0, "imp", s);
+      status.Dispose("w");
+      std::this_thread::sleep_for(std::chrono::milliseconds(1));
+    }
+  });
+  while (results.MatchedReaders() == 0 || seen.MatchedWriters() == 0) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  const auto tasks = SphereTasks(30);
+  const auto got = eval.EvaluateBatch(tasks);
+  stop = true;
+  rogue.join();
+  ExpectSphereResults(tasks, got);
+  EXPECT_GE(forged.load(), 1u);
+  EXPECT_GE(eval.stats().impostors, 1u);
+  EXPECT_EQ(eval.stats().workers_lost, 0u);  // the forged disposals were not believed
+  EXPECT_EQ(eval.stats().reassigned, 0u);
+}
+
 TEST(DdsEvaluator, RequestStopEndsAWaitingBatch) {
   BlackHole hole("stop", "hole", pb::BACKEND_ANALYTIC);
   DdsEvaluator eval(Options("stop", 1));
