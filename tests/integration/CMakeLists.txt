@@ -4,6 +4,11 @@ add_executable(dds_intruder dds_intruder.cc)
 target_link_libraries(dds_intruder PRIVATE ramone_dds CLI11::CLI11)
 ramone_warnings(dds_intruder)
 
+# A participant that reads, publishes or forges on a job's topics (the security tests).
+add_executable(dds_probe dds_probe.cc)
+target_link_libraries(dds_probe PRIVATE ramone_dds CLI11::CLI11)
+ramone_warnings(dds_probe)
+
 function(ramone_integration_test name domain)
   add_test(NAME integration.${name}
            COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/${name}.py
@@ -27,3 +32,14 @@ add_test(NAME integration.report_test
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/report_test.py ${PROJECT_SOURCE_DIR}
                  $<TARGET_FILE_DIR:ramone-coordinator> ${CMAKE_CURRENT_BINARY_DIR}/report_test)
 set_tests_properties(integration.report_test PROPERTIES TIMEOUT 300)
+
+# Deployment: DDS Security (domains 75..79); scripts/make-certs makes the certificates.
+ramone_integration_test(security_test 75)
+ramone_integration_test(security_impersonation_test 76)
+
+# Deployment: three test hosts in network namespaces (domain 80) and a one-node Slurm cluster of
+# the test's own (domain 81); both need root and exit 77 (skipped, saying why) without it.
+ramone_integration_test(netns_test 80)
+set_tests_properties(integration.netns_test PROPERTIES SKIP_RETURN_CODE 77)
+ramone_integration_test(slurm_test 81)
+set_tests_properties(integration.slurm_test PROPERTIES SKIP_RETURN_CODE 77)

@@ -1,0 +1,170 @@
+"""Multi-host over real network links: three test hosts in network namespaces of this test
+(ip netns), each with a veth pair to a bridge in a fourth namespace (the switch), addresses
+10.77.0.1-3/24 of their own. The coordinator runs on host c and a worker on each of w1 and w2,
+all with deploy/cyclonedds/cluster.xml (RAMONE_DDS_INTERFACE=eth0, the workers' peer the
+coordinator's address): a job completes with the results of the in-process run; then, mid-run,
+w2's switch port goes down (link down) and the run still completes with the same results.
+
+Nothing leaves the namespaces: the hosts have no route anywhere but 10.77.0.0/24, and the host
+machine's own network namespace is never touched. Everything created (processes, namespaces
+and the veth pairs and bridge in them) is removed at the end, also on failure or SIGTERM;
+namespaces left by an earlier run that was SIGKILLed are removed at the start. Needs root
+(exit 77: skipped, saying why, otherwise)."""
+import os
+import shutil
+import signal
+import subprocess
+import sys
+
+from cluster_util import CLUSTER_XML, start, start_worker, stop
+from harness import check, final_counts, main
+
+JOB_ID = "analytic-rosenbrock"
+PREFIX = "ramone-nt-"
+SUBNET = "10.77.0"
+HOSTS = {"c": 1, "w1": 2, "w2": 3}
+
+
+def ip(*args, check_rc=True):
+    p = subprocess.run(["ip", *args], capture_output=True, text=True)
+    if check_rc and p.returncode != 0:
+        raise AssertionError(f"ip {' '.join(args)}: {p.stderr.strip()}")
+    return p.stdout
+
+
+def remove_stale():
+    """Namespaces of earlier runs whose test process is gone."""
+    for line in ip("netns", "list").splitlines():
+        name = line.split()[0] if line.strip() else ""
+        if not name.startswith(PREFIX):
+            continue
+        pid = name[len(PREFIX):].split("-")[0]
+        if pid.isdigit() and not os.path.exists(f"/proc/{pid}"):
+            ip("netns", "del", name, check_rc=False)
+
+
+class Network:
+    def __init__(self):
+        self.tag = f"{PREFIX}{os.getpid()}"
+        self.created = []
+
+    def ns(self, host):
+        return f"{self.tag}-{host}"
+
+    def port(self, host):
+        # veth names: at most 15 characters
+        return f"rt{os.getpid() % 100000}{host}"
+
+    def up(self):
+        sw = self.ns("sw")
+        ip("netns", "add", sw)
+        self.created.append(sw)
+        ip("-n", sw, "link", "add", "br0", "type", "bridge")
+        ip("-n", sw, "link", "set", "br0", "up")
+        for host, n in HOSTS.items():
+            ns = self.ns(host)
+            ip("netns", "add", ns)
+            self.created.append(ns)
+            ip("-n", ns, "link", "set", "lo", "up")
+            ip("-n", sw, "link", "add", self.port(host), "type", "veth", "peer", "name", "eth0",
+               "netns", ns)
+            ip("-n", sw, "link", "set", self.port(host), "master", "br0", "up")
+            ip("-n", ns, "addr", "add", f"{SUBNET}.{n}/24", "dev", "eth0")
+            ip("-n", ns, "link", "set", "eth0", "up")
+        # The bridge has STP off (ip's default), so its ports forward at once; DDS discovery
+        # repeats its announcements anyway.
+
+    def down(self):
+        for ns in reversed(self.created):
+            ip("netns", "del", ns, check_rc=False)
+        self.created = []
+
+    def exec_prefix(self, host):
+        return ["ip", "netns", "exec", self.ns(host)]
+
+
+def host_environ(host, domain):
+    e = dict(os.environ)
+    e["CYCLONEDDS_URI"] = "file://" + CLUSTER_XML
+    e["RAMONE_DDS_INTERFACE"] = "eth0"
+    if host != "c":
+        e["RAMONE_DDS_PEER"] = f"{SUBNET}.{HOSTS['c']}"
+    else:
+        e.pop("RAMONE_DDS_PEER", None)
+    for k in ("RAMONE_DDS_CERTS", "RAMONE_DDS_IDENTITY", "RAMONE_DDS_MULTICAST"):
+        e.pop(k, None)
+    return e
+
+
+def run(env, net, out, cut=False):
+    workers = {h: start_worker(env, f"{h}-{out}", JOB_ID, host_environ(h, env.domain),
+                               prefix=net.exec_prefix(h)) for h in ("w1", "w2")}
+    coord = start(env, [*net.exec_prefix("c"), *env.coordinator_args(out, "--min-workers", "2")],
+                  out + ".log", host_environ("c", env.domain))
+    if cut:
+        env.wait_rows(out, 1500)
+        ip("-n", net.ns("sw"), "link", "set", net.port("w2"), "down")
+        print(f"{out}: w2's link down after {env.csv_rows(out)} evaluations")
+    check(coord.wait(timeout=180) == 0, f"coordinator failed:\n{env.log(out + '.log')}")
+    log = env.log(out + ".log")
+    for w in workers.values():
+        stop(w)
+    for h in ("w1", "w2"):
+        check(f"worker {h}-{out} joined" in log, f"{h} did not join over the bridge:\n{log}")
+    return log
+
+
+def test(env):
+    ref_json, ref_csv = env.reference()
+    net = Network()
+    env.network = net
+    net.up()
+    log = run(env, net, "hosts")
+    check(env.read("hosts", "results.json") == ref_json, "results.json differs across hosts")
+    check(env.read("hosts", "evaluations.csv") == ref_csv, "evaluations.csv differs across hosts")
+    counts = final_counts(log)
+    check(counts["workers lost"] == 0, f"a worker was lost without a fault: {counts}")
+    print(f"three hosts: identical; {counts}")
+
+    log = run(env, net, "cut", cut=True)
+    counts = final_counts(log)
+    check(env.read("cut", "results.json") == ref_json, "results.json differs after the cut")
+    check(env.read("cut", "evaluations.csv") == ref_csv, "evaluations.csv differs after the cut")
+    check(counts["workers lost"] >= 1, f"the cut-off worker was not noticed: {counts}")
+    check("worker w2-cut lost" in log, "w2 was not the worker lost")
+    print(f"w2 cut off mid-run: identical; {counts}")
+
+
+def skip_reason():
+    if os.geteuid() != 0:
+        return "needs root (network namespaces); CI runs as root"
+    if shutil.which("ip") is None:
+        return "needs ip (iproute2)"
+    p = subprocess.run(["ip", "netns", "add", f"{PREFIX}{os.getpid()}-probe"], capture_output=True,
+                       text=True)
+    if p.returncode != 0:
+        return f"cannot create a network namespace here: {p.stderr.strip()}"
+    ip("netns", "del", f"{PREFIX}{os.getpid()}-probe", check_rc=False)
+    return None
+
+
+def with_network(env):
+    # SIGTERM (ctest's timeout, a user) unwinds through main()'s cleanup like a failure.
+    signal.signal(signal.SIGTERM, lambda *_: sys.exit("netns_test: terminated"))
+    remove_stale()
+    try:
+        test(env)
+    finally:
+        env.cleanup()  # processes first: they live in the namespaces
+        if hasattr(env, "network"):
+            env.network.down()
+        left = [l for l in ip("netns", "list").splitlines() if f"{PREFIX}{os.getpid()}-" in l]
+        check(not left, f"namespaces left behind: {left}")
+
+
+if __name__ == "__main__":
+    reason = skip_reason()
+    if reason:
+        print(f"SKIP: {reason}")
+        sys.exit(77)
+    main(with_network, sys.argv)
