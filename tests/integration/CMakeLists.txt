@@ -43,3 +43,9 @@ ramone_integration_test(netns_test 80)
 set_tests_properties(integration.netns_test PROPERTIES SKIP_RETURN_CODE 77)
 ramone_integration_test(slurm_test 81)
 set_tests_properties(integration.slurm_test PROPERTIES SKIP_RETURN_CODE 77)
+
+# Kubernetes manifests without a cluster: static checks, then the pods' command lines run as
+# processes on loopback (domain 82).
+ramone_integration_test(kubernetes_test 82)
+# The systemd worker unit: verified, its ExecStart run for two instances (domain 85).
+ramone_integration_test(systemd_unit_test 85)
