@@ -68,7 +68,7 @@ DdsEvaluator::~DdsEvaluator() { spdlog::info("dds: final counts: {}", Summary())
 
 uint32_t DdsEvaluator::live_workers() const {
   uint32_t n = 0;
-  for (const auto& [id, w] : workers_) n += w.alive ? 1 : 0;
+  for (const auto& [id, w] : workers_) n += w.alive && bindings_.confirmed(id) ? 1 : 0;
   return n;
 }
 
@@ -79,7 +79,7 @@ bool DdsEvaluator::Serves(const Worker& w) const {
 
 uint32_t DdsEvaluator::serving_workers() const {
   uint32_t n = 0;
-  for (const auto& [id, w] : workers_) n += w.alive && Serves(w) ? 1 : 0;
+  for (const auto& [id, w] : workers_) n += w.alive && bindings_.confirmed(id) && Serves(w) ? 1 : 0;
   return n;
 }
 
@@ -94,44 +94,47 @@ std::string DdsEvaluator::LiveBackends() const {
   return out.empty() ? "none" : out;
 }
 
-DdsEvaluator::Worker* DdsEvaluator::Admit(const std::string& id) {
-  auto it = workers_.find(id);
-  if (it != workers_.end()) return &it->second;
-  if (workers_.size() >= options_.max_workers) {
-    // Make room by forgetting the worker gone longest; never a live one.
-    auto oldest = workers_.end();
-    for (auto w = workers_.begin(); w != workers_.end(); ++w) {
-      if (!w->second.alive &&
-          (oldest == workers_.end() || w->second.gone_since < oldest->second.gone_since)) {
-        oldest = w;
-      }
+bool DdsEvaluator::MakeRoom(const std::string& id) {
+  if (workers_.size() < options_.max_workers) return true;
+  // Forget the worker gone longest; else the live one heard from least recently that has not
+  // been confirmed (it holds no task: a flood of ids that only heartbeat); never a confirmed one.
+  auto victim = workers_.end();
+  for (auto w = workers_.begin(); w != workers_.end(); ++w) {
+    if (!w->second.alive && (victim == workers_.end() || victim->second.alive ||
+                             w->second.gone_since < victim->second.gone_since)) {
+      victim = w;
+    } else if (w->second.alive && !bindings_.confirmed(w->first) &&
+               (victim == workers_.end() ||
+                (victim->second.alive && w->second.last_seen < victim->second.last_seen))) {
+      victim = w;
     }
-    if (oldest == workers_.end()) {
-      if (stats_.refused++ % 1000 == 0) {
-        spdlog::warn(
-            "dds: worker table full ({} live workers): status of new worker '{}' "
-            "dropped (refused {})",
-            workers_.size(), id, stats_.refused);
-      }
-      return nullptr;
-    }
-    workers_.erase(oldest);
-    ++stats_.forgotten;
   }
-  return &workers_[id];
+  if (victim == workers_.end()) {
+    if (stats_.refused++ % 1000 == 0) {
+      spdlog::warn(
+          "dds: worker table full ({} confirmed live workers): status of new worker '{}' "
+          "dropped (refused {})",
+          workers_.size(), id, stats_.refused);
+    }
+    return false;
+  }
+  Forget(victim->first);
+  return true;
+}
+
+void DdsEvaluator::Forget(const std::string& id) {
+  bindings_.Forget(id);
+  if (workers_.erase(id) > 0) ++stats_.forgotten;  // frees its task writer
 }
 
 void DdsEvaluator::ForgetGone() {
   const auto now = Clock::now();
   const auto after = std::chrono::duration<double>(options_.forget_after_s);
-  for (auto it = workers_.begin(); it != workers_.end();) {
-    if (!it->second.alive && now - it->second.gone_since > after) {
-      it = workers_.erase(it);  // frees its task writer
-      ++stats_.forgotten;
-    } else {
-      ++it;
-    }
+  std::vector<std::string> gone;
+  for (const auto& [id, w] : workers_) {
+    if (!w.alive && now - w.gone_since > after) gone.push_back(id);
   }
+  for (const auto& id : gone) Forget(id);
 }
 
 std::string DdsEvaluator::Summary() const {
@@ -142,7 +145,8 @@ std::string DdsEvaluator::Summary() const {
       {"unknown", stats_.unknown},     {"duplicates", stats_.duplicates},
       {"foreign", stats_.foreign},     {"reassigned", stats_.reassigned},
       {"missed", stats_.missed},       {"workers lost", stats_.workers_lost},
-      {"forgotten", stats_.forgotten}, {"refused", stats_.refused}};
+      {"forgotten", stats_.forgotten}, {"refused", stats_.refused},
+      {"impostors", stats_.impostors}};
   for (const auto& [name, n] : counts) s << ", " << name << " " << n;
   return s.str();
 }
@@ -236,8 +240,20 @@ void DdsEvaluator::Poll(Batch* batch) {
   if (options_.watchdog) options_.watchdog();
   HandleStatus(batch);
   if (batch != nullptr) HandleResults(batch);
+  ConfirmReaders();
   ExpireWorkers(batch);
   if (batch != nullptr) ExpireDeadlines(batch);
+}
+
+void DdsEvaluator::CountImpostor(const char* what, const std::string& id) {
+  ++stats_.impostors;
+  // Every one of the first ten, then every hundredth: an impostor may flood.
+  if (stats_.impostors <= 10 || stats_.impostors % 100 == 0) {
+    spdlog::warn(
+        "dds: {} under worker id '{}' from a participant not bound to it dropped "
+        "(impostors {})",
+        what, id, stats_.impostors);
+  }
 }
 
 void DdsEvaluator::HandleStatus(Batch* batch) {
@@ -245,7 +261,12 @@ void DdsEvaluator::HandleStatus(Batch* batch) {
     if (!r.has_data) {
       // The worker disposed its status (clean exit) or its writer is gone (lease expired).
       auto it = workers_.find(r.worker_id);
-      if (it != workers_.end() && it->second.alive) LoseWorker(r.worker_id, "left", batch);
+      if (it == workers_.end() || !it->second.alive) continue;
+      if (!bindings_.Accepts(r.worker_id, status_.SenderOf(r.publication))) {
+        CountImpostor("departure", r.worker_id);
+        continue;
+      }
+      LoseWorker(r.worker_id, "left", batch);
       continue;
     }
     if (!r.parsed || r.body.worker_id() != r.worker_id) {
@@ -260,9 +281,33 @@ void DdsEvaluator::HandleStatus(Batch* batch) {
                    r.body.job_id(), stats_.foreign);
       continue;
     }
-    Worker* entry = Admit(r.worker_id);
-    if (entry == nullptr) continue;  // table full of live workers: counted in Admit
-    Worker& w = *entry;
+    try {
+      wire::ValidateId(r.worker_id, "worker id");
+    } catch (const std::invalid_argument& e) {
+      ++stats_.malformed;
+      spdlog::warn("dds: worker status with a bad worker id dropped: {}", e.what());
+      continue;
+    }
+    // A new id needs room in the table before it is bound (bindings are dropped with entries).
+    if (workers_.find(r.worker_id) == workers_.end() && !MakeRoom(r.worker_id)) continue;
+    auto known = workers_.find(r.worker_id);
+    const bool live = known != workers_.end() && known->second.alive;
+    const auto verdict = bindings_.OnStatus(r.worker_id, status_.SenderOf(r.publication), live,
+                                            [&known, this](const wire::ParticipantKey& p) {
+                                              return known != workers_.end() &&
+                                                     known->second.tasks &&
+                                                     known->second.tasks->HasMatchedReaderOf(p);
+                                            });
+    if (verdict == WorkerBindings::Verdict::kImpostor) {
+      CountImpostor("status", r.worker_id);
+      continue;
+    }
+    if (verdict == WorkerBindings::Verdict::kRebound) {
+      spdlog::warn("dds: worker id {} taken over by another participant", r.worker_id);
+      // What the previous participant held is assigned again; the id joins anew below.
+      if (live) LoseWorker(r.worker_id, "taken over", batch);
+    }
+    Worker& w = workers_[r.worker_id];
     if (!w.alive) {
       try {
         if (!w.tasks) {
@@ -271,10 +316,10 @@ void DdsEvaluator::HandleStatus(Batch* batch) {
               wire::WorkerPartition(options_.job_id, r.worker_id));
         }
       } catch (const std::exception& e) {
-        // A bad id, or DDS out of resources for yet another writer: drop, never die.
+        // DDS out of resources for yet another writer: drop the status, never die.
         ++stats_.malformed;
         spdlog::warn("dds: status of worker '{}' dropped: {}", r.worker_id, e.what());
-        workers_.erase(r.worker_id);
+        Forget(r.worker_id);
         continue;
       }
       // Every join is logged while the table is small; in a flood, every 1000th.
@@ -322,6 +367,10 @@ void DdsEvaluator::HandleResults(Batch* batch) {
         spdlog::warn("dds: result for unknown task {} from '{}' dropped (unknown {})", r.task_id,
                      r.worker_id, stats_.unknown);
       }
+      continue;
+    }
+    if (!bindings_.Accepts(r.worker_id, results_.SenderOf(r.publication))) {
+      CountImpostor("result", r.worker_id);
       continue;
     }
     Attempt& a = it->second;
@@ -426,9 +475,29 @@ void DdsEvaluator::ExpireDeadlines(Batch* batch) {
   }
 }
 
-int64_t DdsEvaluator::FreeCapacity(const Worker& w, pb::Objective objective,
+void DdsEvaluator::ConfirmReaders() {
+  // A worker counts (live_workers) and gets tasks only once the matched reader of its task
+  // partition is its bound participant's own: tasks go only to the participant whose results
+  // are accepted.
+  for (auto& [id, w] : workers_) {
+    if (!w.alive || !w.tasks || bindings_.confirmed(id)) continue;
+    const auto p = bindings_.participant(id);
+    if (p.has_value() && w.tasks->HasMatchedReaderOf(*p)) {
+      bindings_.Confirm(id);
+      // Logged while the table is small; a flood of ids would flood the log.
+      if (workers_.size() <= 64) {
+        spdlog::info("dds: worker {} reads its tasks; {} live", id, live_workers());
+      }
+    }
+  }
+}
+
+int64_t DdsEvaluator::FreeCapacity(const std::string& id, const Worker& w, pb::Objective objective,
                                    Clock::time_point now) const {
-  if (!w.alive || !BackendServes(w.status.backend(), objective) || !w.tasks) return 0;
+  if (!w.alive || !BackendServes(w.status.backend(), objective) || !w.tasks ||
+      !bindings_.confirmed(id)) {
+    return 0;
+  }
   int64_t capacity =
       static_cast<int64_t>(std::max<uint32_t>(w.status.slots(), 1)) * options_.tasks_per_slot;
   if (w.misses > 0) {
@@ -478,7 +547,7 @@ void DdsEvaluator::Dispatch(Batch* batch) {
     for (auto& [w, id] : usable) {
       const bool proven = w->answered > 0 && w->misses == 0;
       if (proven_only && !proven) continue;
-      const int64_t free = FreeCapacity(*w, task.objective(), now);
+      const int64_t free = FreeCapacity(id, *w, task.objective(), now);
       const std::pair<bool, int64_t> key{proven, free};
       if (free > 0 && (best == nullptr || key > best_key)) {
         best = w;

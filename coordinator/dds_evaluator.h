@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "coordinator/evaluator.h"
+#include "coordinator/worker_binding.h"
 #include "proto/dds_channel.h"
 #include "proto/dds_participant.h"
 #include "proto/dds_waitset.h"
@@ -57,12 +58,15 @@ struct DdsEvaluatorStats {
   uint64_t forgotten = 0;     // gone workers whose entry and writer were freed
   uint64_t refused = 0;       // statuses of new worker ids dropped because the table was full
   uint64_t missed = 0;        // deadlines missed
+  uint64_t impostors = 0;     // samples under a worker id from a participant not bound to it
 };
 
 // Evaluator over DDS: farms tasks out to ramone-worker processes of the same job
 // and domain (ramone/proto/dds_*.h for the wire).
 //
-// Assignment: a worker is usable when its heartbeats are fresh (worker_timeout_s),
+// Assignment: a worker is live once its heartbeats come from the participant its id is bound
+// to and that participant owns the matched reader of its task partition (see below); it is
+// usable when it is live, its heartbeats are fresh (worker_timeout_s),
 // its backend can evaluate the task's objective (sim or robot for episodes,
 // analytic for test functions) and the worker's task reader is matched to the
 // writer of its partition (so nothing is sent before it can be received). Each
@@ -78,6 +82,20 @@ struct DdsEvaluatorStats {
 // later one is a duplicate and dropped. Results are returned in task order with
 // the caller's task ids, so the outcome is independent of how many workers took
 // part and of the order results arrived in.
+//
+// Who speaks for a worker id: each id is bound to the DDS participant whose status
+// announced it (WorkerBindings: rebinding, confirmation); statuses, departures and
+// results under the id from any other participant are impostors', counted and
+// dropped. A worker gets tasks only once its bound participant owns the matched
+// reader of its task partition. With DDS Security (deploy/cyclonedds/secure.xml)
+// only the holder of an id's certificate may read that partition, so results
+// under an id are accepted only from a participant certified for it.
+//
+// The worker table holds at most max_workers ids. A gone worker is forgotten (entry, task
+// writer and binding) forget_after_s after it went; a new id arriving at a full table takes
+// the place of the worker gone longest, else of the live but unconfirmed one heard from least
+// recently (it holds no task); when every entry is a confirmed live worker the new id's status
+// is dropped and counted (refused). So a flood of fake ids costs bounded memory and writers.
 //
 // Progress: a line "dds: progress: <Summary()>" at most once a second after a batch,
 // and at once when the number of live workers changes.
@@ -152,11 +170,15 @@ class DdsEvaluator final : public Evaluator {
   void LoseWorker(const std::string& id, const char* why, Batch* batch);
   void Requeue(Attempt* attempt, Batch* batch);
   // The worker table.
-  Worker* Admit(const std::string& id);  // the entry of a new or known id; null when full
-  void ForgetGone();                     // frees entries gone longer than forget_after_s
+  bool MakeRoom(const std::string& id);  // for a new id; false when full of confirmed workers
+  void Forget(const std::string& id);    // drops the entry, its task writer and its binding
+  void ForgetGone();                     // forgets entries gone longer than forget_after_s
   bool Serves(const Worker& w) const;
   // Tasks `w` may take now besides those in flight (backoff, probation, capacity).
-  int64_t FreeCapacity(const Worker& w, pb::Objective objective, Clock::time_point now) const;
+  int64_t FreeCapacity(const std::string& id, const Worker& w, pb::Objective objective,
+                       Clock::time_point now) const;
+  void ConfirmReaders();
+  void CountImpostor(const char* what, const std::string& id);
 
   DdsEvaluatorOptions options_;
   wire::Participant participant_;
@@ -164,6 +186,7 @@ class DdsEvaluator final : public Evaluator {
   wire::EnvelopeReader results_;
   wire::Waitset waitset_;
   std::map<std::string, Worker> workers_;
+  WorkerBindings bindings_;  // worker id -> the participant that speaks for it
   std::unordered_map<uint64_t, Attempt> attempts_;  // wire task id -> attempt, this batch
   uint64_t session_base_ = 0;                       // wire ids of this process: base + n
   uint64_t next_wire_id_ = 0;
