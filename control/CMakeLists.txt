@@ -2,10 +2,14 @@
 add_library(ramone_control STATIC
   bezier.cc
   cost.cc
+  drive_electrics.cc
   episode.cc
   gait_design.cc
   gait_library.cc
-  hzd_controller.cc)
+  hzd_controller.cc
+  mock_robot.cc
+  robot_interface.cc
+  sim_robot.cc)
 target_link_libraries(ramone_control PUBLIC ramone_sim ramone_proto PRIVATE Eigen3::Eigen)
 ramone_warnings(ramone_control)
 

@@ -2,57 +2,108 @@
 
 #include <chrono>
 #include <cmath>
+#include <limits>
+#include <stdexcept>
+#include <string>
+
+#include "control/sim_robot.h"
 
 namespace ramone::control {
 namespace {
 
-bool Finite(const sim::Sensors& s) {
+bool Finite(const Sensors& s) {
   return std::isfinite(s.q.x) && std::isfinite(s.q.y) && std::isfinite(s.q.pitch);
 }
 
+double Seconds(std::chrono::steady_clock::time_point start) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+}
+
+// The simulation overload's trace: the user's after_step, then a trace row.
+struct Tracing {
+  const EpisodeHooks* user;
+  SimRobot* robot;
+  static void AfterStep(void* self, const Sensors& s, long n, bool last) {
+    auto* t = static_cast<Tracing*>(self);
+    if (t->user->after_step) t->user->after_step(t->user->user, s, n, last);
+    if (n % t->user->trace_every == 0 || last) {
+      t->user->trace->Write(*t->robot->sim(), t->robot->last_report());
+    }
+  }
+  static void Override(void* self, const Sensors& s, int leg, sim::ActuatorArray* u) {
+    auto* t = static_cast<Tracing*>(self);
+    t->user->override_commands(t->user->user, s, leg, u);
+  }
+  static void Touchdown(void* self, const Sensors& s, int steps, int leg) {
+    auto* t = static_cast<Tracing*>(self);
+    t->user->on_touchdown(t->user->user, s, steps, leg);
+  }
+};
+
 }  // namespace
 
-pb::EpisodeResult RunEpisode(sim::Simulation* sim, const Gait& gait, const Gains& gains,
-                             double desired_speed, const EpisodeParams& params,
+pb::EpisodeResult RunEpisode(RobotInterface* robot, const sim::ModelParams& model, const Gait& gait,
+                             const Gains& gains, double desired_speed, const EpisodeParams& params,
                              const EpisodeHooks& hooks) {
+  if (hooks.trace != nullptr) {
+    throw std::invalid_argument("RunEpisode: hooks.trace needs the simulation overload");
+  }
   const auto wall_start = std::chrono::steady_clock::now();
-  const sim::ModelParams& model = sim->params();
-  sim->Reset(InitialRobotState(model, gait, 0));
-  HzdController controller(model, gait, gains, desired_speed);
-  controller.Reset(sim->sensors(), 0);
-
   EpisodeLog log;
-  log.Start(0.0, sim->sensors().q.x, 0);
-  double last_x = sim->sensors().q.x, last_energy = 0.0, last_time = 0.0;
-  const long steps = std::lround(params.duration_s / model.time_step);
-  sim::ActuatorArray u{};
-  sim::StepReport report;
-  for (long n = 0; n < steps; ++n) {
-    const sim::Sensors& before = sim->sensors();
-    if (controller.Update(before, &u)) {
-      log.Touchdown(static_cast<double>(n) * model.time_step, before.q.x, controller.stance_leg());
+  long n = 0;
+  const double h = robot->period();
+  // An aborted trial: motors off, no cost.
+  auto abort = [&](const char* call, const Status& status) {
+    robot->Disable();
+    pb::EpisodeResult r;
+    r.set_aborted(true);
+    r.set_abort_reason(std::string(call) + ": " + std::string(StatusCodeName(status.code)) +
+                       (*status.message ? std::string(": ") + status.message : std::string()));
+    r.set_cost(std::numeric_limits<double>::infinity());
+    r.set_sim_time(static_cast<double>(n) * h);
+    r.set_steps(log.steps());
+    r.set_wall_time(Seconds(wall_start));
+    return r;
+  };
+
+  Status status = robot->Enable();
+  if (!status.ok()) return abort("Enable", status);
+  Sensors s;
+  status = robot->Read(&s);
+  if (!status.ok()) return abort("Read", status);
+  HzdController controller(model, gait, gains, desired_speed);
+  controller.Reset(s, 0);
+
+  log.Start(0.0, s.q.x, 0);
+  double last_x = s.q.x, energy = 0.0, last_energy = 0.0, last_time = 0.0;
+  const long steps = std::lround(params.duration_s / h);
+  Commands command;
+  for (n = 0; n < steps; ++n) {
+    if (controller.Update(s, &command.torque)) {
+      log.Touchdown(static_cast<double>(n) * h, s.q.x, controller.stance_leg());
       if (hooks.on_touchdown)
-        hooks.on_touchdown(hooks.user, *sim, log.steps(), controller.stance_leg());
+        hooks.on_touchdown(hooks.user, s, log.steps(), controller.stance_leg());
     }
     if (hooks.override_commands) {
-      hooks.override_commands(hooks.user, before, controller.stance_leg(), &u);
+      hooks.override_commands(hooks.user, s, controller.stance_leg(), &command.torque);
     }
-    report = sim->Step(u);
-    const sim::Sensors& s = sim->sensors();
-    const double t = static_cast<double>(n + 1) * model.time_step;  // exact step multiples
-    if (hooks.trace && (n % hooks.trace_every == 0 || n + 1 == steps)) {
-      hooks.trace->Write(*sim, report);
-    }
+    status = robot->Write(command);
+    if (!status.ok()) return abort("Write", status);
+    status = robot->Read(&s);
+    if (!status.ok()) return abort("Read", status);
+    const double t = static_cast<double>(n + 1) * h;  // exact period multiples
+    energy += (s.electrical_power > 0.0 ? s.electrical_power : 0.0) * h;
+    if (hooks.after_step) hooks.after_step(hooks.user, s, n, n + 1 == steps);
     // Falls, in order of precedence; a non-finite state keeps the last finite figures.
-    if (report.non_finite || !Finite(s)) {
+    if (s.non_finite || !Finite(s)) {
       log.Fall(t, FallReason::kNonFinite);
       last_time = t;
       break;
     }
     last_x = s.q.x;
-    last_energy = sim->energy();
+    last_energy = energy;
     last_time = t;
-    if (report.illegal_contact) {
+    if (s.illegal_contact) {
       log.Fall(t, FallReason::kIllegalContact);
     } else if (s.q.y < params.min_hip_height_m) {
       log.Fall(t, FallReason::kLowBody);
@@ -63,12 +114,31 @@ pb::EpisodeResult RunEpisode(sim::Simulation* sim, const Gait& gait, const Gains
     }
     if (log.fell()) break;
   }
+  robot->Disable();
   log.End(last_time, last_x, last_energy);
 
   pb::EpisodeResult result = Score(log, params, desired_speed, model.total_mass(), model.gravity);
-  result.set_wall_time(
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count());
+  result.set_wall_time(Seconds(wall_start));
   return result;
+}
+
+pb::EpisodeResult RunEpisode(sim::Simulation* sim, const Gait& gait, const Gains& gains,
+                             double desired_speed, const EpisodeParams& params,
+                             const EpisodeHooks& hooks) {
+  const sim::ModelParams& model = sim->params();
+  sim->Reset(InitialRobotState(model, gait, 0));
+  SimRobot robot(sim);
+  robot.Init();
+  if (hooks.trace == nullptr) {
+    return RunEpisode(&robot, model, gait, gains, desired_speed, params, hooks);
+  }
+  Tracing tracing{&hooks, &robot};
+  EpisodeHooks inner;
+  inner.user = &tracing;
+  inner.after_step = &Tracing::AfterStep;
+  if (hooks.override_commands) inner.override_commands = &Tracing::Override;
+  if (hooks.on_touchdown) inner.on_touchdown = &Tracing::Touchdown;
+  return RunEpisode(&robot, model, gait, gains, desired_speed, params, inner);
 }
 
 }  // namespace ramone::control

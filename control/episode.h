@@ -3,6 +3,7 @@
 #include "control/cost.h"
 #include "control/gait_library.h"
 #include "control/hzd_controller.h"
+#include "control/robot_interface.h"
 #include "proto/ramone.pb.h"
 #include "sim/simulation.h"
 #include "sim/trace_writer.h"
@@ -11,23 +12,39 @@ namespace ramone::control {
 
 // Optional per-step hooks of an episode, for tests and tracing.
 struct EpisodeHooks {
-  sim::TraceWriter* trace = nullptr;  // one row every trace_every steps and at the end
+  // The simulation overload only: one row every trace_every steps and at the end.
+  sim::TraceWriter* trace = nullptr;
   int trace_every = 10;
   // Replaces the controller's commands after it ran (tests: hold a pose, force a fall).
   // Called with the sensors, the controller's stance leg and the commands to edit.
-  void (*override_commands)(void* user, const sim::Sensors&, int stance_leg,
+  void (*override_commands)(void* user, const Sensors&, int stance_leg,
                             sim::ActuatorArray* u) = nullptr;
-  // Called after the controller detected a touchdown, before the step is simulated, with the
-  // simulation, the number of touchdowns so far and the new stance leg.
-  void (*on_touchdown)(void* user, const sim::Simulation&, int steps, int stance_leg) = nullptr;
+  // Called after the controller detected a touchdown, before the commands are written, with
+  // the sensors, the number of touchdowns so far and the new stance leg.
+  void (*on_touchdown)(void* user, const Sensors&, int steps, int stance_leg) = nullptr;
+  // Called after every control step's Read with the new sensors, the step's index and
+  // whether it is the episode's last planned step.
+  void (*after_step)(void* user, const Sensors&, long step, bool last) = nullptr;
   void* user = nullptr;
 };
 
-// Runs one episode: places the robot at the start of a step of `gait` (leg 0 in stance),
-// walks it with HzdController for params.duration_s and scores it (control/cost.h).
+// Runs one episode on `robot`, which its owner has placed (and Init-ed): Enable, then per
+// control period Read, HzdController, Write, for params.duration_s, then Disable; and scores
+// it (control/cost.h) with the model's mass and gravity. Episode time is the number of
+// control periods times robot->period().
 // The episode ends early on a fall: hip axis below min_hip_height_m, |pitch| above
 // max_pitch_rad, an illegal ground contact, a non-finite state, or no touchdown for
-// stall_time_s. A fall is a result, never an exception.
+// stall_time_s. A fall is a result, never an exception. The energy is the sum over periods
+// of max(0, electrical_power) * period.
+// A failed interface call (Status not ok) aborts the episode: motors are disabled and the
+// result has aborted = true, abort_reason naming the call and the status, cost +infinity.
+// hooks.trace must be null here (it is the simulation overload's).
+pb::EpisodeResult RunEpisode(RobotInterface* robot, const sim::ModelParams& model, const Gait& gait,
+                             const Gains& gains, double desired_speed, const EpisodeParams& params,
+                             const EpisodeHooks& hooks = {});
+
+// The same episode on the ODE model: places the robot at the start of a step of `gait`
+// (leg 0 in stance) and runs it on a SimRobot with one physics step per control period.
 //
 // Pure function of (model, gait, gains, speed, params): `sim` is reset at the start, so one
 // Simulation serves any number of episodes with the same result for the same inputs. The

@@ -102,24 +102,25 @@ struct Evaluator {
       return out;
     }
     struct Capture {
+      const ramone::sim::Simulation* sim;
       ramone::sim::RobotState* state;
       int* leg;
       double foot_radius;
       double peak = 0.0;         // this step's highest swing-foot clearance
       double lowest_peak = 1.0;  // lowest of the steps' peaks, from the third step on
-    } capture{periodic, periodic_leg, sim->params().foot_radius};
+    } capture{sim, periodic, periodic_leg, sim->params().foot_radius};
     ramone::control::EpisodeHooks hooks;
     hooks.user = &capture;
-    hooks.on_touchdown = [](void* user, const ramone::sim::Simulation& s, int steps, int leg) {
+    hooks.on_touchdown = [](void* user, const ramone::control::Sensors&, int steps, int leg) {
       auto* c = static_cast<Capture*>(user);
       if (steps >= 3) c->lowest_peak = std::min(c->lowest_peak, c->peak);
       c->peak = 0.0;
       if (steps == 4 && c->state) {
-        *c->state = s.state();
+        *c->state = c->sim->state();
         *c->leg = leg;
       }
     };
-    hooks.override_commands = [](void* user, const ramone::sim::Sensors& s, int stance,
+    hooks.override_commands = [](void* user, const ramone::control::Sensors& s, int stance,
                                  ramone::sim::ActuatorArray*) {
       auto* c = static_cast<Capture*>(user);
       c->peak = std::max(c->peak, s.foot[1 - stance].y - c->foot_radius);

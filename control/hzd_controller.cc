@@ -45,7 +45,7 @@ HzdController::HzdController(const sim::ModelParams& model, const Gait& gait, co
             std::sqrt(std::max(gains_.k_knee, 0.0) * model.knee.motor_inertia);
 }
 
-void HzdController::Reset(const sim::Sensors& sensors, int stance_leg) {
+void HzdController::Reset(const Sensors& sensors, int stance_leg) {
   stance_leg_ = stance_leg;
   p_td_ = sensors.q.x - sensors.foot[stance_leg].x;
   step_start_time_ = sensors.time;
@@ -54,7 +54,7 @@ void HzdController::Reset(const sim::Sensors& sensors, int stance_leg) {
   phase_ = 0.0;
 }
 
-bool HzdController::Update(const sim::Sensors& sensors, sim::ActuatorArray* u) {
+bool HzdController::Update(const Sensors& sensors, sim::ActuatorArray* u) {
   const double p_end = gait_.hip_offset_end();
   const double min_span = params_.min_phase_span * gait_.step_length;
   const double x = sensors.q.x;
@@ -63,7 +63,7 @@ bool HzdController::Update(const sim::Sensors& sensors, sim::ActuatorArray* u) {
   bool touchdown = false;
   const int swing = 1 - stance_leg_;
   phase_ = (x - sensors.foot[stance_leg_].x - p_td_) / std::max(p_end - p_td_, min_span);
-  if (phase_ >= params_.touchdown_phase && sensors.contact[swing].touching &&
+  if (phase_ >= params_.touchdown_phase && sensors.contact[swing] &&
       sensors.foot[swing].x > sensors.foot[stance_leg_].x) {
     const double dt = sensors.time - step_start_time_;
     if (dt > 0.0) step_speed_ = (x - step_start_x_) / dt;

@@ -1,6 +1,7 @@
 #pragma once
 
 #include "control/gait_library.h"
+#include "control/robot_interface.h"
 #include "proto/ramone.pb.h"
 #include "sim/model_params.h"
 #include "sim/state.h"
@@ -60,11 +61,13 @@ class HzdController {
                 double desired_speed, const ControllerParams& params = {});
 
   // Starts a step with `stance_leg` in stance, from the sensors at the episode's start.
-  void Reset(const sim::Sensors& sensors, int stance_leg);
+  void Reset(const Sensors& sensors, int stance_leg);
 
-  // Computes the four motor commands from this step's sensors. Returns true when a touchdown
+  // Computes the four motor commands from this step's sensors (the robot interface's: it reads
+  // the planarizer's x, pitch and rates, the motor encoders, the foot switches and the
+  // forward-kinematics foot centres). Returns true when a touchdown
   // was detected (the legs have swapped before computing u).
-  bool Update(const sim::Sensors& sensors, sim::ActuatorArray* u);
+  bool Update(const Sensors& sensors, sim::ActuatorArray* u);
 
   int stance_leg() const { return stance_leg_; }
   double phase() const { return phase_; }

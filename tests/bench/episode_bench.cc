@@ -9,6 +9,7 @@
 #include "control/episode.h"
 #include "control/gait_library.h"
 #include "control/hzd_controller.h"
+#include "control/sim_robot.h"
 #include "sim/simulation.h"
 
 namespace {
@@ -39,7 +40,7 @@ void BM_Physics7s(benchmark::State& state) {
   commands.reserve(14000);
   ramone::control::EpisodeHooks hooks;
   hooks.user = &commands;
-  hooks.override_commands = [](void* user, const ramone::sim::Sensors&, int,
+  hooks.override_commands = [](void* user, const ramone::control::Sensors&, int,
                                ramone::sim::ActuatorArray* u) {
     static_cast<std::vector<ramone::sim::ActuatorArray>*>(user)->push_back(*u);
   };
@@ -61,12 +62,17 @@ void BM_Controller14000(benchmark::State& state) {
   ramone::sim::Simulation sim{ramone::sim::ModelParams{}};
   const auto& gait = DefaultGaitLibrary().ForSpeed(0.4);
   sim.Reset(ramone::control::InitialRobotState(sim.params(), gait, 0));
+  ramone::control::SimRobot robot(&sim);
+  robot.Init();
+  robot.Enable();
+  ramone::control::Sensors sensors;
+  robot.Read(&sensors);
   ramone::control::HzdController c(sim.params(), gait, ramone::control::HandTunedGains(), 0.4);
-  c.Reset(sim.sensors(), 0);
+  c.Reset(sensors, 0);
   ramone::sim::ActuatorArray u{};
   for (auto _ : state) {
     for (int i = 0; i < 14000; ++i) {
-      c.Update(sim.sensors(), &u);
+      c.Update(sensors, &u);
       benchmark::DoNotOptimize(u);
     }
   }

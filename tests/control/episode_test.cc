@@ -11,6 +11,9 @@
 
 #include "control/gait_library.h"
 #include "control/hzd_controller.h"
+#include "control/mock_robot.h"
+#include "control/sim_robot.h"
+#include "sim/kinematics.h"
 #include "sim/simulation.h"
 #include "sim/standing.h"
 
@@ -40,7 +43,7 @@ class EpisodeTest : public ::testing::Test {
 // Records the hip height range and the stance leg at each touchdown, without touching u.
 struct Watch {
   double min_y = 1e9, max_y = -1e9;
-  static void Observe(void* user, const sim::Sensors& s, int, sim::ActuatorArray*) {
+  static void Observe(void* user, const Sensors& s, int, sim::ActuatorArray*) {
     auto* w = static_cast<Watch*>(user);
     w->min_y = std::min(w->min_y, s.q.y);
     w->max_y = std::max(w->max_y, s.q.y);
@@ -91,7 +94,7 @@ struct Hold {
   bool holding = false;
   sim::ActuatorArray pose{};
   double pitch = 0.0;
-  static void Apply(void* user, const sim::Sensors& s, int stance, sim::ActuatorArray* u) {
+  static void Apply(void* user, const Sensors& s, int stance, sim::ActuatorArray* u) {
     auto* h = static_cast<Hold*>(user);
     static_cast<void>(stance);
     if (!h->holding && h->touchdowns >= h->after_steps) {
@@ -107,7 +110,7 @@ struct Hold {
       (*u)[i] = 150.0 * (r - s.motor[i]) + 10.0 * (r_dot - s.motor_rate[i]);
     }
   }
-  static void Count(void* user, const sim::Simulation&, int steps, int) {
+  static void Count(void* user, const Sensors&, int steps, int) {
     static_cast<Hold*>(user)->touchdowns = steps;
   }
 };
@@ -220,6 +223,68 @@ TEST_F(EpisodeTest, StepLoopAllocatesNothing) {
   };
   count(1.0);  // warm-up
   EXPECT_EQ(count(1.0), count(4.0));
+}
+
+// Through the robot interface the episode's energy is the model's own energy account to the
+// last bit (the power read is the model's, summed the same way), and the figures are those
+// of the simulation overload.
+TEST_F(EpisodeTest, OnTheInterfaceTheEnergyIsTheModelsOwnAccount) {
+  const pb::EpisodeResult r = RunEpisode(&sim, Gait04(), HandTunedGains(), 0.4, params);
+  ASSERT_FALSE(r.fell());
+  EXPECT_EQ(r.energy_j(), sim.energy());
+  EXPECT_EQ(r.distance_m(), sim.distance());
+  sim.Reset(InitialRobotState(sim.params(), Gait04(), 0));
+  SimRobot robot(&sim);
+  ASSERT_TRUE(robot.Init().ok());
+  const pb::EpisodeResult again =
+      RunEpisode(&robot, sim.params(), Gait04(), HandTunedGains(), 0.4, params);
+  EXPECT_EQ(again.cost(), r.cost());
+  EXPECT_EQ(again.energy_j(), r.energy_j());
+  EXPECT_FALSE(robot.enabled());  // disabled at the end
+}
+
+// A robot at rest that stops answering after 100 reads: the trial is aborted, never scored,
+// and the motors are switched off.
+TEST_F(EpisodeTest, AFailedReadAbortsTheTrialAndDisablesTheMotors) {
+  MockRobot robot(0.001);
+  robot.state.q = InitialRobotState(sim.params(), Gait04(), 0).q;
+  robot.state.foot = sim::FootCentres(sim.params(), robot.state.q);
+  robot.fail_read_at = 101;
+  ASSERT_TRUE(robot.Init().ok());
+  const pb::EpisodeResult r =
+      RunEpisode(&robot, sim.params(), Gait04(), HandTunedGains(), 0.4, params);
+  EXPECT_TRUE(r.aborted());
+  EXPECT_EQ(r.abort_reason(), "Read: timeout: MockRobot: injected failure");
+  EXPECT_TRUE(std::isinf(r.cost()));
+  EXPECT_FALSE(r.walking());
+  EXPECT_EQ(robot.writes(), 100);
+  EXPECT_DOUBLE_EQ(r.sim_time(), 0.099);  // the 100th period was written but never read back
+  EXPECT_FALSE(robot.enabled());
+  EXPECT_EQ(robot.disables(), 1);
+  // A robot never initialised refuses to be enabled: aborted at once, nothing written.
+  MockRobot cold(0.001);
+  const pb::EpisodeResult refused =
+      RunEpisode(&cold, sim.params(), Gait04(), HandTunedGains(), 0.4, params);
+  EXPECT_TRUE(refused.aborted());
+  EXPECT_EQ(refused.abort_reason(), "Enable: not ready: MockRobot: Enable before Init");
+  EXPECT_EQ(cold.writes(), 0);
+}
+
+// The controller sees only what the interface reports: a robot whose readings say the body
+// is on the ground ends the episode as a fall in the first period, whatever the model does.
+TEST_F(EpisodeTest, FallRulesApplyToTheReadings) {
+  MockRobot robot(0.001);
+  robot.state.q = InitialRobotState(sim.params(), Gait04(), 0).q;
+  robot.state.foot = sim::FootCentres(sim.params(), robot.state.q);
+  robot.on_write = [](MockRobot* m) { m->state.q.y = 0.1; };
+  ASSERT_TRUE(robot.Init().ok());
+  const pb::EpisodeResult r =
+      RunEpisode(&robot, sim.params(), Gait04(), HandTunedGains(), 0.4, params);
+  EXPECT_FALSE(r.aborted());
+  EXPECT_TRUE(r.fell());
+  EXPECT_EQ(r.fall_reason(), "main body too low");
+  EXPECT_DOUBLE_EQ(r.fall_time(), 0.001);
+  EXPECT_EQ(robot.writes(), 1);
 }
 
 }  // namespace

@@ -14,8 +14,8 @@ namespace {
 
 // Fake sensors: the robot exactly on the gait's references at phase s, leg 0 in stance with
 // its foot at x = 0, moving at `speed`, motors at rest at the joint angles.
-sim::Sensors OnReference(const Gait& g, double s, double speed, int stance = 0) {
-  sim::Sensors x;
+Sensors OnReference(const Gait& g, double s, double speed, int stance = 0) {
+  Sensors x;
   x.q.x = g.hip_offset_start + s * g.step_length;
   x.q.y = 0.43;
   x.q.pitch = g.pitch;
@@ -28,7 +28,7 @@ sim::Sensors OnReference(const Gait& g, double s, double speed, int stance = 0) 
   x.motor = x.q.joint;
   x.foot[stance] = {0.0, 0.0282};
   x.foot[sw] = {x.q.x - 0.1, 0.05};
-  x.contact[stance].touching = true;
+  x.contact[stance] = true;
   return x;
 }
 
@@ -51,7 +51,7 @@ TEST_F(HzdControllerTest, PhaseIsTheNormalisedHipOffset) {
 TEST_F(HzdControllerTest, OnTheReferenceOnlyTheRateTermActs) {
   // Motors exactly at the references and moving at the reference rates: u = 0.
   HzdController c(model, gait, {0.0, 0.0, 100.0, 100.0}, 0.4);
-  sim::Sensors x = OnReference(gait, 0.0, 0.4);
+  Sensors x = OnReference(gait, 0.0, 0.4);
   c.Reset(x, 0);
   x = OnReference(gait, 0.4, 0.4);
   const double s_dot = 0.4 / gait.step_length;
@@ -66,7 +66,7 @@ TEST_F(HzdControllerTest, OnTheReferenceOnlyTheRateTermActs) {
 
 TEST_F(HzdControllerTest, ProportionalGainsActOnTheirJoints) {
   HzdController c(model, gait, {0.0, 0.0, 150.0, 60.0}, 0.4);
-  sim::Sensors x = OnReference(gait, 0.5, 0.0);
+  Sensors x = OnReference(gait, 0.5, 0.0);
   c.Reset(OnReference(gait, 0.0, 0.0), 0);
   x.motor[0] -= 0.01;  // stance hip 0.01 rad behind its reference
   x.motor[3] += 0.02;  // swing knee 0.02 rad ahead
@@ -79,7 +79,7 @@ TEST_F(HzdControllerTest, ProportionalGainsActOnTheirJoints) {
 
 TEST_F(HzdControllerTest, FootClearanceFlexesTheSwingKnee) {
   sim::ActuatorArray u0{}, u1{};
-  const sim::Sensors x = OnReference(gait, 2.0 / 3.0, 0.0);
+  const Sensors x = OnReference(gait, 2.0 / 3.0, 0.0);
   HzdController plain(model, gait, {0.0, 0.0, 100.0, 100.0}, 0.4);
   plain.Reset(OnReference(gait, 0.0, 0.0), 0);
   plain.Update(x, &u0);
@@ -97,27 +97,27 @@ TEST_F(HzdControllerTest, FootClearanceFlexesTheSwingKnee) {
 TEST_F(HzdControllerTest, TouchdownSwapsLegsAndFootPlacementFollowsSpeedError) {
   const Gains g{0.0, 0.5, 100.0, 100.0};
   HzdController c(model, gait, g, 0.4);
-  sim::Sensors x = OnReference(gait, 0.0, 0.4);
+  Sensors x = OnReference(gait, 0.0, 0.4);
   x.time = 0.0;
   c.Reset(x, 0);
   sim::ActuatorArray u{};
   // Early swing contact (s < touchdown_phase) is not a touchdown.
   x = OnReference(gait, 0.3, 0.4);
   x.time = 0.2;
-  x.contact[1].touching = true;
+  x.contact[1] = true;
   x.foot[1] = {0.1, 0.0282};
   EXPECT_FALSE(c.Update(x, &u));
   // The swing foot lands ahead at s = 1 after 0.5 s: the step's speed is L / 0.5 s.
   x = OnReference(gait, 1.0, 0.4);
   x.time = 0.5;
-  x.contact[1].touching = true;
+  x.contact[1] = true;
   x.foot[1] = {gait.step_length, 0.0282};
   EXPECT_TRUE(c.Update(x, &u));
   EXPECT_EQ(c.stance_leg(), 1);
   EXPECT_NEAR(c.last_step_speed(), gait.step_length / 0.5, 1e-12);
   EXPECT_NEAR(c.phase(), 0.0, 1e-9);
   // In the new step, leg 0 swings; at s = 1 its hip reference is offset by k_fp (v - v_des).
-  sim::Sensors y = OnReference(gait, 1.0, 0.0, 1);
+  Sensors y = OnReference(gait, 1.0, 0.0, 1);
   y.foot[1] = {gait.step_length, 0.0282};
   y.q.x += gait.step_length;
   y.foot[0] = {y.q.x - 0.05, 0.05};
