@@ -142,7 +142,9 @@ class DdsEvaluator final : public Evaluator {
   wire::EnvelopeReader results_;
   wire::Waitset waitset_;
   std::map<std::string, Worker> workers_;
-  WorkerBindings bindings_;  // worker id -> the participant that speaks for it
+  // worker id -> the participant that speaks for it; an id erased from workers_ is Forget()-ten
+  // here too, so that the bindings stay as bounded as the table.
+  WorkerBindings bindings_;
   std::unordered_map<uint64_t, Attempt> attempts_;  // wire task id -> attempt, this batch
   uint64_t session_base_ = 0;                       // wire ids of this process: base + n
   uint64_t next_wire_id_ = 0;

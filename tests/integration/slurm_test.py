@@ -1,11 +1,12 @@
 """A one-node Slurm cluster of this test's own, on loopback: its own munged (key, socket, pid
 and log under a temporary directory), a private slurm.conf (own ports, the node at 127.0.0.1,
 state, spool and logs in the same directory), slurmctld and slurmd started with -f. The batch
-script deploy/slurm/ramone.sbatch is submitted with sbatch for the analytic job on two workers
+script deploy/slurm/ramone.sbatch is submitted with sbatch (its state polled until it ends) for the analytic job on two workers
 (--ntasks-per-node=2; on a one-node allocation the workers share the coordinator's node) and
 its results must equal the in-process run's. The daemons are stopped by their pid files and
 the directory removed, also on failure or SIGTERM. Needs root (exit 77: skipped, saying why)."""
 import os
+import re
 import shutil
 import signal
 import socket
@@ -132,11 +133,28 @@ PartitionName=ramonetest Nodes={self.host} Default=YES MaxTime=10 State=UP
         return left
 
 
+def wait_job(job_id, timeout):
+    """Polls the job's state until it ends (quicker than sbatch --wait's growing sleeps)."""
+    until = time.time() + timeout
+    while time.time() < until:
+        out = subprocess.run(["scontrol", "-o", "show", "job", job_id], capture_output=True,
+                             text=True).stdout
+        m = re.search(r"JobState=(\S+)", out)
+        state = m.group(1) if m else "UNKNOWN"
+        if state not in ("PENDING", "CONFIGURING", "RUNNING", "COMPLETING", "UNKNOWN"):
+            rc = re.search(r"ExitCode=(\d+):", out)
+            return state, int(rc.group(1)) if rc else -1
+        time.sleep(0.3)
+    raise AssertionError(f"Slurm job {job_id} not done after {timeout} s")
+
+
 def test(env):
     ref_json, ref_csv = env.reference()
     cluster = Cluster(env)
     env.cluster = cluster
+    t0 = time.time()
     cluster.up()
+    t1 = time.time()
     out = env.path("run")
     job_env = dict(os.environ, RAMONE_HOME=SOURCE, RAMONE_BIN=os.path.dirname(env.coordinator),
                    RAMONE_BACKEND="analytic", RAMONE_DOMAIN=str(env.domain),
@@ -144,22 +162,26 @@ def test(env):
     for k in ("RAMONE_DDS_CERTS", "RAMONE_DDS_INTERFACE", "CYCLONEDDS_URI"):
         job_env.pop(k, None)
     sbatch = subprocess.run(
-        ["sbatch", "--parsable", "--wait", "--nodes=1", "--ntasks-per-node=2",
+        ["sbatch", "--parsable", "--nodes=1", "--ntasks-per-node=2",
          f"--output={env.path('job-%j.out')}", "--chdir", SOURCE,
          os.path.join(SOURCE, "deploy", "slurm", "ramone.sbatch"), env.job, out],
-        capture_output=True, text=True, env=job_env, timeout=240)
+        capture_output=True, text=True, env=job_env, timeout=60)
+    check(sbatch.returncode == 0, f"sbatch: {sbatch.returncode} {sbatch.stderr}\n" + cluster.logs())
     job_id = sbatch.stdout.strip().split(";")[0]
+    state, rc = wait_job(job_id, 240)
+    t2 = time.time()
     job_out = ""
-    if job_id and os.path.exists(env.path(f"job-{job_id}.out")):
+    if os.path.exists(env.path(f"job-{job_id}.out")):
         job_out = env.log(f"job-{job_id}.out")
-    check(sbatch.returncode == 0, f"sbatch --wait: {sbatch.returncode} {sbatch.stderr}\n{job_out}\n"
+    check(state == "COMPLETED" and rc == 0, f"job {job_id}: {state}, exit code {rc}\n{job_out}\n"
           + cluster.logs())
     check("coordinator on" in job_out and "2 analytic worker(s)" in job_out, job_out)
     check("worker worker-0 joined" in job_out and "worker worker-1 joined" in job_out,
           "the Slurm-started workers did not join:\n" + job_out)
     check(env.read("run", "results.json") == ref_json, "results.json differs under Slurm")
     check(env.read("run", "evaluations.csv") == ref_csv, "evaluations.csv differs under Slurm")
-    print(f"Slurm job {job_id}: identical to the in-process run")
+    print(f"Slurm job {job_id}: identical to the in-process run (cluster up in {t1 - t0:.1f} s, "
+          f"job submitted and done in {t2 - t1:.1f} s)")
 
 
 def with_cluster(env):
