@@ -47,5 +47,6 @@ set_tests_properties(integration.slurm_test PROPERTIES SKIP_RETURN_CODE 77)
 # Kubernetes manifests without a cluster: static checks, then the pods' command lines run as
 # processes on loopback (domain 82).
 ramone_integration_test(kubernetes_test 82)
+set_tests_properties(integration.kubernetes_test PROPERTIES SKIP_RETURN_CODE 77)
 # The systemd worker unit: verified, its ExecStart run for two instances (domain 85).
 ramone_integration_test(systemd_unit_test 85)

@@ -19,7 +19,11 @@ import re
 import subprocess
 import sys
 
-import yaml
+try:
+    import yaml
+except ImportError:  # Debian: python3-yaml (scripts/setup installs it)
+    print(f"SKIP: {sys.executable} has no yaml module (Debian package python3-yaml)")
+    sys.exit(77)
 
 from cluster_util import SOURCE, start, stop
 from harness import check, main
