@@ -3,7 +3,8 @@ and log under a temporary directory), a private slurm.conf (own ports, the node 
 state, spool and logs in the same directory), slurmctld and slurmd started with -f. The batch
 script deploy/slurm/ramone.sbatch is submitted with sbatch (its state polled until it ends) for the analytic job on two workers
 (--ntasks-per-node=2; on a one-node allocation the workers share the coordinator's node) and
-its results must equal the in-process run's. The daemons are stopped by their pid files and
+its results must equal the in-process run's; then once more with DDS Security (RAMONE_DDS_CERTS:
+each step runs with its own identity). The daemons are stopped by their pid files and
 the directory removed, also on failure or SIGTERM. Needs root (exit 77: skipped, saying why)."""
 import os
 import re
@@ -14,7 +15,7 @@ import subprocess
 import sys
 import time
 
-from cluster_util import SOURCE
+from cluster_util import SOURCE, make_certs
 from harness import check, main
 
 JOB_ID = "analytic-rosenbrock"
@@ -148,6 +149,33 @@ def wait_job(job_id, timeout):
     raise AssertionError(f"Slurm job {job_id} not done after {timeout} s")
 
 
+def submit(env, cluster, name, **extra):
+    """sbatch ramone.sbatch for the job into <tmp>/<name>; the job's output once it ended."""
+    job_env = dict(os.environ, RAMONE_HOME=SOURCE, RAMONE_BIN=os.path.dirname(env.coordinator),
+                   RAMONE_BACKEND="analytic", RAMONE_DOMAIN=str(env.domain),
+                   RAMONE_TASK_TIMEOUT="5")
+    for k in ("RAMONE_DDS_CERTS", "RAMONE_DDS_INTERFACE", "CYCLONEDDS_URI"):
+        job_env.pop(k, None)
+    job_env.update(extra)
+    sbatch = subprocess.run(
+        ["sbatch", "--parsable", "--nodes=1", "--ntasks-per-node=2",
+         f"--output={env.path(name + '-%j.out')}", "--chdir", SOURCE,
+         os.path.join(SOURCE, "deploy", "slurm", "ramone.sbatch"), env.job, env.path(name)],
+        capture_output=True, text=True, env=job_env, timeout=60)
+    check(sbatch.returncode == 0, f"sbatch: {sbatch.returncode} {sbatch.stderr}\n" + cluster.logs())
+    job_id = sbatch.stdout.strip().split(";")[0]
+    state, rc = wait_job(job_id, 240)
+    job_out = ""
+    if os.path.exists(env.path(f"{name}-{job_id}.out")):
+        job_out = env.log(f"{name}-{job_id}.out")
+    check(state == "COMPLETED" and rc == 0, f"job {job_id}: {state}, exit code {rc}\n{job_out}\n"
+          + cluster.logs())
+    check("coordinator on" in job_out and "2 analytic worker(s)" in job_out, job_out)
+    check("worker worker-0 joined" in job_out and "worker worker-1 joined" in job_out,
+          "the Slurm-started workers did not join:\n" + job_out)
+    return job_id, job_out
+
+
 def test(env):
     ref_json, ref_csv = env.reference()
     cluster = Cluster(env)
@@ -155,33 +183,20 @@ def test(env):
     t0 = time.time()
     cluster.up()
     t1 = time.time()
-    out = env.path("run")
-    job_env = dict(os.environ, RAMONE_HOME=SOURCE, RAMONE_BIN=os.path.dirname(env.coordinator),
-                   RAMONE_BACKEND="analytic", RAMONE_DOMAIN=str(env.domain),
-                   RAMONE_TASK_TIMEOUT="5")
-    for k in ("RAMONE_DDS_CERTS", "RAMONE_DDS_INTERFACE", "CYCLONEDDS_URI"):
-        job_env.pop(k, None)
-    sbatch = subprocess.run(
-        ["sbatch", "--parsable", "--nodes=1", "--ntasks-per-node=2",
-         f"--output={env.path('job-%j.out')}", "--chdir", SOURCE,
-         os.path.join(SOURCE, "deploy", "slurm", "ramone.sbatch"), env.job, out],
-        capture_output=True, text=True, env=job_env, timeout=60)
-    check(sbatch.returncode == 0, f"sbatch: {sbatch.returncode} {sbatch.stderr}\n" + cluster.logs())
-    job_id = sbatch.stdout.strip().split(";")[0]
-    state, rc = wait_job(job_id, 240)
+    job_id, out = submit(env, cluster, "run")
     t2 = time.time()
-    job_out = ""
-    if os.path.exists(env.path(f"job-{job_id}.out")):
-        job_out = env.log(f"job-{job_id}.out")
-    check(state == "COMPLETED" and rc == 0, f"job {job_id}: {state}, exit code {rc}\n{job_out}\n"
-          + cluster.logs())
-    check("coordinator on" in job_out and "2 analytic worker(s)" in job_out, job_out)
-    check("worker worker-0 joined" in job_out and "worker worker-1 joined" in job_out,
-          "the Slurm-started workers did not join:\n" + job_out)
+    check("secure.xml" not in out, "the plain job ran with DDS Security")
     check(env.read("run", "results.json") == ref_json, "results.json differs under Slurm")
     check(env.read("run", "evaluations.csv") == ref_csv, "evaluations.csv differs under Slurm")
     print(f"Slurm job {job_id}: identical to the in-process run (cluster up in {t1 - t0:.1f} s, "
           f"job submitted and done in {t2 - t1:.1f} s)")
+    # The same with DDS Security: every step with its own identity (worker-<rank>, coordinator).
+    certs = make_certs(env, "certs", "worker-0", "worker-1")
+    job_id, out = submit(env, cluster, "secure", RAMONE_DDS_CERTS=certs)
+    check("secure.xml" in out, "the secured job's processes did not use secure.xml")
+    check(env.read("secure", "results.json") == ref_json, "results.json differs, Slurm + security")
+    check(env.read("secure", "evaluations.csv") == ref_csv, "evaluations.csv differs, secured")
+    print(f"Slurm job {job_id} with DDS Security: identical")
 
 
 def with_cluster(env):
