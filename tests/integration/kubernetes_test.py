@@ -12,7 +12,8 @@ Run: the pods' own command lines and environments (the container's entry point, 
 ConfigMap's files, the Secrets' certificates, pool identity and pod-name worker ids) are run
 here as processes on loopback, with eth0 -> lo, the Service name -> 127.0.0.1, the test's own
 domain id, the analytic job instead of the quick sweep and 2 replicas; the job completes with
-the in-process run's results under DDS Security."""
+the in-process run's results under DDS Security, and a second coordinator pod resumes the run
+from its checkpoint instead of refusing the output directory."""
 import base64
 import os
 import re
@@ -241,6 +242,14 @@ def test(env):
         check(f.read() == ref_json, "results.json of the pods differs from the in-process run")
     with open(os.path.join(out, "evaluations.csv"), "rb") as f:
         check(f.read() == ref_csv, "evaluations.csv of the pods differs")
+    # A second pod of the Job (the first one failed, say) resumes the run from its checkpoint.
+    again = start(env, [entry, *pod_args("coordinator", coord, "coord")], "coordinator-2.log",
+                  pod_env("coordinator", coord, "coordinator-pod-2"))
+    check(again.wait(timeout=60) == 0, "second coordinator pod failed:\n" +
+          env.log("coordinator-2.log"))
+    check("holds a checkpoint, resuming it" in env.log("coordinator-2.log"), "no resume")
+    with open(os.path.join(out, "results.json"), "rb") as f:
+        check(f.read() == ref_json, "results.json changed when the run was resumed")
     log = env.log("coordinator.log")
     check("secure.xml" in log, "the coordinator pod ran without secure.xml")
     for k in range(replicas):
