@@ -3,7 +3,8 @@
 10.77.0.1-3/24 of their own. The coordinator runs on host c and a worker on each of w1 and w2,
 all with deploy/cyclonedds/cluster.xml (RAMONE_DDS_INTERFACE=eth0, the workers' peer the
 coordinator's address): a job completes with the results of the in-process run; then, mid-run,
-w2's switch port goes down (link down) and the run still completes with the same results.
+w2's switch port goes down (link down) and the run still completes with the same results; then,
+the link up again, the same with DDS Security (secure.xml, certificates from make-certs).
 
 Nothing leaves the namespaces: the hosts have no route anywhere but 10.77.0.0/24, and the host
 machine's own network namespace is never touched. Everything created (processes, namespaces
@@ -16,7 +17,7 @@ import signal
 import subprocess
 import sys
 
-from cluster_util import CLUSTER_XML, start, start_worker, stop
+from cluster_util import CLUSTER_XML, SECURE_XML, make_certs, start, start_worker, stop
 from harness import check, final_counts, main
 
 JOB_ID = "analytic-rosenbrock"
@@ -83,7 +84,7 @@ class Network:
         return ["ip", "netns", "exec", self.ns(host)]
 
 
-def host_environ(host, domain):
+def host_environ(host, domain, certs=None, identity=None):
     e = dict(os.environ)
     e["CYCLONEDDS_URI"] = "file://" + CLUSTER_XML
     e["RAMONE_DDS_INTERFACE"] = "eth0"
@@ -93,14 +94,19 @@ def host_environ(host, domain):
         e.pop("RAMONE_DDS_PEER", None)
     for k in ("RAMONE_DDS_CERTS", "RAMONE_DDS_IDENTITY", "RAMONE_DDS_MULTICAST"):
         e.pop(k, None)
+    if certs:
+        e["CYCLONEDDS_URI"] += ",file://" + SECURE_XML
+        e["RAMONE_DDS_CERTS"] = certs
+        e["RAMONE_DDS_IDENTITY"] = identity
     return e
 
 
-def run(env, net, out, cut=False):
-    workers = {h: start_worker(env, f"{h}-{out}", JOB_ID, host_environ(h, env.domain),
+def run(env, net, out, cut=False, certs=None):
+    workers = {h: start_worker(env, f"{h}-{out}", JOB_ID,
+                               host_environ(h, env.domain, certs, f"{h}-{out}"),
                                prefix=net.exec_prefix(h)) for h in ("w1", "w2")}
     coord = start(env, [*net.exec_prefix("c"), *env.coordinator_args(out, "--min-workers", "2")],
-                  out + ".log", host_environ("c", env.domain))
+                  out + ".log", host_environ("c", env.domain, certs, "coordinator"))
     if cut:
         env.wait_rows(out, 1500)
         ip("-n", net.ns("sw"), "link", "set", net.port("w2"), "down")
@@ -133,6 +139,15 @@ def test(env):
     check(counts["workers lost"] >= 1, f"the cut-off worker was not noticed: {counts}")
     check("worker w2-cut lost" in log, "w2 was not the worker lost")
     print(f"w2 cut off mid-run: identical; {counts}")
+
+    # The same hosts with DDS Security (cluster.xml + secure.xml), w2's link up again.
+    ip("-n", net.ns("sw"), "link", "set", net.port("w2"), "up")
+    certs = make_certs(env, "certs", "w1-secure", "w2-secure")
+    log = run(env, net, "secure", certs=certs)
+    check("secure.xml" in log, "the coordinator ran without secure.xml")
+    check(env.read("secure", "results.json") == ref_json, "results.json differs, secured hosts")
+    check(env.read("secure", "evaluations.csv") == ref_csv, "evaluations.csv differs, secured")
+    print(f"three hosts with DDS Security: identical; {final_counts(log)}")
 
 
 def skip_reason():
