@@ -165,9 +165,10 @@ void DdsEvaluator::CountImpostor(const char* what, const std::string& id) {
   ++stats_.impostors;
   // Every one of the first ten, then every hundredth: an impostor may flood.
   if (stats_.impostors <= 10 || stats_.impostors % 100 == 0) {
-    spdlog::warn("dds: {} under worker id '{}' from a participant not bound to it dropped "
-                 "(impostors {})",
-                 what, id, stats_.impostors);
+    spdlog::warn(
+        "dds: {} under worker id '{}' from a participant not bound to it dropped "
+        "(impostors {})",
+        what, id, stats_.impostors);
   }
 }
 
@@ -205,12 +206,12 @@ void DdsEvaluator::HandleStatus(Batch* batch) {
     }
     auto known = workers_.find(r.worker_id);
     const bool live = known != workers_.end() && known->second.alive;
-    const auto verdict = bindings_.OnStatus(
-        r.worker_id, status_.SenderOf(r.publication), live,
-        [&known, this](const wire::ParticipantKey& p) {
-          return known != workers_.end() && known->second.tasks &&
-                 known->second.tasks->HasMatchedReaderOf(p);
-        });
+    const auto verdict = bindings_.OnStatus(r.worker_id, status_.SenderOf(r.publication), live,
+                                            [&known, this](const wire::ParticipantKey& p) {
+                                              return known != workers_.end() &&
+                                                     known->second.tasks &&
+                                                     known->second.tasks->HasMatchedReaderOf(p);
+                                            });
     if (verdict == WorkerBindings::Verdict::kImpostor) {
       CountImpostor("status", r.worker_id);
       continue;

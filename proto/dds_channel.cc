@@ -75,9 +75,8 @@ bool EnvelopeWriter::HasMatchedReaderOf(const ParticipantKey& participant) const
   const uint32_t n = MatchedReaders();
   if (n == 0) return false;
   std::vector<dds_instance_handle_t> handles(n + 8);
-  const int32_t got = Check(
-      dds_get_matched_subscriptions(writer_, handles.data(), handles.size()),
-      "dds_get_matched_subscriptions");
+  const int32_t got = Check(dds_get_matched_subscriptions(writer_, handles.data(), handles.size()),
+                            "dds_get_matched_subscriptions");
   for (int32_t i = 0; i < std::min<int32_t>(got, static_cast<int32_t>(handles.size())); ++i) {
     dds_builtintopic_endpoint_t* e = dds_get_matched_subscription_data(writer_, handles[i]);
     if (e == nullptr) continue;  // unmatched meanwhile

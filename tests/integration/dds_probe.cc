@@ -12,9 +12,9 @@
 //       answers each task of worker W at once with a forged result under W's id (cost
 //       -1e300); meanwhile publishes W's status (64 slots) and disposes it, every 5 ms
 //
-// SIGTERM or SIGINT ends a mode early (with its summary). The identity is whatever CYCLONEDDS_URI and RAMONE_DDS_IDENTITY give it. Prints, at the
-// end, how many coordinator readers its writers matched. Exit codes: 0 done, 3 writer refused,
-// 1 other DDS failure, 2 bad command line.
+// SIGTERM or SIGINT ends a mode early (with its summary). The identity is whatever CYCLONEDDS_URI
+// and RAMONE_DDS_IDENTITY give it. Prints, at the end, how many coordinator readers its writers
+// matched. Exit codes: 0 done, 3 writer refused, 1 other DDS failure, 2 bad command line.
 #include <poll.h>
 #include <signal.h>
 #include <spdlog/spdlog.h>
@@ -45,7 +45,9 @@ std::atomic<bool> stop_requested{false};
 void RequestStop(int) { stop_requested = true; }
 
 template <class T>
-bool Running(T until) { return !stop_requested && Clock::now() < until; }
+bool Running(T until) {
+  return !stop_requested && Clock::now() < until;
+}
 
 int Watch(const wire::Participant& p, const std::string& job, double seconds) {
   wire::EnvelopeReader tasks(p, wire::Channel::kTask, wire::JobPartition(job) + "/*");
@@ -54,7 +56,8 @@ int Watch(const wire::Participant& p, const std::string& job, double seconds) {
   while (Running(until)) {
     for (const auto& t : tasks.TakeRaw()) {
       if (!t.has_data) continue;
-      std::printf("task %s %llu\n", t.worker_id.c_str(), static_cast<unsigned long long>(t.task_id));
+      std::printf("task %s %llu\n", t.worker_id.c_str(),
+                  static_cast<unsigned long long>(t.task_id));
       std::fflush(stdout);
       ++n;
     }
@@ -77,8 +80,8 @@ pb::Result Forged(uint64_t task_id, const std::string& job, const std::string& w
 int Publish(const wire::Participant& p, const std::string& job, double seconds) {
   std::unique_ptr<wire::EnvelopeWriter> results;
   try {
-    results = std::make_unique<wire::EnvelopeWriter>(p, wire::Channel::kResult,
-                                                     wire::JobPartition(job));
+    results =
+        std::make_unique<wire::EnvelopeWriter>(p, wire::Channel::kResult, wire::JobPartition(job));
   } catch (const wire::DdsError& e) {
     std::fprintf(stderr, "probe: result writer refused: %s\n", e.what());
     return 3;
