@@ -15,6 +15,7 @@
 #include "control/episode.h"
 #include "control/gait_library.h"
 #include "control/hzd_controller.h"
+#include "sim/model_params.h"
 #include "sim/simulation.h"
 #include "sim/trace_writer.h"
 
@@ -62,10 +63,13 @@ int main(int argc, char** argv) {
   std::string gains_text;
   std::optional<double> duration;
   std::string trace_path;
+  std::string params_path;
   app.add_option("--speed", speed, "desired speed, m/s (0.05 ... 1.5)")->required();
   app.add_option("--gains", gains_text, "hand, or k_fc,k_fp,k_hip,k_knee")->required();
   app.add_option("--duration", duration, "episode length t_sim, s (default 7)");
   app.add_option("--trace", trace_path, "write a CSV trace of the episode to this file");
+  app.add_option("--params", params_path,
+                 "pb.ModelParams textproto overriding the model's defaults (as ramone-drop)");
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
@@ -77,7 +81,15 @@ int main(int argc, char** argv) {
 
   ramone::control::Gains gains;
   ramone::control::EpisodeParams params;
+  ramone::sim::ModelParams model;
   try {
+    if (!params_path.empty()) {
+      try {
+        model = ramone::sim::LoadModelParams(params_path);
+      } catch (const std::exception& e) {
+        throw std::invalid_argument(std::string("--params: ") + e.what());
+      }
+    }
     if (!std::isfinite(speed) || speed < 0.05 || speed > 1.5) {
       throw std::invalid_argument("--speed must be within 0.05 ... 1.5 m/s, got " +
                                   std::to_string(speed));
@@ -99,7 +111,7 @@ int main(int argc, char** argv) {
 
   try {
     const ramone::control::Gait& gait = ramone::control::DefaultGaitLibrary().ForSpeed(speed);
-    ramone::sim::Simulation sim{ramone::sim::ModelParams{}};
+    ramone::sim::Simulation sim{model};
     std::unique_ptr<ramone::sim::TraceWriter> trace;
     ramone::control::EpisodeHooks hooks;
     if (!trace_path.empty()) {

@@ -155,6 +155,18 @@ pb::JobConfig ResolveJobConfig(const pb::JobConfig& config, const JobDefaults& d
     pb::EpisodeConfig e = defaults.episode;
     e.MergeFrom(r.episode());
     *r.mutable_episode() = e;
+    pb::ModelParams m = defaults.model;
+    m.MergeFrom(r.model());
+    if (defaults.check_model) {
+      try {
+        defaults.check_model(m);
+      } catch (const std::invalid_argument& err) {
+        throw ConfigError(std::string("model: ") + err.what());
+      }
+    }
+    *r.mutable_model() = m;
+  } else if (r.has_model()) {
+    throw ConfigError("model: only the episode objective simulates a model");
   }
   if (!r.has_evaluate_initial()) r.set_evaluate_initial(true);
   return r;

@@ -1,5 +1,6 @@
 #pragma once
 
+#include <functional>
 #include <optional>
 #include <stdexcept>
 #include <string>
@@ -22,6 +23,9 @@ class ConfigError : public std::invalid_argument {
 struct JobDefaults {
   std::vector<double> episode_initial;  // the hand-tuned gains k_fc, k_fp, k_hip, k_knee
   pb::EpisodeConfig episode;            // the episode's resolved defaults
+  pb::ModelParams model;                // the model's defaults, every field set (sim::ToProto)
+  // Checks a resolved model; throws std::invalid_argument naming the field. Optional.
+  std::function<void(const pb::ModelParams&)> check_model;
 };
 
 // Default box of the four gains for the episode objective (natural units: rad, rad per m/s,
@@ -35,7 +39,8 @@ pb::JobConfig ParseJobConfig(const std::string& text, const std::string& what);
 pb::JobConfig LoadJobConfig(const std::string& path);
 
 // Fills every default (seed 1, the paper's speed order 0.4 0.3 0.2 0.1 0.5 ... 1.0, the gain box,
-// sigma0 0.3, lambda and mu from n, the stop criteria's defaults, episode defaults) and checks
+// sigma0 0.3, lambda and mu from n, the stop criteria's defaults, episode defaults, for the
+// episode objective the model: defaults.model with every field of config.model over it) and checks
 // everything a run would otherwise trip on. The result is what the run uses and what it writes
 // as config.textproto. Throws ConfigError naming the field.
 pb::JobConfig ResolveJobConfig(const pb::JobConfig& config, const JobDefaults& defaults);

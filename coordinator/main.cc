@@ -30,6 +30,7 @@
 #include "coordinator/sweep.h"
 #include "coordinator/worker_spawner.h"
 #include "proto/dds_config.h"
+#include "sim/model_params.h"
 
 namespace {
 
@@ -120,6 +121,8 @@ coordinator::JobDefaults Defaults() {
   d.episode.set_min_distance_m(e.min_distance_m);
   d.episode.set_speed_tolerance(e.speed_tolerance);
   d.episode.set_min_steps(e.min_steps);
+  d.model = sim::ToProto(sim::ModelParams{});
+  d.check_model = [](const pb::ModelParams& m) { sim::FromProto(m); };
   return d;
 }
 

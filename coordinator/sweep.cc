@@ -174,8 +174,10 @@ pb::Task Sweep::MakeTask(const std::vector<double>& x) {
   t.set_objective(state_.config().objective());
   for (double v : x) t.add_x(v);
   t.set_speed(state_.current().speed());
-  if (state_.config().objective() == pb::OBJECTIVE_EPISODE)
+  if (state_.config().objective() == pb::OBJECTIVE_EPISODE) {
     *t.mutable_episode() = state_.config().episode();
+    *t.mutable_model() = state_.config().model();
+  }
   return t;
 }
 

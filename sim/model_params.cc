@@ -28,7 +28,10 @@ void ValidateActuator(const ActuatorParams& a, const std::string& name) {
   RequirePositive(a.motor_inertia, name + ".motor_inertia");
   RequirePositive(a.no_load_speed, name + ".no_load_speed");
   RequirePositive(a.motor_power, name + ".motor_power");
-  RequirePositive(a.torque_limit, name + ".torque_limit");
+  if (!(std::isfinite(a.c_lim) && a.c_lim > 0.0 && a.c_lim < 1.0)) {
+    throw std::invalid_argument("model params: " + name + ".c_lim must be in (0, 1), got " +
+                                std::to_string(a.c_lim));
+  }
 }
 
 void ValidateRange(double lo, double hi, const std::string& name) {
@@ -44,8 +47,16 @@ ActuatorParams ActuatorFromProto(ActuatorParams a, const pb::ActuatorParams& p) 
   if (p.has_motor_inertia()) a.motor_inertia = p.motor_inertia();
   if (p.has_no_load_speed()) a.no_load_speed = p.no_load_speed();
   if (p.has_motor_power()) a.motor_power = p.motor_power();
-  if (p.has_torque_limit()) a.torque_limit = p.torque_limit();
+  if (p.has_c_lim()) a.c_lim = p.c_lim();
   return a;
+}
+
+KneeSpring KneeSpringFromProto(KneeSpring s, const pb::KneeSpringParams& p) {
+  if (p.has_stiffness_small()) s.stiffness_small = p.stiffness_small();
+  if (p.has_damping_small()) s.damping_small = p.damping_small();
+  if (p.has_small_deflection()) s.small_deflection = p.small_deflection();
+  if (p.has_sigma()) s.sigma = p.sigma();
+  return s;
 }
 
 void ActuatorToProto(const ActuatorParams& a, pb::ActuatorParams* p) {
@@ -54,7 +65,7 @@ void ActuatorToProto(const ActuatorParams& a, pb::ActuatorParams* p) {
   p->set_motor_inertia(a.motor_inertia);
   p->set_no_load_speed(a.no_load_speed);
   p->set_motor_power(a.motor_power);
-  p->set_torque_limit(a.torque_limit);
+  p->set_c_lim(a.c_lim);
 }
 
 }  // namespace
@@ -79,6 +90,12 @@ void Validate(const ModelParams& p) {
   ValidateRange(p.knee_min, p.knee_max, "knee");
   ValidateActuator(p.hip, "hip");
   ValidateActuator(p.knee, "knee");
+  RequirePositive(p.knee_spring.stiffness_small, "knee_spring.stiffness_small");
+  RequireNonNegative(p.knee_spring.damping_small, "knee_spring.damping_small");
+  if (!std::isfinite(p.knee_spring.small_deflection)) {
+    throw std::invalid_argument("model params: knee_spring.small_deflection must be finite");
+  }
+  RequirePositive(p.knee_spring.sigma, "knee_spring.sigma");
   RequireNonNegative(p.gravity, "gravity");
   RequirePositive(p.time_step, "time_step");
   RequirePositive(p.ground_stiffness, "ground_stiffness");
@@ -106,6 +123,7 @@ ModelParams FromProto(const pb::ModelParams& m) {
   if (m.has_knee_max()) p.knee_max = m.knee_max();
   if (m.has_hip()) p.hip = ActuatorFromProto(p.hip, m.hip());
   if (m.has_knee()) p.knee = ActuatorFromProto(p.knee, m.knee());
+  if (m.has_knee_spring()) p.knee_spring = KneeSpringFromProto(p.knee_spring, m.knee_spring());
   if (m.has_gravity()) p.gravity = m.gravity();
   if (m.has_time_step()) p.time_step = m.time_step();
   if (m.has_ground_stiffness()) p.ground_stiffness = m.ground_stiffness();
@@ -138,6 +156,11 @@ pb::ModelParams ToProto(const ModelParams& p) {
   m.set_knee_max(p.knee_max);
   ActuatorToProto(p.hip, m.mutable_hip());
   ActuatorToProto(p.knee, m.mutable_knee());
+  pb::KneeSpringParams* ks = m.mutable_knee_spring();
+  ks->set_stiffness_small(p.knee_spring.stiffness_small);
+  ks->set_damping_small(p.knee_spring.damping_small);
+  ks->set_small_deflection(p.knee_spring.small_deflection);
+  ks->set_sigma(p.knee_spring.sigma);
   m.set_gravity(p.gravity);
   m.set_time_step(p.time_step);
   m.set_ground_stiffness(p.ground_stiffness);

@@ -7,17 +7,39 @@
 namespace ramone::sim {
 
 // One series elastic actuator with its motor (all quantities on the joint side of the
-// gearbox). Spring torque tau_s = k (phi - alpha) + b (phi_dot - alpha_dot); motor
-// J phi_ddot = u - tau_s. Stall torque tau_0 = motor_power / no_load_speed.
+// gearbox). Hip spring torque tau_s = k (phi - alpha) + b (phi_dot - alpha_dot); the knee's
+// spring is nonlinear (KneeSpring, sim/actuator.h) with k and b its large-deflection values;
+// motor J phi_ddot = u - tau_s. Stall torque tau_0 = motor_power / no_load_speed.
+//
+// Motor bounds as in the source model (nilssmit/MUSCOD_models RAMone/SRC/AB_Dynamics.cpp,
+// Constraints): |u| <= c_lim P / omega_0 and |phi_dot| <= omega_0 (1 - c_lim). With the
+// defaults: 16.77 N m and 7.29 rad/s at the hip, 18.76 N m and 6.51 rad/s at the knee.
 struct ActuatorParams {
-  double spring_stiffness;  // k, N m/rad
-  double spring_damping;    // b, N m s/rad
+  double spring_stiffness;  // k, N m/rad (knee: k2, beyond the small deflection)
+  double spring_damping;    // b, N m s/rad (knee: b2)
   double motor_inertia;     // J, kg m^2
   double no_load_speed;     // omega_0, rad/s
   double motor_power;       // P, W
-  double torque_limit;      // |u| <= this, N m
+  double c_lim;             // bound fraction, (0, 1)
 
   double stall_torque() const { return motor_power / no_load_speed; }
+  double torque_limit() const { return c_lim * motor_power / no_load_speed; }  // N m
+  double speed_limit() const { return no_load_speed * (1.0 - c_lim); }        // rad/s
+};
+
+// The knee's series spring (source: AB_Dynamics::ComputeJointForces, series-elastic branch).
+// Deflection d = alpha - phi (joint minus motor):
+//   tau_s = k1 (phi - alpha) + (k1 - k2) softplus_sigma(d - small_deflection) + b (phi_dot -
+//   alpha_dot), b switching from b1 (d < small_deflection and d decreasing) to b2.
+// k2 and b2 are the knee's ActuatorParams spring_stiffness and spring_damping. sigma: the source
+// leaves it free (its walking DAT files use 0.05); 0.01 rad is this model's choice, so that the
+// spring is relaxed at d = 0 (0.003 N m) and the stiffness change sits within +-0.05 rad of
+// small_deflection.
+struct KneeSpring {
+  double stiffness_small = 80.0;   // k1, N m/rad
+  double damping_small = 10.0;     // b1, N m s/rad
+  double small_deflection = 0.05;  // beta_small, rad
+  double sigma = 0.01;             // rad (rad/s for the rate switch)
 };
 
 // RAMone's parameters. Defaults are DESIGN.md's tables (Smit-Anseeuw's optimisation
@@ -43,8 +65,9 @@ struct ModelParams {
   double knee_min = -2.356194490192345;  // -3 pi/4
   double knee_max = -0.05;
 
-  ActuatorParams hip{70.0, 7.0, 0.3025, 7.84, 1860.0, 20.0};
-  ActuatorParams knee{36.0, 1.0, 0.378, 7.01, 1860.0, 20.0};
+  ActuatorParams hip{70.0, 7.0, 0.3025, 7.84, 1860.0, 0.0707};
+  ActuatorParams knee{36.0, 1.0, 0.378, 7.01, 1860.0, 0.0707};
+  KneeSpring knee_spring;
 
   double gravity = 9.81;            // m/s^2 along -y
   double time_step = 0.0005;        // s

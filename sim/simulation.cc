@@ -32,6 +32,9 @@ constexpr double kMaxRate = 1e4;
 constexpr int kNumGeoms = 7;  // main box, 2 thigh capsules, 2 shank capsules, 2 feet
 constexpr int kMaxContactsPerGeom = 4;
 constexpr int kMaxContacts = kNumGeoms * kMaxContactsPerGeom;
+// Fixed-bound re-solves of a step before the frictionless last resort, and of that.
+constexpr int kFixedBoundPasses = 4;
+constexpr int kLastResortPasses = 2;
 
 std::once_flag ode_init_once;
 
@@ -101,7 +104,7 @@ struct Simulation::World {
   dJointGroupID contact_group = nullptr;
   dGeomID ground = nullptr;
   std::array<dBodyID, kNumBodies> bodies{};
-  std::array<dJointID, kNumBodies> planes{};  // main body's is null with a fixed base
+  std::array<dJointID, kNumBodies> planes{};  // legacy configuration only
   std::array<dJointID, kNumActuators> hinges{};
   dJointID fixed = nullptr;
   std::array<dGeomID, kNumGeoms> geoms{};
@@ -114,6 +117,15 @@ struct Simulation::World {
   std::array<int, kMaxContacts> contact_geom{};
   std::array<dJointFeedback, kMaxContacts> feedback{};
   int num_contacts = 0;
+  std::array<double, kMaxContacts> bound{};  // fixed friction bounds of a re-solve, N
+
+  // Body states at the start of a step, for re-solving it.
+  struct Saved {
+    dReal pos[3], quat[4], vel[3], omega[3];
+  };
+  std::array<Saved, kNumBodies> saved{};
+  long friction_resolves = 0;
+  long friction_removed = 0;
 
   ActuatorArray phi{};
   ActuatorArray phi_dot{};
@@ -131,7 +143,8 @@ struct Simulation::World {
   }
 };
 
-Simulation::Simulation(const ModelParams& params) : params_(params), world_(new World) {
+Simulation::Simulation(const ModelParams& params, const SimOptions& options)
+    : params_(params), options_(options), world_(new World) {
   Validate(params_);
   std::call_once(ode_init_once, [] { dInitODE2(0); });
   dAllocateODEDataForThread(dAllocateMaskAll);
@@ -166,6 +179,9 @@ Simulation::Simulation(const ModelParams& params) : params_(params), world_(new 
                        0.0, 0.0);
     dBodySetMass(w.bodies[i], &m);
     SetBodyState(w.bodies[i], zero_states[i]);
+    // Plane2D joints only in the legacy configuration: the after-step planar reset holds the
+    // plane (see the class comment).
+    if (!options_.legacy_constraints) continue;
     if (i == kMainBodyIndex && p.fixed_base) continue;
     w.planes[i] = dJointCreatePlane2D(w.world, nullptr);
     dJointAttach(w.planes[i], w.bodies[i], nullptr);
@@ -249,6 +265,8 @@ void Simulation::Reset(const RobotState& s) {
   w.energy.Reset();
   w.non_finite = false;
   w.num_contacts = 0;
+  w.friction_resolves = 0;
+  w.friction_removed = 0;
   sensors_ = Sensors{};
   sensors_.motor_torque = {};
   UpdateSensors();
@@ -269,32 +287,63 @@ StepReport Simulation::Step(const ActuatorArray& u) {
   ActuatorArray u_applied{};
   ActuatorArray tau_s{};
   for (int i = 0; i < kNumActuators; ++i) {
-    const ActuatorParams& a = (i % 2 == kHip) ? params_.hip : params_.knee;
+    const bool hip = i % 2 == kHip;
+    const ActuatorParams& a = hip ? params_.hip : params_.knee;
     bool limited = false;
     u_applied[i] = LimitTorque(a, std::isfinite(u[i]) ? u[i] : 0.0, w.phi_dot[i], &limited);
     report.torque_limited = report.torque_limited || limited || !std::isfinite(u[i]);
-    tau_s[i] =
-        SpringTorque(a, w.phi[i], w.phi_dot[i], sensors_.q.joint[i], sensors_.q_dot.joint[i]);
-    dJointAddHingeTorque(w.hinges[i], tau_s[i]);
+    const double alpha = sensors_.q.joint[i];
+    const double alpha_dot = sensors_.q_dot.joint[i];
+    tau_s[i] = hip ? SpringTorque(a, w.phi[i], w.phi_dot[i], alpha, alpha_dot)
+                   : KneeSpringTorque(a, params_.knee_spring, w.phi[i], w.phi_dot[i], alpha,
+                                      alpha_dot);
   }
 
-  // Ground contacts found for the current pose become soft contact joints for this step.
-  for (int c = 0; c < w.num_contacts; ++c) {
-    const int g = w.contact_geom[c];
-    dContact contact{};
-    contact.geom = w.contacts[c];
-    contact.surface.mode = dContactSoftERP | dContactSoftCFM | dContactApprox1 | dContactFDir1;
-    contact.surface.mu = params_.friction;
-    contact.surface.soft_erp = w.soft.erp;
-    contact.surface.soft_cfm = w.soft.cfm;
-    contact.fdir1[0] = 1.0;
-    dJointID j = dJointCreateContact(w.world, w.contact_group, &contact);
-    dJointAttach(j, dGeomGetBody(w.geoms[g]), nullptr);
-    dJointSetFeedback(j, &w.feedback[c]);
+  // The step, solved again with fixed friction bounds while a contact breaks |Fx| <= mu Fy.
+  const bool check = !options_.legacy_constraints && w.num_contacts > 0 && params_.friction > 0.0;
+  if (check) {
+    for (int i = 0; i < kNumBodies; ++i) {
+      World::Saved& sv = w.saved[i];
+      const dReal* pos = dBodyGetPosition(w.bodies[i]);
+      const dReal* quat = dBodyGetQuaternion(w.bodies[i]);
+      const dReal* vel = dBodyGetLinearVel(w.bodies[i]);
+      const dReal* omega = dBodyGetAngularVel(w.bodies[i]);
+      std::copy(pos, pos + 3, sv.pos);
+      std::copy(quat, quat + 4, sv.quat);
+      std::copy(vel, vel + 3, sv.vel);
+      std::copy(omega, omega + 3, sv.omega);
+    }
   }
-
-  dWorldStep(w.world, h);
-  dJointGroupEmpty(w.contact_group);
+  SolveStep(tau_s, nullptr);
+  if (check) {
+    auto any_violated = [&] {
+      for (int c = 0; c < w.num_contacts; ++c) {
+        if (FrictionViolated(c)) return true;
+      }
+      return false;
+    };
+    bool first = true;
+    for (int pass = 0; pass < kFixedBoundPasses + kLastResortPasses && any_violated(); ++pass) {
+      const bool last_resort = pass >= kFixedBoundPasses;
+      for (int c = 0; c < w.num_contacts; ++c) {
+        const double allowed = params_.friction * std::max(0.0, w.feedback[c].f1[1]);
+        // Bounds never grow from one solve to the next (the first from the Approx1 solve).
+        w.bound[c] = first ? allowed : std::min(w.bound[c], allowed);
+        if (last_resort && FrictionViolated(c)) w.bound[c] = 0.0;
+      }
+      first = false;
+      for (int i = 0; i < kNumBodies; ++i) {
+        const World::Saved& sv = w.saved[i];
+        dBodySetPosition(w.bodies[i], sv.pos[0], sv.pos[1], sv.pos[2]);
+        dBodySetQuaternion(w.bodies[i], sv.quat);
+        dBodySetLinearVel(w.bodies[i], sv.vel[0], sv.vel[1], sv.vel[2]);
+        dBodySetAngularVel(w.bodies[i], sv.omega[0], sv.omega[1], sv.omega[2]);
+      }
+      SolveStep(tau_s, w.bound.data());
+      if (pass == 0) ++w.friction_resolves;
+      if (pass == kFixedBoundPasses) ++w.friction_removed;
+    }
+  }
 
   // Contact forces of this step, per foot.
   for (auto& fc : sensors_.contact) fc.force = Vec2{};
@@ -313,8 +362,14 @@ StepReport Simulation::Step(const ActuatorArray& u) {
   const double power = ElectricalPower(params_, u_applied, w.phi_dot);
   w.energy.Add(power, h);
 
-  // Plane2D fixes position drift only: keep each body's rotation about z alone.
+  // Keep every body in the plane: z position and velocity, roll and yaw.
   for (dBodyID b : w.bodies) {
+    if (!options_.legacy_constraints) {
+      const dReal* pos = dBodyGetPosition(b);
+      dBodySetPosition(b, pos[0], pos[1], 0.0);
+      const dReal* vel = dBodyGetLinearVel(b);
+      dBodySetLinearVel(b, vel[0], vel[1], 0.0);
+    }
     const dReal* q = dBodyGetQuaternion(b);
     const double norm = std::hypot(q[0], q[3]);
     if (norm > 0.0 && std::isfinite(norm)) {
@@ -342,6 +397,42 @@ StepReport Simulation::Step(const ActuatorArray& u) {
   }
   return report;
 }
+
+void Simulation::SolveStep(const ActuatorArray& tau_s, const double* bounds) {
+  World& w = *world_;
+  for (int i = 0; i < kNumActuators; ++i) dJointAddHingeTorque(w.hinges[i], tau_s[i]);
+  // Ground contacts found for the current pose become soft contact joints for this step.
+  for (int c = 0; c < w.num_contacts; ++c) {
+    const int g = w.contact_geom[c];
+    dContact contact{};
+    contact.geom = w.contacts[c];
+    contact.surface.mode = dContactSoftERP | dContactSoftCFM | dContactFDir1;
+    if (bounds == nullptr) {
+      contact.surface.mode |= dContactApprox1;
+      contact.surface.mu = params_.friction;
+    } else {
+      contact.surface.mu = bounds[c];  // a force, N, without Approx1
+    }
+    if (!options_.legacy_constraints) contact.surface.mode |= dContactMu2;  // mu2 = 0: no z row
+    contact.surface.soft_erp = w.soft.erp;
+    contact.surface.soft_cfm = w.soft.cfm;
+    contact.fdir1[0] = 1.0;
+    dJointID j = dJointCreateContact(w.world, w.contact_group, &contact);
+    dJointAttach(j, dGeomGetBody(w.geoms[g]), nullptr);
+    dJointSetFeedback(j, &w.feedback[c]);
+  }
+  dWorldStep(w.world, params_.time_step);
+  dJointGroupEmpty(w.contact_group);
+}
+
+bool Simulation::FrictionViolated(int c) const {
+  const dJointFeedback& f = world_->feedback[c];
+  const double allowed = params_.friction * std::max(0.0, static_cast<double>(f.f1[1]));
+  return std::abs(f.f1[0]) > allowed + kFrictionTolerance * (1.0 + allowed);
+}
+
+long Simulation::friction_resolves() const { return world_->friction_resolves; }
+long Simulation::friction_removed() const { return world_->friction_removed; }
 
 void Simulation::UpdateSensors() {
   World& w = *world_;
@@ -459,9 +550,10 @@ double Simulation::MechanicalEnergy() const {
          masses[i] * p.gravity * b[i].position.y;
   }
   for (int i = 0; i < kNumActuators; ++i) {
-    const ActuatorParams& a = (i % 2 == kHip) ? p.hip : p.knee;
-    const double d = sensors_.motor[i] - sensors_.q.joint[i];
-    e += 0.5 * a.spring_stiffness * d * d +
+    const bool hip = i % 2 == kHip;
+    const ActuatorParams& a = hip ? p.hip : p.knee;
+    const double d = sensors_.q.joint[i] - sensors_.motor[i];
+    e += (hip ? SpringPotential(a, d) : KneeSpringPotential(a, p.knee_spring, d)) +
          0.5 * a.motor_inertia * sensors_.motor_rate[i] * sensors_.motor_rate[i];
   }
   return e;

@@ -24,8 +24,8 @@ TraceWriter::TraceWriter(const std::string& path) : path_(path) {
     std::fprintf(file_, ",alpha_%s,phi_%s,tau_s_%s,u_%s", a, a, a, a);
   }
   for (int leg = 0; leg < kNumLegs; ++leg) {
-    std::fprintf(file_, ",knee%d_x,knee%d_y,foot%d_x,foot%d_y,contact%d,contact%d_x", leg, leg, leg,
-                 leg, leg, leg);
+    std::fprintf(file_, ",knee%d_x,knee%d_y,foot%d_x,foot%d_y,contact%d,contact%d_x,fx%d,fy%d", leg,
+                 leg, leg, leg, leg, leg, leg, leg);
   }
   std::fprintf(file_, ",p_el,energy,illegal\n");
 }
@@ -49,8 +49,9 @@ void TraceWriter::Write(const Simulation& sim, const StepReport& report) {
   }
   for (int leg = 0; leg < kNumLegs; ++leg) {
     const Vec2 knee = LegGeometry(sim.params(), s.q, leg).knee;
-    std::fprintf(file_, ",%.7g,%.7g,%.7g,%.7g,%d,%.7g", knee.x, knee.y, s.foot[leg].x,
-                 s.foot[leg].y, s.contact[leg].touching ? 1 : 0, s.contact[leg].point.x);
+    std::fprintf(file_, ",%.7g,%.7g,%.7g,%.7g,%d,%.7g,%.7g,%.7g", knee.x, knee.y, s.foot[leg].x,
+                 s.foot[leg].y, s.contact[leg].touching ? 1 : 0, s.contact[leg].point.x,
+                 s.contact[leg].force.x, s.contact[leg].force.y);
   }
   std::fprintf(file_, ",%.7g,%.7g,%d\n", s.electrical_power, sim.energy(),
                report.illegal_contact ? 1 : 0);

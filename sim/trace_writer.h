@@ -13,7 +13,9 @@ namespace ramone::sim {
 //   <body>_x, <body>_y, <body>_angle, <body>_vx, <body>_vy, <body>_w   (COM, per body)
 //   hip_x, hip_y, pitch,
 //   alpha_<i>, phi_<i>, tau_s_<i>, u_<i>        (i = l0_hip, l0_knee, l1_hip, l1_knee)
-//   knee<l>_x, knee<l>_y, foot<l>_x, foot<l>_y, contact<l>, contact<l>_x  (l = 0, 1)
+//   knee<l>_x, knee<l>_y, foot<l>_x, foot<l>_y, contact<l>, contact<l>_x,
+//   fx<l>, fy<l>   (l = 0, 1; the ground's force on the foot during the last step, N:
+//                   tangential fx along x and normal fy)
 //   p_el, energy, illegal
 // Throws std::runtime_error when the file cannot be opened or written.
 class TraceWriter {

@@ -70,13 +70,14 @@ int main(int argc, char** argv) {
   if (backend_name == "analytic") {
     factory = [] { return std::make_unique<ramone::worker::AnalyticBackend>(); };
   } else {
-    // The built-in gait library, shared by the slots; one model per slot. The same as the
-    // coordinator's in-process evaluation, so results do not depend on where they ran.
+    // The built-in gait library, shared by the slots; each slot simulates the model every task
+    // carries (built once per distinct model). The same as the coordinator's in-process
+    // evaluation, so results do not depend on where they ran.
     kind = ramone::pb::BACKEND_SIM;
     auto gaits =
         std::make_shared<const ramone::control::GaitLibrary>(ramone::control::DefaultGaitLibrary());
     factory = [gaits] {
-      return std::make_unique<ramone::worker::SimBackend>(ramone::sim::ModelParams{}, gaits);
+      return std::make_unique<ramone::worker::SimBackend>(gaits);
     };
   }
   if (worker_id.empty()) worker_id = Sanitize(HostName()) + "-" + std::to_string(getpid());

@@ -1,5 +1,9 @@
 #include "worker/sim_backend.h"
 
+#include <google/protobuf/io/coded_stream.h>
+#include <google/protobuf/io/zero_copy_stream_impl_lite.h>
+
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <exception>
@@ -12,11 +16,44 @@
 #include "control/hzd_controller.h"
 
 namespace ramone::worker {
+namespace {
 
-SimBackend::SimBackend(const sim::ModelParams& model,
-                       std::shared_ptr<const control::GaitLibrary> gaits)
-    : sim_(model), gaits_(std::move(gaits)) {
+std::string DeterministicBytes(const pb::ModelParams& m) {
+  std::string out;
+  google::protobuf::io::StringOutputStream stream(&out);
+  google::protobuf::io::CodedOutputStream coded(&stream);
+  coded.SetSerializationDeterministic(true);
+  m.SerializeToCodedStream(&coded);
+  coded.Trim();
+  return out;
+}
+
+}  // namespace
+
+SimBackend::SimBackend(std::shared_ptr<const control::GaitLibrary> gaits, std::size_t max_models)
+    : gaits_(std::move(gaits)), max_models_(std::max<std::size_t>(1, max_models)) {
   if (!gaits_) throw std::invalid_argument("SimBackend: no gait library");
+}
+
+sim::Simulation* SimBackend::SimulationFor(const pb::ModelParams& model) {
+  const sim::ModelParams params = sim::FromProto(model);  // throws for a bad model
+  const std::string key = DeterministicBytes(sim::ToProto(params));
+  ++uses_;
+  for (Entry& e : sims_) {
+    if (e.key == key) {
+      e.last_use = uses_;
+      return e.sim.get();
+    }
+  }
+  if (sims_.size() >= max_models_) {
+    auto oldest = std::min_element(sims_.begin(), sims_.end(), [](const Entry& a, const Entry& b) {
+      return a.last_use < b.last_use;
+    });
+    sims_.erase(oldest);
+  }
+  sims_.push_back(Entry{key, std::make_unique<sim::Simulation>(params), uses_});
+  ++builds_;
+  return sims_.back().sim.get();
 }
 
 pb::Result SimBackend::Evaluate(const pb::Task& task) {
@@ -27,6 +64,7 @@ pb::Result SimBackend::Evaluate(const pb::Task& task) {
       throw std::invalid_argument("task.objective " + pb::Objective_Name(task.objective()) +
                                   " is not OBJECTIVE_EPISODE");
     }
+    if (!task.has_model()) throw std::invalid_argument("task.model is not set");
     if (task.x_size() != 4) throw std::invalid_argument("task.x must hold the four gains");
     const control::Gains gains{task.x(0), task.x(1), task.x(2), task.x(3)};
     control::ValidateGains(gains);
@@ -34,8 +72,14 @@ pb::Result SimBackend::Evaluate(const pb::Task& task) {
       throw std::invalid_argument("task.speed must be finite and > 0");
     }
     const control::EpisodeParams params = control::ResolveEpisodeParams(task.episode());
+    sim::Simulation* sim = nullptr;
+    try {
+      sim = SimulationFor(task.model());
+    } catch (const std::invalid_argument& e) {
+      throw std::invalid_argument(std::string("task.model: ") + e.what());
+    }
     const control::Gait& gait = gaits_->ForSpeed(task.speed());
-    *result.mutable_episode() = control::RunEpisode(&sim_, gait, gains, task.speed(), params);
+    *result.mutable_episode() = control::RunEpisode(sim, gait, gains, task.speed(), params);
     result.set_cost(result.episode().cost());
   } catch (const std::exception& e) {
     result.clear_episode();

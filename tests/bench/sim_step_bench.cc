@@ -2,6 +2,11 @@
 // bare ODE loop with the same five bodies, hinges, planar joints and ground contacts, and a
 // whole 7 s episode (14,000 steps). The robot stands on both feet with its motors holding
 // the pose, so both contacts are active in every step.
+//
+// Variants (argument 0 / 1): the model as it is, and the configuration before the constraint
+// clean-up kept for comparison (SimOptions::legacy_constraints: a Plane2D joint on all five
+// bodies, three rows per contact, no friction check; the knee linear, k1 = k2 and b1 = b2, as
+// the knee spring was). Compare the two in one run: BM_ModelStep/0 over BM_ModelStep/1.
 #include <benchmark/benchmark.h>
 #include <ode/ode.h>
 
@@ -26,8 +31,24 @@ void Stand(Simulation* sim, ActuatorArray* ref) {
   for (int k = 0; k < 2000; ++k) sim->Step(HoldTorque(sim->sensors(), *ref, HoldGains{}));
 }
 
+ModelParams VariantParams(bool legacy) {
+  ModelParams p;
+  if (legacy) {
+    p.knee_spring.stiffness_small = p.knee.spring_stiffness;
+    p.knee_spring.damping_small = p.knee.spring_damping;
+  }
+  return p;
+}
+
+SimOptions VariantOptions(bool legacy) {
+  SimOptions o;
+  o.legacy_constraints = legacy;
+  return o;
+}
+
 void BM_ModelStep(benchmark::State& state) {
-  Simulation sim(ModelParams{});
+  const bool legacy = state.range(0) != 0;
+  Simulation sim(VariantParams(legacy), VariantOptions(legacy));
   ActuatorArray ref{};
   Stand(&sim, &ref);
   for (auto _ : state) {
@@ -38,7 +59,7 @@ void BM_ModelStep(benchmark::State& state) {
   state.counters["steps/s"] =
       benchmark::Counter(static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
 }
-BENCHMARK(BM_ModelStep);
+BENCHMARK(BM_ModelStep)->Arg(0)->Arg(1);
 
 // The same world in plain ODE: bodies, Plane2D joints, hinges with limits, sphere feet and the
 // other collision shapes against the plane, joint PD torques to keep it standing, dWorldStep and
@@ -186,7 +207,8 @@ BENCHMARK(BM_BareOdeStep);
 
 // A whole 7 s episode (14,000 steps) of the model from Reset, motors holding a standing pose.
 void BM_Episode7s(benchmark::State& state) {
-  Simulation sim(ModelParams{});
+  const bool legacy = state.range(0) != 0;
+  Simulation sim(VariantParams(legacy), VariantOptions(legacy));
   const Configuration q = StandingPose(sim.params(), kSpread, kKnee);
   const RobotState start = RobotState::WithMotorsAtJoints(q, Configuration{});
   const int steps = static_cast<int>(std::lround(7.0 / sim.params().time_step));
@@ -201,7 +223,7 @@ void BM_Episode7s(benchmark::State& state) {
     state.SkipWithError("robot did not stand");
   }
 }
-BENCHMARK(BM_Episode7s)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_Episode7s)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
 
 }  // namespace
 }  // namespace ramone::sim

@@ -222,5 +222,90 @@ TEST_F(EpisodeTest, StepLoopAllocatesNothing) {
   EXPECT_EQ(count(1.0), count(4.0));
 }
 
+// Coulomb's law per foot at every step: |Fx| <= mu Fy (within the solver's tolerance), for the
+// loaded stance foot and for grazing and unloading feet alike.
+struct FrictionWatch {
+  double mu = 0.0;
+  long steps = 0;
+  long contacts = 0;
+  long grazes = 0;        // a touching foot carrying less than 3 N
+  long violations = 0;    // |Fx| > mu Fy beyond the tolerance
+  double worst = 0.0;     // largest |Fx| - mu Fy, N
+  static void Observe(void* user, const sim::Sensors& s, int, sim::ActuatorArray*) {
+    auto* w = static_cast<FrictionWatch*>(user);
+    ++w->steps;
+    for (const sim::FootContact& c : s.contact) {
+      if (c.force.y == 0.0 && c.force.x == 0.0) continue;
+      ++w->contacts;
+      if (c.force.y < 3.0) ++w->grazes;
+      const double excess = std::abs(c.force.x) - w->mu * c.force.y;
+      w->worst = std::max(w->worst, excess);
+      if (excess > sim::kFrictionTolerance * (1.0 + w->mu * std::abs(c.force.y))) ++w->violations;
+    }
+  }
+};
+
+FrictionWatch WalkAndWatch(sim::Simulation* sim, double speed, const Gains& gains) {
+  FrictionWatch w;
+  w.mu = sim->params().friction;
+  EpisodeHooks hooks;
+  hooks.override_commands = &FrictionWatch::Observe;
+  hooks.user = &w;
+  EpisodeParams p;
+  p.duration_s = 4.0;
+  RunEpisode(sim, DefaultGaitLibrary().ForSpeed(speed), gains, speed, p, hooks);
+  return w;
+}
+
+TEST(EpisodeFrictionTest, CoulombHoldsPerFootAtEveryStepOfWalkingEpisodes) {
+  // Hand-tuned gains at five speeds and the gains that walked fastest in the paper sweep (the
+  // 0.9 m/s optimum, whose grazes broke the law before), on the model and on a slippery floor.
+  struct Case {
+    double speed;
+    Gains gains;
+    double mu;
+  };
+  const Gains fast{0.21538666835110262, 0.05974036995251001, 32.148252650578954,
+                   33.263035477777166};
+  const Case cases[] = {
+      {0.2, HandTunedGains(), 1.0}, {0.4, HandTunedGains(), 1.0}, {0.6, HandTunedGains(), 1.0},
+      {0.8, HandTunedGains(), 1.0}, {1.0, HandTunedGains(), 1.0}, {0.9, fast, 1.0},
+      {0.4, HandTunedGains(), 0.3}, {0.9, fast, 0.5}};
+  long grazes = 0;
+  long contacts = 0;
+  for (const Case& c : cases) {
+    sim::ModelParams m;
+    m.friction = c.mu;
+    sim::Simulation sim(m);
+    const FrictionWatch w = WalkAndWatch(&sim, c.speed, c.gains);
+    EXPECT_EQ(w.violations, 0) << "v = " << c.speed << " mu = " << c.mu << ": worst excess "
+                               << w.worst << " N";
+    EXPECT_GT(w.steps, 1000);
+    grazes += w.grazes;
+    contacts += w.contacts;
+  }
+  EXPECT_GT(contacts, 10000);
+  EXPECT_GT(grazes, 20);  // the episodes really include grazing and unloading feet
+}
+
+TEST(EpisodeFrictionTest, OdesApprox1AloneBreaksTheLawOnTheSameEpisodes) {
+  // The check can fail: without the re-solve (the old configuration) the same walks show
+  // friction far beyond mu Fy on some foot.
+  long violations = 0;
+  double worst = 0.0;
+  const Gains fast{0.21538666835110262, 0.05974036995251001, 32.148252650578954,
+                   33.263035477777166};
+  for (double speed : {0.4, 0.8, 0.9}) {
+    sim::SimOptions legacy;
+    legacy.legacy_constraints = true;
+    sim::Simulation sim(sim::ModelParams{}, legacy);
+    const FrictionWatch w = WalkAndWatch(&sim, speed, speed == 0.9 ? fast : HandTunedGains());
+    violations += w.violations;
+    worst = std::max(worst, w.worst);
+  }
+  EXPECT_GT(violations, 0);
+  EXPECT_GT(worst, 1.0);
+}
+
 }  // namespace
 }  // namespace ramone::control

@@ -42,6 +42,42 @@ TEST(JobConfigTest, EmptyEpisodeJobTakesThePapersDefaults) {
   EXPECT_EQ(ParseJobConfig(ToTextproto(r), "dump").SerializeAsString(), r.SerializeAsString());
 }
 
+JobDefaults WithModel() {
+  JobDefaults d = Hand();
+  d.model.set_main_body_mass(6.54);
+  d.model.set_friction(1.0);
+  d.model.mutable_knee()->set_c_lim(0.0707);
+  d.check_model = [](const pb::ModelParams& m) {
+    if (!(m.friction() >= 0)) throw std::invalid_argument("model params: friction must be >= 0");
+  };
+  return d;
+}
+
+TEST(JobConfigTest, ModelIsResolvedOverTheDefaultsAndChecked) {
+  const pb::JobConfig r = ResolveJobConfig(ParseJobConfig(R"pb(
+                                                            model {
+                                                              friction: 0.6
+                                                              knee { motor_power: 1500 }
+                                                            }
+                                                          )pb",
+                                                          "job"),
+                                           WithModel());
+  ASSERT_TRUE(r.has_model());
+  EXPECT_DOUBLE_EQ(r.model().friction(), 0.6);                 // set: overrides
+  EXPECT_DOUBLE_EQ(r.model().main_body_mass(), 6.54);          // unset: the default
+  EXPECT_DOUBLE_EQ(r.model().knee().motor_power(), 1500.0);    // nested fields merge
+  EXPECT_DOUBLE_EQ(r.model().knee().c_lim(), 0.0707);
+  EXPECT_EQ(ResolveJobConfig(r, WithModel()).SerializeAsString(), r.SerializeAsString());
+  // No model section: exactly the defaults.
+  const pb::JobConfig d = ResolveJobConfig(ParseJobConfig("", "job"), WithModel());
+  EXPECT_EQ(d.model().SerializeAsString(), WithModel().model.SerializeAsString());
+  ExpectError("model { friction: -1 }", "model: model params: friction", WithModel());
+  ExpectError(R"pb(objective: OBJECTIVE_SPHERE
+                   search { initial: [ 1 ] lower: [ 0.5 ] upper: [ 2 ] }
+                   model { friction: 0.5 })pb",
+              "model: only the episode objective", WithModel());
+}
+
 TEST(JobConfigTest, OverridesMergeAndStagesGetTheirOwnSeed) {
   const pb::JobConfig r = ResolveJobConfig(ParseJobConfig(R"pb(
                                                             speeds: [ 0.4, 0.3 ]

@@ -27,6 +27,17 @@ TEST(ModelParamsTest, DefaultsAreTheDesignTables) {
   EXPECT_DOUBLE_EQ(p.hip.spring_stiffness, 70.0);
   EXPECT_DOUBLE_EQ(p.knee.motor_inertia, 0.378);
   EXPECT_NEAR(p.hip.stall_torque(), 1860.0 / 7.84, 1e-12);
+  // The source's bounds, derived from c_lim = 0.0707, P and omega_0.
+  EXPECT_DOUBLE_EQ(p.hip.c_lim, 0.0707);
+  EXPECT_NEAR(p.hip.torque_limit(), 16.77, 0.005);
+  EXPECT_NEAR(p.knee.torque_limit(), 18.76, 0.005);
+  EXPECT_NEAR(p.hip.speed_limit(), 7.84 * (1.0 - 0.0707), 1e-12);
+  EXPECT_NEAR(p.knee.speed_limit(), 7.01 * (1.0 - 0.0707), 1e-12);
+  EXPECT_DOUBLE_EQ(p.knee_spring.stiffness_small, 80.0);
+  EXPECT_DOUBLE_EQ(p.knee.spring_stiffness, 36.0);
+  EXPECT_DOUBLE_EQ(p.knee_spring.damping_small, 10.0);
+  EXPECT_DOUBLE_EQ(p.knee.spring_damping, 1.0);
+  EXPECT_DOUBLE_EQ(p.knee_spring.small_deflection, 0.05);
   EXPECT_DOUBLE_EQ(p.knee_max, -0.05);
   EXPECT_NEAR(p.knee_min, -0.75 * M_PI, 1e-15);
   EXPECT_NO_THROW(Validate(p));
@@ -49,11 +60,15 @@ TEST(ModelParamsTest, SetFieldsOverrideUnsetFieldsKeepDefaults) {
 TEST(ModelParamsTest, RoundTripThroughProto) {
   ModelParams p;
   p.shank_inertia = 0.005;
-  p.hip.torque_limit = 15.0;
+  p.hip.c_lim = 0.1;
+  p.knee_spring.sigma = 0.02;
+  p.knee_spring.stiffness_small = 60.0;
   p.joint_limits = false;
   const ModelParams q = FromProto(ToProto(p));
   EXPECT_DOUBLE_EQ(q.shank_inertia, 0.005);
-  EXPECT_DOUBLE_EQ(q.hip.torque_limit, 15.0);
+  EXPECT_DOUBLE_EQ(q.hip.c_lim, 0.1);
+  EXPECT_DOUBLE_EQ(q.knee_spring.sigma, 0.02);
+  EXPECT_DOUBLE_EQ(q.knee_spring.stiffness_small, 60.0);
   EXPECT_FALSE(q.joint_limits);
 }
 
@@ -69,6 +84,17 @@ TEST(ModelParamsTest, BadValueNamesTheField) {
   pb::ModelParams range;
   range.set_knee_max(-3.0);
   EXPECT_THROW(FromProto(range), std::invalid_argument);
+  pb::ModelParams c_lim;
+  c_lim.mutable_knee()->set_c_lim(1.0);
+  EXPECT_THROW(FromProto(c_lim), std::invalid_argument);
+  pb::ModelParams sigma;
+  sigma.mutable_knee_spring()->set_sigma(0.0);
+  try {
+    FromProto(sigma);
+    FAIL() << "expected std::invalid_argument";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("knee_spring.sigma"), std::string::npos) << e.what();
+  }
   pb::ModelParams nan;
   nan.set_time_step(std::nan(""));
   EXPECT_THROW(FromProto(nan), std::invalid_argument);

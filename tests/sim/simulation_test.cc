@@ -109,6 +109,7 @@ ModelParams Undamped(double h) {
   p.joint_limits = false;
   p.hip.spring_damping = 0.0;
   p.knee.spring_damping = 0.0;
+  p.knee_spring.damping_small = 0.0;
   p.time_step = h;
   return p;
 }
@@ -408,8 +409,10 @@ TEST(SimulationTest, TorqueCommandsAreLimited) {
   EXPECT_TRUE(r.torque_limited);
   EXPECT_TRUE(r.ok());
   const Sensors& s = sim.sensors();
-  EXPECT_DOUBLE_EQ(s.motor_torque[0], 20.0);
-  EXPECT_DOUBLE_EQ(s.motor_torque[1], -20.0);
+  EXPECT_DOUBLE_EQ(s.motor_torque[0], sim.params().hip.torque_limit());
+  EXPECT_DOUBLE_EQ(s.motor_torque[1], -sim.params().knee.torque_limit());
+  EXPECT_NEAR(s.motor_torque[0], 16.77, 0.005);
+  EXPECT_NEAR(s.motor_torque[1], -18.76, 0.005);
   EXPECT_DOUBLE_EQ(s.motor_torque[2], 5.0);
   EXPECT_DOUBLE_EQ(s.motor_torque[3], 0.0);  // a non-finite command applies no torque
 }

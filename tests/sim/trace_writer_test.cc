@@ -41,7 +41,7 @@ TEST(TraceWriterTest, WritesHeaderAndOneRowPerCall) {
   EXPECT_EQ(header.front(), "t");
   EXPECT_EQ(header.back(), "illegal");
   // t + 5 bodies x 6 + hip 3 + 4 actuators x 4 + 2 legs x 6 + 3.
-  EXPECT_EQ(header.size(), 1u + 30u + 3u + 16u + 12u + 3u);
+  EXPECT_EQ(header.size(), 1u + 30u + 3u + 16u + 16u + 3u);
   for (size_t i = 1; i < rows.size(); ++i) EXPECT_EQ(rows[i].size(), header.size()) << i;
   EXPECT_DOUBLE_EQ(std::stod(rows[4][0]), 3 * sim.params().time_step);
   // The column named u_l0_hip holds the applied torque.

@@ -25,12 +25,13 @@ pb::Task EpisodeTask(const control::Gains& g, double speed) {
   for (double v : {g.k_fc, g.k_fp, g.k_hip, g.k_knee}) t.add_x(v);
   t.set_speed(speed);
   t.mutable_episode()->set_duration_s(2.0);
+  *t.mutable_model() = sim::ToProto(sim::ModelParams{});
   return t;
 }
 
 TEST(SimBackendTest, ZeroGainsFallAndEpisodesRepeatExactly) {
   const sim::ModelParams model;
-  SimBackend backend(model, Library(model));
+  SimBackend backend(Library(model));
   EXPECT_EQ(backend.kind(), pb::BACKEND_SIM);
   // Limp motors: the robot collapses, a result with the fall cost, not an error.
   const pb::Result limp = backend.Evaluate(EpisodeTask({0, 0, 0, 0}, 0.4));
@@ -62,12 +63,12 @@ TEST(SimBackendTest, BackendsOnTwoThreadsMatchOneThread) {
       control::HandTunedGains(), {0.2, 0.3, 150, 90}, {0.05, 0.05, 300, 200}, {0.4, 0.1, 80, 140}};
   std::vector<double> sequential;
   {
-    SimBackend backend(model, gaits);
+    SimBackend backend(gaits);
     for (const auto& g : gains) sequential.push_back(backend.Evaluate(EpisodeTask(g, 0.4)).cost());
   }
   std::vector<double> parallel(gains.size());
   auto work = [&](std::size_t first) {
-    SimBackend backend(model, gaits);
+    SimBackend backend(gaits);
     for (std::size_t i = first; i < gains.size(); i += 2) {
       parallel[i] = backend.Evaluate(EpisodeTask(gains[i], 0.4)).cost();
     }
@@ -80,7 +81,7 @@ TEST(SimBackendTest, BackendsOnTwoThreadsMatchOneThread) {
 
 TEST(SimBackendTest, TasksItCannotRunComeBackAsErrors) {
   const sim::ModelParams model;
-  SimBackend backend(model, Library(model));
+  SimBackend backend(Library(model));
   pb::Task t = EpisodeTask(control::HandTunedGains(), 0.4);
   t.set_objective(pb::OBJECTIVE_SPHERE);
   EXPECT_FALSE(backend.Evaluate(t).error().empty());
@@ -97,6 +98,48 @@ TEST(SimBackendTest, TasksItCannotRunComeBackAsErrors) {
   EXPECT_FALSE(r.error().empty());
   EXPECT_TRUE(std::isinf(r.cost()));
   EXPECT_FALSE(r.has_episode());
+  // No model: refused, never run on a default of the worker's.
+  t = EpisodeTask(control::HandTunedGains(), 0.4);
+  t.clear_model();
+  EXPECT_NE(backend.Evaluate(t).error().find("task.model"), std::string::npos);
+  t = EpisodeTask(control::HandTunedGains(), 0.4);
+  t.mutable_model()->set_shank_mass(-1.0);
+  EXPECT_NE(backend.Evaluate(t).error().find("shank_mass"), std::string::npos);
+}
+
+TEST(SimBackendTest, RunsTheTasksModelAndBuildsEachModelOnce) {
+  const sim::ModelParams model;
+  SimBackend backend(Library(model), 2);
+  const pb::Task base = EpisodeTask(control::HandTunedGains(), 0.4);
+  pb::Task heavy = base;
+  heavy.mutable_model()->set_main_body_mass(9.0);
+  pb::Task sparse = base;  // the same model with only one field given: the same Simulation
+  sparse.clear_model();
+  sparse.mutable_model()->set_friction(model.friction);
+
+  const pb::Result a = backend.Evaluate(base);
+  const pb::Result h = backend.Evaluate(heavy);
+  const pb::Result a2 = backend.Evaluate(base);
+  const pb::Result s = backend.Evaluate(sparse);
+  ASSERT_TRUE(a.error().empty() && h.error().empty() && s.error().empty());
+  EXPECT_EQ(backend.builds(), 2);  // no rebuild while the model is unchanged
+  EXPECT_EQ(backend.models(), 2u);
+  EXPECT_EQ(a.cost(), a2.cost());
+  EXPECT_EQ(a.cost(), s.cost());
+  EXPECT_NE(a.cost(), h.cost());  // the heavier robot is really simulated
+  // A fresh backend on the heavy model alone agrees: the model, not the history, decides.
+  SimBackend fresh(Library(model));
+  EXPECT_EQ(fresh.Evaluate(heavy).cost(), h.cost());
+  // A third model evicts the least recently used one (at most 2 held).
+  pb::Task light = base;
+  light.mutable_model()->set_main_body_mass(5.0);
+  ASSERT_TRUE(backend.Evaluate(light).error().empty());
+  EXPECT_EQ(backend.models(), 2u);
+  EXPECT_EQ(backend.builds(), 3);
+  EXPECT_EQ(backend.Evaluate(base).cost(), a.cost());  // base was used last before light: kept
+  EXPECT_EQ(backend.builds(), 3);
+  EXPECT_EQ(backend.Evaluate(heavy).cost(), h.cost());  // heavy was evicted: rebuilt, same result
+  EXPECT_EQ(backend.builds(), 4);
 }
 
 }  // namespace
