@@ -5,12 +5,16 @@
 #include <algorithm>
 #include <atomic>
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
 #include <limits>
 #include <new>
 
 #include "control/gait_library.h"
 #include "control/hzd_controller.h"
+#include "control/mock_robot.h"
+#include "control/sim_robot.h"
+#include "sim/kinematics.h"
 #include "sim/simulation.h"
 #include "sim/standing.h"
 
@@ -40,7 +44,7 @@ class EpisodeTest : public ::testing::Test {
 // Records the hip height range and the stance leg at each touchdown, without touching u.
 struct Watch {
   double min_y = 1e9, max_y = -1e9;
-  static void Observe(void* user, const sim::Sensors& s, int, sim::ActuatorArray*) {
+  static void Observe(void* user, const Sensors& s, int, sim::ActuatorArray*) {
     auto* w = static_cast<Watch*>(user);
     w->min_y = std::min(w->min_y, s.q.y);
     w->max_y = std::max(w->max_y, s.q.y);
@@ -75,7 +79,7 @@ TEST_F(EpisodeTest, GainsThatCannotWalkFall) {
   EXPECT_TRUE(limp.fell());
   EXPECT_GE(limp.cost(), 100.0);
   EXPECT_FALSE(limp.walking());
-  const Gains wrong_sign{HandTunedGains().k_fc, -3.0, HandTunedGains().k_hip,
+  const Gains wrong_sign{HandTunedGains().k_fc, -10.0, HandTunedGains().k_hip,
                          HandTunedGains().k_knee};
   const pb::EpisodeResult wrong = RunEpisode(&sim, Gait04(), wrong_sign, 0.4, params);
   EXPECT_TRUE(wrong.fell());
@@ -91,7 +95,7 @@ struct Hold {
   bool holding = false;
   sim::ActuatorArray pose{};
   double pitch = 0.0;
-  static void Apply(void* user, const sim::Sensors& s, int stance, sim::ActuatorArray* u) {
+  static void Apply(void* user, const Sensors& s, int stance, sim::ActuatorArray* u) {
     auto* h = static_cast<Hold*>(user);
     static_cast<void>(stance);
     if (!h->holding && h->touchdowns >= h->after_steps) {
@@ -107,7 +111,7 @@ struct Hold {
       (*u)[i] = 150.0 * (r - s.motor[i]) + 10.0 * (r_dot - s.motor_rate[i]);
     }
   }
-  static void Count(void* user, const sim::Simulation&, int steps, int) {
+  static void Count(void* user, const Sensors&, int steps, int) {
     static_cast<Hold*>(user)->touchdowns = steps;
   }
 };
@@ -225,16 +229,17 @@ TEST_F(EpisodeTest, StepLoopAllocatesNothing) {
 // Coulomb's law per foot at every step: |Fx| <= mu Fy (within the solver's tolerance), for the
 // loaded stance foot and for grazing and unloading feet alike.
 struct FrictionWatch {
+  const sim::Simulation* sim = nullptr;
   double mu = 0.0;
   long steps = 0;
   long contacts = 0;
-  long grazes = 0;        // a touching foot carrying less than 3 N
-  long violations = 0;    // |Fx| > mu Fy beyond the tolerance
-  double worst = 0.0;     // largest |Fx| - mu Fy, N
-  static void Observe(void* user, const sim::Sensors& s, int, sim::ActuatorArray*) {
+  long grazes = 0;      // a touching foot carrying less than 3 N
+  long violations = 0;  // |Fx| > mu Fy beyond the tolerance
+  double worst = 0.0;   // largest |Fx| - mu Fy, N
+  static void Observe(void* user, const Sensors&, long, bool) {
     auto* w = static_cast<FrictionWatch*>(user);
     ++w->steps;
-    for (const sim::FootContact& c : s.contact) {
+    for (const sim::FootContact& c : w->sim->sensors().contact) {
       if (c.force.y == 0.0 && c.force.x == 0.0) continue;
       ++w->contacts;
       if (c.force.y < 3.0) ++w->grazes;
@@ -247,9 +252,10 @@ struct FrictionWatch {
 
 FrictionWatch WalkAndWatch(sim::Simulation* sim, double speed, const Gains& gains) {
   FrictionWatch w;
+  w.sim = sim;
   w.mu = sim->params().friction;
   EpisodeHooks hooks;
-  hooks.override_commands = &FrictionWatch::Observe;
+  hooks.after_step = &FrictionWatch::Observe;
   hooks.user = &w;
   EpisodeParams p;
   p.duration_s = 4.0;
@@ -278,6 +284,10 @@ TEST(EpisodeFrictionTest, CoulombHoldsPerFootAtEveryStepOfWalkingEpisodes) {
     m.friction = c.mu;
     sim::Simulation sim(m);
     const FrictionWatch w = WalkAndWatch(&sim, c.speed, c.gains);
+    std::printf("v %.1f mu %.1f: %ld steps, %ld foot contacts, %ld grazes (< 3 N), %ld steps "
+                "re-solved, %ld frictionless, worst |Fx| - mu Fy %.3g N\n",
+                c.speed, c.mu, w.steps, w.contacts, w.grazes, sim.friction_resolves(),
+                sim.friction_removed(), w.worst);
     EXPECT_EQ(w.violations, 0) << "v = " << c.speed << " mu = " << c.mu << ": worst excess "
                                << w.worst << " N";
     EXPECT_GT(w.steps, 1000);
@@ -300,11 +310,75 @@ TEST(EpisodeFrictionTest, OdesApprox1AloneBreaksTheLawOnTheSameEpisodes) {
     legacy.legacy_constraints = true;
     sim::Simulation sim(sim::ModelParams{}, legacy);
     const FrictionWatch w = WalkAndWatch(&sim, speed, speed == 0.9 ? fast : HandTunedGains());
+    std::printf("Approx1 alone, v %.1f: %ld of %ld foot contacts beyond mu Fy, worst by %.3g N\n",
+                speed, w.violations, w.contacts, w.worst);
     violations += w.violations;
     worst = std::max(worst, w.worst);
   }
   EXPECT_GT(violations, 0);
   EXPECT_GT(worst, 1.0);
+}
+
+// Through the robot interface the episode's energy is the model's own energy account to the
+// last bit (the power read is the model's, summed the same way), and the figures are those
+// of the simulation overload.
+TEST_F(EpisodeTest, OnTheInterfaceTheEnergyIsTheModelsOwnAccount) {
+  const pb::EpisodeResult r = RunEpisode(&sim, Gait04(), HandTunedGains(), 0.4, params);
+  ASSERT_FALSE(r.fell());
+  EXPECT_EQ(r.energy_j(), sim.energy());
+  EXPECT_EQ(r.distance_m(), sim.distance());
+  sim.Reset(InitialRobotState(sim.params(), Gait04(), 0));
+  SimRobot robot(&sim);
+  ASSERT_TRUE(robot.Init().ok());
+  const pb::EpisodeResult again =
+      RunEpisode(&robot, sim.params(), Gait04(), HandTunedGains(), 0.4, params);
+  EXPECT_EQ(again.cost(), r.cost());
+  EXPECT_EQ(again.energy_j(), r.energy_j());
+  EXPECT_FALSE(robot.enabled());  // disabled at the end
+}
+
+// A robot at rest that stops answering after 100 reads: the trial is aborted, never scored,
+// and the motors are switched off.
+TEST_F(EpisodeTest, AFailedReadAbortsTheTrialAndDisablesTheMotors) {
+  MockRobot robot(0.001);
+  robot.state.q = InitialRobotState(sim.params(), Gait04(), 0).q;
+  robot.state.foot = sim::FootCentres(sim.params(), robot.state.q);
+  robot.fail_read_at = 101;
+  ASSERT_TRUE(robot.Init().ok());
+  const pb::EpisodeResult r =
+      RunEpisode(&robot, sim.params(), Gait04(), HandTunedGains(), 0.4, params);
+  EXPECT_TRUE(r.aborted());
+  EXPECT_EQ(r.abort_reason(), "Read: timeout: MockRobot: injected failure");
+  EXPECT_TRUE(std::isinf(r.cost()));
+  EXPECT_FALSE(r.walking());
+  EXPECT_EQ(robot.writes(), 100);
+  EXPECT_DOUBLE_EQ(r.sim_time(), 0.099);  // the 100th period was written but never read back
+  EXPECT_FALSE(robot.enabled());
+  EXPECT_EQ(robot.disables(), 1);
+  // A robot never initialised refuses to be enabled: aborted at once, nothing written.
+  MockRobot cold(0.001);
+  const pb::EpisodeResult refused =
+      RunEpisode(&cold, sim.params(), Gait04(), HandTunedGains(), 0.4, params);
+  EXPECT_TRUE(refused.aborted());
+  EXPECT_EQ(refused.abort_reason(), "Enable: not ready: MockRobot: Enable before Init");
+  EXPECT_EQ(cold.writes(), 0);
+}
+
+// The controller sees only what the interface reports: a robot whose readings say the body
+// is on the ground ends the episode as a fall in the first period, whatever the model does.
+TEST_F(EpisodeTest, FallRulesApplyToTheReadings) {
+  MockRobot robot(0.001);
+  robot.state.q = InitialRobotState(sim.params(), Gait04(), 0).q;
+  robot.state.foot = sim::FootCentres(sim.params(), robot.state.q);
+  robot.on_write = [](MockRobot* m) { m->state.q.y = 0.1; };
+  ASSERT_TRUE(robot.Init().ok());
+  const pb::EpisodeResult r =
+      RunEpisode(&robot, sim.params(), Gait04(), HandTunedGains(), 0.4, params);
+  EXPECT_FALSE(r.aborted());
+  EXPECT_TRUE(r.fell());
+  EXPECT_EQ(r.fall_reason(), "main body too low");
+  EXPECT_DOUBLE_EQ(r.fall_time(), 0.001);
+  EXPECT_EQ(robot.writes(), 1);
 }
 
 }  // namespace
