@@ -52,7 +52,8 @@ const FieldRange kFieldRanges[] = {
 };
 
 // Message types whose own module checks them (by full name); CheckRanges does not descend.
-const char* const kValidatedElsewhere[] = {""};
+// The model: sim's own validation, through JobDefaults::check_model, on the resolved model.
+const char* const kValidatedElsewhere[] = {"ramone.pb.ModelParams"};
 
 bool ValidatedElsewhere(const google::protobuf::Descriptor* d) {
   for (const char* name : kValidatedElsewhere) {
@@ -349,6 +350,18 @@ pb::JobConfig ResolveJobConfig(const pb::JobConfig& config, const JobDefaults& d
     pb::EpisodeConfig e = defaults.episode;
     e.MergeFrom(r.episode());
     *r.mutable_episode() = e;
+    pb::ModelParams m = defaults.model;
+    m.MergeFrom(r.model());
+    if (defaults.check_model) {
+      try {
+        defaults.check_model(m);
+      } catch (const std::invalid_argument& err) {
+        throw ConfigError(std::string("model: ") + err.what());
+      }
+    }
+    *r.mutable_model() = m;
+  } else if (r.has_model()) {
+    throw ConfigError("model: only the episode objective simulates a model");
   }
   if (!r.has_evaluate_initial()) r.set_evaluate_initial(true);
   CheckRanges(r);  // the defaults too

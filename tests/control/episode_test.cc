@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <atomic>
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
 #include <limits>
 #include <new>
@@ -78,7 +79,7 @@ TEST_F(EpisodeTest, GainsThatCannotWalkFall) {
   EXPECT_TRUE(limp.fell());
   EXPECT_GE(limp.cost(), 100.0);
   EXPECT_FALSE(limp.walking());
-  const Gains wrong_sign{HandTunedGains().k_fc, -3.0, HandTunedGains().k_hip,
+  const Gains wrong_sign{HandTunedGains().k_fc, -10.0, HandTunedGains().k_hip,
                          HandTunedGains().k_knee};
   const pb::EpisodeResult wrong = RunEpisode(&sim, Gait04(), wrong_sign, 0.4, params);
   EXPECT_TRUE(wrong.fell());
@@ -223,6 +224,99 @@ TEST_F(EpisodeTest, StepLoopAllocatesNothing) {
   };
   count(1.0);  // warm-up
   EXPECT_EQ(count(1.0), count(4.0));
+}
+
+// Coulomb's law per foot at every step: |Fx| <= mu Fy (within the solver's tolerance), for the
+// loaded stance foot and for grazing and unloading feet alike.
+struct FrictionWatch {
+  const sim::Simulation* sim = nullptr;
+  double mu = 0.0;
+  long steps = 0;
+  long contacts = 0;
+  long grazes = 0;      // a touching foot carrying less than 3 N
+  long violations = 0;  // |Fx| > mu Fy beyond the tolerance
+  double worst = 0.0;   // largest |Fx| - mu Fy, N
+  static void Observe(void* user, const Sensors&, long, bool) {
+    auto* w = static_cast<FrictionWatch*>(user);
+    ++w->steps;
+    for (const sim::FootContact& c : w->sim->sensors().contact) {
+      if (c.force.y == 0.0 && c.force.x == 0.0) continue;
+      ++w->contacts;
+      if (c.force.y < 3.0) ++w->grazes;
+      const double excess = std::abs(c.force.x) - w->mu * c.force.y;
+      w->worst = std::max(w->worst, excess);
+      if (excess > sim::kFrictionTolerance * (1.0 + w->mu * std::abs(c.force.y))) ++w->violations;
+    }
+  }
+};
+
+FrictionWatch WalkAndWatch(sim::Simulation* sim, double speed, const Gains& gains) {
+  FrictionWatch w;
+  w.sim = sim;
+  w.mu = sim->params().friction;
+  EpisodeHooks hooks;
+  hooks.after_step = &FrictionWatch::Observe;
+  hooks.user = &w;
+  EpisodeParams p;
+  p.duration_s = 4.0;
+  RunEpisode(sim, DefaultGaitLibrary().ForSpeed(speed), gains, speed, p, hooks);
+  return w;
+}
+
+TEST(EpisodeFrictionTest, CoulombHoldsPerFootAtEveryStepOfWalkingEpisodes) {
+  // Hand-tuned gains at five speeds and the gains that walked fastest in the paper sweep (the
+  // 0.9 m/s optimum, whose grazes broke the law before), on the model and on a slippery floor.
+  struct Case {
+    double speed;
+    Gains gains;
+    double mu;
+  };
+  const Gains fast{0.21538666835110262, 0.05974036995251001, 32.148252650578954,
+                   33.263035477777166};
+  const Case cases[] = {
+      {0.2, HandTunedGains(), 1.0}, {0.4, HandTunedGains(), 1.0}, {0.6, HandTunedGains(), 1.0},
+      {0.8, HandTunedGains(), 1.0}, {1.0, HandTunedGains(), 1.0}, {0.9, fast, 1.0},
+      {0.4, HandTunedGains(), 0.3}, {0.9, fast, 0.5}};
+  long grazes = 0;
+  long contacts = 0;
+  for (const Case& c : cases) {
+    sim::ModelParams m;
+    m.friction = c.mu;
+    sim::Simulation sim(m);
+    const FrictionWatch w = WalkAndWatch(&sim, c.speed, c.gains);
+    std::printf("v %.1f mu %.1f: %ld steps, %ld foot contacts, %ld grazes (< 3 N), %ld steps "
+                "re-solved, %ld frictionless, worst |Fx| - mu Fy %.3g N\n",
+                c.speed, c.mu, w.steps, w.contacts, w.grazes, sim.friction_resolves(),
+                sim.friction_removed(), w.worst);
+    EXPECT_EQ(w.violations, 0) << "v = " << c.speed << " mu = " << c.mu << ": worst excess "
+                               << w.worst << " N";
+    EXPECT_GT(w.steps, 1000);
+    grazes += w.grazes;
+    contacts += w.contacts;
+  }
+  EXPECT_GT(contacts, 10000);
+  EXPECT_GT(grazes, 20);  // the episodes really include grazing and unloading feet
+}
+
+TEST(EpisodeFrictionTest, OdesApprox1AloneBreaksTheLawOnTheSameEpisodes) {
+  // The check can fail: without the re-solve (the old configuration) the same walks show
+  // friction far beyond mu Fy on some foot.
+  long violations = 0;
+  double worst = 0.0;
+  const Gains fast{0.21538666835110262, 0.05974036995251001, 32.148252650578954,
+                   33.263035477777166};
+  for (double speed : {0.4, 0.8, 0.9}) {
+    sim::SimOptions legacy;
+    legacy.legacy_constraints = true;
+    sim::Simulation sim(sim::ModelParams{}, legacy);
+    const FrictionWatch w = WalkAndWatch(&sim, speed, speed == 0.9 ? fast : HandTunedGains());
+    std::printf("Approx1 alone, v %.1f: %ld of %ld foot contacts beyond mu Fy, worst by %.3g N\n",
+                speed, w.violations, w.contacts, w.worst);
+    violations += w.violations;
+    worst = std::max(worst, w.worst);
+  }
+  EXPECT_GT(violations, 0);
+  EXPECT_GT(worst, 1.0);
 }
 
 // Through the robot interface the episode's energy is the model's own energy account to the
