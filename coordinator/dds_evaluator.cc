@@ -16,6 +16,7 @@ constexpr dds_attach_t kStatusTag = 1;
 constexpr dds_attach_t kResultsTag = 2;
 constexpr auto kPollPeriod = std::chrono::milliseconds(100);
 constexpr auto kWaitLogPeriod = std::chrono::seconds(5);
+constexpr uint32_t kTakeMax = 256;  // samples per take
 
 // Wire ids carry a per-process tag in the top 24 bits, so that a result meant
 // for an earlier coordinator process is never taken for one of ours.
@@ -186,6 +187,7 @@ std::vector<pb::Result> DdsEvaluator::EvaluateBatch(const std::vector<pb::Task>&
   batch.attempts.assign(tasks.size(), 0);
   batch.holders.resize(tasks.size());
   batch.retried.assign(tasks.size(), false);
+  batch.speculative.assign(tasks.size(), false);
   for (size_t i = 0; i < tasks.size(); ++i) batch.pending.push_back(i);
   attempts_.clear();
   batch_first_wire_id_ = next_wire_id_;
@@ -238,7 +240,9 @@ void DdsEvaluator::Poll(Batch* batch) {
   const auto wait = std::max(wake - Clock::now(), Clock::duration::zero());
   waitset_.Wait(std::chrono::duration_cast<std::chrono::nanoseconds>(wait).count());
   if (options_.watchdog) options_.watchdog();
-  HandleStatus(batch);
+  // Drain a flood of statuses (up to 16 takes), so that real workers' heartbeats are not starved.
+  for (int i = 0; i < 16 && HandleStatus(batch) == kTakeMax; ++i) {
+  }
   if (batch != nullptr) HandleResults(batch);
   ConfirmReaders();
   ExpireWorkers(batch);
@@ -256,8 +260,9 @@ void DdsEvaluator::CountImpostor(const char* what, const std::string& id) {
   }
 }
 
-void DdsEvaluator::HandleStatus(Batch* batch) {
-  for (auto& r : status_.Take<pb::WorkerStatus>()) {
+size_t DdsEvaluator::HandleStatus(Batch* batch) {
+  std::vector<wire::Received<pb::WorkerStatus>> samples = status_.Take<pb::WorkerStatus>(kTakeMax);
+  for (auto& r : samples) {
     if (!r.has_data) {
       // The worker disposed its status (clean exit) or its writer is gone (lease expired).
       auto it = workers_.find(r.worker_id);
@@ -337,6 +342,7 @@ void DdsEvaluator::HandleStatus(Batch* batch) {
     w.status = std::move(r.body);
     w.last_seen = Clock::now();
   }
+  return samples.size();
 }
 
 void DdsEvaluator::HandleResults(Batch* batch) {
@@ -450,6 +456,12 @@ void DdsEvaluator::ExpireDeadlines(Batch* batch) {
   for (auto& [wire_id, a] : attempts_) {
     if (!a.live || a.deadline > now) continue;
     a.live = false;
+    if (batch->results[a.index].has_value()) {
+      // Answered by another worker (a speculative copy): no miss, only the capacity back.
+      auto wit = workers_.find(a.worker_id);
+      if (wit != workers_.end() && wit->second.in_flight > 0) --wit->second.in_flight;
+      continue;
+    }
     ++stats_.missed;
     batch->retried[a.index] = true;
     auto wit = workers_.find(a.worker_id);
@@ -525,22 +537,25 @@ void DdsEvaluator::Dispatch(Batch* batch) {
   for (auto& [id, w] : workers_) {
     if (w.alive) usable.emplace_back(&w, id);
   }
-  std::map<pb::Objective, bool> proven_live;  // per objective: a live worker that answered
+  std::map<pb::Objective, bool> proven_by_objective;  // a live worker that answered, per objective
   const auto any_proven = [&](pb::Objective objective) {
-    auto it = proven_live.find(objective);
-    if (it != proven_live.end()) return it->second;
+    auto it = proven_by_objective.find(objective);
+    if (it != proven_by_objective.end()) return it->second;
     bool any = false;
     for (auto& [w, id] : usable) {
       any = any ||
             (w->answered > 0 && w->misses == 0 && BackendServes(w->status.backend(), objective));
     }
-    return proven_live[objective] = any;
+    return proven_by_objective[objective] = any;
   };
   for (size_t i : todo) {
+    if (batch->results[i].has_value()) continue;  // a speculative copy answered it
     const pb::Task& task = (*batch->tasks)[i];
     // Workers that answered first, then the most free capacity. A task that already missed a
-    // deadline or lost its worker waits for one that answered, while any is live.
-    const bool proven_only = batch->retried[i] && any_proven(task.objective());
+    // deadline, lost its worker or has a speculative copy out waits for one that answered,
+    // while any is live.
+    const bool proven_live = any_proven(task.objective());
+    const bool proven_only = (batch->retried[i] || batch->speculative[i]) && proven_live;
     Worker* best = nullptr;
     const std::string* best_id = nullptr;
     std::pair<bool, int64_t> best_key{false, 0};
@@ -585,6 +600,12 @@ void DdsEvaluator::Dispatch(Batch* batch) {
     if (new_holder) holders.push_back(*best_id);
     ++best->in_flight;
     attempts_[wire_id] = Attempt{i, *best_id, Clock::now() + deadline_after, true};
+    if (!best_key.first && proven_live) {
+      // A worker that has not answered (or is on probe) gets a copy; the task stays pending for
+      // the workers that answered, so one that never answers delays nothing.
+      batch->speculative[i] = true;
+      left.push_back(i);
+    }
   }
   left.insert(left.end(), batch->pending.begin(), batch->pending.end());
   std::sort(left.begin(), left.end());

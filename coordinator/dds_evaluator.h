@@ -73,12 +73,14 @@ struct DdsEvaluatorStats {
 // task goes to the usable worker with the most free capacity (slots *
 // tasks_per_slot minus tasks in flight) under a fresh wire task id and a
 // deadline of task_timeout_s. Workers that have answered come first: a worker that
-// has not answered yet holds one task at a time, and a task that already missed a
-// deadline or lost its worker goes only to workers that have answered while any is
-// live. An assignment is made again when its worker dies (disposed status, or no
-// heartbeat for worker_timeout_s: killed or stopped processes) or its deadline
-// passes; a worker that missed a deadline is backed off (max_backoff_s) and then
-// probed with one task until it answers again. The first result for a task wins; every
+// has not answered yet (or is probed after a backoff) holds one task at a time, and
+// while a worker that answered is live such a task is only a speculative copy: it
+// stays pending for the answered workers and the first result wins, so a worker that
+// never answers delays nothing. A task that already missed a deadline or lost its
+// worker goes only to workers that have answered while any is live. An assignment is made again
+// when its worker dies (disposed status, or no heartbeat for worker_timeout_s: killed or stopped
+// processes) or its deadline passes; a worker that missed a deadline is backed off (max_backoff_s)
+// and then probed with one task until it answers again. The first result for a task wins; every
 // later one is a duplicate and dropped. Results are returned in task order with
 // the caller's task ids, so the outcome is independent of how many workers took
 // part and of the order results arrived in.
@@ -157,12 +159,13 @@ class DdsEvaluator final : public Evaluator {
     std::vector<uint32_t> attempts;                 // per task
     std::vector<std::vector<std::string>> holders;  // per task: distinct workers that held it
     std::vector<bool> retried;                      // per task: missed a deadline or lost a worker
-    std::vector<size_t> pending;                    // task indices waiting for a worker, in order
+    std::vector<bool> speculative;  // per task: a copy is out with a worker that has not answered
+    std::vector<size_t> pending;    // task indices waiting for a worker, in order
     size_t done = 0;
   };
 
   void Poll(Batch* batch);
-  void HandleStatus(Batch* batch);
+  size_t HandleStatus(Batch* batch);  // returns the samples taken
   void HandleResults(Batch* batch);
   void ExpireWorkers(Batch* batch);
   void ExpireDeadlines(Batch* batch);

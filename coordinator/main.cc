@@ -2,7 +2,7 @@
 //
 //   ramone-coordinator --config FILE --out DIR [--local-threads N] [--resume DIR]
 //                      [--spawn-workers N] [--min-workers N] [--domain D] [--task-timeout S]
-//                      [--tasks-per-slot K]
+//                      [--tasks-per-slot K] [--worker-wait S]
 //
 // Evaluates in-process (--local-threads) unless --spawn-workers or --min-workers asks for
 // workers over DDS; then deploy/cyclonedds/loopback.xml is the DDS config when CYCLONEDDS_URI
@@ -46,7 +46,7 @@ namespace fs = std::filesystem;
 using namespace ramone;
 
 constexpr int kBadInput = 2;
-constexpr double kMaxTaskTimeout = 1e6;  // s; ~11.6 days, far from the ns clock's overflow
+constexpr double kMaxSeconds = 1e6;  // s; ~11.6 days, far from the ns clock's overflow
 
 // The signal that asked the run to stop (0: none) and the DDS evaluator to stop with it.
 std::atomic<int> g_stop_signal{0};
@@ -63,6 +63,7 @@ struct Options {
   int domain = 0;            // DDS domain id
   double task_timeout = 30;  // s, an unanswered task is assigned again after this
   int tasks_per_slot = 2;    // tasks in flight per worker slot (queued at the worker)
+  double worker_wait = 120;  // s without a worker that can serve the job before giving up
   bool UsesDds() const { return spawn_workers > 0 || min_workers > 0; }
 };
 
@@ -78,6 +79,7 @@ std::unique_ptr<coordinator::Evaluator> MakeDdsEvaluator(const Options& o, const
   d.task_timeout_s = o.task_timeout;
   d.tasks_per_slot = static_cast<uint32_t>(o.tasks_per_slot);
   d.objective = job.objective();
+  d.startup_timeout_s = o.worker_wait;
   try {
     wire::ValidateId(d.job_id, "job_id");
   } catch (const std::invalid_argument& e) {
@@ -160,6 +162,25 @@ void PrepareOutDir(const fs::path& out) {
   if (::access(out.c_str(), W_OK | X_OK) != 0) {
     throw coordinator::ConfigError("--out: " + out.string() + " is not writable");
   }
+}
+
+// A number of seconds in (0, 1e6]; NaN, inf and the values that overflow the nanosecond clock
+// are refused (CLI::PositiveNumber lets NaN through).
+CLI::Validator Seconds() {
+  return CLI::Validator(
+      [](std::string& text) -> std::string {
+        double v = 0;
+        try {
+          std::size_t used = 0;
+          v = std::stod(text, &used);
+          if (used != text.size()) return "not a number: " + text;
+        } catch (const std::exception&) {
+          return "not a number: " + text;
+        }
+        if (!(v > 0 && v <= kMaxSeconds)) return "must be within (0, 1e6] s, got " + text;
+        return "";
+      },
+      "(0, 1e6] s");
 }
 
 int Run(const Options& o) {
@@ -251,20 +272,11 @@ int main(int argc, char** argv) {
   app.add_option("--domain", o.domain, "DDS domain id (0..232)")->check(CLI::Range(0, 232));
   app.add_option("--task-timeout", o.task_timeout,
                  "seconds before an unanswered task is assigned to another worker (0, 1e6]")
-      ->check(CLI::Validator(
-          [](std::string& text) -> std::string {
-            double v = 0;
-            try {
-              std::size_t used = 0;
-              v = std::stod(text, &used);
-              if (used != text.size()) return "not a number: " + text;
-            } catch (const std::exception&) {
-              return "not a number: " + text;
-            }
-            if (!(v > 0 && v <= kMaxTaskTimeout)) return "must be within (0, 1e6] s, got " + text;
-            return "";
-          },
-          "(0, 1e6] s"));
+      ->check(Seconds());
+  app.add_option("--worker-wait", o.worker_wait,
+                 "seconds to wait for a worker that can serve the job (at the start, or when all "
+                 "are gone) before giving up with exit 1 (0, 1e6], default 120")
+      ->check(Seconds());
   app.add_option("--tasks-per-slot", o.tasks_per_slot,
                  "tasks in flight per worker slot; more hides the round trip of cheap evaluations")
       ->check(CLI::Range(1, 1024));

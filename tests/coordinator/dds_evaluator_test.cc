@@ -4,7 +4,9 @@
 
 #include <atomic>
 #include <chrono>
+#include <memory>
 #include <thread>
+#include <vector>
 
 #include "tests/proto/test_domain.h"
 #include "worker/analytic_backend.h"
@@ -310,6 +312,115 @@ TEST(DdsEvaluator, RequestStopEndsAWaitingBatch) {
   });
   EXPECT_THROW(eval.EvaluateBatch(SphereTasks(3)), std::runtime_error);
   stopper.join();
+}
+
+// `n` workers on one participant that heartbeat and read their task partitions, never answering.
+class FakeWorkers {
+ public:
+  FakeWorkers(const std::string& job, int n)
+      : participant_(wire::testing::TestDomain()),
+        status_(participant_, wire::Channel::kWorkerStatus, wire::JobPartition(job)) {
+    for (int i = 0; i < n; ++i) {
+      ids_.push_back("fake-" + std::to_string(i));
+      readers_.push_back(std::make_unique<wire::EnvelopeReader>(
+          participant_, wire::Channel::kTask, wire::WorkerPartition(job, ids_.back())));
+    }
+    thread_ = std::thread([this, job] {
+      while (!stop_) {
+        for (size_t i = 0; i < ids_.size(); ++i) {
+          pb::WorkerStatus s;
+          s.set_worker_id(ids_[i]);
+          s.set_job_id(job);
+          s.set_backend(pb::BACKEND_ANALYTIC);
+          s.set_slots(1);
+          s.set_free_slots(1);
+          status_.Send(ids_[i], 0, job, s);
+          received_ += readers_[i]->TakeRaw().size();
+        }
+        std::this_thread::sleep_for(std::chrono::milliseconds(100));
+      }
+    });
+  }
+  ~FakeWorkers() {
+    stop_ = true;
+    thread_.join();
+  }
+  size_t received() const { return received_; }
+
+ private:
+  wire::Participant participant_;
+  wire::EnvelopeWriter status_;
+  std::vector<std::string> ids_;
+  std::vector<std::unique_ptr<wire::EnvelopeReader>> readers_;
+  std::atomic<bool> stop_{false};
+  std::atomic<size_t> received_{0};
+  std::thread thread_;
+};
+
+TEST(DdsEvaluator, OnlyWorkersWhoseBackendServesTheJobCount) {
+  BlackHole sim("serving", "sim", pb::BACKEND_SIM);
+  DdsEvaluatorOptions o = Options("serving", 1);
+  o.objective = pb::OBJECTIVE_SPHERE;
+  o.startup_timeout_s = 1.5;
+  DdsEvaluator eval(o);
+  try {
+    eval.EvaluateBatch(SphereTasks(2));
+    FAIL() << "a sim worker served a sphere job";
+  } catch (const std::runtime_error& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find("OBJECTIVE_SPHERE"), std::string::npos) << what;
+    EXPECT_NE(what.find("1 BACKEND_SIM"), std::string::npos) << what;  // what is live
+  }
+  EXPECT_EQ(eval.serving_workers(), 0u);
+}
+
+TEST(DdsEvaluator, SixtyFourWorkersThatNeverAnswerNeitherAbortNorStallTheRun) {
+  LocalWorker real("fakes", "real");
+  DdsEvaluatorOptions o = Options("fakes", 1);
+  o.task_timeout_s = 0.3;
+  DdsEvaluator eval(o);
+  eval.WaitForWorkers(1, 10);
+  FakeWorkers fakes("fakes", 64);
+  eval.WaitForWorkers(65, 20);  // the fakes confirmed, so that they are offered tasks
+  for (int round = 0; round < 30; ++round) {
+    const auto tasks = SphereTasks(16, 1000 + 100 * static_cast<uint64_t>(round));
+    ExpectSphereResults(tasks, eval.EvaluateBatch(tasks));
+  }
+  EXPECT_GE(eval.live_workers(), 2u);
+  EXPECT_GT(fakes.received(), 0u);  // they were tried, speculatively
+  EXPECT_GE(eval.stats().missed, 1u) << eval.Summary();
+}
+
+TEST(DdsEvaluator, TheAttemptLimitCountsDistinctWorkers) {
+  // One worker that never answers: re-sending to the same one does not reach max_attempts = 2;
+  // only the total cap of 4 * max_attempts ends it.
+  {
+    BlackHole hole("attempts", "hole", pb::BACKEND_ANALYTIC);
+    DdsEvaluatorOptions o = Options("attempts", 1);
+    o.task_timeout_s = 0.05;
+    o.max_backoff_s = 0.05;
+    o.max_attempts = 2;
+    DdsEvaluator eval(o);
+    try {
+      eval.EvaluateBatch(SphereTasks(1));
+      FAIL();
+    } catch (const std::runtime_error& e) {
+      EXPECT_NE(std::string(e.what()).find("8 times to 1 distinct"), std::string::npos) << e.what();
+    }
+  }
+  // Three that never answer: the third distinct holder is refused.
+  BlackHole a("attempts3", "a", pb::BACKEND_ANALYTIC), b("attempts3", "b", pb::BACKEND_ANALYTIC),
+      c("attempts3", "c", pb::BACKEND_ANALYTIC);
+  DdsEvaluatorOptions o = Options("attempts3", 3);
+  o.task_timeout_s = 0.05;
+  o.max_attempts = 2;
+  DdsEvaluator eval(o);
+  try {
+    eval.EvaluateBatch(SphereTasks(1));
+    FAIL();
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("to 2 distinct"), std::string::npos) << e.what();
+  }
 }
 
 TEST(DdsEvaluator, BackendServes) {

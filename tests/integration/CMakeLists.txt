@@ -26,6 +26,18 @@ ramone_integration_test(noise_test 23)
 ramone_integration_test(sim_workers_test 24)
 ramone_integration_test(command_line_test 25)
 ramone_integration_test(many_workers_test 26)
+ramone_integration_test(misbehaving_peers_test 55)
+ramone_integration_test(signals_test 56)
+
+# Mutated shipped configs and command lines (seeded, bounded; in-process runs, domain 57 unused).
+add_test(NAME integration.fuzz_config_test
+         COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/fuzz_config_test.py
+                 $<TARGET_FILE:ramone-coordinator> $<TARGET_FILE:ramone-worker>
+                 $<TARGET_FILE:dds_intruder>
+                 ${PROJECT_SOURCE_DIR}/deploy/jobs/analytic-rosenbrock.textproto 57
+                 ${PROJECT_SOURCE_DIR})
+set_tests_properties(integration.fuzz_config_test PROPERTIES
+  ENVIRONMENT "CYCLONEDDS_URI=${RAMONE_TEST_DDS_URI}" TIMEOUT 600)
 
 # The report of a tiny real sweep: figures, gaits, report.html, rendered in headless Chromium.
 add_test(NAME integration.report_test

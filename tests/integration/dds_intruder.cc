@@ -1,17 +1,26 @@
 // dds_intruder: publishes noise into a job's DDS partitions, for the integration tests.
 //
-//   dds_intruder --domain D --job ID --seconds S
+//   dds_intruder --domain D --job ID --seconds S [--flood-ids N] [--fake-workers N]
 //
 // Every 5 ms, until S seconds passed: garbage bodies on the Result, Task and
 // WorkerStatus topics, valid Results for task ids that were never assigned, and
 // Results and statuses naming another job, all in the partitions of job ID
 // (tasks to every worker of the job through the partition wildcard
 // "ramone/<job>/*"). Prints how many samples of each kind it sent.
+//
+// --flood-ids N: instead, worker statuses under N distinct new ids ("flood-0", "flood-1", ...,
+// each announcing a free analytic slot), as fast as DDS takes them, then again from the start
+// until S seconds passed: a worker table that never forgets grows without bound.
+// --fake-workers N: instead, N workers ("fake-0" ...) that heartbeat every 250 ms with one free
+// analytic slot and read their task partitions, but never answer a task.
 #include <spdlog/spdlog.h>
 
 #include <CLI/CLI.hpp>
+#include <algorithm>
 #include <chrono>
+#include <memory>
 #include <thread>
+#include <vector>
 
 #include "proto/dds_channel.h"
 #include "proto/dds_config.h"
@@ -26,17 +35,61 @@ int main(int argc, char** argv) {
   app.add_option("--domain", domain)->required();
   app.add_option("--job", job)->required();
   app.add_option("--seconds", seconds);
+  uint32_t flood = 0, fakes = 0;
+  app.add_option("--flood-ids", flood, "statuses under this many distinct new worker ids");
+  app.add_option("--fake-workers", fakes, "workers that read tasks and never answer");
   CLI11_PARSE(app, argc, argv);
 
   using namespace ramone;
   wire::UseLoopbackConfigByDefault();
   wire::Participant p(domain);
+  const auto until = std::chrono::steady_clock::now() + std::chrono::duration<double>(seconds);
+  const auto status_of = [&job](const std::string& id) {
+    pb::WorkerStatus s;
+    s.set_worker_id(id);
+    s.set_job_id(job);
+    s.set_backend(pb::BACKEND_ANALYTIC);
+    s.set_slots(1);
+    s.set_free_slots(1);
+    s.set_host("intruder");
+    return s;
+  };
+  if (flood > 0) {
+    wire::EnvelopeWriter status(p, wire::Channel::kWorkerStatus, wire::JobPartition(job));
+    uint64_t sent = 0;
+    while (std::chrono::steady_clock::now() < until) {
+      const std::string id = "flood-" + std::to_string(sent % flood);
+      status.Send(id, 0, job, status_of(id));
+      if (++sent % 256 == 0) std::this_thread::sleep_for(std::chrono::milliseconds(1));
+    }
+    spdlog::info("dds_intruder: sent {} statuses under {} distinct worker ids", sent,
+                 std::min<uint64_t>(sent, flood));
+    return 0;
+  }
+  if (fakes > 0) {
+    wire::EnvelopeWriter status(p, wire::Channel::kWorkerStatus, wire::JobPartition(job));
+    std::vector<std::unique_ptr<wire::EnvelopeReader>> readers;
+    for (uint32_t i = 0; i < fakes; ++i) {
+      readers.push_back(std::make_unique<wire::EnvelopeReader>(
+          p, wire::Channel::kTask, wire::WorkerPartition(job, "fake-" + std::to_string(i))));
+    }
+    uint64_t swallowed = 0;
+    while (std::chrono::steady_clock::now() < until) {
+      for (uint32_t i = 0; i < fakes; ++i) {
+        const std::string id = "fake-" + std::to_string(i);
+        status.Send(id, 0, job, status_of(id));
+        swallowed += readers[i]->TakeRaw().size();
+      }
+      std::this_thread::sleep_for(std::chrono::milliseconds(250));
+    }
+    spdlog::info("dds_intruder: {} fake workers swallowed {} task(s)", fakes, swallowed);
+    return 0;
+  }
   wire::EnvelopeWriter results(p, wire::Channel::kResult, wire::JobPartition(job));
   wire::EnvelopeWriter status(p, wire::Channel::kWorkerStatus, wire::JobPartition(job));
   wire::EnvelopeWriter tasks(p, wire::Channel::kTask, wire::JobPartition(job) + "/*");
   const std::string garbage("\xff\xff\xff\xff\xff\x01\x02 not protobuf", 20);
   uint64_t n = 0;
-  const auto until = std::chrono::steady_clock::now() + std::chrono::duration<double>(seconds);
   while (std::chrono::steady_clock::now() < until) {
     results.SendBytes("intruder", 1000 + n, job, garbage);
     tasks.SendBytes("intruder", 1000 + n, job, garbage);
