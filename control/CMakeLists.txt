@@ -9,7 +9,8 @@ add_library(ramone_control STATIC
   hzd_controller.cc
   mock_robot.cc
   robot_interface.cc
-  sim_robot.cc)
+  sim_robot.cc
+  standing_start.cc)
 target_link_libraries(ramone_control PUBLIC ramone_sim ramone_proto PRIVATE Eigen3::Eigen)
 ramone_warnings(ramone_control)
 

@@ -33,6 +33,11 @@ EpisodeParams ResolveEpisodeParams(const pb::EpisodeConfig& c) {
                                 "min_hip_height_m");
   p.max_pitch_rad =
       Positive(c.has_max_pitch_rad(), c.max_pitch_rad(), p.max_pitch_rad, "max_pitch_rad");
+  p.control_period_s = Positive(c.has_control_period_s(), c.control_period_s(), p.control_period_s,
+                                "control_period_s");
+  if (c.has_start()) {
+    p.start = c.start() == pb::START_STANDING ? EpisodeStart::kStanding : EpisodeStart::kOrbit;
+  }
   if (c.has_min_steps()) {
     if (c.min_steps() < 1) {
       throw std::invalid_argument("EpisodeConfig.min_steps must be >= 1, got " +

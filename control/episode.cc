@@ -3,10 +3,12 @@
 #include <chrono>
 #include <cmath>
 #include <limits>
+#include <optional>
 #include <stdexcept>
 #include <string>
 
 #include "control/sim_robot.h"
+#include "control/standing_start.h"
 
 namespace ramone::control {
 namespace {
@@ -51,6 +53,7 @@ pb::EpisodeResult RunEpisode(RobotInterface* robot, const sim::ModelParams& mode
   const auto wall_start = std::chrono::steady_clock::now();
   EpisodeLog log;
   long n = 0;
+  double t_read = 0.0;  // episode time of the latest reading (a free-running robot)
   const double h = robot->period();
   // An aborted trial: motors off, no cost.
   auto abort = [&](const char* call, const Status& status) {
@@ -60,7 +63,7 @@ pb::EpisodeResult RunEpisode(RobotInterface* robot, const sim::ModelParams& mode
     r.set_abort_reason(std::string(call) + ": " + std::string(StatusCodeName(status.code)) +
                        (*status.message ? std::string(": ") + status.message : std::string()));
     r.set_cost(std::numeric_limits<double>::infinity());
-    r.set_sim_time(static_cast<double>(n) * h);
+    r.set_sim_time(robot->free_running() ? t_read : static_cast<double>(n) * h);
     r.set_steps(log.steps());
     r.set_wall_time(Seconds(wall_start));
     return r;
@@ -73,14 +76,28 @@ pb::EpisodeResult RunEpisode(RobotInterface* robot, const sim::ModelParams& mode
   if (!status.ok()) return abort("Read", status);
   HzdController controller(model, gait, gains, desired_speed);
   controller.Reset(s, 0);
+  // A standing start: the start-up phase first, then the walking controller from its hand-over.
+  std::optional<StartupController> startup;
+  if (params.start == EpisodeStart::kStanding) {
+    startup.emplace(model, PlanStandingStart(model, gait), gains);
+  }
 
   log.Start(0.0, s.q.x, 0);
   double last_x = s.q.x, energy = 0.0, last_energy = 0.0, last_time = 0.0;
   const long steps = std::lround(params.duration_s / h);
+  // A free-running robot's clock is the episode's: times and the energy's dt come from the
+  // readings (a late cycle does not stretch the robot's time); the model's is exact periods.
+  const bool measured = robot->free_running();
+  const double t0 = s.time;
   Commands command;
-  for (n = 0; n < steps; ++n) {
-    if (controller.Update(s, &command.torque)) {
-      log.Touchdown(static_cast<double>(n) * h, s.q.x, controller.stance_leg());
+  for (n = 0; measured || n < steps; ++n) {
+    const double t_now = measured ? t_read : static_cast<double>(n) * h;
+    if (startup && startup->Update(s, t_now, &command.torque)) {
+      startup.reset();
+      controller.Reset(s, 0);
+    }
+    if (!startup && controller.Update(s, &command.torque)) {
+      log.Touchdown(t_now, s.q.x, controller.stance_leg());
       if (hooks.on_touchdown)
         hooks.on_touchdown(hooks.user, s, log.steps(), controller.stance_leg());
     }
@@ -91,9 +108,12 @@ pb::EpisodeResult RunEpisode(RobotInterface* robot, const sim::ModelParams& mode
     if (!status.ok()) return abort("Write", status);
     status = robot->Read(&s);
     if (!status.ok()) return abort("Read", status);
-    const double t = static_cast<double>(n + 1) * h;  // exact period multiples
-    energy += (s.electrical_power > 0.0 ? s.electrical_power : 0.0) * h;
-    if (hooks.after_step) hooks.after_step(hooks.user, s, n, n + 1 == steps);
+    const double t = measured ? s.time - t0 : static_cast<double>(n + 1) * h;  // exact multiples
+    const double dt = measured ? t - t_read : h;
+    t_read = t;
+    energy += (s.electrical_power > 0.0 ? s.electrical_power : 0.0) * dt;
+    const bool last = measured ? t >= params.duration_s - 0.5 * h : n + 1 == steps;
+    if (hooks.after_step) hooks.after_step(hooks.user, s, n, last);
     // Falls, in order of precedence; a non-finite state keeps the last finite figures.
     if (s.non_finite || !Finite(s)) {
       log.Fall(t, FallReason::kNonFinite);
@@ -112,7 +132,7 @@ pb::EpisodeResult RunEpisode(RobotInterface* robot, const sim::ModelParams& mode
     } else if (t - log.last_touchdown_time() >= params.stall_time_s) {
       log.Fall(t, FallReason::kStall);
     }
-    if (log.fell()) break;
+    if (log.fell() || (measured && last)) break;
   }
   robot->Disable();
   log.End(last_time, last_x, last_energy);
@@ -126,8 +146,20 @@ pb::EpisodeResult RunEpisode(sim::Simulation* sim, const Gait& gait, const Gains
                              double desired_speed, const EpisodeParams& params,
                              const EpisodeHooks& hooks) {
   const sim::ModelParams& model = sim->params();
-  sim->Reset(InitialRobotState(model, gait, 0));
-  SimRobot robot(sim);
+  int steps_per_period = 1;
+  if (params.control_period_s > 0.0) {
+    steps_per_period = static_cast<int>(std::lround(params.control_period_s / model.time_step));
+    if (steps_per_period < 1 ||
+        std::abs(steps_per_period * model.time_step - params.control_period_s) > 1e-12) {
+      throw std::invalid_argument(
+          "EpisodeConfig.control_period_s must be a whole multiple of "
+          "the model's time step");
+    }
+  }
+  sim->Reset(params.start == EpisodeStart::kStanding
+                 ? StandingStartState(PlanStandingStart(model, gait))
+                 : InitialRobotState(model, gait, 0));
+  SimRobot robot(sim, steps_per_period);
   robot.Init();
   if (hooks.trace == nullptr) {
     return RunEpisode(&robot, model, gait, gains, desired_speed, params, hooks);

@@ -35,7 +35,13 @@ struct EpisodeHooks {
 // The episode ends early on a fall: hip axis below min_hip_height_m, |pitch| above
 // max_pitch_rad, an illegal ground contact, a non-finite state, or no touchdown for
 // stall_time_s. A fall is a result, never an exception. The energy is the sum over periods
-// of max(0, electrical_power) * period.
+// of max(0, electrical_power) * period. On a free-running robot (RobotInterface::free_running)
+// episode times are the readings' (time since the first reading) and the loop runs until the
+// robot's time reaches duration_s; on the model they are exact period multiples.
+// With params.start = kStanding the episode begins with the standing start's start-up phase
+// (control/standing_start.h: its plan from the model and the gait), then the walking
+// controller takes over with leg 0 in stance; the owner has placed the robot in the plan's
+// pose.
 // A failed interface call (Status not ok) aborts the episode: motors are disabled and the
 // result has aborted = true, abort_reason naming the call and the status, cost +infinity.
 // hooks.trace must be null here (it is the simulation overload's).
@@ -44,7 +50,10 @@ pb::EpisodeResult RunEpisode(RobotInterface* robot, const sim::ModelParams& mode
                              const EpisodeHooks& hooks = {});
 
 // The same episode on the ODE model: places the robot at the start of a step of `gait`
-// (leg 0 in stance) and runs it on a SimRobot with one physics step per control period.
+// (leg 0 in stance), or in the standing start's pose (params.start), and runs it on a SimRobot
+// with params.control_period_s / time_step physics steps per control period (one by
+// default). Throws std::invalid_argument when the period is not a whole multiple of the step
+// or the gait gives no standing pose.
 //
 // Pure function of (model, gait, gains, speed, params): `sim` is reset at the start, so one
 // Simulation serves any number of episodes with the same result for the same inputs. The

@@ -62,10 +62,16 @@ int main(int argc, char** argv) {
   std::string gains_text;
   std::optional<double> duration;
   std::string trace_path;
+  std::string start = "orbit";
+  std::optional<double> control_period;
   app.add_option("--speed", speed, "desired speed, m/s (0.05 ... 1.5)")->required();
   app.add_option("--gains", gains_text, "hand, or k_fc,k_fp,k_hip,k_knee")->required();
   app.add_option("--duration", duration, "episode length t_sim, s (default 7)");
   app.add_option("--trace", trace_path, "write a CSV trace of the episode to this file");
+  app.add_option("--start", start, "orbit (on the gait's orbit, default) or standing")
+      ->check(CLI::IsMember({"orbit", "standing"}));
+  app.add_option("--control-period", control_period,
+                 "controller period, s, a multiple of the 0.5 ms step (the robot: 0.001)");
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
@@ -91,6 +97,8 @@ int main(int argc, char** argv) {
       }
       config.set_duration_s(*duration);
     }
+    if (start == "standing") config.set_start(ramone::pb::START_STANDING);
+    if (control_period) config.set_control_period_s(*control_period);
     params = ramone::control::ResolveEpisodeParams(config);
   } catch (const std::invalid_argument& e) {
     std::fprintf(stderr, "ramone-episode: %s\n", e.what());

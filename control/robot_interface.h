@@ -83,6 +83,10 @@ class RobotInterface {
   virtual Status Disable() = 0;
   // The control period the implementation runs at, s.
   virtual double period() const = 0;
+  // True when the robot's time runs by itself (a physical robot, its emulator): a late
+  // control cycle then does not delay the robot, and an episode takes its times from the
+  // readings. False for a model that advances exactly one period per Write.
+  virtual bool free_running() const { return false; }
 };
 
 }  // namespace ramone::control

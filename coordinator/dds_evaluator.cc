@@ -74,10 +74,11 @@ std::string DdsEvaluator::Summary() const {
   std::ostringstream s;
   s << "live workers " << live_workers();
   const std::pair<const char*, uint64_t> counts[] = {
-      {"results", stats_.results},          {"malformed", stats_.malformed},
-      {"unknown", stats_.unknown},          {"duplicates", stats_.duplicates},
-      {"foreign", stats_.foreign},          {"reassigned", stats_.reassigned},
-      {"workers lost", stats_.workers_lost}, {"impostors", stats_.impostors}};
+      {"results", stats_.results},    {"malformed", stats_.malformed},
+      {"unknown", stats_.unknown},    {"duplicates", stats_.duplicates},
+      {"foreign", stats_.foreign},    {"reassigned", stats_.reassigned},
+      {"aborted", stats_.aborted},    {"workers lost", stats_.workers_lost},
+      {"impostors", stats_.impostors}};
   for (const auto& [name, n] : counts) s << ", " << name << " " << n;
   return s.str();
 }
@@ -165,9 +166,10 @@ void DdsEvaluator::CountImpostor(const char* what, const std::string& id) {
   ++stats_.impostors;
   // Every one of the first ten, then every hundredth: an impostor may flood.
   if (stats_.impostors <= 10 || stats_.impostors % 100 == 0) {
-    spdlog::warn("dds: {} under worker id '{}' from a participant not bound to it dropped "
-                 "(impostors {})",
-                 what, id, stats_.impostors);
+    spdlog::warn(
+        "dds: {} under worker id '{}' from a participant not bound to it dropped "
+        "(impostors {})",
+        what, id, stats_.impostors);
   }
 }
 
@@ -205,12 +207,12 @@ void DdsEvaluator::HandleStatus(Batch* batch) {
     }
     auto known = workers_.find(r.worker_id);
     const bool live = known != workers_.end() && known->second.alive;
-    const auto verdict = bindings_.OnStatus(
-        r.worker_id, status_.SenderOf(r.publication), live,
-        [&known, this](const wire::ParticipantKey& p) {
-          return known != workers_.end() && known->second.tasks &&
-                 known->second.tasks->HasMatchedReaderOf(p);
-        });
+    const auto verdict = bindings_.OnStatus(r.worker_id, status_.SenderOf(r.publication), live,
+                                            [&known, this](const wire::ParticipantKey& p) {
+                                              return known != workers_.end() &&
+                                                     known->second.tasks &&
+                                                     known->second.tasks->HasMatchedReaderOf(p);
+                                            });
     if (verdict == WorkerBindings::Verdict::kImpostor) {
       CountImpostor("status", r.worker_id);
       continue;
@@ -284,6 +286,15 @@ void DdsEvaluator::HandleResults(Batch* batch) {
     if (batch->results[a.index].has_value()) {
       ++stats_.duplicates;
       spdlog::info("dds: duplicate result of task {} from {} dropped", r.task_id, r.worker_id);
+      continue;
+    }
+    if (r.body.aborted()) {
+      // A robot trial that was aborted has no cost: assign the task again (up to
+      // max_attempts, after which the job stops as for an unanswered task).
+      ++stats_.aborted;
+      spdlog::warn("dds: task {} aborted on {} ({}), assigning it again", r.task_id, r.worker_id,
+                   r.body.episode().abort_reason());
+      Requeue(&a, batch);
       continue;
     }
     pb::Result result = std::move(r.body);

@@ -43,6 +43,7 @@ struct DdsEvaluatorStats {
   uint64_t reassigned = 0;    // assignments made again (worker died, hung, or deadline)
   uint64_t workers_lost = 0;  // workers declared dead or that left
   uint64_t impostors = 0;     // samples under a worker id from a participant not bound to it
+  uint64_t aborted = 0;       // results of aborted robot trials (assigned again, never scored)
 };
 
 // Evaluator over DDS: farms tasks out to ramone-worker processes of the same job

@@ -7,6 +7,10 @@ add_library(ramone_worker_sim STATIC sim_backend.cc)
 target_link_libraries(ramone_worker_sim PUBLIC ramone_control ramone_sim ramone_proto)
 ramone_warnings(ramone_worker_sim)
 
+add_library(ramone_worker_robot STATIC robot_backend.cc)
+target_link_libraries(ramone_worker_robot PUBLIC ramone_robot ramone_control ramone_proto)
+ramone_warnings(ramone_worker_robot)
+
 # The worker's side of the wire, and the worker process.
 add_library(ramone_worker_service STATIC worker_service.cc)
 target_link_libraries(ramone_worker_service PUBLIC ramone_dds Threads::Threads)
@@ -14,6 +18,6 @@ ramone_warnings(ramone_worker_service)
 
 add_executable(ramone-worker main.cc)
 target_link_libraries(ramone-worker PRIVATE ramone_worker_service ramone_worker_analytic
-                                            ramone_worker_sim ramone_gaits CLI11::CLI11)
+                                            ramone_worker_sim ramone_worker_robot ramone_gaits CLI11::CLI11)
 target_compile_definitions(ramone-worker PRIVATE RAMONE_VERSION="${PROJECT_VERSION}")
 ramone_warnings(ramone-worker)

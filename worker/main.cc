@@ -1,6 +1,12 @@
 // ramone-worker: evaluates the tasks a coordinator assigns to it over DDS.
 //
 //   ramone-worker --backend analytic|sim [--slots N] [--domain D] [--job ID] [--id ID]
+//   ramone-worker --backend robot --robot udp://HOST:PORT [--auto-confirm]
+//       [--max-trials-per-hour N] [--trace-dir DIR] ...
+//
+// The robot backend (docs/hardware.md) has one slot; the operator confirms every trial on
+// this terminal (Enter during a trial is the emergency stop; so is SIGUSR1); --auto-confirm
+// is refused unless the robot is the emulator. SIGINT/SIGTERM also stop the motors.
 //
 // Uses deploy/cyclonedds/loopback.xml when CYCLONEDDS_URI is unset. Ends cleanly
 // on SIGINT/SIGTERM. Exit codes: 0 clean shutdown, 1 runtime failure, 2 bad
@@ -18,13 +24,18 @@
 
 #include "proto/dds_config.h"
 #include "proto/dds_participant.h"
+#include "robot/operator_console.h"
+#include "robot/udp_socket.h"
 #include "worker/analytic_backend.h"
+#include "worker/robot_backend.h"
 #include "worker/sim_backend.h"
 #include "worker/worker_service.h"
 
 namespace {
 
 using ramone::worker::Backend;
+
+std::atomic<bool> g_estop{false};
 
 std::string HostName() {
   char buf[256] = {};
@@ -52,9 +63,20 @@ int main(int argc, char** argv) {
   uint32_t domain = 0;
   std::string job_id = "sweep";
   std::string worker_id;
-  app.add_option("--backend", backend_name, "sim (walking episodes) or analytic (test functions)")
+  std::string robot_url;
+  bool auto_confirm = false;
+  int max_trials_per_hour = 20;
+  std::string trace_dir;
+  app.add_option("--backend", backend_name,
+                 "sim (walking episodes), analytic (test functions) or robot (the UDP robot)")
       ->required()
-      ->check(CLI::IsMember({"sim", "analytic"}));
+      ->check(CLI::IsMember({"sim", "analytic", "robot"}));
+  app.add_option("--robot", robot_url, "robot backend: the robot's address, udp://HOST:PORT");
+  app.add_flag("--auto-confirm", auto_confirm,
+               "robot backend: start trials without asking (the emulator only)");
+  app.add_option("--max-trials-per-hour", max_trials_per_hour, "robot backend: cap, default 20")
+      ->check(CLI::Range(1, 3600));
+  app.add_option("--trace-dir", trace_dir, "robot backend: write every trial's trace here");
   app.add_option("--slots", slots, "evaluation slots (threads)")->check(CLI::Range(1, 256));
   app.add_option("--domain", domain, "DDS domain id")->check(CLI::Range(0, 232));
   app.add_option("--job", job_id, "job id (the coordinator's job_id), default sweep");
@@ -65,9 +87,63 @@ int main(int argc, char** argv) {
     return app.exit(e) == 0 ? 0 : 2;
   }
 
+  // SIGINT/SIGTERM go to one thread that shuts the service down (blocked in all
+  // others, including the ones DDS and the operator console start).
+  sigset_t signals;
+  sigemptyset(&signals);
+  sigaddset(&signals, SIGINT);
+  sigaddset(&signals, SIGTERM);
+  pthread_sigmask(SIG_BLOCK, &signals, nullptr);
+
   ramone::pb::BackendKind kind = ramone::pb::BACKEND_ANALYTIC;
   ramone::worker::BackendFactory factory;
-  if (backend_name == "analytic") {
+  // The robot backend is built (and connects) before the service starts; its one slot takes it.
+  std::shared_ptr<std::unique_ptr<Backend>> robot_backend;
+  ramone::robot::OperatorConsole* console = nullptr;
+  if (backend_name == "robot") {
+    if (robot_url.empty()) {
+      spdlog::error("--backend robot needs --robot udp://HOST:PORT");
+      return 2;
+    }
+    if (slots != 1) {
+      spdlog::error("--slots: the robot backend has exactly one slot");
+      return 2;
+    }
+    ramone::worker::RobotBackendOptions o;
+    try {
+      o.robot = ramone::robot::ParseRobotUrl(robot_url);
+    } catch (const std::invalid_argument& e) {
+      spdlog::error("--robot: {}", e.what());
+      return 2;
+    }
+    o.auto_confirm = auto_confirm;
+    o.max_trials_per_hour = max_trials_per_hour;
+    o.trace_dir = trace_dir;
+    o.gaits =
+        std::make_shared<const ramone::control::GaitLibrary>(ramone::control::DefaultGaitLibrary());
+    o.estop = &g_estop;
+    signal(SIGUSR1, [](int) { g_estop.store(true); });
+    if (!auto_confirm) {
+      // Lives until the process ends (its reader thread may be blocked on the terminal).
+      console = new ramone::robot::OperatorConsole(stdin, stderr, &g_estop);
+      o.confirm = [console](const std::string& text) { return console->Confirm(text); };
+    }
+    try {
+      auto backend = std::make_unique<ramone::worker::RobotBackend>(o);
+      if (console != nullptr)
+        backend->set_trial_running_hook(
+            [console](bool running) { console->SetTrialRunning(running); });
+      robot_backend = std::make_shared<std::unique_ptr<Backend>>(std::move(backend));
+    } catch (const std::invalid_argument& e) {
+      spdlog::error("{}", e.what());
+      return 2;
+    } catch (const std::exception& e) {
+      spdlog::error("{}", e.what());
+      return 1;
+    }
+    kind = ramone::pb::BACKEND_ROBOT;
+    factory = [robot_backend] { return std::move(*robot_backend); };
+  } else if (backend_name == "analytic") {
     factory = [] { return std::make_unique<ramone::worker::AnalyticBackend>(); };
   } else {
     // The built-in gait library, shared by the slots; one model per slot. The same as the
@@ -88,13 +164,6 @@ int main(int argc, char** argv) {
     return 2;
   }
 
-  // SIGINT/SIGTERM go to one thread that shuts the service down (blocked in all
-  // others, including the ones DDS starts).
-  sigset_t signals;
-  sigemptyset(&signals);
-  sigaddset(&signals, SIGINT);
-  sigaddset(&signals, SIGTERM);
-  pthread_sigmask(SIG_BLOCK, &signals, nullptr);
 
   try {
     const std::string uri = ramone::wire::UseLoopbackConfigByDefault();
@@ -111,6 +180,7 @@ int main(int argc, char** argv) {
     std::thread signal_thread([&] {
       int sig = 0;
       sigwait(&signals, &sig);
+      g_estop.store(true);  // a robot's motors go off at once
       if (running) spdlog::info("worker {}: signal {}, shutting down", worker_id, sig);
       service.Shutdown();
     });

@@ -1,6 +1,6 @@
 # tests/control: controller, gaits, cost and episodes (physics tests use the sim).
 foreach(unit bezier cost drive_electrics hzd_controller gait_design gait_library episode
-    mock_robot robot_interface sim_robot)
+    mock_robot robot_interface sim_robot standing_start)
   add_executable(${unit}_test ${unit}_test.cc)
   target_link_libraries(${unit}_test PRIVATE ramone_gaits GTest::gtest_main)
   ramone_warnings(${unit}_test)

@@ -16,3 +16,9 @@ ramone_warnings(worker_service_test)
 add_test(NAME worker.worker_service_test COMMAND worker_service_test)
 set_tests_properties(worker.worker_service_test PROPERTIES
   ENVIRONMENT "CYCLONEDDS_URI=${RAMONE_TEST_DDS_URI};RAMONE_TEST_DOMAIN=15" TIMEOUT 60)
+
+# The robot backend against the emulator (loopback, real time, short episodes).
+add_executable(robot_backend_test robot_backend_test.cc)
+target_link_libraries(robot_backend_test PRIVATE ramone_worker_robot ramone_gaits GTest::gtest_main)
+ramone_warnings(robot_backend_test)
+gtest_discover_tests(robot_backend_test TEST_PREFIX worker. DISCOVERY_TIMEOUT 60)

@@ -1,0 +1,43 @@
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "control/robot_interface.h"
+#include "robot/supervisor.h"
+#include "sim/model_params.h"
+
+namespace ramone::robot {
+
+// The record of one robot trial: per control period the readings and the commands sent,
+// kept in memory during the trial (storage reserved up front: no allocation or file I/O in
+// the control loop) and written afterwards.
+//
+// Write(dir, stem) writes <stem>.csv, one row per period, columns (SI, sim/state.h signs):
+//   t, hip_x, hip_y, pitch, hip_vx, pitch_rate,
+//   alpha_<i>, phi_<i>, u_<i>, current_<i>      (i = l0_hip, l0_knee, l1_hip, l1_knee)
+//   knee<l>_x, knee<l>_y, foot<l>_x, foot<l>_y, contact<l>   (l = 0, 1; forward kinematics)
+//   bus_voltage, bus_current, p_el
+// (the columns scripts/plot_trace draws), and <stem>_events.csv: time_s, wall_s, event,
+// actuator, value, detail, one row per supervisor event, then a last row "end" with the
+// reason the trial ended as its detail. Throws std::runtime_error when a file cannot be written.
+class TrialTrace {
+ public:
+  TrialTrace(const sim::ModelParams& model, std::size_t max_rows);
+  void Clear();
+  void Add(const control::Sensors& sensors, const control::Commands& sent);
+  std::size_t rows() const { return rows_.size(); }
+  void Write(const std::string& dir, const std::string& stem,
+             const std::vector<SafetyEvent>& events, const std::string& end_reason) const;
+
+ private:
+  struct Row {
+    control::Sensors s;
+    control::Commands u;
+  };
+  sim::ModelParams model_;
+  std::size_t max_rows_;
+  std::vector<Row> rows_;
+};
+
+}  // namespace ramone::robot

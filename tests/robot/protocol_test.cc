@@ -1,0 +1,152 @@
+#include "robot/protocol.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstring>
+#include <limits>
+
+namespace ramone::robot {
+namespace {
+
+Header H(MessageType type, std::uint32_t seq) {
+  return {kProtocolVersion, type, seq, 7, 123456789};
+}
+
+double F64At(const std::uint8_t* p) {
+  std::uint64_t bits = 0;
+  for (int i = 0; i < 8; ++i) bits |= static_cast<std::uint64_t>(p[i]) << (8 * i);
+  double v;
+  std::memcpy(&v, &bits, 8);
+  return v;
+}
+
+std::uint32_t U32At(const std::uint8_t* p) {
+  return p[0] | (p[1] << 8) | (p[2] << 16) | (static_cast<std::uint32_t>(p[3]) << 24);
+}
+
+TEST(ProtocolTest, Crc32IsTheIeeeCheckValue) {
+  const char* text = "123456789";
+  EXPECT_EQ(Crc32(reinterpret_cast<const std::uint8_t*>(text), 9), 0xCBF43926u);
+}
+
+// The layout of docs/robot-protocol.md, byte by byte where it matters.
+TEST(ProtocolTest, StatePacketLayoutMatchesTheSpecification) {
+  State s;
+  s.robot_time_ns = 42;
+  s.flags = kFlagEnabled | kFlagContact1;
+  s.command_age_periods = 3;
+  s.body_x = 1.25;
+  s.body_y = 0.43;
+  s.body_pitch = -0.1;
+  s.joint = {0.1, -0.2, 0.3, -0.4};
+  s.motor_rate = {1, 2, 3, 4};
+  s.current = {0.5, -0.5, 1.5, -1.5};
+  s.bus_voltage = 48.0;
+  s.bus_current = 2.5;
+  std::uint8_t out[kMaxPacketSize];
+  const std::size_t n = Encode(H(MessageType::kState, 9), s, out);
+  EXPECT_EQ(n, 32u + 272u + 4u);
+  EXPECT_EQ(U32At(out), kMagic);
+  EXPECT_EQ(out[0], 0x31);  // "1MAR" on the wire
+  EXPECT_EQ(out[4] | (out[5] << 8), 1);
+  EXPECT_EQ(out[6] | (out[7] << 8), 6);
+  EXPECT_EQ(U32At(out + 8), 9u);
+  EXPECT_EQ(U32At(out + 12), 7u);
+  EXPECT_EQ(U32At(out + 24), 272u);
+  const std::uint8_t* p = out + 32;
+  EXPECT_EQ(U32At(p + 8), s.flags);
+  EXPECT_EQ(U32At(p + 12), 3u);
+  EXPECT_EQ(F64At(p + 16), 1.25);
+  EXPECT_EQ(F64At(p + 24), 0.43);
+  EXPECT_EQ(F64At(p + 64 + 8), -0.2);
+  EXPECT_EQ(F64At(p + 160 + 24), 4.0);
+  EXPECT_EQ(F64At(p + 192 + 8), -0.5);
+  EXPECT_EQ(F64At(p + 224), 48.0);
+  EXPECT_EQ(F64At(p + 232), 2.5);
+  EXPECT_EQ(U32At(out + 32 + 272), Crc32(out, 32 + 272));
+}
+
+TEST(ProtocolTest, EveryMessageRoundTrips) {
+  std::uint8_t out[kMaxPacketSize];
+  Header h;
+  {
+    RobotInfo info;
+    info.flags = kFlagEmulator;
+    info.period_ns = 1000000;
+    info.time_scale = 4.0;
+    info.torque_constant = {6.1, 6.8, 6.1, 6.8};
+    const std::size_t n = Encode(H(MessageType::kHelloReply, 1), info, out);
+    ASSERT_EQ(DecodeHeader(out, n, &h), DecodeError::kNone);
+    EXPECT_EQ(h.type, MessageType::kHelloReply);
+    EXPECT_EQ(h.timestamp_ns, 123456789u);
+    RobotInfo back;
+    ASSERT_EQ(Decode(out, n, &back), DecodeError::kNone);
+    EXPECT_EQ(back.flags, kFlagEmulator);
+    EXPECT_EQ(back.time_scale, 4.0);
+    EXPECT_EQ(back.torque_constant[3], 6.8);
+  }
+  {
+    Command c;
+    c.state_sequence = 77;
+    c.current = {1, -2, 3, -4};
+    const std::size_t n = Encode(H(MessageType::kCommand, 2), c, out);
+    EXPECT_EQ(n, 32u + 40u + 4u);
+    Command back;
+    ASSERT_EQ(Decode(out, n, &back), DecodeError::kNone);
+    EXPECT_EQ(back.state_sequence, 77u);
+    EXPECT_EQ(back.current[3], -4.0);
+  }
+  {
+    Reset r;
+    r.mode = ResetMode::kState;
+    r.state[17] = 0.5;
+    const std::size_t n = Encode(H(MessageType::kReset, 3), r, out);
+    EXPECT_EQ(n, 32u + 152u + 4u);
+    Reset back;
+    ASSERT_EQ(Decode(out, n, &back), DecodeError::kNone);
+    EXPECT_EQ(back.mode, ResetMode::kState);
+    EXPECT_EQ(back.state[17], 0.5);
+  }
+  for (MessageType t : {MessageType::kHello, MessageType::kEnable, MessageType::kDisable}) {
+    const std::size_t n = EncodeEmpty(t, H(t, 4), out);
+    EXPECT_EQ(n, 36u);
+    ASSERT_EQ(DecodeHeader(out, n, &h), DecodeError::kNone);
+    EXPECT_EQ(h.type, t);
+    EXPECT_EQ(h.sequence, 4u);
+  }
+}
+
+TEST(ProtocolTest, MalformedPacketsAreRejectedWithTheReason) {
+  std::uint8_t out[kMaxPacketSize];
+  Command c;
+  const std::size_t n = Encode(H(MessageType::kCommand, 1), c, out);
+  Header h;
+  Command back;
+  EXPECT_EQ(DecodeHeader(out, 10, &h), DecodeError::kTooShort);
+  EXPECT_EQ(DecodeHeader(out, n - 1, &h), DecodeError::kBadLength);
+  std::uint8_t bad[kMaxPacketSize];
+  std::memcpy(bad, out, n);
+  bad[40] ^= 0x01;  // a payload bit
+  EXPECT_EQ(DecodeHeader(bad, n, &h), DecodeError::kBadChecksum);
+  std::memcpy(bad, out, n);
+  bad[0] = 0;
+  EXPECT_EQ(DecodeHeader(bad, n, &h), DecodeError::kBadMagic);
+  // Another protocol version, with a valid checksum: refused as a version.
+  std::memcpy(bad, out, n);
+  bad[4] = 2;
+  const std::uint32_t crc = Crc32(bad, n - 4);
+  for (int i = 0; i < 4; ++i) bad[n - 4 + i] = static_cast<std::uint8_t>(crc >> (8 * i));
+  EXPECT_EQ(DecodeHeader(bad, n, &h), DecodeError::kBadVersion);
+  // A command decoded as a state: wrong type.
+  State s;
+  EXPECT_EQ(Decode(out, n, &s), DecodeError::kBadType);
+  // NaN in a payload.
+  c.current[2] = std::numeric_limits<double>::quiet_NaN();
+  const std::size_t m = Encode(H(MessageType::kCommand, 2), c, out);
+  EXPECT_EQ(Decode(out, m, &back), DecodeError::kNonFinite);
+  EXPECT_EQ(DecodeErrorName(DecodeError::kBadChecksum), "bad checksum");
+}
+
+}  // namespace
+}  // namespace ramone::robot

@@ -1,0 +1,153 @@
+#include "robot/udp_robot.h"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <atomic>
+#include <cmath>
+#include <stdexcept>
+#include <thread>
+
+#include "control/drive_electrics.h"
+#include "robot/clock.h"
+#include "robot/emulator.h"
+#include "sim/kinematics.h"
+#include "sim/standing.h"
+
+namespace ramone::robot {
+namespace {
+
+// An emulator running in real time on a thread of its own, loopback only.
+class LiveEmulator {
+ public:
+  explicit LiveEmulator(const EmulatorConfig& c)
+      : emulator_(c), thread_([this] { emulator_.Run(stop_); }) {}
+  ~LiveEmulator() {
+    stop_ = true;
+    thread_.join();
+  }
+  Emulator& operator*() { return emulator_; }
+  Emulator* operator->() { return &emulator_; }
+
+ private:
+  std::atomic<bool> stop_{false};
+  Emulator emulator_;
+  std::thread thread_;
+};
+
+Reset StandingReset(const sim::Configuration& q) {
+  Reset r;
+  r.mode = ResetMode::kStanding;
+  r.state[0] = q.x;
+  r.state[1] = q.y;
+  r.state[2] = q.pitch;
+  for (int i = 0; i < 4; ++i) r.state[6 + i] = r.state[14 + i] = q.joint[i];
+  return r;
+}
+
+TEST(RobotUrlTest, ParsesAndRejects) {
+  const Endpoint e = ParseRobotUrl("udp://127.0.0.1:7411");
+  EXPECT_EQ(e.host, "127.0.0.1");
+  EXPECT_EQ(e.port, 7411);
+  EXPECT_EQ(ParseRobotUrl("127.0.0.1:9").port, 9);
+  EXPECT_THROW(ParseRobotUrl("tcp://127.0.0.1:7411"), std::invalid_argument);
+  EXPECT_THROW(ParseRobotUrl("udp://127.0.0.1"), std::invalid_argument);
+  EXPECT_THROW(ParseRobotUrl("udp://127.0.0.1:0"), std::invalid_argument);
+  EXPECT_THROW(ParseRobotUrl("udp://127.0.0.1:70000"), std::invalid_argument);
+  EXPECT_THROW(ParseRobotUrl("udp://robot.lab:7411"), std::invalid_argument);
+}
+
+TEST(UdpRobotTest, NobodyListeningIsALinkError) {
+  UdpSocket placeholder("127.0.0.1", 0);  // a port that never answers
+  UdpRobotConfig c;
+  c.robot = {"127.0.0.1", placeholder.port()};
+  c.connect_timeout_s = 0.2;
+  UdpRobot robot(c);
+  EXPECT_EQ(robot.Init().code, control::StatusCode::kLink);
+  control::Sensors s;
+  EXPECT_EQ(robot.Read(&s).code, control::StatusCode::kNotReady);
+}
+
+// Through the link: the robot's info, a reset to a standing pose, readings that are the
+// model's (no noise set), commands that arrive as currents, and the pose held.
+TEST(UdpRobotTest, TalksToTheEmulator) {
+  TryRealtimePriority(80);  // when permitted: a loaded machine then delays this loop less
+  EmulatorConfig ec;
+  LiveEmulator emu(ec);
+  UdpRobotConfig c;
+  c.robot = {"127.0.0.1", emu->port()};
+  UdpRobot robot(c);
+  ASSERT_TRUE(robot.Init().ok());
+  EXPECT_TRUE(robot.is_emulator());
+  EXPECT_DOUBLE_EQ(robot.period(), 0.001);
+  EXPECT_DOUBLE_EQ(robot.info().torque_constant[1],
+                   control::TorqueConstant(ec.model.knee, ec.bus_voltage));
+  const sim::Configuration pose = sim::StandingPose(ec.model, 0.22, -0.35);
+  ASSERT_TRUE(robot.RequestReset(StandingReset(pose)).ok());
+  for (int i = 0; i < 200 && emu->stats().resets == 0; ++i) SleepUntilNs(MonotonicNs() + 1000000);
+  ASSERT_EQ(emu->stats().resets, 1u);
+  ASSERT_TRUE(robot.Enable().ok());
+  control::Sensors s;
+  // Hold the pose with the motors for 50 periods.
+  int ok_reads = 0;
+  double max_current = 0.0;
+  for (int i = 0; i < 50; ++i) {
+    SleepUntilNs(MonotonicNs() + 1000000);
+    const control::Status st = robot.Read(&s);
+    if (!st.ok()) continue;  // a loaded machine may delay a state past the watchdog
+    ++ok_reads;
+    for (double i_motor : s.current) max_current = std::max(max_current, std::abs(i_motor));
+    EXPECT_GE(s.bus_current, 0.0);
+    control::Commands u;
+    for (int k = 0; k < 4; ++k)
+      u.torque[k] = 150.0 * (pose.joint[k] - s.motor[k]) - 8.0 * s.motor_rate[k];
+    ASSERT_TRUE(robot.Write(u).ok());
+  }
+  ASSERT_GT(ok_reads, 0);
+  EXPECT_NEAR(s.q.joint[1], pose.joint[1], 0.1);
+  EXPECT_NEAR(s.q.y, pose.y, 0.02);
+  EXPECT_TRUE(s.contact[0] && s.contact[1]);
+  EXPECT_GT(s.time, 0.0);
+  EXPECT_DOUBLE_EQ(s.bus_voltage, 48.0);
+  EXPECT_GT(max_current, 0.0);  // the commands arrived as currents
+  // Feet by forward kinematics of the measured pose.
+  const auto feet = sim::FootCentres(ec.model, s.q);
+  EXPECT_EQ(s.foot[0].x, feet[0].x);
+  EXPECT_GT(emu->stats().commands, 0u);
+  EXPECT_EQ(robot.stats().malformed, 0u);
+  ASSERT_TRUE(robot.Disable().ok());
+  for (int i = 0; i < 200 && emu->stats().disables == 0; ++i) SleepUntilNs(MonotonicNs() + 1000000);
+  EXPECT_EQ(emu->stats().disables, 1u);
+}
+
+// States stop arriving (a blackout at the emulator): Read times out, and only once the newest
+// state is older than the watchdog.
+TEST(UdpRobotTest, ReadTimesOutWhenStatesStop) {
+  EmulatorConfig ec;
+  ec.blackout_at_s = 0.02;
+  ec.blackout_for_s = 10.0;
+  LiveEmulator emu(ec);
+  UdpRobotConfig c;
+  c.robot = {"127.0.0.1", emu->port()};
+  UdpRobot robot(c);
+  ASSERT_TRUE(robot.Init().ok());
+  ASSERT_TRUE(robot.Enable().ok());
+  control::Sensors s;
+  control::Status st;
+  const std::int64_t give_up = MonotonicNs() + 3000000000LL;
+  while (MonotonicNs() < give_up) {
+    SleepUntilNs(MonotonicNs() + 500000);
+    st = robot.Read(&s);
+    if (st.code == control::StatusCode::kTimeout) {
+      EXPECT_GT(robot.newest_state_age_wall_s(), c.watchdog_s);
+      break;
+    }
+    if (st.ok()) robot.Write({});
+  }
+  EXPECT_EQ(st.code, control::StatusCode::kTimeout);
+  EXPECT_GT(emu->stats().states_lost, 0u);
+  robot.Disable();
+}
+
+}  // namespace
+}  // namespace ramone::robot
