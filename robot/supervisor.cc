@@ -41,7 +41,7 @@ SafetySupervisor::SafetySupervisor(control::RobotInterface* inner, const sim::Mo
     const bool hip = i % 2 == sim::kHip;
     lo_[i] = (hip ? model.hip_min : model.knee_min) - limits.joint_margin_rad;
     hi_[i] = (hip ? model.hip_max : model.knee_max) + limits.joint_margin_rad;
-    const double torque_limit = hip ? model.hip.torque_limit : model.knee.torque_limit;
+    const double torque_limit = hip ? model.hip.torque_limit() : model.knee.torque_limit();
     max_current_[i] = limits.current_factor * torque_limit / torque_constant[i];
   }
   events_.reserve(64);

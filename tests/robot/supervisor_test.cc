@@ -71,7 +71,7 @@ TEST_F(SupervisorTest, CurrentAndPitchLimits) {
   SafetySupervisor s = Make();
   ASSERT_TRUE(s.Enable().ok());
   control::Sensors x;
-  robot.state.current[2] = 1.3 * model.hip.torque_limit / kt[2];
+  robot.state.current[2] = 1.3 * model.hip.torque_limit() / kt[2];
   EXPECT_EQ(s.Read(&x).code, StatusCode::kFault);
   ASSERT_EQ(s.events().size(), 1u);
   EXPECT_EQ(s.events()[0].kind, SafetyEventKind::kCurrentLimit);
@@ -122,9 +122,9 @@ TEST_F(SupervisorTest, CommandsAreClippedToTheLimit) {
   c.torque = {100.0, -3.0, -100.0, 0.0};
   ASSERT_TRUE(s.Write(c).ok());
   ASSERT_TRUE(s.Write(c).ok());
-  EXPECT_DOUBLE_EQ(robot.written().back().torque[0], model.hip.torque_limit);
+  EXPECT_DOUBLE_EQ(robot.written().back().torque[0], model.hip.torque_limit());
   EXPECT_DOUBLE_EQ(robot.written().back().torque[1], -3.0);
-  EXPECT_DOUBLE_EQ(robot.written().back().torque[2], -model.hip.torque_limit);
+  EXPECT_DOUBLE_EQ(robot.written().back().torque[2], -model.hip.torque_limit());
   EXPECT_EQ(s.events().size(), 2u);  // motors 0 and 2, once each
   EXPECT_FALSE(s.stopped());
 }

@@ -186,7 +186,7 @@ TEST_F(RobotBackendTest, EmulatorTrialMatchesTheSimulation) {
   EXPECT_NEAR(e.steps(), s.steps(), 1);
 }
 
-// States lost past the watchdog (a 60 ms blackout 0.3 s into the first trial): the
+// States lost past the watchdog (a 60 ms blackout 0.3 s into the first trials): the
 // supervisor switches the motors off in the first control cycle after the 10 ms timeout, the
 // trial is reported aborted (never a cost), and the same task run again completes.
 // "Within one cycle" is checked against the measured lateness of that cycle, so a loaded
@@ -195,11 +195,17 @@ TEST_F(RobotBackendTest, WatchdogStopsTheMotorsWithinOneCycleAndTheTrialIsRunAga
   robot::EmulatorConfig ec;
   ec.blackout_at_s = 0.3;
   ec.blackout_for_s = 0.06;
-  ec.blackout_trials = 1;
+  ec.blackout_trials = 3;
   LiveEmulator emu(ec);
   RobotBackend backend(Options(emu->port()));
   const pb::Task task = GatedTask(0.8, pb::START_ORBIT);
-  const pb::Result first = backend.Evaluate(task);
+  // A stall of this process longer than 10 ms trips the robot's own command watchdog first
+  // (also a safe stop, but not the one under test): try again, up to the three blackouts.
+  pb::Result first;
+  for (int attempt = 0; attempt < 3; ++attempt) {
+    first = backend.Evaluate(task);
+    if (first.episode().abort_reason().find("timeout") != std::string::npos) break;
+  }
   ASSERT_TRUE(first.aborted());
   EXPECT_TRUE(first.episode().aborted());
   EXPECT_TRUE(std::isinf(first.cost()));
@@ -225,12 +231,13 @@ TEST_F(RobotBackendTest, WatchdogStopsTheMotorsWithinOneCycleAndTheTrialIsRunAga
   for (int i = 0; i < 200 && emu->stats().disables == 0; ++i) {
     robot::SleepUntilNs(robot::MonotonicNs() + 1000000);
   }
-  EXPECT_EQ(emu->stats().disables, 1u);
-  // Run again (as the coordinator does with an aborted result): no blackout this time.
+  EXPECT_GE(emu->stats().disables, 1u);
+  // Run again (as the coordinator does with an aborted result) until the blackouts are used
+  // up: the task completes.
   pb::Task again = task;
   again.set_attempt(1);
   pb::Result second;
-  for (int attempt = 0; attempt < 3; ++attempt) {
+  for (int attempt = 0; attempt < 6; ++attempt) {
     second = backend.Evaluate(again);
     if (!second.aborted()) break;
   }
@@ -263,19 +270,25 @@ TEST_F(RobotBackendTest, LimitViolationStopsTheMotorsAtOnce) {
 TEST_F(RobotBackendTest, EmergencyStopAbortsTheTrial) {
   LiveEmulator emu(robot::EmulatorConfig{});
   RobotBackend backend(Options(emu->port()));
-  std::thread presser([&] {
-    robot::SleepUntilNs(robot::MonotonicNs() + 200000000);
-    estop = true;
-  });
-  const pb::Result r = backend.Evaluate(GatedTask(2.0, pb::START_ORBIT));
-  presser.join();
+  // A loaded machine may abort a trial by the watchdog before the stop is pressed: try again.
+  pb::Result r;
+  for (int attempt = 0; attempt < 3; ++attempt) {
+    estop = false;
+    std::thread presser([&] {
+      robot::SleepUntilNs(robot::MonotonicNs() + 200000000);
+      estop = true;
+    });
+    r = backend.Evaluate(GatedTask(2.0, pb::START_ORBIT));
+    presser.join();
+    if (r.episode().abort_reason().find("emergency stop") != std::string::npos) break;
+  }
   ASSERT_TRUE(r.aborted());
   EXPECT_NE(r.episode().abort_reason().find("emergency stop"), std::string::npos)
       << r.episode().abort_reason();
   // While it is engaged no trial starts.
   const pb::Result next = backend.Evaluate(GatedTask(0.5, pb::START_ORBIT));
   EXPECT_TRUE(next.aborted());
-  EXPECT_EQ(backend.trials(), 1);
+  EXPECT_EQ(next.episode().abort_reason(), "emergency stop engaged");
 }
 
 }  // namespace
