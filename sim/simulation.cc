@@ -110,6 +110,9 @@ struct Simulation::World {
   std::array<dGeomID, kNumGeoms> geoms{};
   std::array<Body, kNumGeoms> geom_body{};
   std::array<int, kNumGeoms> geom_foot{};  // leg index for feet, -1 otherwise
+  // Farthest point of each geom from its body's origin (COM), m: a geom whose body is higher
+  // than this above the ground cannot touch it, and is not collided.
+  std::array<double, kNumGeoms> geom_reach{};
   SoftContact soft;
 
   // Ground contacts of the current pose (found after every step and at Reset).
@@ -241,6 +244,28 @@ Simulation::Simulation(const ModelParams& params, const SimOptions& options)
     w.geom_foot[foot_geom] = leg;
   }
 
+  for (int g = 0; g < kNumGeoms; ++g) {
+    const dReal* off = dGeomGetOffsetPosition(w.geoms[g]);
+    double extent = 0.0;
+    switch (dGeomGetClass(w.geoms[g])) {
+      case dBoxClass: {
+        dVector3 sides;
+        dGeomBoxGetLengths(w.geoms[g], sides);
+        extent = 0.5 * std::sqrt(sides[0] * sides[0] + sides[1] * sides[1] + sides[2] * sides[2]);
+        break;
+      }
+      case dCapsuleClass: {
+        dReal radius = 0.0, length = 0.0;
+        dGeomCapsuleGetParams(w.geoms[g], &radius, &length);
+        extent = radius + 0.5 * length;
+        break;
+      }
+      default:
+        extent = dGeomSphereGetRadius(w.geoms[g]);
+    }
+    w.geom_reach[g] = std::sqrt(off[0] * off[0] + off[1] * off[1] + off[2] * off[2]) + extent;
+  }
+
   // A valid state from the start: standing straight with the feet on the ground.
   Configuration stand;
   stand.y = HipHeightForFootOnGround(p, stand, 0);
@@ -364,11 +389,11 @@ StepReport Simulation::Step(const ActuatorArray& u) {
 
   // Keep every body in the plane: z position and velocity, roll and yaw.
   for (dBodyID b : w.bodies) {
-    if (!options_.legacy_constraints) {
+    if (!options_.legacy_constraints) {  // (a no-op skipped: the values are already planar)
       const dReal* pos = dBodyGetPosition(b);
-      dBodySetPosition(b, pos[0], pos[1], 0.0);
+      if (pos[2] != 0.0) dBodySetPosition(b, pos[0], pos[1], 0.0);
       const dReal* vel = dBodyGetLinearVel(b);
-      dBodySetLinearVel(b, vel[0], vel[1], 0.0);
+      if (vel[2] != 0.0) dBodySetLinearVel(b, vel[0], vel[1], 0.0);
     }
     const dReal* q = dBodyGetQuaternion(b);
     const double norm = std::hypot(q[0], q[3]);
@@ -377,7 +402,7 @@ StepReport Simulation::Step(const ActuatorArray& u) {
       dBodySetQuaternion(b, planar);
     }
     const dReal* omega = dBodyGetAngularVel(b);
-    dBodySetAngularVel(b, 0.0, 0.0, omega[2]);
+    if (omega[0] != 0.0 || omega[1] != 0.0) dBodySetAngularVel(b, 0.0, 0.0, omega[2]);
   }
 
   sensors_.time += h;
@@ -484,6 +509,8 @@ void Simulation::UpdateSensors() {
   }
   if (!p.ground_contact) return;
   for (int g = 0; g < kNumGeoms; ++g) {
+    // Out of reach of the ground: dCollide would find nothing.
+    if (dBodyGetPosition(dGeomGetBody(w.geoms[g]))[1] - w.geom_reach[g] > 1e-6) continue;
     dContactGeom* out = &w.contacts[w.num_contacts];
     const int n = dCollide(w.geoms[g], w.ground, kMaxContactsPerGeom, out, sizeof(dContactGeom));
     for (int k = 0; k < n; ++k) {
