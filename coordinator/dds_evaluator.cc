@@ -142,12 +142,12 @@ std::string DdsEvaluator::Summary() const {
   std::ostringstream s;
   s << "live workers " << live_workers();
   const std::pair<const char*, uint64_t> counts[] = {
-      {"results", stats_.results},     {"malformed", stats_.malformed},
-      {"unknown", stats_.unknown},     {"duplicates", stats_.duplicates},
-      {"foreign", stats_.foreign},     {"reassigned", stats_.reassigned},
-      {"missed", stats_.missed},       {"workers lost", stats_.workers_lost},
-      {"forgotten", stats_.forgotten}, {"refused", stats_.refused},
-      {"impostors", stats_.impostors}};
+      {"results", stats_.results},           {"malformed", stats_.malformed},
+      {"unknown", stats_.unknown},           {"duplicates", stats_.duplicates},
+      {"foreign", stats_.foreign},           {"reassigned", stats_.reassigned},
+      {"aborted", stats_.aborted},           {"missed", stats_.missed},
+      {"workers lost", stats_.workers_lost}, {"forgotten", stats_.forgotten},
+      {"refused", stats_.refused},           {"impostors", stats_.impostors}};
   for (const auto& [name, n] : counts) s << ", " << name << " " << n;
   return s.str();
 }
@@ -393,6 +393,15 @@ void DdsEvaluator::HandleResults(Batch* batch) {
     if (batch->results[a.index].has_value()) {
       ++stats_.duplicates;
       spdlog::info("dds: duplicate result of task {} from {} dropped", r.task_id, r.worker_id);
+      continue;
+    }
+    if (r.body.aborted()) {
+      // A robot trial that was aborted has no cost: assign the task again (up to
+      // max_attempts, after which the job stops as for an unanswered task).
+      ++stats_.aborted;
+      spdlog::warn("dds: task {} aborted on {} ({}), assigning it again", r.task_id, r.worker_id,
+                   r.body.episode().abort_reason());
+      Requeue(&a, batch);
       continue;
     }
     pb::Result result = std::move(r.body);

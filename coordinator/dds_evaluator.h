@@ -59,6 +59,7 @@ struct DdsEvaluatorStats {
   uint64_t refused = 0;       // statuses of new worker ids dropped because the table was full
   uint64_t missed = 0;        // deadlines missed
   uint64_t impostors = 0;     // samples under a worker id from a participant not bound to it
+  uint64_t aborted = 0;       // results of aborted robot trials (assigned again, never scored)
 };
 
 // Evaluator over DDS: farms tasks out to ramone-worker processes of the same job

@@ -38,6 +38,8 @@ add_test(NAME integration.fuzz_config_test
                  ${PROJECT_SOURCE_DIR})
 set_tests_properties(integration.fuzz_config_test PROPERTIES
   ENVIRONMENT "CYCLONEDDS_URI=${RAMONE_TEST_DDS_URI}" TIMEOUT 600)
+# The robot worker and the emulator (loopback UDP; DDS domain 65).
+ramone_integration_test(robot_cli_test 65)
 
 # The report of a tiny real sweep: figures, gaits, report.html, rendered in headless Chromium.
 add_test(NAME integration.report_test
