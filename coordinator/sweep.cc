@@ -52,7 +52,10 @@ std::string JsonString(const std::string& s) {
 
 constexpr const char* kConfig = "config.textproto";
 
-// checkpoint.pb: the two integrity fields (30 and 31, fixed64) first, then the body.
+// checkpoint.pb: two integrity fields first, then the body (a serialised SweepCheckpoint). They
+// are SweepCheckpoint fields 30 and 31 on the wire (fixed64: the body's length and FNV-1a 64
+// hash), so the whole file still parses as a SweepCheckpoint; the numbers are kept free in
+// proto/ramone.proto for them.
 constexpr std::size_t kIntegrityBytes = 20;
 constexpr unsigned char kTagBodyBytes[2] = {0xf1, 0x01};  // field 30, wire type 1 (fixed64)
 constexpr unsigned char kTagBodyHash[2] = {0xf9, 0x01};   // field 31, wire type 1
@@ -80,11 +83,8 @@ std::uint64_t GetFixed64(const std::string& in, std::size_t at) {
 }  // namespace
 
 std::string CheckpointBytes(const pb::SweepCheckpoint& state) {
-  pb::SweepCheckpoint body = state;
-  body.clear_body_bytes();
-  body.clear_body_fnv1a();
   std::string b;
-  if (!body.SerializeToString(&b)) throw std::runtime_error("cannot serialise the checkpoint");
+  if (!state.SerializeToString(&b)) throw std::runtime_error("cannot serialise the checkpoint");
   std::string out(reinterpret_cast<const char*>(kTagBodyBytes), 2);
   PutFixed64(&out, b.size());
   out.append(reinterpret_cast<const char*>(kTagBodyHash), 2);
@@ -115,8 +115,6 @@ std::string DecodeCheckpoint(const std::string& file, pb::SweepCheckpoint* out) 
   }
   if (Fnv1a(body) != hash) return "checksum mismatch (damaged)";
   if (!out->ParseFromString(body)) return "does not parse as a SweepCheckpoint";
-  out->clear_body_bytes();
-  out->clear_body_fnv1a();
   return "";
 }
 
