@@ -11,7 +11,7 @@ namespace ramone::control {
 // The robot as the controller and the episode see it, in the style of ros2_control's
 // hardware interface (SystemInterface: on_init, on_activate, read, write, on_deactivate).
 // Three implementations: the ODE model (control/sim_robot.h), a mock for tests
-// (control/mock_robot.h) and the UDP link to a robot or its emulator (robot/udp_robot.h).
+// (control/mock_robot.h) and the UDP link to a robot or its emulator (worker/robot/udp_robot.h).
 // Whoever runs an episode cannot tell them apart.
 //
 // Life cycle: Init once (connect, check versions), then per trial Enable (motors on), a

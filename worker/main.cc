@@ -24,8 +24,8 @@
 
 #include "proto/dds_config.h"
 #include "proto/dds_participant.h"
-#include "robot/operator_console.h"
-#include "robot/udp_socket.h"
+#include "worker/robot/operator_console.h"
+#include "worker/robot/udp_socket.h"
 #include "worker/analytic_backend.h"
 #include "worker/robot_backend.h"
 #include "worker/sim_backend.h"

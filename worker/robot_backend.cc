@@ -13,7 +13,7 @@
 #include "control/episode.h"
 #include "control/hzd_controller.h"
 #include "control/standing_start.h"
-#include "robot/clock.h"
+#include "worker/robot/clock.h"
 
 namespace ramone::worker {
 namespace {

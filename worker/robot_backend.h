@@ -7,11 +7,11 @@
 
 #include "control/gait_library.h"
 #include "proto/ramone.pb.h"
-#include "robot/paced_robot.h"
-#include "robot/supervisor.h"
-#include "robot/trial_limiter.h"
-#include "robot/trial_trace.h"
-#include "robot/udp_robot.h"
+#include "worker/robot/paced_robot.h"
+#include "worker/robot/supervisor.h"
+#include "worker/robot/trial_limiter.h"
+#include "worker/robot/trial_trace.h"
+#include "worker/robot/udp_robot.h"
 #include "sim/model_params.h"
 #include "worker/backend.h"
 
@@ -35,9 +35,9 @@ struct RobotBackendOptions {
 
 // Scores OBJECTIVE_EPISODE tasks on the physical robot (or its emulator) over the UDP link:
 // the same controller, episode rules and cost as the simulation, at the robot's control period
-// (1 ms on RAMone), paced on absolute deadlines (robot/paced_robot.h) behind the safety
-// supervisor (robot/supervisor.h). Energy from the measured bus voltage and current, speed and
-// distance from the planarizer.
+// (1 ms on RAMone), paced on absolute deadlines (worker/robot/paced_robot.h) behind the safety
+// supervisor (worker/robot/supervisor.h). Energy from the measured bus voltage and current,
+// speed and distance from the planarizer.
 //
 // Per task, in order:
 //   1. the task is checked like the simulation backend's, and its sim-gate: task.sim_gate must

@@ -13,8 +13,8 @@
 #include "control/gait_library.h"
 #include "control/hzd_controller.h"
 #include "control/sim_robot.h"
-#include "robot/clock.h"
-#include "robot/emulator.h"
+#include "worker/robot/clock.h"
+#include "worker/robot/emulator.h"
 
 namespace ramone::worker {
 namespace {

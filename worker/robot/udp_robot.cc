@@ -1,4 +1,4 @@
-#include "robot/udp_robot.h"
+#include "worker/robot/udp_robot.h"
 
 #include <spdlog/spdlog.h>
 
@@ -6,7 +6,7 @@
 #include <memory>
 
 #include "control/drive_electrics.h"
-#include "robot/clock.h"
+#include "worker/robot/clock.h"
 #include "sim/kinematics.h"
 
 namespace ramone::robot {

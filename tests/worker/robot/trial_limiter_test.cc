@@ -1,4 +1,4 @@
-#include "robot/trial_limiter.h"
+#include "worker/robot/trial_limiter.h"
 
 #include <gtest/gtest.h>
 

@@ -1,11 +1,11 @@
-#include "robot/emulator.h"
+#include "worker/robot/emulator.h"
 
 #include <gtest/gtest.h>
 
 #include <stdexcept>
 
 #include "control/drive_electrics.h"
-#include "robot/clock.h"
+#include "worker/robot/clock.h"
 #include "sim/standing.h"
 
 namespace ramone::robot {

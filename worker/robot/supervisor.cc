@@ -1,10 +1,10 @@
-#include "robot/supervisor.h"
+#include "worker/robot/supervisor.h"
 
 #include <spdlog/spdlog.h>
 
 #include <cmath>
 
-#include "robot/clock.h"
+#include "worker/robot/clock.h"
 
 namespace ramone::robot {
 

@@ -1,4 +1,4 @@
-#include "robot/operator_console.h"
+#include "worker/robot/operator_console.h"
 
 namespace ramone::robot {
 

@@ -1,11 +1,11 @@
-#include "robot/paced_robot.h"
+#include "worker/robot/paced_robot.h"
 
 #include <gtest/gtest.h>
 
 #include <cstdio>
 
 #include "control/mock_robot.h"
-#include "robot/clock.h"
+#include "worker/robot/clock.h"
 
 namespace ramone::robot {
 namespace {

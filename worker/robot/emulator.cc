@@ -1,4 +1,4 @@
-#include "robot/emulator.h"
+#include "worker/robot/emulator.h"
 
 #include <spdlog/spdlog.h>
 
@@ -7,7 +7,7 @@
 #include <string>
 
 #include "control/drive_electrics.h"
-#include "robot/clock.h"
+#include "worker/robot/clock.h"
 #include "sim/standing.h"
 
 namespace ramone::robot {

@@ -1,4 +1,4 @@
-# robot/: the UDP link to the robot (docs/robot-protocol.md), its emulator, pacing and safety.
+# worker/robot/: the UDP link to the robot (docs/robot-protocol.md), its emulator, pacing and safety.
 add_library(ramone_robot STATIC
   clock.cc
   emulator.cc

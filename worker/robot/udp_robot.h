@@ -4,8 +4,8 @@
 #include <cstdint>
 
 #include "control/robot_interface.h"
-#include "robot/protocol.h"
-#include "robot/udp_socket.h"
+#include "worker/robot/protocol.h"
+#include "worker/robot/udp_socket.h"
 #include "sim/model_params.h"
 
 namespace ramone::robot {

@@ -1,4 +1,4 @@
-#include "robot/trial_trace.h"
+#include "worker/robot/trial_trace.h"
 
 #include <gtest/gtest.h>
 

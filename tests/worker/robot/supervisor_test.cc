@@ -1,4 +1,4 @@
-#include "robot/supervisor.h"
+#include "worker/robot/supervisor.h"
 
 #include <gtest/gtest.h>
 

@@ -1,4 +1,4 @@
-#include "robot/udp_socket.h"
+#include "worker/robot/udp_socket.h"
 
 #include <arpa/inet.h>
 #include <fcntl.h>

@@ -1,4 +1,4 @@
-#include "robot/clock.h"
+#include "worker/robot/clock.h"
 
 #include <pthread.h>
 #include <sched.h>

@@ -1,4 +1,4 @@
-#include "robot/protocol.h"
+#include "worker/robot/protocol.h"
 
 #include <cmath>
 #include <cstring>

@@ -1,9 +1,9 @@
-#include "robot/paced_robot.h"
+#include "worker/robot/paced_robot.h"
 
 #include <algorithm>
 #include <cmath>
 
-#include "robot/clock.h"
+#include "worker/robot/clock.h"
 
 namespace ramone::robot {
 

@@ -9,8 +9,8 @@
 #include <string>
 
 #include "control/sim_robot.h"
-#include "robot/protocol.h"
-#include "robot/udp_socket.h"
+#include "worker/robot/protocol.h"
+#include "worker/robot/udp_socket.h"
 #include "sim/model_params.h"
 #include "sim/simulation.h"
 

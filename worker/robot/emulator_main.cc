@@ -19,7 +19,7 @@
 #include <exception>
 #include <string>
 
-#include "robot/emulator.h"
+#include "worker/robot/emulator.h"
 #include "sim/model_params.h"
 
 namespace {

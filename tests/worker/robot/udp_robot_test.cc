@@ -1,4 +1,4 @@
-#include "robot/udp_robot.h"
+#include "worker/robot/udp_robot.h"
 
 #include <gtest/gtest.h>
 
@@ -9,8 +9,8 @@
 #include <thread>
 
 #include "control/drive_electrics.h"
-#include "robot/clock.h"
-#include "robot/emulator.h"
+#include "worker/robot/clock.h"
+#include "worker/robot/emulator.h"
 #include "sim/kinematics.h"
 #include "sim/standing.h"
 

@@ -4,7 +4,7 @@
 #include <vector>
 
 #include "control/robot_interface.h"
-#include "robot/supervisor.h"
+#include "worker/robot/supervisor.h"
 #include "sim/model_params.h"
 
 namespace ramone::robot {
