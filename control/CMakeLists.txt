@@ -2,6 +2,7 @@
 add_library(ramone_control STATIC
   bezier.cc
   cost.cc
+  disturbance.cc
   episode.cc
   gait_design.cc
   gait_library.cc

@@ -10,16 +10,68 @@ bool Finite(const sim::Sensors& s) {
   return std::isfinite(s.q.x) && std::isfinite(s.q.y) && std::isfinite(s.q.pitch);
 }
 
+// Swing-foot scuffs, at most one per step (see episode.h). Fed once per control step with the
+// true contact of the swing foot, the controller's phase and whether it just took a touchdown.
+class ScuffCounter {
+ public:
+  explicit ScuffCounter(double touchdown_phase) : touchdown_phase_(touchdown_phase) {}
+
+  void Update(bool touchdown, bool swing_touching, double phase, double h) {
+    if (touchdown) {
+      // The step ended: a swing foot that never lifted off was dragged through it.
+      if (scuffed_ || !lifted_) ++scuffs_;
+      lifted_ = scuffed_ = open_ = false;
+      off_time_ = 0.0;
+      return;
+    }
+    if (!swing_touching) {
+      off_time_ += h;
+      if (off_time_ >= kLiftOffTime) lifted_ = true;
+      if (open_) scuffed_ = true;  // touched at s >= touchdown phase and left: not a touchdown
+      open_ = false;
+      return;
+    }
+    off_time_ = 0.0;
+    if (!lifted_ || scuffed_ || open_) return;
+    if (phase < touchdown_phase_) {
+      scuffed_ = true;  // too early in the step to be its touchdown
+    } else {
+      open_ = true;  // the touchdown, unless the foot leaves the ground again first
+    }
+  }
+
+  // Scuffs so far, the unfinished step's included.
+  int scuffs() const { return scuffs_ + (scuffed_ ? 1 : 0); }
+
+ private:
+  static constexpr double kLiftOffTime = 0.01;  // s off the ground before the foot counts lifted
+  double touchdown_phase_;
+  bool lifted_ = false, scuffed_ = false, open_ = false;
+  double off_time_ = 0.0;
+  int scuffs_ = 0;
+};
+
 }  // namespace
 
 pb::EpisodeResult RunEpisode(sim::Simulation* sim, const Gait& gait, const Gains& gains,
                              double desired_speed, const EpisodeParams& params,
                              const EpisodeHooks& hooks) {
+  return RunEpisode(sim, gait, gains, desired_speed, params, Disturbance{}, hooks);
+}
+
+pb::EpisodeResult RunEpisode(sim::Simulation* sim, const Gait& gait, const Gains& gains,
+                             double desired_speed, const EpisodeParams& params,
+                             const Disturbance& disturbance, const EpisodeHooks& hooks) {
   const auto wall_start = std::chrono::steady_clock::now();
   const sim::ModelParams& model = sim->params();
-  sim->Reset(InitialRobotState(model, gait, 0));
+  sim->Reset(PerturbInitialState(InitialRobotState(model, gait, 0), disturbance));
   HzdController controller(model, gait, gains, desired_speed);
-  controller.Reset(sim->sensors(), 0);
+  SensorLayer sensors(model, disturbance);
+  controller.Reset(sensors.Read(sim->sensors()), 0);
+  const double touchdown_phase = ControllerParams{}.touchdown_phase;
+  const bool pushes = disturbance.pushes();
+  const double push_end = disturbance.push_time + disturbance.push_duration;
+  ScuffCounter scuffs(touchdown_phase);
 
   EpisodeLog log;
   log.Start(0.0, sim->sensors().q.x, 0);
@@ -29,10 +81,18 @@ pb::EpisodeResult RunEpisode(sim::Simulation* sim, const Gait& gait, const Gains
   sim::StepReport report;
   for (long n = 0; n < steps; ++n) {
     const sim::Sensors& before = sim->sensors();
-    if (controller.Update(before, &u)) {
+    const bool touchdown = controller.Update(sensors.Read(before), &u);
+    if (touchdown) {
       log.Touchdown(static_cast<double>(n) * model.time_step, before.q.x, controller.stance_leg());
       if (hooks.on_touchdown)
         hooks.on_touchdown(hooks.user, *sim, log.steps(), controller.stance_leg());
+    }
+    scuffs.Update(touchdown, before.contact[1 - controller.stance_leg()].touching,
+                  controller.phase(), model.time_step);
+    if (pushes) {
+      const double t = static_cast<double>(n) * model.time_step;
+      sim->SetExternalForce(t >= disturbance.push_time && t < push_end ? disturbance.push_force
+                                                                       : 0.0);
     }
     if (hooks.override_commands) {
       hooks.override_commands(hooks.user, before, controller.stance_leg(), &u);
@@ -66,6 +126,7 @@ pb::EpisodeResult RunEpisode(sim::Simulation* sim, const Gait& gait, const Gains
   log.End(last_time, last_x, last_energy);
 
   pb::EpisodeResult result = Score(log, params, desired_speed, model.total_mass(), model.gravity);
+  result.set_scuffs(scuffs.scuffs());
   result.set_wall_time(
       std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count());
   return result;

@@ -112,9 +112,10 @@ int main(int argc, char** argv) {
     std::printf(
         "{\"cost\": %.17g, \"fell\": %s, \"fall_time\": %.17g, \"walking\": %s, \"cot\": %.17g, "
         "\"mean_speed\": %.17g, \"speed_error\": %.17g, \"steps\": %d, \"sim_time\": %.17g, "
-        "\"wall_time\": %.6f}\n",
+        "\"scuffs\": %d, \"wall_time\": %.6f}\n",
         r.cost(), r.fell() ? "true" : "false", r.fall_time(), r.walking() ? "true" : "false",
-        r.cot(), r.mean_speed(), r.speed_error(), r.steps(), r.sim_time(), r.wall_time());
+        r.cot(), r.mean_speed(), r.speed_error(), r.steps(), r.sim_time(), r.scuffs(),
+        r.wall_time());
     if (r.fell()) spdlog::info("fell at {:.3f} s: {}", r.fall_time(), r.fall_reason());
   } catch (const std::exception& e) {
     spdlog::error("{}", e.what());

@@ -43,13 +43,16 @@ CmaesParams CmaesParams::Make(int dim, int lambda, int mu, bool active) {
   p.lambda = lambda > 0 ? lambda : 4 + static_cast<int>(std::floor(3.0 * std::log(n)));
   if (p.lambda < 2) throw std::invalid_argument("cmaes.lambda must be >= 2");
   p.mu = mu > 0 ? mu : p.lambda / 2;
-  if (p.mu > p.lambda) throw std::invalid_argument("cmaes.mu must be in [1, lambda]");
+  if (p.mu < 1 || p.mu > p.lambda) throw std::invalid_argument("cmaes.mu must be in [1, lambda]");
   p.active = active;
 
-  // Raw weights w'_i = ln((lambda + 1) / 2) - ln i.
+  // Raw weights w'_i = ln(pivot) - ln i, i = 1..lambda: the tutorial's pivot (lambda + 1) / 2 for
+  // the default mu = floor(lambda / 2), else mu + 1/2, so that exactly w'_1..w'_mu are positive
+  // and w'_(mu+1)..w'_lambda are <= 0 for any mu in [1, lambda].
+  const double pivot = p.mu == p.lambda / 2 ? (p.lambda + 1) / 2.0 : p.mu + 0.5;
   Eigen::VectorXd raw(p.lambda);
-  for (int i = 0; i < p.lambda; ++i) raw[i] = std::log((p.lambda + 1) / 2.0) - std::log(i + 1.0);
-  const auto pos = raw.head(p.mu);
+  for (int i = 0; i < p.lambda; ++i) raw[i] = std::log(pivot) - std::log(i + 1.0);
+  const Eigen::VectorXd pos = raw.head(p.mu);
   p.mu_eff = pos.sum() * pos.sum() / pos.squaredNorm();
 
   p.c_sigma = (p.mu_eff + 2.0) / (n + p.mu_eff + 5.0);
@@ -62,18 +65,25 @@ CmaesParams CmaesParams::Make(int dim, int lambda, int mu, bool active) {
 
   p.weights = Eigen::VectorXd::Zero(p.lambda);
   p.weights.head(p.mu) = pos / pos.sum();
-  const int n_neg = p.lambda - p.mu;
-  if (active && n_neg > 0) {
-    // Negative weights scaled so that they respect the tutorial's three bounds.
-    const auto neg = raw.tail(n_neg);
-    const double neg_sum = -neg.sum();
-    if (neg_sum > 0) {
-      const double mu_eff_neg = neg.sum() * neg.sum() / neg.squaredNorm();
-      const double alpha_mu = 1.0 + p.c_1 / p.c_mu;
-      const double alpha_mueff = 1.0 + 2.0 * mu_eff_neg / (p.mu_eff + 2.0);
-      const double alpha_posdef = (1.0 - p.c_1 - p.c_mu) / (n * p.c_mu);
-      const double scale = std::min({alpha_mu, alpha_mueff, alpha_posdef});
-      for (int i = p.mu; i < p.lambda; ++i) p.weights[i] = scale * raw[i] / neg_sum;
+  // Negative weights (active CMA): the raw weights below zero, scaled so that they respect the
+  // tutorial's three bounds (eq. 53). A zero raw weight (odd lambda, default mu) stays zero.
+  // With c_mu = 0 (mu_eff = 1) the first and third bound are infinite and the second decides.
+  double neg_sum = 0.0, neg_sq = 0.0;
+  for (int i = p.mu; i < p.lambda; ++i) {
+    if (raw[i] < 0) {
+      neg_sum += raw[i];
+      neg_sq += raw[i] * raw[i];
+    }
+  }
+  if (active && neg_sum < 0) {
+    const double mu_eff_neg = neg_sum * neg_sum / neg_sq;
+    const double inf = std::numeric_limits<double>::infinity();
+    const double alpha_mu = p.c_mu > 0 ? 1.0 + p.c_1 / p.c_mu : inf;
+    const double alpha_mueff = 1.0 + 2.0 * mu_eff_neg / (p.mu_eff + 2.0);
+    const double alpha_posdef = p.c_mu > 0 ? (1.0 - p.c_1 - p.c_mu) / (n * p.c_mu) : inf;
+    const double scale = std::min({alpha_mu, alpha_mueff, alpha_posdef});
+    for (int i = p.mu; i < p.lambda; ++i) {
+      if (raw[i] < 0) p.weights[i] = scale * raw[i] / -neg_sum;
     }
   }
   return p;

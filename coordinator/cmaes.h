@@ -11,8 +11,9 @@ namespace ramone::coordinator {
 
 // Strategy parameters of CMA-ES, from Hansen's tutorial ("The CMA Evolution
 // Strategy: A Tutorial", arXiv:1604.00772, Table 1), for dimension n:
-//   lambda = 4 + floor(3 ln n), mu = floor(lambda / 2)
-//   w'_i = ln((lambda + 1) / 2) - ln i,  i = 1..lambda
+//   lambda = 4 + floor(3 ln n), mu = floor(lambda / 2) unless given, any mu in [1, lambda]
+//   w'_i = ln(pivot) - ln i,  i = 1..lambda, pivot = (lambda + 1) / 2 for mu = floor(lambda / 2)
+//          (the tutorial's eq. 49), else mu + 1/2 (so exactly w'_1..w'_mu are > 0)
 //   mu_eff = (sum_{i<=mu} w'_i)^2 / sum_{i<=mu} w'_i^2
 //   c_sigma = (mu_eff + 2) / (n + mu_eff + 5)
 //   d_sigma = 1 + 2 max(0, sqrt((mu_eff - 1) / (n + 1)) - 1) + c_sigma
@@ -21,9 +22,10 @@ namespace ramone::coordinator {
 //   c_mu = min(1 - c_1, 2 (mu_eff - 2 + 1/mu_eff) / ((n + 2)^2 + mu_eff))
 //   E|N(0, I)| ~ sqrt(n) (1 - 1/(4n) + 1/(21 n^2))
 // Positive weights w_1..w_mu = w'_i / sum_{j<=mu} w'_j (they sum to 1). With
-// active = true the last lambda - mu weights are negative, scaled as the tutorial's
+// active = true the weights of the w'_i < 0 (i > mu) are negative, scaled as the tutorial's
 // eq. (53): w_i = min(1 + c_1/c_mu, 1 + 2 mu_eff^- / (mu_eff + 2),
-// (1 - c_1 - c_mu) / (n c_mu)) w'_i / sum_{j>mu} |w'_j|; otherwise they are 0.
+// (1 - c_1 - c_mu) / (n c_mu)) w'_i / sum_{w'_j<0} |w'_j| (a bound with c_mu = 0 is +inf);
+// otherwise they are 0. mu = lambda has no negative weights.
 struct CmaesParams {
   int dim = 0;
   int lambda = 0;

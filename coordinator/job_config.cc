@@ -5,6 +5,7 @@
 #include <cmath>
 #include <set>
 
+#include "coordinator/scenario.h"
 #include "proto/textproto.h"
 #include "spdlog/fmt/fmt.h"
 
@@ -124,7 +125,7 @@ pb::JobConfig ResolveJobConfig(const pb::JobConfig& config, const JobDefaults& d
         "search.initial, search.lower and search.upper are required for analytic objectives");
   }
   if (s->transform() == pb::TRANSFORM_UNSPECIFIED) s->set_transform(pb::TRANSFORM_LOG);
-  if (!s->has_bound_penalty()) s->set_bound_penalty(1e4);
+  if (s->bound_handling() == pb::BOUND_HANDLING_UNSPECIFIED) s->set_bound_handling(pb::BOUND_REFLECT);
   try {
     SearchSpace check(*s);
   } catch (const std::invalid_argument& e) {
@@ -138,6 +139,8 @@ pb::JobConfig ResolveJobConfig(const pb::JobConfig& config, const JobDefaults& d
 
   // Strategy and stop settings of the job, then of every override, written out resolved.
   const int n = s->initial_size();
+  // Active CMA (the tutorial's default) for episode jobs unless the config says otherwise.
+  if (episode && !r.cmaes().has_active()) r.mutable_cmaes()->set_active(true);
   StageSettings job = Settings(r.cmaes(), r.stop(), n, "");
   r.mutable_cmaes()->set_sigma0(job.sigma0);
   r.mutable_cmaes()->set_lambda(job.params.lambda);
@@ -157,6 +160,10 @@ pb::JobConfig ResolveJobConfig(const pb::JobConfig& config, const JobDefaults& d
     *r.mutable_episode() = e;
   }
   if (!r.has_evaluate_initial()) r.set_evaluate_initial(true);
+  if (r.has_robustness()) {
+    if (!episode) throw ConfigError("robustness: only the episode objective has scenarios");
+    *r.mutable_robustness() = ResolveRobustness(r.robustness());
+  }
   return r;
 }
 

@@ -12,6 +12,7 @@
 
 #include "coordinator/cmaes.h"
 #include "coordinator/job_config.h"
+#include "coordinator/scenario.h"
 #include "coordinator/search_space.h"
 #include "coordinator/stop_criteria.h"
 
@@ -72,28 +73,32 @@ Eigen::VectorXd ToEigen(const google::protobuf::RepeatedField<double>& r) {
 }
 
 std::string CsvHeader(const pb::JobConfig& c) {
-  std::string h = "speed,kind,generation,index,task_id";
+  std::string h = "speed,kind,generation,index,scenario,task_id";
   if (c.objective() == pb::OBJECTIVE_EPISODE) {
     h += ",k_fc,k_fp,k_hip,k_knee";
   } else {
     for (int i = 0; i < c.search().initial_size(); ++i) h += fmt::format(",x{}", i);
   }
-  return h + ",cost,told_cost,cot,mean_speed,speed_error,fell,walking,steps,error\n";
+  return h + ",cost,told_cost,cot,mean_speed,speed_error,fell,walking,steps,scuffs,error\n";
 }
 
+// One evaluation; `scenario` is the task's scenario index (empty for a nominal episode).
 std::string CsvRow(double speed, const char* kind, std::int64_t generation, int index,
                    const pb::Task& task, const pb::Result& r, double told) {
-  std::string row =
-      fmt::format("{},{},{},{},{}", Num(speed), kind, generation, index, task.task_id());
+  const std::string scenario =
+      task.has_scenario() ? std::to_string(task.scenario().index()) : std::string();
+  std::string row = fmt::format("{},{},{},{},{},{}", Num(speed), kind, generation, index,
+                                scenario, task.task_id());
   for (double v : task.x()) row += fmt::format(",{}", Num(v));
   const pb::EpisodeResult& e = r.episode();
   const bool has_episode = r.has_episode();
   row += fmt::format(",{},{}", Num(r.cost()), Num(told));
   if (has_episode) {
-    row += fmt::format(",{},{},{},{},{},{}", Num(e.cot()), Num(e.mean_speed()),
-                       Num(e.speed_error()), e.fell() ? 1 : 0, e.walking() ? 1 : 0, e.steps());
+    row += fmt::format(",{},{},{},{},{},{},{}", Num(e.cot()), Num(e.mean_speed()),
+                       Num(e.speed_error()), e.fell() ? 1 : 0, e.walking() ? 1 : 0, e.steps(),
+                       e.scuffs());
   } else {
-    row += ",,,,,,";
+    row += ",,,,,,,";
   }
   std::string err = r.error();
   std::replace(err.begin(), err.end(), ',', ';');
@@ -127,10 +132,56 @@ std::string OutcomeJson(const pb::Result& r) {
   }
   return fmt::format(
       "{{\"cost\": {}, \"cot\": {}, \"mean_speed\": {}, \"speed_error\": {}, \"fell\": {}, "
-      "\"walking\": {}, \"steps\": {}, \"fall_reason\": {}}}",
+      "\"walking\": {}, \"steps\": {}, \"scuffs\": {}, \"fall_reason\": {}}}",
       JsonNum(r.cost()), JsonNum(e.cot()), JsonNum(e.mean_speed()), JsonNum(e.speed_error()),
-      e.fell() ? "true" : "false", e.walking() ? "true" : "false", e.steps(),
+      e.fell() ? "true" : "false", e.walking() ? "true" : "false", e.steps(), e.scuffs(),
       JsonString(e.fall_reason()));
+}
+
+pb::Result EpisodeAsResult(const pb::EpisodeResult& e) {
+  pb::Result r;
+  r.set_cost(e.cost());
+  *r.mutable_episode() = e;
+  return r;
+}
+
+std::string SummaryJson(const pb::ScenarioSummary& s) {
+  const double n = std::max(1, s.scenarios());
+  return fmt::format(
+      "{{\"scenarios\": {}, \"walking\": {}, \"walking_fraction\": {}, \"falls\": {}, "
+      "\"errors\": {}, \"cost_mean\": {}, \"cot_mean\": {}, \"cot_p90\": {}, "
+      "\"abs_speed_error_mean\": {}, \"abs_speed_error_p90\": {}, \"scuffs\": {}, "
+      "\"steps\": {}}}",
+      s.scenarios(), s.walking(), JsonNum(s.walking() / n), s.falls(), s.errors(),
+      JsonNum(s.cost_mean()), JsonNum(s.cot_mean()), JsonNum(s.cot_p90()),
+      JsonNum(s.abs_speed_error_mean()), JsonNum(s.abs_speed_error_p90()), s.scuffs(), s.steps());
+}
+
+// The robust part of a stage's entry in results.json.
+std::string RobustJson(const pb::StageResult& d) {
+  const pb::Validation& v = d.validation();
+  std::string sens = "[";
+  for (int i = 0; i < v.sensitivity_size(); ++i) {
+    const pb::SensitivityCase& c = v.sensitivity(i);
+    static const char* kNames[] = {"k_fc", "k_fp", "k_hip", "k_knee"};
+    sens += fmt::format("{}{{\"gain\": \"{}\", \"scale\": {}, \"walking\": {}, \"fell\": {}, "
+                        "\"fall_time\": {}, \"cot\": {}}}",
+                        i ? ", " : "", c.gain() >= 0 && c.gain() < 4 ? kNames[c.gain()] : "?",
+                        JsonNum(c.scale()), c.episode().walking() ? "true" : "false",
+                        c.episode().fell() ? "true" : "false", JsonNum(c.episode().fall_time()),
+                        JsonNum(c.episode().cot()));
+  }
+  sens += "]";
+  return fmt::format(
+      "{{\"best_generation\": {}, \"training\": {}, \"hand_training\": {}, "
+      "\"validation_scenarios\": {}, \"validation\": {}, \"hand_validation\": {}, "
+      "\"nominal_duration_s\": {}, \"nominal\": {}, \"hand_nominal\": {}, "
+      "\"sensitivity\": {}}}",
+      d.best_generation(), SummaryJson(d.best_training()),
+      d.has_initial_training() ? SummaryJson(d.initial_training()) : std::string("null"),
+      v.scenarios(), SummaryJson(v.best()), SummaryJson(v.hand()), JsonNum(v.duration_s()),
+      OutcomeJson(EpisodeAsResult(v.best_nominal())),
+      OutcomeJson(EpisodeAsResult(v.hand_nominal())), sens);
 }
 
 }  // namespace
@@ -166,7 +217,8 @@ pb::SweepCheckpoint Sweep::LoadCheckpoint(const fs::path& dir) {
   return c;
 }
 
-pb::Task Sweep::MakeTask(const std::vector<double>& x) {
+pb::Task Sweep::MakeTask(const std::vector<double>& x, const pb::Scenario* scenario,
+                         double duration_s) {
   pb::Task t;
   t.set_task_id(state_.next_task_id());
   state_.set_next_task_id(state_.next_task_id() + 1);
@@ -174,9 +226,35 @@ pb::Task Sweep::MakeTask(const std::vector<double>& x) {
   t.set_objective(state_.config().objective());
   for (double v : x) t.add_x(v);
   t.set_speed(state_.current().speed());
-  if (state_.config().objective() == pb::OBJECTIVE_EPISODE)
+  if (state_.config().objective() == pb::OBJECTIVE_EPISODE) {
     *t.mutable_episode() = state_.config().episode();
+    if (duration_s > 0) t.mutable_episode()->set_duration_s(duration_s);
+  }
+  if (scenario) *t.mutable_scenario() = *scenario;
   return t;
+}
+
+std::vector<pb::Scenario> Sweep::TrainingScenarios(std::int64_t generation) const {
+  const pb::JobConfig& c = state_.config();
+  return DrawScenarios(c.robustness(), c.seed(), state_.current().speed(), generation,
+                       c.robustness().scenarios(), ScenarioStream::kTraining);
+}
+
+pb::Result Sweep::Aggregate(const std::vector<pb::Result>& results, std::size_t first,
+                            std::size_t count, pb::ScenarioSummary* summary) const {
+  const std::vector<pb::Result> part(results.begin() + static_cast<std::ptrdiff_t>(first),
+                                     results.begin() + static_cast<std::ptrdiff_t>(first + count));
+  *summary = Summarize(part);
+  pb::Result r;
+  r.set_job_id(state_.config().job_id());
+  r.set_cost(summary->cost_mean());
+  for (const auto& p : part) {
+    if (!p.error().empty()) {
+      r.set_error(p.error());
+      break;
+    }
+  }
+  return r;
 }
 
 void Sweep::StartStage() {
@@ -207,16 +285,74 @@ void Sweep::StartStage() {
   // start is the stage's first best, so a stage never reports worse than where it began.
   const std::vector<double> x0(c.search().initial().begin(), c.search().initial().end());
   const std::vector<double> xs(cur->start().begin(), cur->start().end());
-  std::vector<pb::Task> tasks;
+  std::vector<std::vector<double>> points;
   std::vector<const char*> kinds;
   if (c.evaluate_initial()) {
-    tasks.push_back(MakeTask(x0));
+    points.push_back(x0);
     kinds.push_back("initial");
   }
   if (!c.evaluate_initial() || xs != x0) {
-    tasks.push_back(MakeTask(xs));
+    points.push_back(xs);
     kinds.push_back("start");
   }
+  if (c.has_robustness()) {
+    StartRobustStage(points, kinds);
+  } else {
+    StartNominalStage(points, kinds);
+  }
+  Cmaes es(s.params, space.ToSearch(ToEigen(cur->start())), s.sigma0, s.seed);
+  *state_.mutable_cmaes() = es.State();
+}
+
+void Sweep::StartRobustStage(const std::vector<std::vector<double>>& points,
+                             const std::vector<const char*>& kinds) {
+  // Each point over generation 0's training scenarios, the set the first candidates meet.
+  const pb::JobConfig& c = state_.config();
+  pb::StageResult* cur = state_.mutable_current();
+  const double speed = cur->speed();
+  const std::vector<pb::Scenario> scenarios = TrainingScenarios(0);
+  const std::size_t m = scenarios.size();
+  std::vector<pb::Task> tasks;
+  for (const auto& x : points) {
+    for (const auto& sc : scenarios) tasks.push_back(MakeTask(x, &sc));
+  }
+  const auto results = evaluator_->EvaluateBatch(tasks);
+  if (results.size() != tasks.size()) throw std::runtime_error("evaluator returned a short batch");
+  std::string rows;
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    pb::ScenarioSummary summary;
+    const pb::Result agg = Aggregate(results, i * m, m, &summary);
+    for (std::size_t j = 0; j < m; ++j) {
+      rows += CsvRow(speed, kinds[i], -1, static_cast<int>(i), tasks[i * m + j],
+                     results[i * m + j], agg.cost());
+    }
+    spdlog::info("speed {:.3g}: {} point mean cost {:.6g}, walking {}/{}", speed, kinds[i],
+                 agg.cost(), summary.walking(), summary.scenarios());
+    if (c.evaluate_initial() && i == 0) *cur->mutable_initial_training() = summary;
+    if (i + 1 == points.size()) {
+      *cur->mutable_best() = agg;
+      *cur->mutable_best_training() = summary;
+    }
+  }
+  AppendCsv(out_dir_ / kCsv, rows);
+  state_.set_csv_bytes(fs::file_size(out_dir_ / kCsv));
+  cur->mutable_best_x()->CopyFrom(cur->start());
+  cur->set_best_generation(-1);
+  cur->set_best_scenario_set(0);
+  if (!cur->best().error().empty() || std::isnan(cur->best().cost())) {
+    cur->mutable_best()->set_cost(std::numeric_limits<double>::infinity());
+  }
+}
+
+void Sweep::StartNominalStage(const std::vector<std::vector<double>>& points,
+                              const std::vector<const char*>& kinds) {
+  const pb::JobConfig& c = state_.config();
+  pb::StageResult* cur = state_.mutable_current();
+  struct {
+    double speed;
+  } s{cur->speed()};
+  std::vector<pb::Task> tasks;
+  for (const auto& x : points) tasks.push_back(MakeTask(x));
   const auto results = evaluator_->EvaluateBatch(tasks);
   if (results.size() != tasks.size()) throw std::runtime_error("evaluator returned a short batch");
   std::string rows;
@@ -238,8 +374,6 @@ void Sweep::StartStage() {
   if (!cur->best().error().empty() || std::isnan(cur->best().cost())) {
     cur->mutable_best()->set_cost(std::numeric_limits<double>::infinity());
   }
-  Cmaes es(s.params, space.ToSearch(ToEigen(cur->start())), s.sigma0, s.seed);
-  *state_.mutable_cmaes() = es.State();
 }
 
 bool Sweep::RunGeneration() {
@@ -249,12 +383,32 @@ bool Sweep::RunGeneration() {
   Cmaes es(state_.cmaes());
   const auto t0 = std::chrono::steady_clock::now();
 
-  // Ask, evaluate at the box projection, tell with the bound penalty.
+  // Ask, evaluate at the point mapped into the box, tell (with the bound penalty if any). Under
+  // robust evaluation each candidate is M tasks, one per scenario of this generation's set,
+  // and its result is their aggregate (the mean cost).
+  const bool robust = c.has_robustness();
+  const std::int64_t generation = es.generation();
   const std::vector<Candidate> candidates = es.Ask();
+  const std::vector<pb::Scenario> scenarios =
+      robust ? TrainingScenarios(generation) : std::vector<pb::Scenario>{};
+  const std::size_t m = robust ? scenarios.size() : 1;
   std::vector<pb::Task> tasks;
   for (const auto& cand : candidates) {
     const Eigen::VectorXd k = space.ToNatural(cand.x);
-    tasks.push_back(MakeTask(std::vector<double>(k.data(), k.data() + k.size())));
+    const std::vector<double> x(k.data(), k.data() + k.size());
+    if (robust) {
+      for (const auto& sc : scenarios) tasks.push_back(MakeTask(x, &sc));
+    } else {
+      tasks.push_back(MakeTask(x));
+    }
+  }
+  // The incumbent best again on this generation's set (unless it was measured on it), so
+  // that the stage's best is chosen on common scenarios, not on a lucky set.
+  const bool incumbent = robust && state_.current().best_scenario_set() != generation;
+  if (incumbent) {
+    const std::vector<double> x(state_.current().best_x().begin(),
+                                state_.current().best_x().end());
+    for (const auto& sc : scenarios) tasks.push_back(MakeTask(x, &sc));
   }
   const std::vector<pb::Result> results = evaluator_->EvaluateBatch(tasks);
   if (results.size() != tasks.size()) throw std::runtime_error("evaluator returned a short batch");
@@ -262,8 +416,39 @@ bool Sweep::RunGeneration() {
   pb::StageResult* cur = state_.mutable_current();
   std::string rows;
   std::vector<double> costs;
-  int falls = 0, errors = 0;
+  int falls = 0, errors = 0, walking = 0;
+  if (incumbent) {
+    const std::size_t first = candidates.size() * m;
+    pb::ScenarioSummary summary;
+    const pb::Result agg = Aggregate(results, first, m, &summary);
+    *cur->mutable_best() = agg;
+    *cur->mutable_best_training() = summary;
+    cur->set_best_scenario_set(generation);
+  }
   for (std::size_t i = 0; i < candidates.size(); ++i) {
+    if (robust) {
+      pb::ScenarioSummary summary;
+      const pb::Result agg = Aggregate(results, i * m, m, &summary);
+      falls += summary.falls();
+      walking += summary.walking();
+      errors += summary.errors();
+      const double cost = agg.cost();
+      const double told = cost + space.Penalty(candidates[i].x);
+      costs.push_back(cost);
+      for (std::size_t j = 0; j < m; ++j) {
+        rows += CsvRow(s.speed, "cma", candidates[i].generation, candidates[i].index,
+                       tasks[i * m + j], results[i * m + j], told);
+      }
+      if (BetterSummary(summary, cur->best_training())) {
+        *cur->mutable_best() = agg;
+        *cur->mutable_best_training() = summary;
+        cur->mutable_best_x()->CopyFrom(tasks[i * m].x());
+        cur->set_best_generation(generation);
+        cur->set_best_scenario_set(generation);
+      }
+      es.Tell(candidates[i].generation, candidates[i].index, told);
+      continue;
+    }
     const pb::Result& r = results[i];
     double cost = r.cost();
     if (!r.error().empty() || std::isnan(cost)) {
@@ -281,6 +466,13 @@ bool Sweep::RunGeneration() {
     }
     es.Tell(candidates[i].generation, candidates[i].index, told);
   }
+  if (incumbent) {
+    for (std::size_t j = 0; j < m; ++j) {
+      const std::size_t at = candidates.size() * m + j;
+      rows += CsvRow(s.speed, "incumbent", generation, 0, tasks[at], results[at],
+                     results[at].cost());
+    }
+  }
   AppendCsv(out_dir_ / kCsv, rows);
   state_.set_csv_bytes(fs::file_size(out_dir_ / kCsv));
   cur->set_evaluations(cur->evaluations() + static_cast<std::int64_t>(candidates.size()));
@@ -289,12 +481,16 @@ bool Sweep::RunGeneration() {
   const double seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   spdlog::info(
-      "speed {:.3g} gen {:4d}: best {:.6g} median {:.6g} (stage best {:.6g}) sigma {:.4g} "
-      "falls {}/{}{} | {:.1f} evals/s",
+      "speed {:.3g} gen {:4d}: best {:.6g} median {:.6g} (stage best {:.6g}{}) sigma {:.4g} "
+      "falls {}/{}{}{} | {:.1f} episodes/s",
       s.speed, es.generation() - 1, *std::min_element(costs.begin(), costs.end()), Median(costs),
-      cur->best().cost(), es.sigma(), falls, costs.size(),
+      cur->best().cost(),
+      robust ? fmt::format(", walking {}/{}", cur->best_training().walking(),
+                           cur->best_training().scenarios())
+             : std::string(),
+      es.sigma(), falls, candidates.size() * m, robust ? fmt::format(" walking {}", walking) : "",
       errors ? fmt::format(" errors {}", errors) : std::string(),
-      static_cast<double>(costs.size()) / std::max(seconds, 1e-9));
+      static_cast<double>(tasks.size()) / std::max(seconds, 1e-9));
   if (errors) spdlog::warn("speed {:.3g}: {} evaluations came back with an error", s.speed, errors);
 
   *state_.mutable_cmaes() = es.State();
@@ -307,6 +503,93 @@ bool Sweep::RunGeneration() {
   return true;
 }
 
+void Sweep::Validate() {
+  const pb::JobConfig& c = state_.config();
+  const pb::RobustnessConfig& rc = c.robustness();
+  pb::StageResult* cur = state_.mutable_current();
+  const double speed = cur->speed();
+  const std::vector<pb::Scenario> scenarios = DrawScenarios(
+      rc, c.seed(), speed, 0, rc.validation_scenarios(), ScenarioStream::kValidation);
+  const std::vector<double> best(cur->best_x().begin(), cur->best_x().end());
+  const std::vector<double> hand(c.search().initial().begin(), c.search().initial().end());
+  const double long_s = rc.validation_duration_s();
+
+  // One batch: best and hand on the held-out set, their nominal long and job-length episodes,
+  // then each gain of the best alone x (1 -+ step) in the nominal long episode.
+  struct Entry {
+    const char* kind;
+    int index;
+  };
+  std::vector<pb::Task> tasks;
+  std::vector<Entry> entries;
+  for (int who = 0; who < 2; ++who) {
+    for (const auto& sc : scenarios) {
+      tasks.push_back(MakeTask(who == 0 ? best : hand, &sc));
+      entries.push_back({"validation", who});
+    }
+  }
+  for (int who = 0; who < 2; ++who) {
+    tasks.push_back(MakeTask(who == 0 ? best : hand, nullptr, long_s));
+    entries.push_back({"nominal", who});
+  }
+  for (int who = 0; who < 2; ++who) {
+    tasks.push_back(MakeTask(who == 0 ? best : hand));
+    entries.push_back({"episode", who});
+  }
+  std::vector<std::pair<int, double>> cases;
+  if (rc.sensitivity()) {
+    for (int g = 0; g < static_cast<int>(best.size()); ++g) {
+      for (double scale : {1.0 - rc.sensitivity_step(), 1.0 + rc.sensitivity_step()}) {
+        std::vector<double> x = best;
+        x[g] *= scale;
+        tasks.push_back(MakeTask(x, nullptr, long_s));
+        entries.push_back({"sensitivity", static_cast<int>(cases.size())});
+        cases.emplace_back(g, scale);
+      }
+    }
+  }
+  spdlog::info("speed {:.3g}: validating the best and the hand-tuned gains ({} episodes)", speed,
+               tasks.size());
+  const std::vector<pb::Result> results = evaluator_->EvaluateBatch(tasks);
+  if (results.size() != tasks.size()) throw std::runtime_error("evaluator returned a short batch");
+  std::string rows;
+  for (std::size_t i = 0; i < tasks.size(); ++i) {
+    rows += CsvRow(speed, entries[i].kind, -1, entries[i].index, tasks[i], results[i],
+                   results[i].cost());
+  }
+  AppendCsv(out_dir_ / kCsv, rows);
+  state_.set_csv_bytes(fs::file_size(out_dir_ / kCsv));
+
+  const std::size_t v = scenarios.size();
+  pb::Validation* val = cur->mutable_validation();
+  val->Clear();
+  val->set_scenarios(static_cast<int>(v));
+  val->set_duration_s(long_s);
+  *val->mutable_best() = Summarize({results.begin(), results.begin() + static_cast<long>(v)});
+  *val->mutable_hand() =
+      Summarize({results.begin() + static_cast<long>(v), results.begin() + static_cast<long>(2 * v)});
+  std::size_t at = 2 * v;
+  *val->mutable_best_nominal() = results[at++].episode();
+  *val->mutable_hand_nominal() = results[at++].episode();
+  *val->mutable_best_episode() = results[at++].episode();
+  *val->mutable_hand_episode() = results[at++].episode();
+  int sens_walk = 0;
+  for (const auto& [g, scale] : cases) {
+    pb::SensitivityCase* sc = val->add_sensitivity();
+    sc->set_gain(g);
+    sc->set_scale(scale);
+    *sc->mutable_episode() = results[at++].episode();
+    sens_walk += sc->episode().walking() ? 1 : 0;
+  }
+  spdlog::info(
+      "speed {:.3g}: validation walking best {}/{} hand {}/{}; {:.0f} s nominal best {} hand {}; "
+      "+-{:.0f} % gains walking {}/{}",
+      speed, val->best().walking(), v, val->hand().walking(), v, long_s,
+      val->best_nominal().walking() ? "walks" : "does not walk",
+      val->hand_nominal().walking() ? "walks" : "does not walk", 100 * rc.sensitivity_step(),
+      sens_walk, cases.size());
+}
+
 pb::SweepCheckpoint Sweep::Run() {
   while (state_.stage() < state_.config().speeds_size()) {
     if (!state_.has_current() || state_.cmaes().dim() == 0) {
@@ -314,6 +597,7 @@ pb::SweepCheckpoint Sweep::Run() {
       WriteCheckpoint();
     }
     if (RunGeneration()) {
+      if (state_.config().has_robustness()) Validate();
       *state_.add_done() = state_.current();
       state_.clear_current();
       state_.clear_cmaes();
@@ -358,7 +642,11 @@ std::string ResultsJson(const pb::SweepCheckpoint& state) {
         gains += fmt::format("{}{}", j ? ", " : "", JsonNum(d.best_x(j)));
       gains += "]";
     }
-    const pb::Result& b = d.best();
+    // Robust stages: the figures of the nominal episode of the job's length (validation), the
+    // cost the mean over the best's training scenarios.
+    const bool robust = d.has_validation();
+    pb::Result b = d.best();
+    if (robust) *b.mutable_episode() = d.validation().best_episode();
     const pb::EpisodeResult& e = b.episode();
     const auto field = [&](double v) { return b.has_episode() ? JsonNum(v) : std::string("null"); };
     const auto flag = [&](bool v) {
@@ -367,11 +655,14 @@ std::string ResultsJson(const pb::SweepCheckpoint& state) {
     out += fmt::format(
         "{}\n  {{\"speed\": {}, \"gains\": {}, \"cost\": {}, \"cot\": {}, \"mean_speed\": {}, "
         "\"speed_error\": {}, \"fell\": {}, \"walking\": {}, \"evaluations\": {}, "
-        "\"generations\": {}, \"stop\": {}, \"stop_reason\": {}, \"hand_tuned\": {}}}",
+        "\"generations\": {}, \"stop\": {}, \"stop_reason\": {}, \"hand_tuned\": {}{}}}",
         i ? "," : "", JsonNum(d.speed()), gains, JsonNum(b.cost()), field(e.cot()),
         field(e.mean_speed()), field(e.speed_error()), flag(e.fell()), flag(e.walking()),
         d.evaluations(), d.generations(), JsonString(d.stop_name()), JsonString(d.stop_reason()),
-        d.has_initial() ? OutcomeJson(d.initial()) : std::string("null"));
+        robust ? OutcomeJson(EpisodeAsResult(d.validation().hand_episode()))
+        : d.has_initial() ? OutcomeJson(d.initial())
+                          : std::string("null"),
+        robust ? ", \"robust\": " + RobustJson(d) : std::string());
   }
   return out + "\n]}\n";
 }

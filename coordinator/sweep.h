@@ -3,6 +3,7 @@
 #include <cstdint>
 #include <filesystem>
 #include <string>
+#include <vector>
 
 #include "coordinator/evaluator.h"
 #include "proto/ramone.pb.h"
@@ -43,10 +44,25 @@ class Sweep {
 
  private:
   void StartStage();
+  void StartNominalStage(const std::vector<std::vector<double>>& points,
+                         const std::vector<const char*>& kinds);
+  void StartRobustStage(const std::vector<std::vector<double>>& points,
+                        const std::vector<const char*>& kinds);
   bool RunGeneration();  // true when the stage stopped
+  // Robust evaluation: the stage's best and the hand-tuned gains on the held-out scenarios and
+  // in the nominal episodes (StageResult.validation).
+  void Validate();
+  // The training scenarios of a generation of the running stage.
+  std::vector<pb::Scenario> TrainingScenarios(std::int64_t generation) const;
+  // The aggregate of results[first .. first + count): cost = the mean cost, the first error.
+  pb::Result Aggregate(const std::vector<pb::Result>& results, std::size_t first,
+                       std::size_t count, pb::ScenarioSummary* summary) const;
   void WriteCheckpoint();
   void WriteResults() const;
-  pb::Task MakeTask(const std::vector<double>& x);
+  // A task at the running stage's speed; with a scenario (robust evaluation), and with the
+  // episode's duration replaced when duration_s > 0.
+  pb::Task MakeTask(const std::vector<double>& x, const pb::Scenario* scenario = nullptr,
+                    double duration_s = 0);
 
   pb::SweepCheckpoint state_;
   std::filesystem::path out_dir_;

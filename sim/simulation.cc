@@ -234,6 +234,7 @@ Simulation::Simulation(const ModelParams& params) : params_(params), world_(new 
 Simulation::~Simulation() = default;
 
 void Simulation::Reset(const RobotState& s) {
+  external_force_x_ = 0.0;
   if (!Sane(s.q, s.q_dot, s.motor, s.motor_rate)) {
     throw std::invalid_argument(
         "Simulation::Reset: state is not finite or out of range (|x|, |y|, |angle| < 1e3, "
@@ -292,6 +293,9 @@ StepReport Simulation::Step(const ActuatorArray& u) {
     dJointAttach(j, dGeomGetBody(w.geoms[g]), nullptr);
     dJointSetFeedback(j, &w.feedback[c]);
   }
+
+  // An external horizontal force on the main body (a push), at its COM.
+  if (external_force_x_ != 0.0) dBodyAddForce(w.bodies[kMainBodyIndex], external_force_x_, 0, 0);
 
   dWorldStep(w.world, h);
   dJointGroupEmpty(w.contact_group);

@@ -47,6 +47,11 @@ class Simulation {
   // account and the sensors. Never throws; a fall or non-finite state is reported.
   StepReport Step(const ActuatorArray& u);
 
+  // A horizontal force (N, along +x) on the main body's COM, applied in every following Step
+  // until changed; Reset sets it to 0. For pushes (robust evaluation).
+  void SetExternalForce(double force_x) { external_force_x_ = force_x; }
+  double external_force() const { return external_force_x_; }
+
   const Sensors& sensors() const { return sensors_; }
   double time() const { return sensors_.time; }
   // Positive electrical energy since Reset, J (E = integral max(0, P_el) dt).
@@ -76,6 +81,7 @@ class Simulation {
   std::unique_ptr<World> world_;
   Sensors sensors_;
   double x0_ = 0.0;
+  double external_force_x_ = 0.0;
 };
 
 }  // namespace ramone::sim

@@ -35,7 +35,16 @@ pb::Result SimBackend::Evaluate(const pb::Task& task) {
     }
     const control::EpisodeParams params = control::ResolveEpisodeParams(task.episode());
     const control::Gait& gait = gaits_->ForSpeed(task.speed());
-    *result.mutable_episode() = control::RunEpisode(&sim_, gait, gains, task.speed(), params);
+    if (task.has_scenario()) {
+      // A perturbed copy of the model in its own world, and the episode's disturbances.
+      const sim::ModelParams model = control::ModelForScenario(sim_.params(), task.scenario());
+      const control::Disturbance d = control::DisturbanceFromScenario(task.scenario());
+      sim::Simulation scenario_sim(model);
+      *result.mutable_episode() =
+          control::RunEpisode(&scenario_sim, gait, gains, task.speed(), params, d);
+    } else {
+      *result.mutable_episode() = control::RunEpisode(&sim_, gait, gains, task.speed(), params);
+    }
     result.set_cost(result.episode().cost());
   } catch (const std::exception& e) {
     result.clear_episode();

@@ -14,7 +14,9 @@ namespace ramone::worker {
 // (control::RunEpisode): task.x = gains k_fc, k_fp, k_hip, k_knee, task.speed the desired speed
 // (m/s), task.episode the episode settings, the reference gait the library's nearest to the
 // speed. The backend owns one Simulation (one ODE world) built at construction and reused for
-// every episode; use one instance per thread.
+// every nominal episode; use one instance per thread. A task with a scenario (robust
+// evaluation) runs in a world built for it from control::ModelForScenario(model, scenario),
+// under control::DisturbanceFromScenario(scenario); a bad scenario is an error result.
 //
 // Result: cost = episode.cost, episode filled, wall_time. A fall is a result. A task it cannot
 // run (another objective, not four gains, a negative or non-finite gain, a speed that is not

@@ -3,15 +3,24 @@
 // {function, dim, runs, successes, median_evals, p10_evals, p90_evals, ...}.
 // An evaluation count is the index (1-based, over the whole run) of the first
 // evaluation with f <= ftarget; percentiles are over the successful runs.
+//
+// With --lower/--upper (sphere or ellipsoid) the search is boxed through
+// coordinator::SearchSpace (linear coordinates) with --bound-handling reflect|penalty: each
+// point is evaluated where the bound handling maps it, CMA-ES is told f plus the penalty (0 for
+// reflect), and success is f - f_box <= ftarget where f_box = f(clip(optimum)) is the optimum
+// in the box (exact for these separable functions). The JSON then adds the median condition
+// number of C at the end of the runs.
 #include <CLI/CLI.hpp>
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <map>
+#include <memory>
 #include <string>
 #include <vector>
 
 #include "coordinator/cmaes.h"
+#include "coordinator/search_space.h"
 #include "worker/analytic_backend.h"
 
 namespace {
@@ -27,6 +36,12 @@ double Percentile(std::vector<long> v, double q) {
          (pos - static_cast<double>(lo)) * static_cast<double>(v[hi] - v[lo]);
 }
 
+std::string fmt_penalty(double p) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "penalty %g", p);
+  return buf;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -40,7 +55,11 @@ int main(int argc, char** argv) {
   double x0 = 1.0, sigma0 = 1.0, ftarget = 1e-10;
   long max_evals = 0;
   bool active = false;
+  int mu = 0;
   std::uint64_t seed_base = 1;
+  std::vector<double> lower, upper;
+  std::string bound_handling = "reflect";
+  double penalty = 1e4;
   const std::map<std::string, pb::Objective> objectives = {{"sphere", pb::OBJECTIVE_SPHERE},
                                                            {"ellipsoid", pb::OBJECTIVE_ELLIPSOID},
                                                            {"rosenbrock", pb::OBJECTIVE_ROSENBROCK},
@@ -57,6 +76,12 @@ int main(int argc, char** argv) {
   app.add_option("--lambda", lambda, "population size (default 4 + floor(3 ln n))");
   app.add_option("--max-evals", max_evals, "budget per run (default 1e4 n^2)");
   app.add_flag("--active", active, "active CMA (negative recombination weights)");
+  app.add_option("--mu", mu, "parents (default floor(lambda / 2))");
+  app.add_option("--lower", lower, "box lower bounds (one per coordinate, or one for all)");
+  app.add_option("--upper", upper, "box upper bounds (one per coordinate, or one for all)");
+  app.add_option("--bound-handling", bound_handling, "reflect|penalty (with --lower/--upper)")
+      ->check(CLI::IsMember({"reflect", "penalty"}));
+  app.add_option("--penalty", penalty, "bound penalty weight (penalty handling)");
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -68,12 +93,45 @@ int main(int argc, char** argv) {
     return 2;
   }
   if (max_evals <= 0) max_evals = 10000L * dim * dim;
+  const bool boxed = !lower.empty() || !upper.empty();
+  std::unique_ptr<ramone::coordinator::SearchSpace> space;
+  if (boxed) {
+    if (function != "sphere" && function != "ellipsoid") {
+      std::fprintf(stderr, "--lower/--upper: only for sphere and ellipsoid\n");
+      return 2;
+    }
+    if (lower.size() == 1) lower.assign(dim, lower[0]);
+    if (upper.size() == 1) upper.assign(dim, upper[0]);
+    if (static_cast<int>(lower.size()) != dim || static_cast<int>(upper.size()) != dim) {
+      std::fprintf(stderr, "--lower/--upper: give one value or one per coordinate\n");
+      return 2;
+    }
+    pb::SearchSpace sc;
+    sc.set_transform(pb::TRANSFORM_LINEAR);
+    for (int i = 0; i < dim; ++i) {
+      sc.add_lower(lower[i]);
+      sc.add_upper(upper[i]);
+      sc.add_initial(std::min(std::max(x0, lower[i]), upper[i]));
+    }
+    if (bound_handling == "penalty") {
+      sc.set_bound_handling(pb::BOUND_PENALTY);
+      sc.set_bound_penalty(penalty);
+    } else {
+      sc.set_bound_handling(pb::BOUND_REFLECT);
+    }
+    try {
+      space = std::make_unique<ramone::coordinator::SearchSpace>(sc);
+    } catch (const std::invalid_argument& e) {
+      std::fprintf(stderr, "%s\n", e.what());
+      return 2;
+    }
+  }
 
   CmaesParams params;
   try {
-    params = CmaesParams::Make(dim, lambda, 0, active);
+    params = CmaesParams::Make(dim, lambda, mu, active);
   } catch (const std::invalid_argument& e) {
-    std::fprintf(stderr, "--lambda: %s\n", e.what());
+    std::fprintf(stderr, "--lambda/--mu: %s\n", e.what());
     return 2;
   }
   ramone::worker::AnalyticBackend backend;
@@ -81,27 +139,44 @@ int main(int argc, char** argv) {
   task.set_objective(objectives.at(function));
   task.mutable_x()->Resize(dim, 0.0);
 
+  // The box optimum of a separable function with its unconstrained optimum at 0.
+  double f_box = 0.0;
+  if (boxed) {
+    for (int i = 0; i < dim; ++i) task.set_x(i, std::min(std::max(0.0, lower[i]), upper[i]));
+    f_box = backend.Evaluate(task).cost();
+  }
   std::vector<long> successes;
+  std::vector<double> conditions;
   for (int k = 0; k < seeds; ++k) {
-    Cmaes es(params, Eigen::VectorXd::Constant(dim, x0), sigma0, seed_base + k);
+    Eigen::VectorXd m0 = Eigen::VectorXd::Constant(dim, x0);
+    if (boxed) m0 = space->initial();
+    Cmaes es(params, m0, sigma0, seed_base + k);
     long hit = -1, evals = 0;
     while (hit < 0 && evals < max_evals) {
       for (const auto& c : es.Ask()) {
-        for (int i = 0; i < dim; ++i) task.set_x(i, c.x[i]);
-        const double f = backend.Evaluate(task).cost();
+        const Eigen::VectorXd y = boxed ? space->ToNatural(c.x) : c.x;
+        for (int i = 0; i < dim; ++i) task.set_x(i, y[i]);
+        const double f = backend.Evaluate(task).cost() - f_box;
         ++evals;
         if (hit < 0 && f <= ftarget) hit = evals;
-        es.Tell(c.generation, c.index, f);
+        es.Tell(c.generation, c.index, f + (boxed ? space->Penalty(c.x) : 0.0));
       }
     }
     if (hit > 0) successes.push_back(hit);
+    const Eigen::VectorXd d2 = es.eigenvalues_sqrt().array().square();
+    conditions.push_back(d2.maxCoeff() / d2.minCoeff());
   }
+  std::sort(conditions.begin(), conditions.end());
+  const double condition = conditions[conditions.size() / 2];
   std::printf(
       "{\"function\": \"%s\", \"dim\": %d, \"runs\": %d, \"successes\": %zu, "
       "\"median_evals\": %.1f, \"p10_evals\": %.1f, \"p90_evals\": %.1f, \"lambda\": %d, "
-      "\"active\": %s, \"x0\": %g, \"sigma0\": %g, \"ftarget\": %g}\n",
+      "\"active\": %s, \"mu\": %d, \"x0\": %g, \"sigma0\": %g, \"ftarget\": %g, "
+      "\"max_evals\": %ld, \"bounds\": \"%s\", \"median_condition\": %.3g}\n",
       function.c_str(), dim, seeds, successes.size(), Percentile(successes, 0.5),
       Percentile(successes, 0.1), Percentile(successes, 0.9), params.lambda,
-      active ? "true" : "false", x0, sigma0, ftarget);
+      active ? "true" : "false", params.mu, x0, sigma0, ftarget, max_evals,
+      boxed ? (bound_handling == "penalty" ? fmt_penalty(penalty).c_str() : "reflect") : "none",
+      condition);
   return 0;
 }

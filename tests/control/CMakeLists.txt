@@ -1,5 +1,5 @@
 # tests/control: controller, gaits, cost and episodes (physics tests use the sim).
-foreach(unit bezier cost hzd_controller gait_design gait_library episode)
+foreach(unit bezier cost hzd_controller gait_design gait_library episode disturbance)
   add_executable(${unit}_test ${unit}_test.cc)
   target_link_libraries(${unit}_test PRIVATE ramone_gaits GTest::gtest_main)
   ramone_warnings(${unit}_test)

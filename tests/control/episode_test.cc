@@ -207,6 +207,65 @@ TEST_F(EpisodeTest, DeterministicOnOneModelAndAcrossModels) {
   }
 }
 
+TEST_F(EpisodeTest, NominalDisturbanceIsBitIdentical) {
+  const Gains g = HandTunedGains();
+  const pb::EpisodeResult a = RunEpisode(&sim, Gait04(), g, 0.4, params);
+  const pb::EpisodeResult b = RunEpisode(&sim, Gait04(), g, 0.4, params, Disturbance{});
+  EXPECT_EQ(a.SerializeAsString().size(), b.SerializeAsString().size());
+  EXPECT_EQ(a.cost(), b.cost());
+  EXPECT_EQ(a.energy_j(), b.energy_j());
+  EXPECT_EQ(a.scuffs(), b.scuffs());
+}
+
+TEST_F(EpisodeTest, PushesNoiseAndDelayChangeTheEpisodeDeterministically) {
+  const Gains g = HandTunedGains();
+  const pb::EpisodeResult nominal = RunEpisode(&sim, Gait04(), g, 0.4, params);
+  Disturbance d;
+  d.push_time = 2.0;
+  d.push_duration = 0.1;
+  d.push_force = 8.0;
+  const pb::EpisodeResult pushed = RunEpisode(&sim, Gait04(), g, 0.4, params, d);
+  EXPECT_NE(pushed.distance_m(), nominal.distance_m());
+  // A forward push of 0.8 N s moves the robot further in the same time than no push does.
+  EXPECT_GT(pushed.distance_m(), nominal.distance_m());
+  Disturbance noisy;
+  noisy.encoder_noise = 0.001;
+  noisy.rate_noise = 0.05;
+  noisy.noise_seed = 7;
+  noisy.sensor_delay_steps = 1;
+  const pb::EpisodeResult a = RunEpisode(&sim, Gait04(), g, 0.4, params, noisy);
+  const pb::EpisodeResult b = RunEpisode(&sim, Gait04(), g, 0.4, params, noisy);
+  EXPECT_NE(a.energy_j(), nominal.energy_j());
+  EXPECT_EQ(a.energy_j(), b.energy_j());
+  EXPECT_EQ(a.cost(), b.cost());
+  noisy.noise_seed = 8;
+  EXPECT_NE(RunEpisode(&sim, Gait04(), g, 0.4, params, noisy).energy_j(), a.energy_j());
+}
+
+TEST_F(EpisodeTest, HardBackwardPushFalls) {
+  Disturbance d;
+  d.push_time = 1.0;
+  d.push_duration = 0.3;
+  d.push_force = -150.0;  // 45 N s backwards: more than the robot's 0.4 m/s of momentum, twice
+  const pb::EpisodeResult r = RunEpisode(&sim, Gait04(), HandTunedGains(), 0.4, params, d);
+  EXPECT_TRUE(r.fell());
+  EXPECT_FALSE(r.walking());
+}
+
+// Foot clearance decides the scuffs: at 0.8 m/s the swing knee needs the extra flexion k_fc;
+// with almost none the foot touches the ground in the middle of its swing, with plenty it
+// clears it. At most one scuff per step.
+TEST_F(EpisodeTest, ScuffsFollowFootClearance) {
+  const Gait& gait = DefaultGaitLibrary().ForSpeed(0.8);
+  const pb::EpisodeResult high = RunEpisode(&sim, gait, {0.3, 0.1, 120.0, 120.0}, 0.8, params);
+  const pb::EpisodeResult low = RunEpisode(&sim, gait, {0.005, 0.1, 120.0, 120.0}, 0.8, params);
+  ASSERT_FALSE(high.fell());
+  ASSERT_FALSE(low.fell());
+  EXPECT_EQ(high.scuffs(), 0);
+  EXPECT_GE(low.scuffs(), low.steps() / 2);
+  EXPECT_LE(low.scuffs(), low.steps() + 1);
+}
+
 TEST_F(EpisodeTest, StepLoopAllocatesNothing) {
   // A 1 s and a 4 s episode allocate the same: the 6000 extra steps allocate nothing.
   auto count = [&](double duration) {

@@ -3,6 +3,8 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
+#include <string>
 #include <random>
 #include <vector>
 
@@ -48,6 +50,91 @@ TEST(CmaesParamsTest, ActiveWeightsAreNegativeAndBounded) {
   const double posdef = (1 - p.c_1 - p.c_mu) / (p.dim * p.c_mu);
   EXPECT_LE(neg, std::min(1 + p.c_1 / p.c_mu, posdef) + 1e-12);
   EXPECT_NEAR(p.weights.head(p.mu).sum(), 1.0, 1e-15);
+}
+
+// Weights for a custom mu, computed here from the tutorial's formulas independently of Make:
+// positive w'_i = ln(mu + 1/2) - ln i (mu != floor(lambda / 2)), normalised to sum 1.
+void ExpectCustomMuWeights(int mu, bool active) {
+  const int n = 4, lambda = 8;
+  const CmaesParams p = CmaesParams::Make(n, lambda, mu, active);
+  SCOPED_TRACE("mu " + std::to_string(mu) + (active ? " active" : ""));
+  ASSERT_EQ(p.mu, mu);
+  const double pivot = mu == lambda / 2 ? (lambda + 1) / 2.0 : mu + 0.5;
+  double sum = 0, sq = 0;
+  for (int i = 1; i <= mu; ++i) {
+    sum += std::log(pivot) - std::log(i);
+    sq += std::pow(std::log(pivot) - std::log(i), 2);
+  }
+  EXPECT_NEAR(p.mu_eff, sum * sum / sq, 1e-12);
+  EXPECT_GE(p.mu_eff, 1.0 - 1e-12);
+  EXPECT_LE(p.mu_eff, mu + 1e-12);
+  for (int i = 0; i < mu; ++i) {
+    EXPECT_NEAR(p.weights[i], (std::log(pivot) - std::log(i + 1.0)) / sum, 1e-12);
+    EXPECT_GT(p.weights[i], 0.0);
+    if (i > 0) {
+      EXPECT_LT(p.weights[i], p.weights[i - 1]);
+    }
+  }
+  EXPECT_NEAR(p.weights.head(mu).sum(), 1.0, 1e-12);
+  for (int i = mu; i < lambda; ++i) {
+    if (!active) {
+      EXPECT_EQ(p.weights[i], 0.0);
+      continue;
+    }
+    EXPECT_LT(p.weights[i], 0.0) << i;  // every weight past mu is negative
+    if (i > mu) {
+      EXPECT_LT(p.weights[i], p.weights[i - 1]);  // worse ranks weigh more
+    }
+  }
+  if (active && mu < lambda) {
+    // Their sum is the smallest of the three bounds (eq. 53).
+    double nsum = 0, nsq = 0;
+    for (int i = mu + 1; i <= lambda; ++i) {
+      nsum += std::log(pivot) - std::log(i);
+      nsq += std::pow(std::log(pivot) - std::log(i), 2);
+    }
+    double bound = 1 + 2 * (nsum * nsum / nsq) / (p.mu_eff + 2);
+    if (p.c_mu > 0) {
+      bound = std::min({bound, 1 + p.c_1 / p.c_mu, (1 - p.c_1 - p.c_mu) / (n * p.c_mu)});
+    }
+    EXPECT_NEAR(-p.weights.tail(lambda - mu).sum(), bound, 1e-12);
+  }
+}
+
+TEST(CmaesParamsTest, WeightsForAnyMu) {
+  for (int mu : {1, 2, 6, 8}) {
+    for (bool active : {false, true}) ExpectCustomMuWeights(mu, active);
+  }
+}
+
+TEST(CmaesParamsTest, IssueCasesMu6AndActiveMu2) {
+  // The reported failures: mu 6 gave negative positive-weights and mu_eff 1.87; active mu 2
+  // gave positive "negative" weights.
+  const CmaesParams six = CmaesParams::Make(4, 8, 6);
+  EXPECT_GT(six.weights.head(6).minCoeff(), 0.0);
+  EXPECT_NEAR(six.mu_eff, 3.7292, 1e-3);
+  const CmaesParams two = CmaesParams::Make(4, 8, 2, true);
+  EXPECT_LT(two.weights.tail(6).maxCoeff(), 0.0);
+  // mu = lambda: plain weighted recombination of all, no negative weight even when active.
+  const CmaesParams all = CmaesParams::Make(4, 8, 8, true);
+  EXPECT_GT(all.weights.minCoeff(), 0.0);
+}
+
+TEST(CmaesTest, CustomMuConvergesOnSphere) {
+  for (int mu : {1, 2, 6, 8}) {
+    for (bool active : {false, true}) {
+      Cmaes es(CmaesParams::Make(4, 8, mu, active), Eigen::VectorXd::Ones(4), 1.0, 5);
+      long evals = 0;
+      while (evals < 20000 && es.best_cost() > 1e-10) {
+        for (const auto& c : es.Ask()) {
+          es.Tell(c.generation, c.index, worker::Sphere({c.x.data(), (size_t)c.x.size()}));
+        }
+        evals = es.evaluations();
+      }
+      EXPECT_LE(es.best_cost(), 1e-10) << "mu " << mu << " active " << active;
+      EXPECT_TRUE(std::isfinite(es.sigma()));
+    }
+  }
 }
 
 TEST(CmaesParamsTest, RejectsBadSettings) {

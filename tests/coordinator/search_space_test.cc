@@ -31,8 +31,15 @@ TEST(SearchSpaceTest, LogRoundTripAndEqualRelativeSteps) {
   EXPECT_EQ(s.Penalty(x), 0.0);
 }
 
+pb::SearchSpace PenaltyBox(pb::SearchTransform t) {
+  pb::SearchSpace c = Box(t);
+  c.set_bound_handling(pb::BOUND_PENALTY);
+  c.set_bound_penalty(1e4);
+  return c;
+}
+
 TEST(SearchSpaceTest, OutsideIsClippedAndPenalised) {
-  SearchSpace s(Box(pb::TRANSFORM_LOG));
+  SearchSpace s(PenaltyBox(pb::TRANSFORM_LOG));
   Eigen::VectorXd x(2);
   x << std::log(1000.0), std::log(1.0);  // above the first upper, below the second lower
   const Eigen::VectorXd k = s.ToNatural(x);
@@ -42,8 +49,49 @@ TEST(SearchSpaceTest, OutsideIsClippedAndPenalised) {
   EXPECT_NEAR(s.Penalty(x), 1e4 * d2, 1e-6);
 }
 
+TEST(SearchSpaceTest, ReflectMirrorsIntoTheBoxWithoutPenalty) {
+  SearchSpace s(Box(pb::TRANSFORM_LINEAR));  // box [1, 100] x [10, 1000]
+  ASSERT_TRUE(s.reflect());
+  Eigen::VectorXd x(2);
+  x << 50.0, 500.0;
+  EXPECT_EQ(s.IntoBox(x), x);  // the identity inside, exactly
+  x << 110.0, 5.0;             // 10 above the upper, 5 below the lower
+  EXPECT_DOUBLE_EQ(s.IntoBox(x)[0], 90.0);
+  EXPECT_DOUBLE_EQ(s.IntoBox(x)[1], 15.0);
+  EXPECT_EQ(s.Penalty(x), 0.0);
+  x << 1.0 + 2 * 99.0 + 3.0, 10.0 - 2 * 990.0 - 4.0;  // a full period away: periodic
+  EXPECT_NEAR(s.IntoBox(x)[0], 4.0, 1e-9);
+  EXPECT_NEAR(s.IntoBox(x)[1], 14.0, 1e-9);
+  x << 1.0 + 99.0 + 30.0, 10.0;  // past the upper by 30 counts back from it
+  EXPECT_NEAR(s.IntoBox(x)[0], 70.0, 1e-9);
+  // Every image lies in the box and the map is continuous across the bound.
+  for (double v = -500; v < 500; v += 0.37) {
+    Eigen::VectorXd y(2);
+    y << v, v * 7;
+    const Eigen::VectorXd b = s.IntoBox(y);
+    EXPECT_GE(b[0], 1.0);
+    EXPECT_LE(b[0], 100.0);
+    EXPECT_GE(b[1], 10.0);
+    EXPECT_LE(b[1], 1000.0);
+  }
+  Eigen::VectorXd below(2), above(2);
+  below << 100.0 - 1e-9, 500.0;
+  above << 100.0 + 1e-9, 500.0;
+  EXPECT_NEAR(s.IntoBox(below)[0], s.IntoBox(above)[0], 1e-8);
+}
+
+TEST(SearchSpaceTest, LogReflectKeepsGainsInTheBox) {
+  SearchSpace s(Box(pb::TRANSFORM_LOG));
+  Eigen::VectorXd x(2);
+  x << std::log(1000.0), std::log(1.0);  // a decade above 100 and below 10
+  const Eigen::VectorXd k = s.ToNatural(x);
+  EXPECT_NEAR(k[0], 10.0, 1e-9);  // ln 100 - (ln 1000 - ln 100)
+  EXPECT_NEAR(k[1], 100.0, 1e-9);
+  EXPECT_EQ(s.Penalty(x), 0.0);
+}
+
 TEST(SearchSpaceTest, LinearTransform) {
-  SearchSpace s(Box(pb::TRANSFORM_LINEAR));
+  SearchSpace s(PenaltyBox(pb::TRANSFORM_LINEAR));
   EXPECT_EQ(s.ToSearch(s.initial()), s.initial());
   Eigen::VectorXd x(2);
   x << 200.0, 50.0;
@@ -74,9 +122,21 @@ TEST(SearchSpaceTest, BadBoxesNameTheField) {
   c = Box(pb::TRANSFORM_LOG);
   c.add_upper(3.0);
   ExpectFieldError(c, "search.upper");
-  c = Box(pb::TRANSFORM_LOG);
+  c = PenaltyBox(pb::TRANSFORM_LOG);
   c.set_bound_penalty(-1);
   ExpectFieldError(c, "search.bound_penalty");
+  c.set_bound_penalty(0);  // no penalty: the mean would drift out of the box unopposed
+  ExpectFieldError(c, "search.bound_penalty");
+  c.set_bound_penalty(std::nan(""));
+  ExpectFieldError(c, "search.bound_penalty");
+  c.clear_bound_penalty();
+  ExpectFieldError(c, "search.bound_penalty");
+  c = Box(pb::TRANSFORM_LOG);
+  c.set_bound_penalty(1e4);  // reflect: a penalty would do nothing
+  ExpectFieldError(c, "search.bound_penalty");
+  c = Box(pb::TRANSFORM_LOG);
+  c.set_bound_handling(static_cast<pb::BoundHandling>(7));
+  ExpectFieldError(c, "search.bound_handling");
   ExpectFieldError(pb::SearchSpace{}, "search.lower");
 }
 

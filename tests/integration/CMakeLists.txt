@@ -21,6 +21,7 @@ ramone_integration_test(noise_test 23)
 ramone_integration_test(sim_workers_test 24)
 ramone_integration_test(command_line_test 25)
 ramone_integration_test(many_workers_test 26)
+ramone_integration_test(robust_workers_test 45)
 
 # The report of a tiny real sweep: figures, gaits, report.html, rendered in headless Chromium.
 add_test(NAME integration.report_test

@@ -1,0 +1,157 @@
+#include "control/disturbance.h"
+
+#include <cmath>
+#include <stdexcept>
+#include <string>
+
+#include "sim/kinematics.h"
+
+namespace ramone::control {
+namespace {
+
+double Scale(bool has, double v, const char* field) {
+  if (!has) return 1.0;
+  if (!std::isfinite(v) || !(v > 0)) {
+    throw std::invalid_argument(std::string("scenario.") + field + " must be finite and > 0");
+  }
+  return v;
+}
+
+void CheckNonNegative(double v, const char* field) {
+  if (!std::isfinite(v) || v < 0) {
+    throw std::invalid_argument(std::string("scenario.") + field + " must be finite and >= 0");
+  }
+}
+
+std::uint64_t SplitMix(std::uint64_t* x) {
+  std::uint64_t z = (*x += 0x9e3779b97f4a7c15ULL);
+  z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;
+  z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
+  return z ^ (z >> 31);
+}
+
+}  // namespace
+
+sim::ModelParams ModelForScenario(const sim::ModelParams& base, const pb::Scenario& s) {
+  sim::ModelParams m = base;
+  const double mass = Scale(s.has_main_body_mass_scale(), s.main_body_mass_scale(),
+                            "main_body_mass_scale");
+  m.main_body_mass *= mass;
+  m.main_body_inertia *= mass;
+  m.ground_stiffness *= Scale(s.has_ground_stiffness_scale(), s.ground_stiffness_scale(),
+                              "ground_stiffness_scale");
+  m.ground_damping *=
+      Scale(s.has_ground_damping_scale(), s.ground_damping_scale(), "ground_damping_scale");
+  if (s.has_friction()) {
+    CheckNonNegative(s.friction(), "friction");
+    m.friction = s.friction();
+  }
+  if (s.has_time_step()) {
+    if (!std::isfinite(s.time_step()) || !(s.time_step() > 0) || s.time_step() > 0.01) {
+      throw std::invalid_argument("scenario.time_step must be in (0, 0.01] s");
+    }
+    m.time_step = s.time_step();
+  }
+  sim::Validate(m);
+  return m;
+}
+
+Disturbance DisturbanceFromScenario(const pb::Scenario& s) {
+  Disturbance d;
+  d.initial_speed_scale =
+      Scale(s.has_initial_speed_scale(), s.initial_speed_scale(), "initial_speed_scale");
+  if (s.has_initial_pitch_offset()) {
+    if (!std::isfinite(s.initial_pitch_offset()) || std::abs(s.initial_pitch_offset()) > 0.5) {
+      throw std::invalid_argument("scenario.initial_pitch_offset must be within +-0.5 rad");
+    }
+    d.initial_pitch_offset = s.initial_pitch_offset();
+  }
+  CheckNonNegative(s.push_time(), "push_time");
+  CheckNonNegative(s.push_duration(), "push_duration");
+  if (!std::isfinite(s.push_force()) || std::abs(s.push_force()) > 1e4) {
+    throw std::invalid_argument("scenario.push_force must be finite and within +-1e4 N");
+  }
+  d.push_time = s.push_time();
+  d.push_duration = s.push_duration();
+  d.push_force = s.push_force();
+  CheckNonNegative(s.encoder_noise(), "encoder_noise");
+  CheckNonNegative(s.rate_noise(), "rate_noise");
+  d.encoder_noise = s.encoder_noise();
+  d.rate_noise = s.rate_noise();
+  d.noise_seed = s.noise_seed();
+  if (s.sensor_delay_steps() < 0 || s.sensor_delay_steps() > 1) {
+    throw std::invalid_argument("scenario.sensor_delay_steps must be 0 or 1");
+  }
+  d.sensor_delay_steps = s.sensor_delay_steps();
+  return d;
+}
+
+sim::RobotState PerturbInitialState(const sim::RobotState& state, const Disturbance& d) {
+  sim::RobotState s = state;
+  const double k = d.initial_speed_scale;
+  if (k != 1.0) {
+    s.q_dot.x *= k;
+    s.q_dot.y *= k;
+    s.q_dot.pitch *= k;
+    for (int i = 0; i < sim::kNumActuators; ++i) {
+      s.q_dot.joint[i] *= k;
+      s.motor_rate[i] *= k;
+    }
+  }
+  if (d.initial_pitch_offset != 0.0) {
+    // Thigh angle in the world = pitch + hip: keep it, so the legs do not move.
+    s.q.pitch += d.initial_pitch_offset;
+    for (int leg = 0; leg < sim::kNumLegs; ++leg) {
+      const int hip = sim::ActuatorIndex(leg, sim::kHip);
+      s.q.joint[hip] -= d.initial_pitch_offset;
+      s.motor[hip] -= d.initial_pitch_offset;
+    }
+  }
+  return s;
+}
+
+SensorLayer::SensorLayer(const sim::ModelParams& model, const Disturbance& d)
+    : model_(model), d_(d), state_(d.noise_seed) {}
+
+double SensorLayer::Normal() {
+  if (has_spare_) {
+    has_spare_ = false;
+    return spare_;
+  }
+  for (;;) {
+    const double u = 2.0 * (static_cast<double>(SplitMix(&state_) >> 11) * 0x1.0p-53) - 1.0;
+    const double v = 2.0 * (static_cast<double>(SplitMix(&state_) >> 11) * 0x1.0p-53) - 1.0;
+    const double s = u * u + v * v;
+    if (s > 0.0 && s < 1.0) {
+      const double f = std::sqrt(-2.0 * std::log(s) / s);
+      spare_ = u * f;
+      has_spare_ = true;
+      return v * f;
+    }
+  }
+}
+
+const sim::Sensors& SensorLayer::Read(const sim::Sensors& truth) {
+  if (d_.nominal_sensors()) return truth;
+  current_ = truth;
+  if (d_.encoder_noise > 0.0 || d_.rate_noise > 0.0) {
+    const double a = d_.encoder_noise, r = d_.rate_noise;
+    current_.q.pitch += a * Normal();
+    current_.q_dot.pitch += r * Normal();
+    for (int i = 0; i < sim::kNumActuators; ++i) {
+      current_.q.joint[i] += a * Normal();
+      current_.motor[i] += a * Normal();
+      current_.q_dot.joint[i] += r * Normal();
+      current_.motor_rate[i] += r * Normal();
+    }
+    current_.foot = sim::FootCentres(model_, current_.q);
+  }
+  if (d_.sensor_delay_steps == 0) return current_;
+  // One step late: the previous step's reading (the first reading stands in for the one before).
+  out_ = has_previous_ ? previous_ : current_;
+  previous_ = current_;
+  has_previous_ = true;
+  return out_;
+}
+
+}  // namespace ramone::control

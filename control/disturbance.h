@@ -1,0 +1,74 @@
+#pragma once
+
+#include <cstdint>
+
+#include "proto/ramone.pb.h"
+#include "sim/model_params.h"
+#include "sim/state.h"
+
+namespace ramone::control {
+
+// The perturbed conditions of one episode (robust evaluation), from a pb::Scenario: a perturbed
+// copy of the model (ModelForScenario) plus what happens during the episode (Disturbance).
+
+// The model of a scenario: `base` with the main body mass and pitch inertia x
+// main_body_mass_scale, ground stiffness and damping x their scales, friction and time step
+// replaced, each only when the scenario sets it. Throws std::invalid_argument (naming the
+// scenario field) for a scale that is not finite and > 0 or a result sim::Validate refuses.
+sim::ModelParams ModelForScenario(const sim::ModelParams& base, const pb::Scenario& scenario);
+
+// Episode-level perturbations. The defaults change nothing.
+struct Disturbance {
+  double initial_speed_scale = 1.0;   // every rate of the initial state x this
+  double initial_pitch_offset = 0.0;  // rad, added to the main body pitch with the legs' pose
+                                      // (thigh angles in the world) kept
+  double push_time = 0.0;             // s
+  double push_duration = 0.0;         // s; 0 = no push
+  double push_force = 0.0;            // N along x on the main body
+  double encoder_noise = 0.0;         // rad, std on the angles the controller reads
+  double rate_noise = 0.0;            // rad/s, std on their rates
+  std::uint64_t noise_seed = 0;
+  int sensor_delay_steps = 0;         // 0 or 1
+
+  bool pushes() const { return push_duration > 0.0 && push_force != 0.0; }
+  bool nominal_sensors() const {
+    return encoder_noise == 0.0 && rate_noise == 0.0 && sensor_delay_steps == 0;
+  }
+};
+
+// Throws std::invalid_argument naming the field for values out of range (non-finite, scale <=
+// 0, |pitch offset| > 0.5 rad, negative times, durations or noise, delay not 0 or 1).
+Disturbance DisturbanceFromScenario(const pb::Scenario& scenario);
+
+// The initial state with the disturbance's initial speed scale and pitch offset applied: rates
+// (body, joints, motors) x scale; pitch + offset with both hip joint and motor angles - offset,
+// so the thighs, shanks and feet stay where they were.
+sim::RobotState PerturbInitialState(const sim::RobotState& state, const Disturbance& d);
+
+// What the controller reads: the true sensors with white Gaussian noise on the main body pitch,
+// the four joint and four motor angles (std encoder_noise) and their rates (std rate_noise),
+// the foot centres recomputed from the noisy angles (forward kinematics from the true hip
+// point), and with sensor_delay_steps = 1 the reading of the step before (the first step reads
+// the first sample). Deterministic from noise_seed (splitmix64 and the polar method: +, *, /,
+// sqrt and log only). Contacts and time are passed through. Allocates nothing.
+class SensorLayer {
+ public:
+  SensorLayer(const sim::ModelParams& model, const Disturbance& d);
+
+  // The sensors the controller sees for this step's true sensors. With nominal sensors it
+  // returns `truth` itself.
+  const sim::Sensors& Read(const sim::Sensors& truth);
+
+ private:
+  double Normal();
+
+  const sim::ModelParams& model_;
+  Disturbance d_;
+  std::uint64_t state_;
+  bool has_spare_ = false;
+  double spare_ = 0.0;
+  bool has_previous_ = false;
+  sim::Sensors current_, previous_, out_;
+};
+
+}  // namespace ramone::control

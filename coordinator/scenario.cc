@@ -1,0 +1,216 @@
+#include "coordinator/scenario.h"
+
+#include <algorithm>
+#include <bit>
+#include <cmath>
+#include <limits>
+#include <string>
+
+#include "coordinator/job_config.h"
+#include "coordinator/rng.h"
+#include "spdlog/fmt/fmt.h"
+
+namespace ramone::coordinator {
+namespace {
+
+std::uint64_t SplitMix(std::uint64_t x) {
+  x += 0x9e3779b97f4a7c15ULL;
+  x = (x ^ (x >> 30)) * 0xbf58476d1ce4e5b9ULL;
+  x = (x ^ (x >> 27)) * 0x94d049bb133111ebULL;
+  return x ^ (x >> 31);
+}
+
+void SetDefault(pb::UniformRange* r, bool has, double lo, double hi) {
+  if (has) return;
+  r->set_min(lo);
+  r->set_max(hi);
+}
+
+void CheckRange(const pb::UniformRange& r, const std::string& field, double lo, double hi,
+                bool open_lo = false) {
+  for (const auto& [v, end] : {std::pair{r.min(), "min"}, std::pair{r.max(), "max"}}) {
+    const bool low_ok = open_lo ? v > lo : v >= lo;
+    if (!std::isfinite(v) || !low_ok || v > hi) {
+      throw ConfigError(fmt::format("robustness.{}.{} = {} must be in {}{}, {}]", field, end, v,
+                                    open_lo ? "(" : "[", lo, hi));
+    }
+  }
+  if (r.min() > r.max()) {
+    throw ConfigError(fmt::format("robustness.{}: min {} exceeds max {}", field, r.min(), r.max()));
+  }
+}
+
+void CheckValue(double v, const std::string& field, double lo, double hi, bool open_lo = false) {
+  const bool low_ok = open_lo ? v > lo : v >= lo;
+  if (!std::isfinite(v) || !low_ok || v > hi) {
+    throw ConfigError(fmt::format("robustness.{} = {} must be in {}{}, {}]", field, v,
+                                  open_lo ? "(" : "[", lo, hi));
+  }
+}
+
+double Draw(Rng* rng, const pb::UniformRange& r) {
+  const double u = rng->Uniform();  // always drawn, so the order of draws never changes
+  return r.min() + (r.max() - r.min()) * u;
+}
+
+double Percentile90(std::vector<double> v) {
+  if (v.empty()) return std::numeric_limits<double>::quiet_NaN();
+  std::sort(v.begin(), v.end());
+  const double pos = 0.9 * static_cast<double>(v.size() - 1);
+  const auto lo = static_cast<std::size_t>(std::floor(pos));
+  const std::size_t hi = std::min(lo + 1, v.size() - 1);
+  return v[lo] + (pos - static_cast<double>(lo)) * (v[hi] - v[lo]);
+}
+
+double Mean(const std::vector<double>& v) {
+  if (v.empty()) return std::numeric_limits<double>::quiet_NaN();
+  double s = 0;
+  for (double x : v) s += x;
+  return s / static_cast<double>(v.size());
+}
+
+}  // namespace
+
+pb::RobustnessConfig ResolveRobustness(const pb::RobustnessConfig& config) {
+  pb::RobustnessConfig r = config;
+  if (!r.has_scenarios()) r.set_scenarios(8);
+  if (r.scenarios() < 1 || r.scenarios() > 256) {
+    throw ConfigError(fmt::format("robustness.scenarios = {} must be in [1, 256]", r.scenarios()));
+  }
+  SetDefault(r.mutable_main_body_mass_scale(), config.has_main_body_mass_scale(), 0.95, 1.05);
+  SetDefault(r.mutable_ground_stiffness_log_scale(), config.has_ground_stiffness_log_scale(),
+             -std::log(3.0), std::log(3.0));
+  SetDefault(r.mutable_ground_damping_log_scale(), config.has_ground_damping_log_scale(),
+             -std::log(2.0), std::log(2.0));
+  SetDefault(r.mutable_friction(), config.has_friction(), 0.6, 1.0);
+  if (r.time_steps_size() == 0) {
+    r.add_time_steps(0.00025);
+    r.add_time_steps(0.0005);
+  }
+  SetDefault(r.mutable_initial_speed_scale(), config.has_initial_speed_scale(), 0.85, 1.15);
+  SetDefault(r.mutable_initial_pitch_offset(), config.has_initial_pitch_offset(), -0.05, 0.05);
+  SetDefault(r.mutable_push_time(), config.has_push_time(), 1.0, 5.0);
+  SetDefault(r.mutable_push_duration(), config.has_push_duration(), 0.05, 0.1);
+  SetDefault(r.mutable_push_force(), config.has_push_force(), 3.0, 10.0);
+  if (!r.has_push_probability()) r.set_push_probability(0.5);
+  SetDefault(r.mutable_encoder_noise(), config.has_encoder_noise(), 0.0002, 0.001);
+  SetDefault(r.mutable_rate_noise(), config.has_rate_noise(), 0.01, 0.05);
+  if (!r.has_sensor_delay_probability()) r.set_sensor_delay_probability(0.5);
+  if (!r.has_validation_scenarios()) r.set_validation_scenarios(64);
+  if (!r.has_validation_duration_s()) r.set_validation_duration_s(30.0);
+  if (!r.has_sensitivity()) r.set_sensitivity(true);
+  if (!r.has_sensitivity_step()) r.set_sensitivity_step(0.05);
+
+  CheckRange(r.main_body_mass_scale(), "main_body_mass_scale", 0.0, 10.0, true);
+  CheckRange(r.ground_stiffness_log_scale(), "ground_stiffness_log_scale", -5.0, 5.0);
+  CheckRange(r.ground_damping_log_scale(), "ground_damping_log_scale", -5.0, 5.0);
+  CheckRange(r.friction(), "friction", 0.0, 10.0);
+  for (int i = 0; i < r.time_steps_size(); ++i) {
+    CheckValue(r.time_steps(i), fmt::format("time_steps[{}]", i), 1e-5, 2e-3);
+  }
+  CheckRange(r.initial_speed_scale(), "initial_speed_scale", 0.0, 10.0, true);
+  CheckRange(r.initial_pitch_offset(), "initial_pitch_offset", -0.5, 0.5);
+  CheckRange(r.push_time(), "push_time", 0.0, 600.0);
+  CheckRange(r.push_duration(), "push_duration", 0.0, 5.0, true);
+  CheckRange(r.push_force(), "push_force", 0.0, 500.0);
+  CheckValue(r.push_probability(), "push_probability", 0.0, 1.0);
+  CheckRange(r.encoder_noise(), "encoder_noise", 0.0, 0.1);
+  CheckRange(r.rate_noise(), "rate_noise", 0.0, 10.0);
+  CheckValue(r.sensor_delay_probability(), "sensor_delay_probability", 0.0, 1.0);
+  if (r.validation_scenarios() < 1 || r.validation_scenarios() > 4096) {
+    throw ConfigError(fmt::format("robustness.validation_scenarios = {} must be in [1, 4096]",
+                                  r.validation_scenarios()));
+  }
+  CheckValue(r.validation_duration_s(), "validation_duration_s", 0.0, 600.0, true);
+  CheckValue(r.sensitivity_step(), "sensitivity_step", 0.0, 0.5, true);
+  return r;
+}
+
+pb::Scenario DrawScenario(const pb::RobustnessConfig& c, std::uint64_t seed, double speed,
+                          std::int64_t generation, int index, ScenarioStream stream) {
+  std::uint64_t h = SplitMix(seed);
+  h = SplitMix(h ^ static_cast<std::uint64_t>(stream));
+  h = SplitMix(h ^ std::bit_cast<std::uint64_t>(speed));
+  h = SplitMix(h ^ static_cast<std::uint64_t>(generation));
+  h = SplitMix(h ^ static_cast<std::uint64_t>(index));
+  Rng rng(h);
+
+  pb::Scenario s;
+  s.set_index(static_cast<std::uint32_t>(index));
+  s.set_main_body_mass_scale(Draw(&rng, c.main_body_mass_scale()));
+  s.set_ground_stiffness_scale(std::exp(Draw(&rng, c.ground_stiffness_log_scale())));
+  s.set_ground_damping_scale(std::exp(Draw(&rng, c.ground_damping_log_scale())));
+  s.set_friction(Draw(&rng, c.friction()));
+  const double u_step = rng.Uniform();
+  const int n_steps = c.time_steps_size();
+  s.set_time_step(c.time_steps(std::min(n_steps - 1, static_cast<int>(u_step * n_steps))));
+  s.set_initial_speed_scale(Draw(&rng, c.initial_speed_scale()));
+  s.set_initial_pitch_offset(Draw(&rng, c.initial_pitch_offset()));
+  const bool push = rng.Uniform() < c.push_probability();
+  const double push_time = Draw(&rng, c.push_time());
+  const double push_duration = Draw(&rng, c.push_duration());
+  const double push_force = Draw(&rng, c.push_force());
+  const double sign = rng.Uniform() < 0.5 ? -1.0 : 1.0;
+  if (push && push_force > 0) {
+    s.set_push_time(push_time);
+    s.set_push_duration(push_duration);
+    s.set_push_force(sign * push_force);
+  }
+  s.set_encoder_noise(Draw(&rng, c.encoder_noise()));
+  s.set_rate_noise(Draw(&rng, c.rate_noise()));
+  s.set_sensor_delay_steps(rng.Uniform() < c.sensor_delay_probability() ? 1 : 0);
+  s.set_noise_seed(rng.Next());
+  return s;
+}
+
+std::vector<pb::Scenario> DrawScenarios(const pb::RobustnessConfig& c, std::uint64_t seed,
+                                        double speed, std::int64_t generation, int count,
+                                        ScenarioStream stream) {
+  std::vector<pb::Scenario> out;
+  out.reserve(count);
+  for (int i = 0; i < count; ++i) out.push_back(DrawScenario(c, seed, speed, generation, i, stream));
+  return out;
+}
+
+pb::ScenarioSummary Summarize(const std::vector<pb::Result>& results) {
+  pb::ScenarioSummary s;
+  s.set_scenarios(static_cast<int>(results.size()));
+  double cost_sum = 0;
+  std::vector<double> cot, err;
+  for (const pb::Result& r : results) {
+    const bool error = !r.error().empty() || std::isnan(r.cost());
+    if (error) {
+      s.set_errors(s.errors() + 1);
+      cost_sum = std::numeric_limits<double>::infinity();
+      continue;
+    }
+    cost_sum += r.cost();
+    if (!r.has_episode()) continue;
+    const pb::EpisodeResult& e = r.episode();
+    if (e.fell()) s.set_falls(s.falls() + 1);
+    s.set_scuffs(s.scuffs() + e.scuffs());
+    s.set_steps(s.steps() + e.steps());
+    if (e.walking()) {
+      s.set_walking(s.walking() + 1);
+      cot.push_back(e.cot());
+      err.push_back(std::abs(e.speed_error()));
+    }
+  }
+  s.set_cost_mean(results.empty() ? std::numeric_limits<double>::infinity()
+                                  : cost_sum / static_cast<double>(results.size()));
+  s.set_cot_mean(Mean(cot));
+  s.set_cot_p90(Percentile90(cot));
+  s.set_abs_speed_error_mean(Mean(err));
+  s.set_abs_speed_error_p90(Percentile90(err));
+  return s;
+}
+
+bool BetterSummary(const pb::ScenarioSummary& a, const pb::ScenarioSummary& b) {
+  // Walking fractions compared exactly by cross-multiplication (sets may differ in size).
+  const long lhs = static_cast<long>(a.walking()) * std::max(b.scenarios(), 1);
+  const long rhs = static_cast<long>(b.walking()) * std::max(a.scenarios(), 1);
+  if (lhs != rhs) return lhs > rhs;
+  return a.cost_mean() < b.cost_mean();
+}
+
+}  // namespace ramone::coordinator

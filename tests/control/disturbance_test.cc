@@ -1,0 +1,140 @@
+#include "control/disturbance.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <string>
+
+#include "control/gait_library.h"
+#include "sim/kinematics.h"
+#include "sim/simulation.h"
+
+namespace ramone::control {
+namespace {
+
+TEST(DisturbanceTest, ModelForScenarioScalesOnlyWhatIsSet) {
+  const sim::ModelParams base;
+  pb::Scenario s;
+  sim::ModelParams m = ModelForScenario(base, s);
+  EXPECT_EQ(m.main_body_mass, base.main_body_mass);
+  EXPECT_EQ(m.time_step, base.time_step);
+  s.set_main_body_mass_scale(1.1);
+  s.set_ground_stiffness_scale(0.3);
+  s.set_ground_damping_scale(2.0);
+  s.set_friction(0.6);
+  s.set_time_step(0.00025);
+  m = ModelForScenario(base, s);
+  EXPECT_DOUBLE_EQ(m.main_body_mass, 1.1 * base.main_body_mass);
+  EXPECT_DOUBLE_EQ(m.main_body_inertia, 1.1 * base.main_body_inertia);
+  EXPECT_DOUBLE_EQ(m.ground_stiffness, 0.3 * base.ground_stiffness);
+  EXPECT_DOUBLE_EQ(m.ground_damping, 2.0 * base.ground_damping);
+  EXPECT_EQ(m.friction, 0.6);
+  EXPECT_EQ(m.time_step, 0.00025);
+  EXPECT_EQ(m.thigh_mass, base.thigh_mass);  // everything else untouched
+}
+
+void ExpectError(const pb::Scenario& s, const std::string& field) {
+  try {
+    ModelForScenario(sim::ModelParams{}, s);
+    DisturbanceFromScenario(s);
+    FAIL() << "expected an error naming " << field;
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find(field), std::string::npos) << e.what();
+  }
+}
+
+TEST(DisturbanceTest, BadScenariosNameTheField) {
+  pb::Scenario s;
+  s.set_main_body_mass_scale(0);
+  ExpectError(s, "main_body_mass_scale");
+  s.Clear();
+  s.set_ground_stiffness_scale(std::nan(""));
+  ExpectError(s, "ground_stiffness_scale");
+  s.Clear();
+  s.set_time_step(-1);
+  ExpectError(s, "time_step");
+  s.Clear();
+  s.set_initial_pitch_offset(1.0);
+  ExpectError(s, "initial_pitch_offset");
+  s.Clear();
+  s.set_sensor_delay_steps(2);
+  ExpectError(s, "sensor_delay_steps");
+  s.Clear();
+  s.set_encoder_noise(-1);
+  ExpectError(s, "encoder_noise");
+}
+
+TEST(DisturbanceTest, PitchOffsetKeepsTheFeetAndSpeedScaleTheRates) {
+  const sim::ModelParams model;
+  const Gait& gait = DefaultGaitLibrary().ForSpeed(0.4);
+  const sim::RobotState s0 = InitialRobotState(model, gait, 0);
+  Disturbance d;
+  d.initial_pitch_offset = 0.05;
+  d.initial_speed_scale = 1.2;
+  const sim::RobotState s1 = PerturbInitialState(s0, d);
+  EXPECT_DOUBLE_EQ(s1.q.pitch, s0.q.pitch + 0.05);
+  const auto f0 = sim::FootCentres(model, s0.q);
+  const auto f1 = sim::FootCentres(model, s1.q);
+  for (int leg = 0; leg < 2; ++leg) {
+    EXPECT_NEAR(f0[leg].x, f1[leg].x, 1e-12);
+    EXPECT_NEAR(f0[leg].y, f1[leg].y, 1e-12);
+  }
+  // Spring deflections (motor - joint) unchanged, rates x 1.2.
+  for (int i = 0; i < sim::kNumActuators; ++i) {
+    EXPECT_NEAR(s1.motor[i] - s1.q.joint[i], s0.motor[i] - s0.q.joint[i], 1e-12);
+    EXPECT_NEAR(s1.motor_rate[i], 1.2 * s0.motor_rate[i], 1e-12);
+  }
+  EXPECT_NEAR(s1.q_dot.x, 1.2 * s0.q_dot.x, 1e-12);
+}
+
+TEST(DisturbanceTest, SensorLayerNoiseHasItsStdAndDelayIsOneStep) {
+  const sim::ModelParams model;
+  sim::Simulation sim(model);
+  sim.Reset(InitialRobotState(model, DefaultGaitLibrary().ForSpeed(0.4), 0));
+  sim::Sensors truth = sim.sensors();
+
+  Disturbance nominal;
+  SensorLayer pass(model, nominal);
+  EXPECT_EQ(&pass.Read(truth), &truth);  // nominal: the truth itself
+
+  Disturbance noisy;
+  noisy.encoder_noise = 0.001;
+  noisy.rate_noise = 0.05;
+  noisy.noise_seed = 42;
+  SensorLayer layer(model, noisy);
+  double sum = 0, sq = 0, rsq = 0;
+  const int n = 20000;
+  for (int k = 0; k < n; ++k) {
+    const sim::Sensors& seen = layer.Read(truth);
+    const double e = seen.q.joint[1] - truth.q.joint[1];
+    sum += e;
+    sq += e * e;
+    rsq += std::pow(seen.motor_rate[2] - truth.motor_rate[2], 2);
+    EXPECT_EQ(seen.contact[0].touching, truth.contact[0].touching);
+  }
+  EXPECT_NEAR(sum / n, 0.0, 5e-5);
+  EXPECT_NEAR(std::sqrt(sq / n), 0.001, 3e-5);
+  EXPECT_NEAR(std::sqrt(rsq / n), 0.05, 1.5e-3);
+  // The same seed gives the same noise.
+  SensorLayer again(model, noisy);
+  SensorLayer twin(model, noisy);
+  EXPECT_EQ(again.Read(truth).q.pitch, twin.Read(truth).q.pitch);
+  // Feet follow the noisy angles (forward kinematics from the true hip).
+  const sim::Sensors& seen = again.Read(truth);
+  const auto feet = sim::FootCentres(model, seen.q);
+  EXPECT_EQ(seen.foot[0].x, feet[0].x);
+
+  Disturbance late;
+  late.sensor_delay_steps = 1;
+  SensorLayer delay(model, late);
+  sim::Sensors a = truth, b = truth, c = truth;
+  a.time = 1;
+  b.time = 2;
+  c.time = 3;
+  EXPECT_EQ(delay.Read(a).time, 1);  // the first reading stands in for the one before
+  EXPECT_EQ(delay.Read(b).time, 1);
+  EXPECT_EQ(delay.Read(c).time, 2);
+}
+
+}  // namespace
+}  // namespace ramone::control
