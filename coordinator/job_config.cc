@@ -125,7 +125,7 @@ pb::JobConfig ResolveJobConfig(const pb::JobConfig& config, const JobDefaults& d
         "search.initial, search.lower and search.upper are required for analytic objectives");
   }
   if (s->transform() == pb::TRANSFORM_UNSPECIFIED) s->set_transform(pb::TRANSFORM_LOG);
-  if (s->bound_handling() == pb::BOUND_HANDLING_UNSPECIFIED) s->set_bound_handling(pb::BOUND_REFLECT);
+  if (s->bound_handling() == pb::BOUND_HANDLING_UNSPECIFIED) s->set_bound_handling(pb::BOUND_TRANSFORM);
   try {
     SearchSpace check(*s);
   } catch (const std::invalid_argument& e) {

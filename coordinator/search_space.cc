@@ -38,15 +38,17 @@ SearchSpace::SearchSpace(const pb::SearchSpace& c) {
       throw std::invalid_argument("search.initial" + at + " is outside [lower, upper]");
     }
   }
-  reflect_ = c.bound_handling() != pb::BOUND_PENALTY;
   if (!pb::BoundHandling_IsValid(c.bound_handling())) {
     throw std::invalid_argument("search.bound_handling is not a known bound handling");
   }
-  if (reflect_) {
+  handling_ = c.bound_handling() == pb::BOUND_HANDLING_UNSPECIFIED ? pb::BOUND_TRANSFORM
+                                                                    : c.bound_handling();
+  if (handling_ != pb::BOUND_PENALTY) {
     if (c.has_bound_penalty()) {
       throw std::invalid_argument(
-          "search.bound_penalty is only used with bound_handling: BOUND_PENALTY (the default "
-          "BOUND_REFLECT adds nothing to the cost); remove it or choose BOUND_PENALTY");
+          "search.bound_penalty is only used with bound_handling: BOUND_PENALTY (" +
+          pb::BoundHandling_Name(handling_) +
+          " adds nothing to the cost); remove it or choose BOUND_PENALTY");
     }
   } else {
     if (!c.has_bound_penalty()) {
@@ -61,6 +63,13 @@ SearchSpace::SearchSpace(const pb::SearchSpace& c) {
   }
   lo_x_ = ToSearch(lower_);
   hi_x_ = ToSearch(upper_);
+  al_.resize(n);
+  au_.resize(n);
+  for (int i = 0; i < n; ++i) {
+    const double w = hi_x_[i] - lo_x_[i];
+    al_[i] = std::min(w / 2.0, (1.0 + std::abs(lo_x_[i])) / 20.0);
+    au_[i] = std::min(w / 2.0, (1.0 + std::abs(hi_x_[i])) / 20.0);
+  }
 }
 
 Eigen::VectorXd SearchSpace::ToSearch(const Eigen::VectorXd& natural) const {
@@ -72,24 +81,60 @@ Eigen::VectorXd SearchSpace::Clip(const Eigen::VectorXd& x) const {
 }
 
 Eigen::VectorXd SearchSpace::IntoBox(const Eigen::VectorXd& x) const {
-  if (!reflect_) return Clip(x);
+  if (handling_ == pb::BOUND_PENALTY) return Clip(x);
   Eigen::VectorXd y(x.size());
   for (int i = 0; i < x.size(); ++i) {
-    const double lo = lo_x_[i], w = hi_x_[i] - lo_x_[i];
-    if (!std::isfinite(x[i])) {
-      y[i] = x[i];  // NaN stays NaN: the evaluation reports it
+    const double lo = lo_x_[i], hi = hi_x_[i], w = hi - lo;
+    double v = x[i];
+    if (!std::isfinite(v)) {
+      y[i] = v;  // NaN stays NaN: the evaluation reports it
       continue;
     }
-    if (x[i] >= lo && x[i] <= hi_x_[i]) {
-      y[i] = x[i];  // inside: the identity, exactly
+    if (handling_ == pb::BOUND_REFLECT) {
+      if (v < lo || v > hi) {
+        double t = std::fmod(v - lo, 2.0 * w);
+        if (t < 0) t += 2.0 * w;
+        v = t <= w ? lo + t : lo + 2.0 * w - t;
+      }
+      y[i] = std::min(std::max(v, lo), hi);
       continue;
     }
-    double t = std::fmod(x[i] - lo, 2.0 * w);
-    if (t < 0) t += 2.0 * w;
-    y[i] = t <= w ? lo + t : lo + 2.0 * w - t;
-    y[i] = std::min(std::max(y[i], lo), hi_x_[i]);
+    // BOUND_TRANSFORM (pycma's BoxConstraintsLinQuadTransformation).
+    const double al = al_[i], au = au_[i];
+    if (v < lo + al || v > hi - au) {
+      const double start = lo - 2.0 * al - w / 2.0;
+      if (v < start || v > hi + 2.0 * au + w / 2.0) {
+        const double period = 2.0 * (w + al + au);
+        v -= period * std::floor((v - start) / period);
+      }
+      if (v > hi + au) v -= 2.0 * (v - hi - au);
+      if (v < lo - al) v += 2.0 * (lo - al - v);
+      if (v < lo + al) {
+        v = lo + (v - (lo - al)) * (v - (lo - al)) / (4.0 * al);
+      } else if (v > hi - au) {
+        v = hi - (v - (hi + au)) * (v - (hi + au)) / (4.0 * au);
+      }
+    }
+    y[i] = std::min(std::max(v, lo), hi);
   }
   return y;
+}
+
+Eigen::VectorXd SearchSpace::FromBox(const Eigen::VectorXd& y) const {
+  if (handling_ != pb::BOUND_TRANSFORM) return y;
+  Eigen::VectorXd x = y;
+  for (int i = 0; i < y.size(); ++i) {
+    const double lo = lo_x_[i], hi = hi_x_[i], al = al_[i], au = au_[i];
+    const double v = std::min(std::max(y[i], lo), hi);
+    if (v < lo + al) {
+      x[i] = lo - al + 2.0 * std::sqrt(al * (v - lo));
+    } else if (v > hi - au) {
+      x[i] = hi + au - 2.0 * std::sqrt(au * (hi - v));
+    } else {
+      x[i] = v;
+    }
+  }
+  return x;
 }
 
 Eigen::VectorXd SearchSpace::ToNatural(const Eigen::VectorXd& x) const {
@@ -101,7 +146,7 @@ Eigen::VectorXd SearchSpace::ToNatural(const Eigen::VectorXd& x) const {
 }
 
 double SearchSpace::Penalty(const Eigen::VectorXd& x) const {
-  if (reflect_) return 0.0;
+  if (handling_ != pb::BOUND_PENALTY) return 0.0;
   return penalty_ * (x - Clip(x)).squaredNorm();
 }
 

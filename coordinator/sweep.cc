@@ -300,7 +300,7 @@ void Sweep::StartStage() {
   } else {
     StartNominalStage(points, kinds);
   }
-  Cmaes es(s.params, space.ToSearch(ToEigen(cur->start())), s.sigma0, s.seed);
+  Cmaes es(s.params, space.FromBox(space.ToSearch(ToEigen(cur->start()))), s.sigma0, s.seed);
   *state_.mutable_cmaes() = es.State();
 }
 

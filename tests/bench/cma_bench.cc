@@ -5,9 +5,9 @@
 // evaluation with f <= ftarget; percentiles are over the successful runs.
 //
 // With --lower/--upper (sphere or ellipsoid) the search is boxed through
-// coordinator::SearchSpace (linear coordinates) with --bound-handling reflect|penalty: each
+// coordinator::SearchSpace (linear coordinates) with --bound-handling transform|reflect|penalty: each
 // point is evaluated where the bound handling maps it, CMA-ES is told f plus the penalty (0 for
-// reflect), and success is f - f_box <= ftarget where f_box = f(clip(optimum)) is the optimum
+// the others), and success is f - f_box <= ftarget where f_box = f(clip(optimum)) is the optimum
 // in the box (exact for these separable functions). The JSON then adds the median condition
 // number of C at the end of the runs.
 #include <CLI/CLI.hpp>
@@ -58,7 +58,7 @@ int main(int argc, char** argv) {
   int mu = 0;
   std::uint64_t seed_base = 1;
   std::vector<double> lower, upper;
-  std::string bound_handling = "reflect";
+  std::string bound_handling = "transform";
   double penalty = 1e4;
   const std::map<std::string, pb::Objective> objectives = {{"sphere", pb::OBJECTIVE_SPHERE},
                                                            {"ellipsoid", pb::OBJECTIVE_ELLIPSOID},
@@ -79,8 +79,8 @@ int main(int argc, char** argv) {
   app.add_option("--mu", mu, "parents (default floor(lambda / 2))");
   app.add_option("--lower", lower, "box lower bounds (one per coordinate, or one for all)");
   app.add_option("--upper", upper, "box upper bounds (one per coordinate, or one for all)");
-  app.add_option("--bound-handling", bound_handling, "reflect|penalty (with --lower/--upper)")
-      ->check(CLI::IsMember({"reflect", "penalty"}));
+  app.add_option("--bound-handling", bound_handling, "transform|reflect|penalty (with --lower/--upper)")
+      ->check(CLI::IsMember({"transform", "reflect", "penalty"}));
   app.add_option("--penalty", penalty, "bound penalty weight (penalty handling)");
   try {
     app.parse(argc, argv);
@@ -117,7 +117,7 @@ int main(int argc, char** argv) {
       sc.set_bound_handling(pb::BOUND_PENALTY);
       sc.set_bound_penalty(penalty);
     } else {
-      sc.set_bound_handling(pb::BOUND_REFLECT);
+      sc.set_bound_handling(bound_handling == "reflect" ? pb::BOUND_REFLECT : pb::BOUND_TRANSFORM);
     }
     try {
       space = std::make_unique<ramone::coordinator::SearchSpace>(sc);
@@ -149,7 +149,7 @@ int main(int argc, char** argv) {
   std::vector<double> conditions;
   for (int k = 0; k < seeds; ++k) {
     Eigen::VectorXd m0 = Eigen::VectorXd::Constant(dim, x0);
-    if (boxed) m0 = space->initial();
+    if (boxed) m0 = space->FromBox(space->initial());
     Cmaes es(params, m0, sigma0, seed_base + k);
     long hit = -1, evals = 0;
     while (hit < 0 && evals < max_evals) {
@@ -176,7 +176,8 @@ int main(int argc, char** argv) {
       function.c_str(), dim, seeds, successes.size(), Percentile(successes, 0.5),
       Percentile(successes, 0.1), Percentile(successes, 0.9), params.lambda,
       active ? "true" : "false", params.mu, x0, sigma0, ftarget, max_evals,
-      boxed ? (bound_handling == "penalty" ? fmt_penalty(penalty).c_str() : "reflect") : "none",
+      boxed ? (bound_handling == "penalty" ? fmt_penalty(penalty) : bound_handling).c_str()
+            : "none",
       condition);
   return 0;
 }

@@ -49,9 +49,46 @@ TEST(SearchSpaceTest, OutsideIsClippedAndPenalised) {
   EXPECT_NEAR(s.Penalty(x), 1e4 * d2, 1e-6);
 }
 
+pb::SearchSpace ReflectBox(pb::SearchTransform t) {
+  pb::SearchSpace c = Box(t);
+  c.set_bound_handling(pb::BOUND_REFLECT);
+  return c;
+}
+
+TEST(SearchSpaceTest, TransformIsPycmasBoundTransform) {
+  // Box [0, 1] (margins 0.05 and 0.1): the identity in [0.05, 0.9], quadratic near the bounds.
+  pb::SearchSpace c;
+  c.set_transform(pb::TRANSFORM_LINEAR);
+  c.add_lower(0.0);
+  c.add_upper(1.0);
+  c.add_initial(0.5);
+  SearchSpace s(c);
+  ASSERT_EQ(s.handling(), pb::BOUND_TRANSFORM);
+  const auto b = [&](double v) { return s.IntoBox(Eigen::VectorXd::Constant(1, v))[0]; };
+  EXPECT_EQ(b(0.5), 0.5);
+  EXPECT_EQ(b(0.05), 0.05);
+  EXPECT_EQ(b(0.9), 0.9);
+  EXPECT_NEAR(b(-0.05), 0.0, 1e-15);             // lo - a_l maps onto the bound
+  EXPECT_NEAR(b(0.0), 0.05 * 0.05 / 0.2, 1e-15);  // (x - lo + a_l)^2 / (4 a_l)
+  EXPECT_NEAR(b(-0.1), b(0.0), 1e-15);            // mirrored at lo - a_l
+  EXPECT_NEAR(b(1.1), 1.0, 1e-15);                // hi + a_u
+  EXPECT_NEAR(b(1.0), 1.0 - 0.1 * 0.1 / 0.4, 1e-15);
+  EXPECT_NEAR(b(0.3 + 2 * (1 + 0.15)), 0.3, 1e-12);  // periodic
+  // Differentiable at the joins: the slope is 1 on both sides of lo + a_l.
+  EXPECT_NEAR((b(0.05 + 1e-7) - b(0.05 - 1e-7)) / 2e-7, 1.0, 1e-6);
+  for (double v = -5; v < 5; v += 0.013) {
+    EXPECT_GE(b(v), 0.0);
+    EXPECT_LE(b(v), 1.0);
+    const double y = b(v);
+    EXPECT_NEAR(s.IntoBox(s.FromBox(Eigen::VectorXd::Constant(1, y)))[0], y, 1e-12);
+  }
+  EXPECT_EQ(s.Penalty(Eigen::VectorXd::Constant(1, 7.0)), 0.0);
+  EXPECT_NEAR(s.FromBox(Eigen::VectorXd::Constant(1, 0.0))[0], -0.05, 1e-15);
+}
+
 TEST(SearchSpaceTest, ReflectMirrorsIntoTheBoxWithoutPenalty) {
-  SearchSpace s(Box(pb::TRANSFORM_LINEAR));  // box [1, 100] x [10, 1000]
-  ASSERT_TRUE(s.reflect());
+  SearchSpace s(ReflectBox(pb::TRANSFORM_LINEAR));  // box [1, 100] x [10, 1000]
+  ASSERT_EQ(s.handling(), pb::BOUND_REFLECT);
   Eigen::VectorXd x(2);
   x << 50.0, 500.0;
   EXPECT_EQ(s.IntoBox(x), x);  // the identity inside, exactly
@@ -81,7 +118,7 @@ TEST(SearchSpaceTest, ReflectMirrorsIntoTheBoxWithoutPenalty) {
 }
 
 TEST(SearchSpaceTest, LogReflectKeepsGainsInTheBox) {
-  SearchSpace s(Box(pb::TRANSFORM_LOG));
+  SearchSpace s(ReflectBox(pb::TRANSFORM_LOG));
   Eigen::VectorXd x(2);
   x << std::log(1000.0), std::log(1.0);  // a decade above 100 and below 10
   const Eigen::VectorXd k = s.ToNatural(x);
@@ -132,7 +169,7 @@ TEST(SearchSpaceTest, BadBoxesNameTheField) {
   c.clear_bound_penalty();
   ExpectFieldError(c, "search.bound_penalty");
   c = Box(pb::TRANSFORM_LOG);
-  c.set_bound_penalty(1e4);  // reflect: a penalty would do nothing
+  c.set_bound_penalty(1e4);  // transform: a penalty would do nothing
   ExpectFieldError(c, "search.bound_penalty");
   c = Box(pb::TRANSFORM_LOG);
   c.set_bound_handling(static_cast<pb::BoundHandling>(7));
