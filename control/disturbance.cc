@@ -131,7 +131,7 @@ double SensorLayer::Normal() {
   }
 }
 
-const sim::Sensors& SensorLayer::Read(const sim::Sensors& truth) {
+const Sensors& SensorLayer::Read(const Sensors& truth) {
   if (d_.nominal_sensors()) return truth;
   current_ = truth;
   if (d_.encoder_noise > 0.0 || d_.rate_noise > 0.0) {
@@ -152,6 +152,41 @@ const sim::Sensors& SensorLayer::Read(const sim::Sensors& truth) {
   previous_ = current_;
   has_previous_ = true;
   return out_;
+}
+
+}  // namespace ramone::control
+
+namespace ramone::control {
+
+DisturbedRobot::DisturbedRobot(RobotInterface* inner, sim::Simulation* sim,
+                               const sim::ModelParams& model, const Disturbance& d)
+    : inner_(inner), sim_(sim), d_(d), layer_(model, d) {}
+
+Status DisturbedRobot::Enable() {
+  periods_ = 0;
+  return inner_->Enable();
+}
+
+Status DisturbedRobot::Read(Sensors* sensors) {
+  const Status status = inner_->Read(&truth_);
+  if (!status.ok()) return status;
+  *sensors = layer_.Read(truth_);
+  return status;
+}
+
+Status DisturbedRobot::Write(const Commands& commands) {
+  if (sim_ != nullptr && d_.pushes()) {
+    const double t = static_cast<double>(periods_) * inner_->period();
+    const bool on = t >= d_.push_time && t < d_.push_time + d_.push_duration;
+    sim_->SetExternalForce(on ? d_.push_force : 0.0);
+  }
+  ++periods_;
+  return inner_->Write(commands);
+}
+
+Status DisturbedRobot::Disable() {
+  if (sim_ != nullptr) sim_->SetExternalForce(0.0);
+  return inner_->Disable();
 }
 
 }  // namespace ramone::control

@@ -2,8 +2,10 @@
 
 #include <cstdint>
 
+#include "control/robot_interface.h"
 #include "proto/ramone.pb.h"
 #include "sim/model_params.h"
+#include "sim/simulation.h"
 #include "sim/state.h"
 
 namespace ramone::control {
@@ -48,16 +50,16 @@ sim::RobotState PerturbInitialState(const sim::RobotState& state, const Disturba
 // What the controller reads: the true sensors with white Gaussian noise on the main body pitch,
 // the four joint and four motor angles (std encoder_noise) and their rates (std rate_noise),
 // the foot centres recomputed from the noisy angles (forward kinematics from the true hip
-// point), and with sensor_delay_steps = 1 the reading of the step before (the first step reads
-// the first sample). Deterministic from noise_seed (splitmix64 and the polar method: +, *, /,
-// sqrt and log only). Contacts and time are passed through. Allocates nothing.
+// point), and with sensor_delay_steps = 1 the reading of the period before (the first reading
+// stands in for the one before it). Deterministic from noise_seed (splitmix64 and the polar
+// method: +, *, /, sqrt and log only). Everything else is passed through. Allocates nothing.
 class SensorLayer {
  public:
   SensorLayer(const sim::ModelParams& model, const Disturbance& d);
 
   // The sensors the controller sees for this step's true sensors. With nominal sensors it
   // returns `truth` itself.
-  const sim::Sensors& Read(const sim::Sensors& truth);
+  const Sensors& Read(const Sensors& truth);
 
  private:
   double Normal();
@@ -68,7 +70,34 @@ class SensorLayer {
   bool has_spare_ = false;
   double spare_ = 0.0;
   bool has_previous_ = false;
-  sim::Sensors current_, previous_, out_;
+  Sensors current_, previous_, out_;
+};
+
+// A robot whose measurements reach the controller through a SensorLayer, and (on the model)
+// a push: for control periods starting in [push_time, push_time + push_duration) the
+// simulation gets the push force on its main body (sim::Simulation::SetExternalForce), 0
+// otherwise. Everything else is forwarded to `inner`. The layer on the sensor readings that a
+// real robot's encoders and bus would add; the push needs the model (`sim` may be null when
+// the disturbance has none).
+class DisturbedRobot : public RobotInterface {
+ public:
+  DisturbedRobot(RobotInterface* inner, sim::Simulation* sim, const sim::ModelParams& model,
+                 const Disturbance& d);
+
+  Status Init() override { return inner_->Init(); }
+  Status Enable() override;
+  Status Read(Sensors* sensors) override;
+  Status Write(const Commands& commands) override;
+  Status Disable() override;
+  double period() const override { return inner_->period(); }
+
+ private:
+  RobotInterface* inner_;
+  sim::Simulation* sim_;
+  Disturbance d_;
+  SensorLayer layer_;
+  long periods_ = 0;
+  Sensors truth_;
 };
 
 }  // namespace ramone::control

@@ -6,6 +6,7 @@
 #include <string>
 
 #include "control/gait_library.h"
+#include "control/sim_robot.h"
 #include "sim/kinematics.h"
 #include "sim/simulation.h"
 
@@ -91,7 +92,11 @@ TEST(DisturbanceTest, SensorLayerNoiseHasItsStdAndDelayIsOneStep) {
   const sim::ModelParams model;
   sim::Simulation sim(model);
   sim.Reset(InitialRobotState(model, DefaultGaitLibrary().ForSpeed(0.4), 0));
-  sim::Sensors truth = sim.sensors();
+  SimRobot robot(&sim);
+  ASSERT_TRUE(robot.Init().ok());
+  ASSERT_TRUE(robot.Enable().ok());
+  Sensors truth;
+  ASSERT_TRUE(robot.Read(&truth).ok());
 
   Disturbance nominal;
   SensorLayer pass(model, nominal);
@@ -105,12 +110,12 @@ TEST(DisturbanceTest, SensorLayerNoiseHasItsStdAndDelayIsOneStep) {
   double sum = 0, sq = 0, rsq = 0;
   const int n = 20000;
   for (int k = 0; k < n; ++k) {
-    const sim::Sensors& seen = layer.Read(truth);
+    const Sensors& seen = layer.Read(truth);
     const double e = seen.q.joint[1] - truth.q.joint[1];
     sum += e;
     sq += e * e;
     rsq += std::pow(seen.motor_rate[2] - truth.motor_rate[2], 2);
-    EXPECT_EQ(seen.contact[0].touching, truth.contact[0].touching);
+    EXPECT_EQ(seen.contact[0], truth.contact[0]);
   }
   EXPECT_NEAR(sum / n, 0.0, 5e-5);
   EXPECT_NEAR(std::sqrt(sq / n), 0.001, 3e-5);
@@ -120,20 +125,46 @@ TEST(DisturbanceTest, SensorLayerNoiseHasItsStdAndDelayIsOneStep) {
   SensorLayer twin(model, noisy);
   EXPECT_EQ(again.Read(truth).q.pitch, twin.Read(truth).q.pitch);
   // Feet follow the noisy angles (forward kinematics from the true hip).
-  const sim::Sensors& seen = again.Read(truth);
+  const Sensors& seen = again.Read(truth);
   const auto feet = sim::FootCentres(model, seen.q);
   EXPECT_EQ(seen.foot[0].x, feet[0].x);
 
   Disturbance late;
   late.sensor_delay_steps = 1;
   SensorLayer delay(model, late);
-  sim::Sensors a = truth, b = truth, c = truth;
+  Sensors a = truth, b = truth, c = truth;
   a.time = 1;
   b.time = 2;
   c.time = 3;
   EXPECT_EQ(delay.Read(a).time, 1);  // the first reading stands in for the one before
   EXPECT_EQ(delay.Read(b).time, 1);
   EXPECT_EQ(delay.Read(c).time, 2);
+}
+
+TEST(DisturbanceTest, DisturbedRobotPushesOnlyInItsWindow) {
+  const sim::ModelParams model;
+  sim::Simulation sim(model);
+  sim.Reset(InitialRobotState(model, DefaultGaitLibrary().ForSpeed(0.4), 0));
+  SimRobot inner(&sim);
+  Disturbance d;
+  d.push_time = 0.01;
+  d.push_duration = 0.005;
+  d.push_force = 7.0;
+  DisturbedRobot robot(&inner, &sim, model, d);
+  ASSERT_TRUE(robot.Init().ok());
+  ASSERT_TRUE(robot.Enable().ok());
+  Commands c;
+  int on = 0;
+  for (int k = 0; k < 60; ++k) {
+    ASSERT_TRUE(robot.Write(c).ok());
+    const double t = k * robot.period();
+    const bool window = t >= 0.01 && t < 0.015;
+    EXPECT_EQ(sim.external_force(), window ? 7.0 : 0.0) << t;
+    on += window;
+  }
+  EXPECT_NEAR(on, 10, 1);  // 5 ms of 0.5 ms periods
+  robot.Disable();
+  EXPECT_EQ(sim.external_force(), 0.0);
 }
 
 }  // namespace
