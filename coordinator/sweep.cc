@@ -229,6 +229,7 @@ pb::Task Sweep::MakeTask(const std::vector<double>& x, const pb::Scenario* scena
   if (state_.config().objective() == pb::OBJECTIVE_EPISODE) {
     *t.mutable_episode() = state_.config().episode();
     if (duration_s > 0) t.mutable_episode()->set_duration_s(duration_s);
+    *t.mutable_model() = state_.config().model();
   }
   if (scenario) *t.mutable_scenario() = *scenario;
   return t;
