@@ -140,7 +140,6 @@ data:
       lower: [0.005, 0.005, 5, 5]
       upper: [1.0, 2.0, 2000, 2000]
       transform: TRANSFORM_LOG
-      bound_penalty: 1e4
     }
     cmaes {
       sigma0: 0.3  # log units: about +-35 % on every gain

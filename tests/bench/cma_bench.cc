@@ -36,6 +36,14 @@ double Percentile(std::vector<long> v, double q) {
          (pos - static_cast<double>(lo)) * static_cast<double>(v[hi] - v[lo]);
 }
 
+// A number for JSON: null when there is none (no successful run).
+std::string JsonNumber(double v) {
+  if (!std::isfinite(v)) return "null";
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%.1f", v);
+  return buf;
+}
+
 std::string fmt_penalty(double p) {
   char buf[64];
   std::snprintf(buf, sizeof buf, "penalty %g", p);
@@ -170,11 +178,12 @@ int main(int argc, char** argv) {
   const double condition = conditions[conditions.size() / 2];
   std::printf(
       "{\"function\": \"%s\", \"dim\": %d, \"runs\": %d, \"successes\": %zu, "
-      "\"median_evals\": %.1f, \"p10_evals\": %.1f, \"p90_evals\": %.1f, \"lambda\": %d, "
+      "\"median_evals\": %s, \"p10_evals\": %s, \"p90_evals\": %s, \"lambda\": %d, "
       "\"active\": %s, \"mu\": %d, \"x0\": %g, \"sigma0\": %g, \"ftarget\": %g, "
       "\"max_evals\": %ld, \"bounds\": \"%s\", \"median_condition\": %.3g}\n",
-      function.c_str(), dim, seeds, successes.size(), Percentile(successes, 0.5),
-      Percentile(successes, 0.1), Percentile(successes, 0.9), params.lambda,
+      function.c_str(), dim, seeds, successes.size(), JsonNumber(Percentile(successes, 0.5)).c_str(),
+      JsonNumber(Percentile(successes, 0.1)).c_str(),
+      JsonNumber(Percentile(successes, 0.9)).c_str(), params.lambda,
       active ? "true" : "false", params.mu, x0, sigma0, ftarget, max_evals,
       boxed ? (bound_handling == "penalty" ? fmt_penalty(penalty) : bound_handling).c_str()
             : "none",

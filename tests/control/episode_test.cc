@@ -256,13 +256,13 @@ TEST_F(EpisodeTest, HardBackwardPushFalls) {
   EXPECT_FALSE(r.walking());
 }
 
-// Foot clearance decides the scuffs: at 0.8 m/s the swing knee needs the extra flexion k_fc;
+// Foot clearance decides the scuffs: at 0.6 m/s the swing knee needs the extra flexion k_fc;
 // with almost none the foot touches the ground in the middle of its swing, with plenty it
 // clears it. At most one scuff per step.
 TEST_F(EpisodeTest, ScuffsFollowFootClearance) {
-  const Gait& gait = DefaultGaitLibrary().ForSpeed(0.8);
-  const pb::EpisodeResult high = RunEpisode(&sim, gait, {0.3, 0.1, 120.0, 120.0}, 0.8, params);
-  const pb::EpisodeResult low = RunEpisode(&sim, gait, {0.005, 0.1, 120.0, 120.0}, 0.8, params);
+  const Gait& gait = DefaultGaitLibrary().ForSpeed(0.6);
+  const pb::EpisodeResult high = RunEpisode(&sim, gait, {0.3, 0.1, 120.0, 120.0}, 0.6, params);
+  const pb::EpisodeResult low = RunEpisode(&sim, gait, {0.005, 0.1, 120.0, 120.0}, 0.6, params);
   ASSERT_FALSE(high.fell());
   ASSERT_FALSE(low.fell());
   EXPECT_EQ(high.scuffs(), 0);

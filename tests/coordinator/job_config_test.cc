@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include <string>
+
 namespace ramone::coordinator {
 namespace {
 
@@ -37,6 +39,10 @@ TEST(JobConfigTest, EmptyEpisodeJobTakesThePapersDefaults) {
   EXPECT_EQ(r.stop().max_evaluations(), 16000);
   EXPECT_TRUE(r.evaluate_initial());
   EXPECT_DOUBLE_EQ(r.episode().duration_s(), 7.0);
+  EXPECT_TRUE(r.cmaes().active());  // active CMA is the episode jobs' default
+  EXPECT_EQ(r.search().bound_handling(), pb::BOUND_TRANSFORM);
+  EXPECT_FALSE(r.search().has_bound_penalty());
+  EXPECT_FALSE(r.has_robustness());
   // Resolving twice changes nothing: the written config reproduces the run.
   EXPECT_EQ(ResolveJobConfig(r, Hand()).SerializeAsString(), r.SerializeAsString());
   EXPECT_EQ(ParseJobConfig(ToTextproto(r), "dump").SerializeAsString(), r.SerializeAsString());
@@ -129,6 +135,40 @@ TEST(JobConfigTest, SyntaxErrorsCarryLineAndColumn) {
     EXPECT_NE(what.find("speedz"), std::string::npos) << what;
   }
   EXPECT_THROW(LoadJobConfig("/nonexistent/job.textproto"), ConfigError);
+}
+
+TEST(JobConfigTest, OptimiserSettingsThatCannotWorkAreRefused) {
+  ExpectError("search { bound_handling: BOUND_PENALTY bound_penalty: 0 }", "search.bound_penalty");
+  ExpectError("search { bound_handling: BOUND_PENALTY }", "search.bound_penalty");
+  ExpectError("search { bound_penalty: 1e4 }", "search.bound_penalty");  // transform: unused
+  ExpectError("cmaes { lambda: 8 mu: 9 }", "cmaes.mu");
+  ExpectError("cmaes { lambda: 8 mu: 0 }", "cmaes.mu");
+  for (int mu : {1, 2, 6, 8}) {
+    const pb::JobConfig r = ResolveJobConfig(
+        ParseJobConfig("cmaes { lambda: 8 mu: " + std::to_string(mu) + " }", "job"), Hand());
+    EXPECT_EQ(r.cmaes().mu(), mu);
+  }
+  const pb::JobConfig analytic = ResolveJobConfig(
+      ParseJobConfig("objective: OBJECTIVE_SPHERE search { initial: [1] lower: [0] upper: [2] "
+                     "transform: TRANSFORM_LINEAR }",
+                     "job"),
+      {});
+  EXPECT_FALSE(analytic.cmaes().active());  // the tutorial's plain default off episodes
+}
+
+TEST(JobConfigTest, RobustnessIsResolvedAndChecked) {
+  const pb::JobConfig r =
+      ResolveJobConfig(ParseJobConfig("robustness { scenarios: 5 }", "job"), Hand());
+  EXPECT_EQ(r.robustness().scenarios(), 5);
+  EXPECT_EQ(r.robustness().validation_scenarios(), 64);
+  EXPECT_EQ(ResolveJobConfig(r, Hand()).SerializeAsString(), r.SerializeAsString());
+  ExpectError("robustness { scenarios: 0 }", "robustness.scenarios");
+  ExpectError("robustness { friction { min: 2 max: 1 } }", "robustness.friction");
+  ExpectError("robustness { validation_duration_s: -1 }", "robustness.validation_duration_s");
+  ExpectError(
+      "objective: OBJECTIVE_SPHERE search { initial: [1] lower: [0] upper: [2] transform: "
+      "TRANSFORM_LINEAR } robustness {}",
+      "robustness");
 }
 
 }  // namespace
