@@ -42,6 +42,47 @@ struct Tracing {
   }
 };
 
+// Swing-foot scuffs, at most one per step (see episode.h). Fed once per control period with
+// the swing foot's contact, the controller's phase and whether it just took a touchdown.
+class ScuffCounter {
+ public:
+  explicit ScuffCounter(double touchdown_phase) : touchdown_phase_(touchdown_phase) {}
+
+  void Update(bool touchdown, bool swing_touching, double phase, double h) {
+    if (touchdown) {
+      // The step ended: a swing foot that never lifted off was dragged through it.
+      if (scuffed_ || !lifted_) ++scuffs_;
+      lifted_ = scuffed_ = open_ = false;
+      off_time_ = 0.0;
+      return;
+    }
+    if (!swing_touching) {
+      off_time_ += h;
+      if (off_time_ >= kLiftOffTime) lifted_ = true;
+      if (open_) scuffed_ = true;  // touched at s >= touchdown phase and left: not a touchdown
+      open_ = false;
+      return;
+    }
+    off_time_ = 0.0;
+    if (!lifted_ || scuffed_ || open_) return;
+    if (phase < touchdown_phase_) {
+      scuffed_ = true;  // too early in the step to be its touchdown
+    } else {
+      open_ = true;  // the touchdown, unless the foot leaves the ground again first
+    }
+  }
+
+  // Scuffs so far, the unfinished step's included.
+  int scuffs() const { return scuffs_ + (scuffed_ ? 1 : 0); }
+
+ private:
+  static constexpr double kLiftOffTime = 0.01;  // s off the ground before the foot counts lifted
+  double touchdown_phase_;
+  bool lifted_ = false, scuffed_ = false, open_ = false;
+  double off_time_ = 0.0;
+  int scuffs_ = 0;
+};
+
 }  // namespace
 
 pb::EpisodeResult RunEpisode(RobotInterface* robot, const sim::ModelParams& model, const Gait& gait,
@@ -90,16 +131,21 @@ pb::EpisodeResult RunEpisode(RobotInterface* robot, const sim::ModelParams& mode
   const bool measured = robot->free_running();
   const double t0 = s.time;
   Commands command;
+  ScuffCounter scuffs(ControllerParams{}.touchdown_phase);
   for (n = 0; measured || n < steps; ++n) {
     const double t_now = measured ? t_read : static_cast<double>(n) * h;
     if (startup && startup->Update(s, t_now, &command.torque)) {
       startup.reset();
       controller.Reset(s, 0);
     }
-    if (!startup && controller.Update(s, &command.torque)) {
+    const bool touchdown = !startup && controller.Update(s, &command.torque);
+    if (touchdown) {
       log.Touchdown(t_now, s.q.x, controller.stance_leg());
       if (hooks.on_touchdown)
         hooks.on_touchdown(hooks.user, s, log.steps(), controller.stance_leg());
+    }
+    if (!startup) {
+      scuffs.Update(touchdown, s.contact[1 - controller.stance_leg()], controller.phase(), h);
     }
     if (hooks.override_commands) {
       hooks.override_commands(hooks.user, s, controller.stance_leg(), &command.torque);
@@ -138,6 +184,7 @@ pb::EpisodeResult RunEpisode(RobotInterface* robot, const sim::ModelParams& mode
   log.End(last_time, last_x, last_energy);
 
   pb::EpisodeResult result = Score(log, params, desired_speed, model.total_mass(), model.gravity);
+  result.set_scuffs(scuffs.scuffs());
   result.set_wall_time(Seconds(wall_start));
   return result;
 }
@@ -145,6 +192,12 @@ pb::EpisodeResult RunEpisode(RobotInterface* robot, const sim::ModelParams& mode
 pb::EpisodeResult RunEpisode(sim::Simulation* sim, const Gait& gait, const Gains& gains,
                              double desired_speed, const EpisodeParams& params,
                              const EpisodeHooks& hooks) {
+  return RunEpisode(sim, gait, gains, desired_speed, params, Disturbance{}, hooks);
+}
+
+pb::EpisodeResult RunEpisode(sim::Simulation* sim, const Gait& gait, const Gains& gains,
+                             double desired_speed, const EpisodeParams& params,
+                             const Disturbance& disturbance, const EpisodeHooks& hooks) {
   const sim::ModelParams& model = sim->params();
   int steps_per_period = 1;
   if (params.control_period_s > 0.0) {
@@ -158,19 +211,22 @@ pb::EpisodeResult RunEpisode(sim::Simulation* sim, const Gait& gait, const Gains
   }
   sim->Reset(params.start == EpisodeStart::kStanding
                  ? StandingStartState(PlanStandingStart(model, gait))
-                 : InitialRobotState(model, gait, 0));
-  SimRobot robot(sim, steps_per_period);
-  robot.Init();
+                 : PerturbInitialState(InitialRobotState(model, gait, 0), disturbance));
+  SimRobot sim_robot(sim, steps_per_period);
+  sim_robot.Init();
+  DisturbedRobot disturbed(&sim_robot, sim, model, disturbance);
+  const bool plain = disturbance.nominal_sensors() && !disturbance.pushes();
+  RobotInterface* robot = plain ? static_cast<RobotInterface*>(&sim_robot) : &disturbed;
   if (hooks.trace == nullptr) {
-    return RunEpisode(&robot, model, gait, gains, desired_speed, params, hooks);
+    return RunEpisode(robot, model, gait, gains, desired_speed, params, hooks);
   }
-  Tracing tracing{&hooks, &robot};
+  Tracing tracing{&hooks, &sim_robot};
   EpisodeHooks inner;
   inner.user = &tracing;
   inner.after_step = &Tracing::AfterStep;
   if (hooks.override_commands) inner.override_commands = &Tracing::Override;
   if (hooks.on_touchdown) inner.on_touchdown = &Tracing::Touchdown;
-  return RunEpisode(&robot, model, gait, gains, desired_speed, params, inner);
+  return RunEpisode(robot, model, gait, gains, desired_speed, params, inner);
 }
 
 }  // namespace ramone::control

@@ -1,6 +1,7 @@
 #pragma once
 
 #include "control/cost.h"
+#include "control/disturbance.h"
 #include "control/gait_library.h"
 #include "control/hzd_controller.h"
 #include "control/robot_interface.h"
@@ -45,6 +46,13 @@ struct EpisodeHooks {
 // A failed interface call (Status not ok) aborts the episode: motors are disabled and the
 // result has aborted = true, abort_reason naming the call and the status, cost +infinity.
 // hooks.trace must be null here (it is the simulation overload's).
+//
+// Swing-foot scuffs (EpisodeResult.scuffs), counted on the contacts read, at most one per step:
+// a step scuffs when its swing foot, after lift-off (10 ms off the ground without a break),
+// touches the ground at a phase below the controller's touchdown phase, or touches and leaves
+// again without the controller taking the contact as the touchdown; and when the swing foot
+// never lifts off before the touchdown that ends the step (it was dragged). The contact that
+// ends the step is not a scuff; a scuff in the unfinished last step counts.
 pb::EpisodeResult RunEpisode(RobotInterface* robot, const sim::ModelParams& model, const Gait& gait,
                              const Gains& gains, double desired_speed, const EpisodeParams& params,
                              const EpisodeHooks& hooks = {});
@@ -61,5 +69,14 @@ pb::EpisodeResult RunEpisode(RobotInterface* robot, const sim::ModelParams& mode
 pb::EpisodeResult RunEpisode(sim::Simulation* sim, const Gait& gait, const Gains& gains,
                              double desired_speed, const EpisodeParams& params,
                              const EpisodeHooks& hooks = {});
+
+// The same under a Disturbance (robust evaluation; the sim built from ModelForScenario): the
+// initial state perturbed (PerturbInitialState) and the SimRobot wrapped in a DisturbedRobot
+// (the push on the main body for t in [push_time, push_time + push_duration), the readings
+// through a SensorLayer: noise, delay), so the episode, like one on the robot, sees only what
+// the sensors report. With Disturbance{} it equals the overload above bit for bit.
+pb::EpisodeResult RunEpisode(sim::Simulation* sim, const Gait& gait, const Gains& gains,
+                             double desired_speed, const EpisodeParams& params,
+                             const Disturbance& disturbance, const EpisodeHooks& hooks = {});
 
 }  // namespace ramone::control

@@ -275,6 +275,7 @@ Simulation::Simulation(const ModelParams& params, const SimOptions& options)
 Simulation::~Simulation() = default;
 
 void Simulation::Reset(const RobotState& s) {
+  external_force_x_ = 0.0;
   if (!Sane(s.q, s.q_dot, s.motor, s.motor_rate)) {
     throw std::invalid_argument(
         "Simulation::Reset: state is not finite or out of range (|x|, |y|, |angle| < 1e3, "
@@ -446,6 +447,9 @@ void Simulation::SolveStep(const ActuatorArray& tau_s, const double* bounds) {
     dJointAttach(j, dGeomGetBody(w.geoms[g]), nullptr);
     dJointSetFeedback(j, &w.feedback[c]);
   }
+  // An external horizontal force on the main body (a push), at its COM; ODE clears the force
+  // accumulators after each step, so every solve of this step gets it once.
+  if (external_force_x_ != 0.0) dBodyAddForce(w.bodies[kMainBodyIndex], external_force_x_, 0, 0);
   dWorldStep(w.world, params_.time_step);
   dJointGroupEmpty(w.contact_group);
 }

@@ -79,7 +79,17 @@ pb::Result SimBackend::Evaluate(const pb::Task& task) {
       throw std::invalid_argument(std::string("task.model: ") + e.what());
     }
     const control::Gait& gait = gaits_->ForSpeed(task.speed());
-    *result.mutable_episode() = control::RunEpisode(sim, gait, gains, task.speed(), params);
+    if (task.has_scenario()) {
+      // A perturbed copy of the task's model in a world of its own, and the episode's
+      // disturbances (robust evaluation).
+      const sim::ModelParams model = control::ModelForScenario(sim->params(), task.scenario());
+      const control::Disturbance d = control::DisturbanceFromScenario(task.scenario());
+      sim::Simulation scenario_sim(model);
+      *result.mutable_episode() =
+          control::RunEpisode(&scenario_sim, gait, gains, task.speed(), params, d);
+    } else {
+      *result.mutable_episode() = control::RunEpisode(sim, gait, gains, task.speed(), params);
+    }
     result.set_cost(result.episode().cost());
   } catch (const std::exception& e) {
     result.clear_episode();

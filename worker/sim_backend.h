@@ -23,7 +23,9 @@ namespace ramone::worker {
 //
 // The backend keeps one built Simulation (one ODE world) per distinct resolved model, reused for
 // every episode on that model, at most `max_models` of them (the least recently used is dropped
-// beyond that). Use one instance per thread.
+// beyond that). Use one instance per thread. A task with a scenario (robust evaluation) runs in
+// a world built for it from control::ModelForScenario(task's model, scenario), under
+// control::DisturbanceFromScenario(scenario); a bad scenario is an error result.
 //
 // Result: cost = episode.cost, episode filled, wall_time. A fall is a result. A task it cannot
 // run (another objective, no model or a bad one, not four gains, a negative or non-finite gain,

@@ -36,6 +36,7 @@ add_test(NAME integration.fuzz_config_test
                  ${PROJECT_SOURCE_DIR})
 set_tests_properties(integration.fuzz_config_test PROPERTIES
   ENVIRONMENT "CYCLONEDDS_URI=${RAMONE_TEST_DDS_URI}" TIMEOUT 600)
+ramone_integration_test(robust_workers_test 45)
 # The robot worker and the emulator (loopback UDP; DDS domain 65).
 ramone_integration_test(robot_cli_test 65)
 
