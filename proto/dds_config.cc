@@ -2,6 +2,8 @@
 
 #include <cstdlib>
 #include <filesystem>
+#include <fstream>
+#include <sstream>
 #include <stdexcept>
 #include <system_error>
 #include <vector>
@@ -26,9 +28,45 @@ std::string FindLoopbackConfig() {
   return "";
 }
 
+namespace {
+
+// True when one of the comma-separated sources of a CYCLONEDDS_URI (file://PATH, a bare path,
+// or inline XML) holds a <General> section, which is where the network is chosen. A URI whose
+// sources hold none (the security layer alone, say) would run on Cyclone's built-in default.
+bool NamesANetwork(const std::string& uri) {
+  std::stringstream list(uri);
+  std::string source;
+  while (std::getline(list, source, ',')) {
+    const auto first = source.find_first_not_of(" \t\n");
+    if (first == std::string::npos) continue;
+    source.erase(0, first);
+    if (source[0] == '<') {
+      if (source.find("<General") != std::string::npos) return true;
+      continue;
+    }
+    const std::string path = source.rfind("file://", 0) == 0 ? source.substr(7) : source;
+    std::ifstream in(path);
+    std::stringstream text;
+    text << in.rdbuf();
+    if (text.str().find("<General") != std::string::npos) return true;
+  }
+  return false;
+}
+
+}  // namespace
+
 std::string UseLoopbackConfigByDefault() {
   const char* uri = std::getenv("CYCLONEDDS_URI");
-  if (uri != nullptr && uri[0] != '\0') return uri;
+  if (uri != nullptr && uri[0] != '\0') {
+    if (!NamesANetwork(uri)) {
+      throw std::runtime_error(
+          std::string("CYCLONEDDS_URI=") + uri +
+          " names no network config (no <General> section in any of its sources), so Cyclone "
+          "would use its built-in default on every interface; put loopback.xml or cluster.xml "
+          "first, e.g. file://PATH/loopback.xml,file://PATH/secure.xml");
+    }
+    return uri;
+  }
   const std::string path = FindLoopbackConfig();
   if (path.empty()) {
     throw std::runtime_error(

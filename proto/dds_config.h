@@ -16,7 +16,8 @@ std::string FindLoopbackConfig();
 // of the process (Cyclone reads the variable when the domain is created).
 // Returns the URI in effect. Throws std::runtime_error when CYCLONEDDS_URI is
 // unset and no loopback config is found, rather than falling back to Cyclone's
-// built-in default, which uses every network interface.
+// built-in default, which uses every network interface; likewise when CYCLONEDDS_URI is set
+// but none of its sources has a <General> section (e.g. secure.xml without a network config).
 std::string UseLoopbackConfigByDefault();
 
 }  // namespace ramone::wire

@@ -3,8 +3,10 @@
 #include <gtest/gtest.h>
 
 #include <cstdlib>
+#include <filesystem>
 #include <fstream>
 #include <sstream>
+#include <stdexcept>
 
 #include "proto/textproto.h"
 
@@ -36,8 +38,19 @@ TEST(DdsConfig, LoopbackConfigBindsOnlyToLoopback) {
 }
 
 TEST(DdsConfig, KeepsAnExplicitUri) {
+  const std::string layered = "file://" + FindLoopbackConfig() + ",<CycloneDDS/>";
+  setenv("CYCLONEDDS_URI", layered.c_str(), 1);
+  EXPECT_EQ(UseLoopbackConfigByDefault(), layered);
+}
+
+TEST(DdsConfig, RefusesAUriWithoutANetworkConfig) {
+  // The security layer alone would leave Cyclone on its built-in default (every interface).
+  const std::string secure =
+      "file://" + (std::filesystem::path(FindLoopbackConfig()).parent_path() / "secure.xml").string();
+  setenv("CYCLONEDDS_URI", secure.c_str(), 1);
+  EXPECT_THROW(UseLoopbackConfigByDefault(), std::runtime_error);
   setenv("CYCLONEDDS_URI", "file:///somewhere/else.xml", 1);
-  EXPECT_EQ(UseLoopbackConfigByDefault(), "file:///somewhere/else.xml");
+  EXPECT_THROW(UseLoopbackConfigByDefault(), std::runtime_error);
 }
 
 TEST(DdsConfig, SetsTheLoopbackConfigWhenUnset) {
