@@ -35,6 +35,30 @@ EpisodeParams ResolveEpisodeParams(const pb::EpisodeConfig& c) {
       Positive(c.has_max_pitch_rad(), c.max_pitch_rad(), p.max_pitch_rad, "max_pitch_rad");
   p.control_period_s = Positive(c.has_control_period_s(), c.control_period_s(), p.control_period_s,
                                 "control_period_s");
+  if (c.has_start_push()) {
+    if (!std::isfinite(c.start_push()) || c.start_push() < 0.0 || c.start_push() > 5.0) {
+      throw std::invalid_argument("EpisodeConfig.start_push must be within [0, 5] rad, got " +
+                                  std::to_string(c.start_push()));
+    }
+    p.start_push = c.start_push();
+  }
+  if (c.has_start_push_phase()) {
+    if (!std::isfinite(c.start_push_phase()) || c.start_push_phase() <= 0.0 ||
+        c.start_push_phase() > 1.0) {
+      throw std::invalid_argument("EpisodeConfig.start_push_phase must be within (0, 1], got " +
+                                  std::to_string(c.start_push_phase()));
+    }
+    p.start_push_phase = c.start_push_phase();
+  }
+  if (c.has_start_push_max_speed()) {
+    if (!std::isfinite(c.start_push_max_speed()) || c.start_push_max_speed() < 0.0 ||
+        c.start_push_max_speed() > 2.0) {
+      throw std::invalid_argument(
+          "EpisodeConfig.start_push_max_speed must be within [0, 2] m/s, got " +
+          std::to_string(c.start_push_max_speed()));
+    }
+    p.start_push_max_speed = c.start_push_max_speed();
+  }
   if (c.has_start()) {
     p.start = c.start() == pb::START_STANDING ? EpisodeStart::kStanding : EpisodeStart::kOrbit;
   }

@@ -23,11 +23,16 @@ struct EpisodeParams {
   double max_pitch_rad = 0.9;      // fall: |main body pitch| above this (rad)
   EpisodeStart start = EpisodeStart::kOrbit;
   double control_period_s = 0.0;  // controller period (s); 0: one model time step
+  // The controller's start push (ControllerParams, control/hzd_controller.h); 0: off.
+  double start_push = 0.0;
+  double start_push_phase = 0.5;
+  double start_push_max_speed = 0.0;
 };
 
 // Fills the defaults of unset fields. Throws std::invalid_argument naming the field when a set
 // value is out of range (non-finite, duration <= 0, stall <= 0, distance <= 0, tolerance <= 0,
-// min_steps < 1, height <= 0, pitch <= 0, control period <= 0).
+// min_steps < 1, height <= 0, pitch <= 0, control period <= 0, start push outside [0, 5] rad,
+// its phase outside (0, 1], its maximum speed outside [0, 2] m/s).
 EpisodeParams ResolveEpisodeParams(const pb::EpisodeConfig& config);
 
 // The paper's cost constants ("Evaluating Performance").

@@ -115,7 +115,11 @@ pb::EpisodeResult RunEpisode(RobotInterface* robot, const sim::ModelParams& mode
   Sensors s;
   status = robot->Read(&s);
   if (!status.ok()) return abort("Read", status);
-  HzdController controller(model, gait, gains, desired_speed);
+  ControllerParams controller_params;
+  controller_params.start_push = params.start_push;
+  controller_params.start_push_phase = params.start_push_phase;
+  controller_params.start_push_max_speed = params.start_push_max_speed;
+  HzdController controller(model, gait, gains, desired_speed, controller_params);
   controller.Reset(s, 0);
   // A standing start: the start-up phase first, then the walking controller from its hand-over.
   std::optional<StartupController> startup;

@@ -12,9 +12,11 @@
 #include <string>
 #include <vector>
 
+#include "control/disturbance.h"
 #include "control/episode.h"
 #include "control/gait_library.h"
 #include "control/hzd_controller.h"
+#include "proto/textproto.h"
 #include "sim/model_params.h"
 #include "sim/simulation.h"
 #include "sim/trace_writer.h"
@@ -66,6 +68,8 @@ int main(int argc, char** argv) {
   std::string start = "orbit";
   std::optional<double> control_period;
   std::string params_path;
+  std::string scenario_path;
+  std::optional<double> start_push, start_push_phase, start_push_max_speed;
   app.add_option("--speed", speed, "desired speed, m/s (0.05 ... 1.5)")->required();
   app.add_option("--gains", gains_text, "hand, or k_fc,k_fp,k_hip,k_knee")->required();
   app.add_option("--duration", duration, "episode length t_sim, s (default 7)");
@@ -76,6 +80,15 @@ int main(int argc, char** argv) {
                  "controller period, s, a multiple of the 0.5 ms step (the robot: 0.001)");
   app.add_option("--params", params_path,
                  "pb.ModelParams textproto overriding the model's defaults (as ramone-drop)");
+  app.add_option("--scenario", scenario_path,
+                 "pb.Scenario textproto: run the episode under these perturbed conditions (the "
+                 "robust evaluation's model and disturbance), e.g. one validation scenario");
+  app.add_option("--start-push", start_push,
+                 "the controller's start push, rad per unit of relative speed deficit (default 0: "
+                 "off; EpisodeConfig.start_push)");
+  app.add_option("--start-push-phase", start_push_phase, "phase by which the push fades (0.5)");
+  app.add_option("--start-push-max-speed", start_push_max_speed,
+                 "desired speed above which there is no push, m/s (default 0)");
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
@@ -88,12 +101,28 @@ int main(int argc, char** argv) {
   ramone::control::Gains gains;
   ramone::control::EpisodeParams params;
   ramone::sim::ModelParams model;
+  ramone::pb::Scenario scenario;
+  ramone::control::Disturbance disturbance;
   try {
     if (!params_path.empty()) {
       try {
         model = ramone::sim::LoadModelParams(params_path);
       } catch (const std::exception& e) {
         throw std::invalid_argument(std::string("--params: ") + e.what());
+      }
+    }
+    if (!scenario_path.empty()) {
+      std::string text;
+      if (!ramone::wire::ReadTextFile(scenario_path, &text)) {
+        throw std::invalid_argument("--scenario: cannot read " + scenario_path);
+      }
+      const std::string error = ramone::wire::ParseTextproto(text, &scenario);
+      if (!error.empty()) throw std::invalid_argument("--scenario: " + error);
+      try {
+        model = ramone::control::ModelForScenario(model, scenario);
+        disturbance = ramone::control::DisturbanceFromScenario(scenario);
+      } catch (const std::exception& e) {
+        throw std::invalid_argument(std::string("--scenario: ") + e.what());
       }
     }
     if (!std::isfinite(speed) || speed < 0.05 || speed > 1.5) {
@@ -111,6 +140,9 @@ int main(int argc, char** argv) {
     }
     if (start == "standing") config.set_start(ramone::pb::START_STANDING);
     if (control_period) config.set_control_period_s(*control_period);
+    if (start_push) config.set_start_push(*start_push);
+    if (start_push_phase) config.set_start_push_phase(*start_push_phase);
+    if (start_push_max_speed) config.set_start_push_max_speed(*start_push_max_speed);
     params = ramone::control::ResolveEpisodeParams(config);
   } catch (const std::invalid_argument& e) {
     std::fprintf(stderr, "ramone-episode: %s\n", e.what());
@@ -127,7 +159,7 @@ int main(int argc, char** argv) {
       hooks.trace = trace.get();
     }
     const ramone::pb::EpisodeResult r =
-        ramone::control::RunEpisode(&sim, gait, gains, speed, params, hooks);
+        ramone::control::RunEpisode(&sim, gait, gains, speed, params, disturbance, hooks);
     if (trace) trace->Close();
     std::printf(
         "{\"cost\": %.17g, \"fell\": %s, \"fall_time\": %.17g, \"walking\": %s, \"cot\": %.17g, "

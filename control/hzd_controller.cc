@@ -52,6 +52,12 @@ void HzdController::Reset(const Sensors& sensors, int stance_leg) {
   step_start_x_ = sensors.q.x;
   step_speed_ = desired_speed_;
   phase_ = 0.0;
+  push_ = 0.0;
+  const double orbit_vx = gait_.initial.body_vx();
+  if (params_.start_push > 0.0 && desired_speed_ <= params_.start_push_max_speed &&
+      orbit_vx > 0.0) {
+    push_ = params_.start_push * std::clamp(1.0 - sensors.q_dot.x / orbit_vx, 0.0, 0.5);
+  }
 }
 
 bool HzdController::Update(const Sensors& sensors, sim::ActuatorArray* u) {
@@ -72,6 +78,7 @@ bool HzdController::Update(const Sensors& sensors, sim::ActuatorArray* u) {
     step_start_time_ = sensors.time;
     step_start_x_ = x;
     touchdown = true;
+    push_ = 0.0;
   }
 
   // Phase and its rate.
@@ -85,6 +92,10 @@ bool HzdController::Update(const Sensors& sensors, sim::ActuatorArray* u) {
   // Joint references and their rates.
   const double sc = std::clamp(s, 0.0, 1.0);
   const double bump_rate = 6.75 * (2.0 * sc - 3.0 * sc * sc) * inside;
+  const double push_phase = std::max(params_.start_push_phase, 1e-6);
+  const bool pushing = push_ > 0.0 && sc < push_phase;
+  const double push = pushing ? push_ * (1.0 - sc / push_phase) : 0.0;
+  const double push_rate = pushing && inside > 0.0 ? -push_ / push_phase : 0.0;
   const double fp = gains_.k_fp * (step_speed_ - desired_speed_);
   const double pitch_error = params_.pitch_feedback * (sensors.q.pitch - gait_.pitch);
   const double pitch_rate = params_.pitch_feedback * sensors.q_dot.pitch;
@@ -93,13 +104,13 @@ bool HzdController::Update(const Sensors& sensors, sim::ActuatorArray* u) {
   r[sim::ActuatorIndex(st, sim::kKnee)] = gait_.stance_knee.Value(s);
   r[sim::ActuatorIndex(sw, sim::kHip)] = gait_.swing_hip.Value(s) - pitch_error + fp * sc;
   r[sim::ActuatorIndex(sw, sim::kKnee)] =
-      gait_.swing_knee.Value(s) - gains_.k_fc * ClearanceBump(s);
+      gait_.swing_knee.Value(s) - gains_.k_fc * ClearanceBump(s) + push;
   r_dot[sim::ActuatorIndex(st, sim::kHip)] = gait_.stance_hip.Derivative(s) * s_dot + pitch_rate;
   r_dot[sim::ActuatorIndex(st, sim::kKnee)] = gait_.stance_knee.Derivative(s) * s_dot;
   r_dot[sim::ActuatorIndex(sw, sim::kHip)] =
       (gait_.swing_hip.Derivative(s) + fp * inside) * s_dot - pitch_rate;
   r_dot[sim::ActuatorIndex(sw, sim::kKnee)] =
-      (gait_.swing_knee.Derivative(s) - gains_.k_fc * bump_rate) * s_dot;
+      (gait_.swing_knee.Derivative(s) - gains_.k_fc * bump_rate + push_rate) * s_dot;
 
   // Motor position loops.
   for (int leg = 0; leg < sim::kNumLegs; ++leg) {

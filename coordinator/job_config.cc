@@ -51,6 +51,9 @@ const FieldRange kFieldRanges[] = {
     {"ramone.pb.EpisodeConfig.min_hip_height_m", 0, 2, kOpen, 0, "m"},
     {"ramone.pb.EpisodeConfig.max_pitch_rad", 0, 3.14159265358979, kOpen, 0, "rad"},
     {"ramone.pb.EpisodeConfig.control_period_s", 0, 1, kOpen, 0, "s"},
+    {"ramone.pb.EpisodeConfig.start_push", 0, 5, false, 0, "rad"},
+    {"ramone.pb.EpisodeConfig.start_push_phase", 0, 1, kOpen},
+    {"ramone.pb.EpisodeConfig.start_push_max_speed", 0, 2, false, 0, "m/s"},
 };
 
 // Message types whose own module checks them (by full name); CheckRanges does not descend.

@@ -4,6 +4,8 @@
 
 #include <cmath>
 #include <stdexcept>
+#include <string>
+#include <utility>
 
 namespace ramone::control {
 namespace {
@@ -40,6 +42,33 @@ TEST(EpisodeParams, DefaultsAndBadFields) {
   pb::EpisodeConfig s;
   s.set_min_steps(0);
   EXPECT_THROW(ResolveEpisodeParams(s), std::invalid_argument);
+  EXPECT_EQ(p.start_push, 0.0);  // the start push is off by default
+  pb::EpisodeConfig push;
+  push.set_start_push(2.5);
+  push.set_start_push_phase(0.4);
+  push.set_start_push_max_speed(0.75);
+  const EpisodeParams q = ResolveEpisodeParams(push);
+  EXPECT_EQ(q.start_push, 2.5);
+  EXPECT_EQ(q.start_push_phase, 0.4);
+  EXPECT_EQ(q.start_push_max_speed, 0.75);
+  for (const auto& [field, value] : {std::pair<const char*, double>{"start_push", -1.0},
+                                     {"start_push", 6.0},
+                                     {"start_push_phase", 0.0},
+                                     {"start_push_phase", 1.5},
+                                     {"start_push_max_speed", -0.1},
+                                     {"start_push_max_speed", std::nan("")}}) {
+    pb::EpisodeConfig bad;
+    const std::string name = field;
+    if (name == "start_push") bad.set_start_push(value);
+    if (name == "start_push_phase") bad.set_start_push_phase(value);
+    if (name == "start_push_max_speed") bad.set_start_push_max_speed(value);
+    try {
+      ResolveEpisodeParams(bad);
+      FAIL() << name << " = " << value << " accepted";
+    } catch (const std::invalid_argument& e) {
+      EXPECT_NE(std::string(e.what()).find(name), std::string::npos) << e.what();
+    }
+  }
 }
 
 TEST(Score, WalkingCostIsThePapersFormula) {

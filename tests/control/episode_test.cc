@@ -246,6 +246,38 @@ TEST_F(EpisodeTest, PushesNoiseAndDelayChangeTheEpisodeDeterministically) {
   EXPECT_NE(RunEpisode(&sim, Gait04(), g, 0.4, params, noisy).energy_j(), a.energy_j());
 }
 
+// A start 15 % slower than the gait's orbit at 0.4 m/s: the hand-tuned gains alone stall
+// before the first step's vault (the hip rolls back, no touchdown for 3 s); with the start
+// push the trailing knee extends early in the first step, the robot completes it and walks
+// (at least six alternating steps at the desired speed). On the orbit's own start there is
+// no deficit, so the push changes nothing there (bit for bit), and above its maximum speed
+// it is off.
+TEST_F(EpisodeTest, StartPushRescuesASlowStartAndLeavesTheOrbitAlone) {
+  const Gains g = HandTunedGains();
+  Disturbance slow;
+  slow.initial_speed_scale = 0.85;
+  const pb::EpisodeResult stalled = RunEpisode(&sim, Gait04(), g, 0.4, params, slow);
+  EXPECT_TRUE(stalled.fell());
+  EXPECT_EQ(stalled.steps(), 0);
+  EpisodeParams pushing = params;
+  pushing.start_push = 2.5;
+  pushing.start_push_phase = 0.5;
+  pushing.start_push_max_speed = 0.75;
+  const pb::EpisodeResult rescued = RunEpisode(&sim, Gait04(), g, 0.4, pushing, slow);
+  EXPECT_FALSE(rescued.fell()) << rescued.fall_reason();
+  EXPECT_TRUE(rescued.walking());
+  EXPECT_GE(rescued.steps(), 6);
+  EXPECT_NEAR(rescued.mean_speed(), 0.4, 0.04);
+  const pb::EpisodeResult nominal = RunEpisode(&sim, Gait04(), g, 0.4, params);
+  const pb::EpisodeResult nominal_pushing = RunEpisode(&sim, Gait04(), g, 0.4, pushing);
+  EXPECT_EQ(nominal.cost(), nominal_pushing.cost());
+  EXPECT_EQ(nominal.energy_j(), nominal_pushing.energy_j());
+  pushing.start_push_max_speed = 0.3;
+  const pb::EpisodeResult off = RunEpisode(&sim, Gait04(), g, 0.4, pushing, slow);
+  EXPECT_EQ(off.cost(), stalled.cost());
+  EXPECT_EQ(off.energy_j(), stalled.energy_j());
+}
+
 TEST_F(EpisodeTest, HardBackwardPushFalls) {
   Disturbance d;
   d.push_time = 1.0;
