@@ -7,6 +7,7 @@
 #include <cmath>
 #include <sstream>
 #include <stdexcept>
+#include <tuple>
 
 namespace ramone::coordinator {
 
@@ -17,6 +18,13 @@ constexpr dds_attach_t kResultsTag = 2;
 constexpr auto kPollPeriod = std::chrono::milliseconds(100);
 constexpr auto kWaitLogPeriod = std::chrono::seconds(5);
 constexpr uint32_t kTakeMax = 256;  // samples per take
+// Per wake-up: status takes at most (a flood is drained, parsing is cheap), and ids admitted to
+// the table at most, in all and from any one participant (each needs a task writer, about a
+// millisecond of DDS work; unbounded, a flood of new ids from one process would hold a wake-up
+// for seconds, starve real workers' heartbeats and outnumber their admissions).
+constexpr int kStatusTakesPerWake = 256;
+constexpr uint32_t kJoinsPerWake = 32;
+constexpr uint32_t kJoinsPerParticipantPerWake = 8;
 
 // Wire ids carry a per-process tag in the top 24 bits, so that a result meant
 // for an earlier coordinator process is never taken for one of ours.
@@ -147,7 +155,8 @@ std::string DdsEvaluator::Summary() const {
       {"foreign", stats_.foreign},           {"reassigned", stats_.reassigned},
       {"aborted", stats_.aborted},           {"missed", stats_.missed},
       {"workers lost", stats_.workers_lost}, {"forgotten", stats_.forgotten},
-      {"refused", stats_.refused},           {"impostors", stats_.impostors}};
+      {"refused", stats_.refused},           {"deferred", stats_.deferred},
+      {"impostors", stats_.impostors}};
   for (const auto& [name, n] : counts) s << ", " << name << " " << n;
   return s.str();
 }
@@ -240,8 +249,10 @@ void DdsEvaluator::Poll(Batch* batch) {
   const auto wait = std::max(wake - Clock::now(), Clock::duration::zero());
   waitset_.Wait(std::chrono::duration_cast<std::chrono::nanoseconds>(wait).count());
   if (options_.watchdog) options_.watchdog();
-  // Drain a flood of statuses (up to 16 takes), so that real workers' heartbeats are not starved.
-  for (int i = 0; i < 16 && HandleStatus(batch) == kTakeMax; ++i) {
+  // Drain a flood of statuses, so that real workers' heartbeats are not starved.
+  joins_this_wake_ = 0;
+  joins_by_participant_.clear();
+  for (int i = 0; i < kStatusTakesPerWake && HandleStatus(batch) == kTakeMax; ++i) {
   }
   if (batch != nullptr) HandleResults(batch);
   ConfirmReaders();
@@ -293,9 +304,29 @@ size_t DdsEvaluator::HandleStatus(Batch* batch) {
       spdlog::warn("dds: worker status with a bad worker id dropped: {}", e.what());
       continue;
     }
-    // A new id needs room in the table before it is bound (bindings are dropped with entries).
-    if (workers_.find(r.worker_id) == workers_.end() && !MakeRoom(r.worker_id)) continue;
     auto known = workers_.find(r.worker_id);
+    // Admitting an id costs a task writer: a bounded number per wake-up. A deferred id's next
+    // heartbeat (one a second) tries again; a worker already in the table is never deferred.
+    const bool needs_writer = known == workers_.end() || !known->second.tasks;
+    if (needs_writer) {
+      const wire::ParticipantKey from =
+          status_.SenderOf(r.publication).value_or(wire::ParticipantKey{});
+      uint32_t& from_joins = joins_by_participant_[from];
+      if (joins_this_wake_ >= kJoinsPerWake || from_joins >= kJoinsPerParticipantPerWake) {
+        if (stats_.deferred++ % 100000 == 0) {
+          spdlog::warn("dds: new worker '{}' deferred: more new ids than are admitted per wake-up "
+                       "(deferred {})",
+                       r.worker_id, stats_.deferred);
+        }
+        continue;
+      }
+      ++from_joins;
+    }
+    // A new id needs room in the table before it is bound (bindings are dropped with entries).
+    if (known == workers_.end()) {
+      if (!MakeRoom(r.worker_id)) continue;
+      known = workers_.find(r.worker_id);
+    }
     const bool live = known != workers_.end() && known->second.alive;
     const auto verdict = bindings_.OnStatus(r.worker_id, status_.SenderOf(r.publication), live,
                                             [&known, this](const wire::ParticipantKey& p) {
@@ -316,6 +347,7 @@ size_t DdsEvaluator::HandleStatus(Batch* batch) {
     if (!w.alive) {
       try {
         if (!w.tasks) {
+          ++joins_this_wake_;
           w.tasks = std::make_unique<wire::EnvelopeWriter>(
               participant_, wire::Channel::kTask,
               wire::WorkerPartition(options_.job_id, r.worker_id));
@@ -384,6 +416,8 @@ void DdsEvaluator::HandleResults(Batch* batch) {
     if (sender != workers_.end()) {
       sender->second.misses = 0;  // it answers: no more backoff
       ++sender->second.answered;
+      // A result from the bound participant is as good a sign of life as a heartbeat.
+      if (sender->second.alive) sender->second.last_seen = Clock::now();
     }
     if (a.live) {
       a.live = false;
@@ -546,6 +580,16 @@ void DdsEvaluator::Dispatch(Batch* batch) {
   for (auto& [id, w] : workers_) {
     if (w.alive) usable.emplace_back(&w, id);
   }
+  // Ids per participant: a worker process has one; a participant speaking for many ids (a
+  // flood, fakes) is offered a task after every worker that speaks for fewer.
+  std::map<wire::ParticipantKey, int64_t> ids_of_participant;
+  for (auto& [w, id] : usable) {
+    if (const auto p = bindings_.participant(id); p.has_value()) ++ids_of_participant[*p];
+  }
+  const auto sharing = [&](const std::string& id) -> int64_t {
+    const auto p = bindings_.participant(id);
+    return p.has_value() ? ids_of_participant[*p] : 1;
+  };
   std::map<pb::Objective, bool> proven_by_objective;  // a live worker that answered, per objective
   const auto any_proven = [&](pb::Objective objective) {
     auto it = proven_by_objective.find(objective);
@@ -560,20 +604,25 @@ void DdsEvaluator::Dispatch(Batch* batch) {
   for (size_t i : todo) {
     if (batch->results[i].has_value()) continue;  // a speculative copy answered it
     const pb::Task& task = (*batch->tasks)[i];
-    // Workers that answered first, then the most free capacity. A task that already missed a
-    // deadline, lost its worker or has a speculative copy out waits for one that answered,
-    // while any is live.
+    // Workers that answered first; then those that never missed and did not hold this task;
+    // then those whose participant speaks for fewer ids; then the most free capacity. A task
+    // that already missed a deadline, lost its worker or has a speculative copy out waits for
+    // one that answered, while any is live.
     const bool proven_live = any_proven(task.objective());
     const bool proven_only = (batch->retried[i] || batch->speculative[i]) && proven_live;
+    const std::vector<std::string>& held_by = batch->holders[i];
     Worker* best = nullptr;
     const std::string* best_id = nullptr;
-    std::pair<bool, int64_t> best_key{false, 0};
+    std::tuple<bool, bool, int64_t, int64_t> best_key{false, false, 0, 0};
     for (auto& [w, id] : usable) {
       const bool proven = w->answered > 0 && w->misses == 0;
       if (proven_only && !proven) continue;
       const int64_t free = FreeCapacity(id, *w, task.objective(), now);
-      const std::pair<bool, int64_t> key{proven, free};
-      if (free > 0 && (best == nullptr || key > best_key)) {
+      if (free <= 0) continue;
+      const bool fresh =
+          w->misses == 0 && std::find(held_by.begin(), held_by.end(), id) == held_by.end();
+      const std::tuple<bool, bool, int64_t, int64_t> key{proven, fresh, -sharing(id), free};
+      if (best == nullptr || key > best_key) {
         best = w;
         best_id = &id;
         best_key = key;
@@ -609,7 +658,7 @@ void DdsEvaluator::Dispatch(Batch* batch) {
     if (new_holder) holders.push_back(*best_id);
     ++best->in_flight;
     attempts_[wire_id] = Attempt{i, *best_id, Clock::now() + deadline_after, true};
-    if (!best_key.first && proven_live) {
+    if (!std::get<0>(best_key) && proven_live) {
       // A worker that has not answered (or is on probe) gets a copy; the task stays pending for
       // the workers that answered, so one that never answers delays nothing.
       batch->speculative[i] = true;

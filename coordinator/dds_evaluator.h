@@ -57,6 +57,7 @@ struct DdsEvaluatorStats {
   uint64_t workers_lost = 0;  // workers declared dead or that left
   uint64_t forgotten = 0;     // gone workers whose entry and writer were freed
   uint64_t refused = 0;       // statuses of new worker ids dropped because the table was full
+  uint64_t deferred = 0;      // statuses of new ids dropped past a wake-up's admissions
   uint64_t missed = 0;        // deadlines missed
   uint64_t impostors = 0;     // samples under a worker id from a participant not bound to it
   uint64_t aborted = 0;       // results of aborted robot trials (assigned again, never scored)
@@ -99,6 +100,11 @@ struct DdsEvaluatorStats {
 // the place of the worker gone longest, else of the live but unconfirmed one heard from least
 // recently (it holds no task); when every entry is a confirmed live worker the new id's status
 // is dropped and counted (refused). So a flood of fake ids costs bounded memory and writers.
+// Ids are admitted (given a task writer) at most 32 per wake-up and 8 per sending participant;
+// the statuses of further new ids are dropped and counted (deferred) and their next heartbeat
+// tries again, so that a flood from one process cannot crowd out other workers' admissions and
+// never holds a wake-up long enough to starve the heartbeats and results of workers in the
+// table. A result from a worker's bound participant refreshes its liveness like a heartbeat.
 //
 // Progress: a line "dds: progress: <Summary()>" at most once a second after a batch,
 // and at once when the number of live workers changes.
@@ -202,6 +208,8 @@ class DdsEvaluator final : public Evaluator {
   Clock::time_point last_progress_log_{};
   uint32_t logged_live_ = 0;
   uint64_t joins_ = 0;
+  uint32_t joins_this_wake_ = 0;  // task writers created in this wake-up (bounded)
+  std::map<wire::ParticipantKey, uint32_t> joins_by_participant_;  // this wake-up's admissions
 };
 
 // Whether a worker with this backend can evaluate this objective.

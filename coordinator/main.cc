@@ -243,6 +243,11 @@ int Run(const Options& o) {
   g_dds = nullptr;
   evaluator.reset();
   final_counts();
+  if (g_stop_signal != 0) {
+    // The last stage was already finishing: the run is complete, nothing is left to resume.
+    spdlog::info("signal {} came as the last stage finished: the run is complete",
+                 g_stop_signal.load());
+  }
   for (const auto& d : done.done()) {
     spdlog::info("speed {:.3g}: best cost {:.6g} after {} evaluations ({})", d.speed(),
                  d.best().cost(), d.evaluations(), d.stop_name());

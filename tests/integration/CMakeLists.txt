@@ -26,6 +26,8 @@ ramone_integration_test(noise_test 23)
 ramone_integration_test(sim_workers_test 24)
 ramone_integration_test(command_line_test 25)
 ramone_integration_test(many_workers_test 26)
+ramone_integration_test(misbehaving_peers_test 55)
+ramone_integration_test(signals_test 56)
 
 # Mutated shipped configs and command lines (seeded, bounded; in-process runs, domain 57 unused).
 add_test(NAME integration.fuzz_config_test

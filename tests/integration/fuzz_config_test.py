@@ -6,7 +6,8 @@ option values, unknown options, --out and --resume pointing at the wrong things)
 coordinator on each with a short time limit and asserts for every case:
   - exit 2 with an error naming a field, an option or a line of the config; or
   - a normal run: exit 0, results.json written, no evaluation came back with an error; or
-  - a run still making progress at the time limit, which SIGTERM stops with exit 143;
+  - a run still making progress at the time limit, which SIGTERM stops with exit 143 (or which
+    was finishing its last stage: exit 0, "the run is complete", judged as a normal run);
 never a crash, a hang, exit 1, or exit 0 with errors; and a finished run directory that cases
 point --out or --resume at never changes.
 
@@ -154,11 +155,14 @@ def verdict(rc, stopped, log, out_dir, names):
     if rc == "hang":
         return "did not stop on SIGTERM (twice)"
     if stopped:
-        if rc != 143:
+        if rc == 0 and "the run is complete" in log:
+            stopped = False  # the signal came as the last stage finished: judged as a run
+        elif rc != 143:
             return f"exit {rc} on SIGTERM"
-        if "final counts:" not in log:
+        elif "final counts:" not in log:
             return "stopped without its final counts"
-        return None
+        else:
+            return None
     if rc == 2:
         # The coordinator's own refusals are spdlog error lines; the option parser's are plain.
         message = errors[-1] if errors else log.strip()
