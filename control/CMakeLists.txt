@@ -16,7 +16,7 @@ target_link_libraries(ramone_control PUBLIC ramone_sim ramone_proto PRIVATE Eige
 ramone_warnings(ramone_control)
 
 # The gait library control/gaits/gaits.textproto compiled in (DefaultGaitLibrary); the build
-# reconfigures when the file changes. Regenerate it with ramone-gait-design (README).
+# reconfigures when the file changes. Regenerate it with ramone-gait-design (docs/controller.md).
 set(RAMONE_GAITS_FILE ${CMAKE_CURRENT_SOURCE_DIR}/gaits/gaits.textproto)
 if(EXISTS ${RAMONE_GAITS_FILE})
   file(READ ${RAMONE_GAITS_FILE} RAMONE_GAITS_TEXT)

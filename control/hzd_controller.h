@@ -19,7 +19,7 @@ struct Gains {
 Gains GainsFromProto(const pb::Gains& proto);
 pb::Gains GainsToProto(const Gains& gains);
 
-// The hand-tuned set the sweep starts from (README: how it was chosen).
+// The hand-tuned set the sweep starts from (docs/controller.md: how it was chosen).
 Gains HandTunedGains();
 
 // Throws std::invalid_argument naming the gain when one is not finite or negative (the CLI's

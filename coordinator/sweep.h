@@ -123,7 +123,7 @@ class Sweep {
 // The bytes of checkpoint.pb for a state: the integrity fields, then the body.
 std::string CheckpointBytes(const pb::SweepCheckpoint& state);
 
-// results.json for a checkpoint's finished stages (the keys in README).
+// results.json for a checkpoint's finished stages (the keys in docs/optimiser.md).
 std::string ResultsJson(const pb::SweepCheckpoint& state);
 
 }  // namespace ramone::coordinator

@@ -44,7 +44,7 @@ struct KneeSpring {
 
 // RAMone's parameters. Defaults are DESIGN.md's tables (Smit-Anseeuw's optimisation
 // model of the robot, nilssmit/MUSCOD_models RAMone/SRC/AB_Constraints.cpp); the ground
-// and step values are this project's choices (README). SI units; inertias are about
+// and step values are this project's choices (docs/model.md). SI units; inertias are about
 // each body's COM and the pitch (z) axis.
 struct ModelParams {
   double main_body_mass = 6.54;

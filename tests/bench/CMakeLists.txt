@@ -1,4 +1,4 @@
-# Benchmarks (Google Benchmark); run by hand, not by ctest: see the README for the command.
+# Benchmarks (Google Benchmark); run by hand, not by ctest: see docs/benchmarks.md for the commands.
 add_executable(sim_step_bench sim_step_bench.cc)
 target_link_libraries(sim_step_bench PRIVATE ramone_sim PkgConfig::ODE benchmark::benchmark)
 ramone_warnings(sim_step_bench)
