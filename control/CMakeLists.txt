@@ -1,15 +1,18 @@
 # control/: the HZD-style walking controller, gait library, episodes and the cost.
 add_library(ramone_control STATIC
   bezier.cc
-  cost.cc
   disturbance.cc
   drive_electrics.cc
   episode.cc
+  episode_log.cc
+  episode_params.cc
+  fall_reason.cc
   gait_design.cc
   gait_library.cc
   hzd_controller.cc
   mock_robot.cc
   robot_interface.cc
+  score.cc
   sim_robot.cc
   standing_start.cc)
 target_link_libraries(ramone_control PUBLIC ramone_sim ramone_proto PRIVATE Eigen3::Eigen)

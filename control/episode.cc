@@ -7,6 +7,9 @@
 #include <stdexcept>
 #include <string>
 
+#include "control/episode_log.h"
+#include "control/fall_reason.h"
+#include "control/score.h"
 #include "control/sim_robot.h"
 #include "control/standing_start.h"
 

@@ -1,6 +1,6 @@
 #pragma once
 
-#include "control/cost.h"
+#include "control/episode_params.h"
 #include "control/disturbance.h"
 #include "control/gait_library.h"
 #include "control/hzd_controller.h"
@@ -31,7 +31,7 @@ struct EpisodeHooks {
 
 // Runs one episode on `robot`, which its owner has placed (and Init-ed): Enable, then per
 // control period Read, HzdController, Write, for params.duration_s, then Disable; and scores
-// it (control/cost.h) with the model's mass and gravity. Episode time is the number of
+// it (control/score.h) with the model's mass and gravity. Episode time is the number of
 // control periods times robot->period().
 // The episode ends early on a fall: hip axis below min_hip_height_m, |pitch| above
 // max_pitch_rad, an illegal ground contact, a non-finite state, or no touchdown for

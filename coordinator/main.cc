@@ -29,7 +29,7 @@
 #include <string>
 #include <thread>
 
-#include "control/cost.h"
+#include "control/episode_params.h"
 #include "control/hzd_controller.h"
 #include "coordinator/backend_factory.h"
 #include "coordinator/dds_evaluator.h"

@@ -9,7 +9,7 @@
 #include <string>
 #include <thread>
 
-#include "control/cost.h"
+#include "control/episode_params.h"
 #include "control/episode.h"
 #include "control/hzd_controller.h"
 #include "control/standing_start.h"

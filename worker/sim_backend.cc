@@ -11,7 +11,7 @@
 #include <stdexcept>
 #include <string>
 
-#include "control/cost.h"
+#include "control/episode_params.h"
 #include "control/episode.h"
 #include "control/hzd_controller.h"
 

@@ -1,5 +1,5 @@
 # tests/control: controller, gaits, cost and episodes (physics tests use the sim).
-foreach(unit bezier cost drive_electrics hzd_controller gait_design gait_library episode
+foreach(unit bezier episode_params fall_reason episode_log score drive_electrics hzd_controller gait_design gait_library episode
     mock_robot robot_interface sim_robot standing_start disturbance)
   add_executable(${unit}_test ${unit}_test.cc)
   target_link_libraries(${unit}_test PRIVATE ramone_gaits GTest::gtest_main)
