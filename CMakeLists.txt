@@ -33,9 +33,24 @@ function(ramone_warnings target)
   endif()
 endfunction()
 
-# Headers are included from the project root ("sim/model.h") and generated ones from the
-# build root ("proto/ramone.pb.h").
-include_directories(${PROJECT_SOURCE_DIR} ${PROJECT_BINARY_DIR})
+# Headers are included by their folder ("sim/model_params.h"), but each folder's headers are
+# reachable only through an include root of its own (build/include/<folder>/<folder>, a link
+# to the folder), which a target gets from the libraries it links. So the build refuses an
+# include across the layering: coordinator -> worker -> control -> sim, proto under all of
+# them; "control/episode.h" compiles only in a target that links a control library.
+function(ramone_layer target folder)
+  set(root ${PROJECT_BINARY_DIR}/include/${folder})
+  if(NOT EXISTS ${root}/${folder})
+    file(MAKE_DIRECTORY ${root})
+    file(CREATE_LINK ${PROJECT_SOURCE_DIR}/${folder} ${root}/${folder} SYMBOLIC)
+  endif()
+  get_target_property(type ${target} TYPE)
+  if(type STREQUAL "INTERFACE_LIBRARY")
+    target_include_directories(${target} INTERFACE ${root})
+  else()
+    target_include_directories(${target} PUBLIC ${root})
+  endif()
+endfunction()
 
 enable_testing()
 include(GoogleTest)

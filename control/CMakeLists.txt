@@ -16,6 +16,7 @@ add_library(ramone_control STATIC
   sim_robot.cc
   standing_start.cc)
 target_link_libraries(ramone_control PUBLIC ramone_sim ramone_proto PRIVATE Eigen3::Eigen)
+ramone_layer(ramone_control control)
 ramone_warnings(ramone_control)
 
 # The gait library control/gaits/gaits.textproto compiled in (DefaultGaitLibrary); the build

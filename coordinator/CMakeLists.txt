@@ -1,12 +1,14 @@
 # coordinator/ targets
 add_library(ramone_coordinator_eval STATIC local_evaluator.cc)
-target_link_libraries(ramone_coordinator_eval PUBLIC ramone_proto Threads::Threads)
+target_link_libraries(ramone_coordinator_eval PUBLIC ramone_worker_backend Threads::Threads)
+ramone_layer(ramone_coordinator_eval coordinator)
 ramone_warnings(ramone_coordinator_eval)
 
 # CMA-ES, stop criteria, search transform, job config and the sweep.
 add_library(ramone_cmaes STATIC rng.cc cmaes.cc stop_criteria.cc search_space.cc job_config.cc
             durable_file.cc scenario.cc sweep.cc)
 target_link_libraries(ramone_cmaes PUBLIC ramone_proto Eigen3::Eigen spdlog::spdlog)
+ramone_layer(ramone_cmaes coordinator)
 ramone_warnings(ramone_cmaes)
 
 add_library(ramone_coordinator_backends STATIC backend_factory.cc)
@@ -29,4 +31,5 @@ ramone_warnings(ramone-cma-bench)
 # The evaluator over DDS workers.
 add_library(ramone_coordinator_dds STATIC dds_evaluator.cc worker_binding.cc worker_spawner.cc)
 target_link_libraries(ramone_coordinator_dds PUBLIC ramone_dds)
+ramone_layer(ramone_coordinator_dds coordinator)
 ramone_warnings(ramone_coordinator_dds)

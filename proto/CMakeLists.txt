@@ -3,6 +3,7 @@ add_library(ramone_proto STATIC ramone.proto textproto.cc)
 protobuf_generate(TARGET ramone_proto LANGUAGE cpp)
 target_include_directories(ramone_proto PUBLIC ${CMAKE_CURRENT_BINARY_DIR} ${CMAKE_BINARY_DIR})
 target_link_libraries(ramone_proto PUBLIC protobuf::libprotobuf)
+ramone_layer(ramone_proto proto)
 
 # envelope.idl: the DDS envelope around Protobuf bodies, compiled by idlc into
 # build/proto/envelope.{h,c} ("proto/envelope.h").

@@ -10,6 +10,7 @@ add_library(ramone_sim STATIC
   state.cc
   trace_writer.cc)
 target_link_libraries(ramone_sim PUBLIC ramone_proto PRIVATE PkgConfig::ODE)
+ramone_layer(ramone_sim sim)
 ramone_warnings(ramone_sim)
 
 # Drop-and-stand: the robot dropped from a few cm with its motors holding a standing pose.

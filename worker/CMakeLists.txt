@@ -1,20 +1,26 @@
 # worker/ targets
+# The backend interface (worker/backend.h), header only: what the coordinator's evaluators and
+# the worker's service run tasks on.
+add_library(ramone_worker_backend INTERFACE)
+target_link_libraries(ramone_worker_backend INTERFACE ramone_proto)
+ramone_layer(ramone_worker_backend worker)
+
 add_subdirectory(robot)
 add_library(ramone_worker_analytic STATIC analytic_backend.cc)
-target_link_libraries(ramone_worker_analytic PUBLIC ramone_proto)
+target_link_libraries(ramone_worker_analytic PUBLIC ramone_worker_backend)
 ramone_warnings(ramone_worker_analytic)
 
 add_library(ramone_worker_sim STATIC sim_backend.cc)
-target_link_libraries(ramone_worker_sim PUBLIC ramone_control ramone_sim ramone_proto)
+target_link_libraries(ramone_worker_sim PUBLIC ramone_worker_backend ramone_control ramone_sim)
 ramone_warnings(ramone_worker_sim)
 
 add_library(ramone_worker_robot STATIC robot_backend.cc)
-target_link_libraries(ramone_worker_robot PUBLIC ramone_robot ramone_control ramone_proto)
+target_link_libraries(ramone_worker_robot PUBLIC ramone_worker_backend ramone_robot ramone_control)
 ramone_warnings(ramone_worker_robot)
 
 # The worker's side of the wire, and the worker process.
 add_library(ramone_worker_service STATIC worker_service.cc)
-target_link_libraries(ramone_worker_service PUBLIC ramone_dds Threads::Threads)
+target_link_libraries(ramone_worker_service PUBLIC ramone_worker_backend ramone_dds Threads::Threads)
 ramone_warnings(ramone_worker_service)
 
 add_executable(ramone-worker main.cc)

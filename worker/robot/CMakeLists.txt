@@ -12,6 +12,7 @@ add_library(ramone_robot STATIC
   udp_socket.cc)
 target_link_libraries(ramone_robot PUBLIC ramone_control ramone_sim spdlog::spdlog
   Threads::Threads)
+ramone_layer(ramone_robot worker)
 ramone_warnings(ramone_robot)
 
 add_executable(ramone-robot-emulator emulator_main.cc)
