@@ -25,6 +25,8 @@ set(RAMONE_DDS_DOMAINS
   integration.command_line_test 25
   integration.many_workers_test 26
   integration.robust_workers_test 45
+  integration.misbehaving_peers_test 55
+  integration.signals_test 56
   integration.fuzz_config_test 57
   integration.robot_cli_test 65
   integration.security_test 75
