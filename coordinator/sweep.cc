@@ -826,8 +826,15 @@ pb::SweepCheckpoint Sweep::Run() {
       WriteCheckpoint(false);
       CheckStopFlag();
     }
-    if (RunGeneration()) {
-      if (state_.config().has_robustness()) Validate();
+    // A stage whose search stopped (its stop reason set) but whose validation had not run when
+    // the stop flag came resumes at the validation.
+    if (!state_.current().stop_name().empty() || RunGeneration()) {
+      if (state_.config().has_robustness()) {
+        // The validation is a long batch: a stop asked for during the last generation is
+        // honoured before it, at a checkpoint that holds the finished search.
+        CheckStopFlag();
+        Validate();
+      }
       *state_.add_done() = state_.current();
       state_.clear_current();
       state_.clear_cmaes();

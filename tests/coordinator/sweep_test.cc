@@ -377,6 +377,38 @@ TEST(SweepTest, AStopFlagEndsAtACheckpointThatResumesToTheSameFiles) {
   fs::remove_all(ref);
 }
 
+// A stop asked for during a robust stage's last generation ends the run before the stage's
+// validation batch (not after it), and the resumed run starts at the validation and writes the
+// files of an uninterrupted run.
+TEST(SweepTest, AStopFlagInTheLastGenerationComesBeforeTheValidation) {
+  const fs::path ref = TempDir("stop_validation_ref"), dir = TempDir("stop_validation");
+  {
+    FakeEpisodes eval;
+    Sweep(RobustJob(), ref, &eval).Run();
+  }
+  {
+    std::atomic<int> flag{0};
+    FakeEpisodes eval;
+    SignallingEvaluator signalling(&eval, &flag, 4);  // start batch, then generations 1-3
+    Sweep sweep(RobustJob(), dir, &signalling);
+    sweep.SetStopFlag(&flag);
+    EXPECT_THROW(sweep.Run(), Interrupted);
+    ASSERT_EQ(eval.batches.size(), 4u);  // the validation batch was not sent
+    const pb::SweepCheckpoint c = Sweep::LoadCheckpoint(dir);
+    EXPECT_EQ(c.done_size(), 0);
+    EXPECT_FALSE(c.current().stop_name().empty());
+  }
+  FakeEpisodes eval;
+  Sweep(Sweep::LoadCheckpoint(dir), dir, &eval).Run();
+  // Resumed: the first stage's validation, then the whole second stage.
+  ASSERT_GE(eval.batches.size(), 1u);
+  EXPECT_EQ(eval.batches[0].size(), 2u * 10 + 2 + 2 + 8);
+  EXPECT_EQ(Slurp(dir / "evaluations.csv"), Slurp(ref / "evaluations.csv"));
+  EXPECT_EQ(Slurp(dir / "results.json"), Slurp(ref / "results.json"));
+  fs::remove_all(dir);
+  fs::remove_all(ref);
+}
+
 // Every file of a directory, by name.
 std::map<std::string, std::string> Snapshot(const fs::path& dir) {
   std::map<std::string, std::string> files;
