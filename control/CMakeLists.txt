@@ -7,6 +7,7 @@ add_library(ramone_control STATIC
   episode_log.cc
   episode_params.cc
   fall_reason.cc
+  gains.cc
   gait_design.cc
   gait_library.cc
   hzd_controller.cc

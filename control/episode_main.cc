@@ -44,7 +44,7 @@ ramone::control::Gains ParseGains(const std::string& text) {
     throw std::invalid_argument("--gains: expected hand or KFC,KFP,KHIP,KKNEE (4 numbers), got " +
                                 std::to_string(v.size()));
   }
-  ramone::control::Gains g{v[0], v[1], v[2], v[3]};
+  ramone::control::Gains g = ramone::control::GainsFromValues(v);
   try {
     ramone::control::ValidateGains(g);
   } catch (const std::invalid_argument& e) {

@@ -45,4 +45,18 @@ EpisodeParams ResolveEpisodeParams(const pb::EpisodeConfig& c) {
   return p;
 }
 
+pb::EpisodeConfig ToProto(const EpisodeParams& p) {
+  pb::EpisodeConfig c;
+  c.set_duration_s(p.duration_s);
+  c.set_stall_time_s(p.stall_time_s);
+  c.set_min_distance_m(p.min_distance_m);
+  c.set_speed_tolerance(p.speed_tolerance);
+  c.set_min_steps(p.min_steps);
+  c.set_min_hip_height_m(p.min_hip_height_m);
+  c.set_max_pitch_rad(p.max_pitch_rad);
+  if (p.start == EpisodeStart::kStanding) c.set_start(pb::START_STANDING);
+  if (p.control_period_s > 0.0) c.set_control_period_s(p.control_period_s);
+  return c;
+}
+
 }  // namespace ramone::control

@@ -28,4 +28,9 @@ struct EpisodeParams {
 // min_steps < 1, height <= 0, pitch <= 0, control period <= 0).
 EpisodeParams ResolveEpisodeParams(const pb::EpisodeConfig& config);
 
+// The params as a config that resolves to them: every field set, except `start` at kOrbit and
+// `control_period_s` at 0 (one model step), which are left unset because unset means them.
+// ToProto(EpisodeParams{}) is the coordinator's default episode section.
+pb::EpisodeConfig ToProto(const EpisodeParams& params);
+
 }  // namespace ramone::control

@@ -315,7 +315,7 @@ int main(int argc, char** argv) {
       std::fprintf(stderr, "ramone-gait-design: --gains needs k_fc,k_fp,k_hip,k_knee\n");
       return 2;
     }
-    gains = {g[0], g[1], g[2], g[3]};
+    gains = ramone::control::GainsFromValues(g);
   }
   ramone::sim::Simulation sim{ramone::sim::ModelParams{}};
   const Evaluator eval{&sim, gains, ramone::control::ResolveEpisodeParams(pb::EpisodeConfig{})};

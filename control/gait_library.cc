@@ -1,6 +1,11 @@
 #include "control/gait_library.h"
 
+#include <google/protobuf/io/coded_stream.h>
+#include <google/protobuf/io/zero_copy_stream_impl_lite.h>
+
 #include <cmath>
+#include <cstdint>
+#include <cstdio>
 #include <stdexcept>
 
 #include "proto/textproto.h"
@@ -116,7 +121,26 @@ pb::GaitInitialState ToGaitInitialState(const sim::RobotState& state, int stance
   return i;
 }
 
-GaitLibrary::GaitLibrary(const pb::GaitLibrary& proto) : proto_(proto) {
+std::string GaitLibraryHash(const pb::GaitLibrary& library) {
+  std::string bytes;
+  {
+    google::protobuf::io::StringOutputStream stream(&bytes);
+    google::protobuf::io::CodedOutputStream out(&stream);
+    out.SetSerializationDeterministic(true);
+    library.SerializeToCodedStream(&out);
+  }
+  std::uint64_t h = 14695981039346656037ull;  // FNV-1a offset basis
+  for (const char c : bytes) {
+    h ^= static_cast<unsigned char>(c);
+    h *= 1099511628211ull;  // FNV prime
+  }
+  char hex[17];
+  std::snprintf(hex, sizeof(hex), "%016llx", static_cast<unsigned long long>(h));
+  return std::string("fnv1a64:") + hex;
+}
+
+GaitLibrary::GaitLibrary(const pb::GaitLibrary& proto)
+    : proto_(proto), hash_(GaitLibraryHash(proto)) {
   if (proto.gaits_size() == 0) throw std::invalid_argument("GaitLibrary.gaits is empty");
   for (int i = 0; i < proto.gaits_size(); ++i) {
     try {

@@ -42,6 +42,11 @@ sim::RobotState InitialRobotState(const sim::ModelParams& model, const Gait& gai
 // periodic initial state).
 pb::GaitInitialState ToGaitInitialState(const sim::RobotState& state, int stance_leg);
 
+// The content hash of a library: "fnv1a64:" and 16 hex digits of the 64-bit FNV-1a hash of its
+// deterministic binary serialisation, so comments and layout of the textproto do not count.
+// It identifies a library in a run's config; it is not a cryptographic hash.
+std::string GaitLibraryHash(const pb::GaitLibrary& library);
+
 // A set of gaits by speed. ForSpeed picks the gait whose design speed is nearest the desired
 // speed (ties: the slower).
 class GaitLibrary {
@@ -52,9 +57,12 @@ class GaitLibrary {
   const Gait& ForSpeed(double speed) const;
   const std::vector<Gait>& gaits() const { return gaits_; }
   const pb::GaitLibrary& proto() const { return proto_; }
+  // GaitLibraryHash(proto()), computed once.
+  const std::string& content_hash() const { return hash_; }
 
  private:
   pb::GaitLibrary proto_;
+  std::string hash_;
   std::vector<Gait> gaits_;
 };
 

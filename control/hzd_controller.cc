@@ -7,30 +7,6 @@
 
 namespace ramone::control {
 
-Gains GainsFromProto(const pb::Gains& p) { return {p.k_fc(), p.k_fp(), p.k_hip(), p.k_knee()}; }
-
-pb::Gains GainsToProto(const Gains& g) {
-  pb::Gains p;
-  p.set_k_fc(g.k_fc);
-  p.set_k_fp(g.k_fp);
-  p.set_k_hip(g.k_hip);
-  p.set_k_knee(g.k_knee);
-  return p;
-}
-
-Gains HandTunedGains() { return {0.10, 0.10, 120.0, 120.0}; }
-
-void ValidateGains(const Gains& g) {
-  const std::pair<const char*, double> all[] = {
-      {"k_fc", g.k_fc}, {"k_fp", g.k_fp}, {"k_hip", g.k_hip}, {"k_knee", g.k_knee}};
-  for (const auto& [name, v] : all) {
-    if (!std::isfinite(v) || v < 0.0) {
-      throw std::invalid_argument(std::string("gain ") + name + " must be finite and >= 0, got " +
-                                  std::to_string(v));
-    }
-  }
-}
-
 double HzdController::ClearanceBump(double s) {
   s = std::clamp(s, 0.0, 1.0);
   return 6.75 * s * s * (1.0 - s);

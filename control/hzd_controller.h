@@ -1,5 +1,6 @@
 #pragma once
 
+#include "control/gains.h"
 #include "control/gait_library.h"
 #include "control/robot_interface.h"
 #include "proto/ramone.pb.h"
@@ -7,24 +8,6 @@
 #include "sim/state.h"
 
 namespace ramone::control {
-
-// The four tuned gains K = [k_fc, k_fp, k_hip, k_knee] (laws in HzdController).
-struct Gains {
-  double k_fc = 0.0;    // rad, peak extra swing-knee flexion
-  double k_fp = 0.0;    // rad per m/s, swing-hip offset per unit speed error
-  double k_hip = 0.0;   // N m/rad, hip motors' proportional gain
-  double k_knee = 0.0;  // N m/rad, knee motors' proportional gain
-};
-
-Gains GainsFromProto(const pb::Gains& proto);
-pb::Gains GainsToProto(const Gains& gains);
-
-// The hand-tuned set the sweep starts from (docs/controller.md: how it was chosen).
-Gains HandTunedGains();
-
-// Throws std::invalid_argument naming the gain when one is not finite or negative (the CLI's
-// and the worker's rule; the controller itself accepts any finite value).
-void ValidateGains(const Gains& gains);
 
 // Fixed controller constants (not tuned).
 struct ControllerParams {

@@ -7,6 +7,8 @@
 #include <stdexcept>
 #include <string>
 
+#include "coordinator/median.h"
+
 namespace ramone::coordinator {
 namespace {
 
@@ -25,12 +27,6 @@ Eigen::MatrixXd MatrixFromRepeated(const Repeated& r, int n) {
   for (int i = 0; i < n; ++i)
     for (int j = 0; j < n; ++j) m(i, j) = r[i * n + j];
   return m;
-}
-
-double Median(std::vector<double> v) {
-  std::sort(v.begin(), v.end());
-  const std::size_t k = v.size();
-  return k % 2 ? v[k / 2] : 0.5 * (v[k / 2 - 1] + v[k / 2]);
 }
 
 }  // namespace

@@ -365,8 +365,16 @@ pb::JobConfig ResolveJobConfig(const pb::JobConfig& config, const JobDefaults& d
       }
     }
     *r.mutable_model() = m;
+    if (!r.has_gait_library() && !defaults.gait_library.empty()) {
+      r.set_gait_library(defaults.gait_library);
+    }
+    // Without a library of its own (a checkpoint's check of its config) there is nothing to
+    // compare; the resume compares with the build's library itself.
+    if (!defaults.gait_library.empty()) CheckGaitLibrary(r, defaults.gait_library);
   } else if (r.has_model()) {
     throw ConfigError("model: only the episode objective simulates a model");
+  } else if (r.has_gait_library()) {
+    throw ConfigError("gait_library: only the episode objective uses a gait library");
   }
   if (!r.has_evaluate_initial()) r.set_evaluate_initial(true);
   if (r.has_robustness()) {
@@ -375,6 +383,15 @@ pb::JobConfig ResolveJobConfig(const pb::JobConfig& config, const JobDefaults& d
   }
   CheckRanges(r);  // the defaults too
   return r;
+}
+
+void CheckGaitLibrary(const pb::JobConfig& r, const std::string& built_in) {
+  if (r.objective() != pb::OBJECTIVE_EPISODE || !r.has_gait_library()) return;
+  if (r.gait_library() != built_in) {
+    throw ConfigError("gait_library: the run uses gait library " + r.gait_library() +
+                      ", this build's built-in library is " +
+                      (built_in.empty() ? std::string("missing") : built_in));
+  }
 }
 
 StageSettings StageFor(const pb::JobConfig& r, int k) {

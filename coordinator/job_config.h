@@ -29,6 +29,8 @@ struct JobDefaults {
   pb::ModelParams model;                // the model's defaults, every field set (sim::ToProto)
   // Checks a resolved model; throws std::invalid_argument naming the field. Optional.
   std::function<void(const pb::ModelParams&)> check_model;
+  // The content hash of the built-in gait library (control::GaitLibraryHash); empty: none.
+  std::string gait_library;
 };
 
 // Default box of the four gains for the episode objective (natural units: rad, rad per m/s,
@@ -72,6 +74,11 @@ pb::JobConfig LoadJobConfig(const std::string& path);
 // field), then the cross-field rules, then CheckRanges again on the result. The result is what the
 // run uses and what it writes as config.textproto. Throws ConfigError naming the field.
 pb::JobConfig ResolveJobConfig(const pb::JobConfig& config, const JobDefaults& defaults);
+
+// Refuses (ConfigError naming gait_library) a resolved episode config whose gait library is not
+// `built_in`, the hash of this build's library: a resumed run must go on with the library it
+// started with. A config from before the hash was recorded passes (nothing to compare).
+void CheckGaitLibrary(const pb::JobConfig& resolved, const std::string& built_in);
 
 // The settings of stage k (speeds[k]) of a resolved config, overrides merged.
 struct StageSettings {

@@ -30,7 +30,8 @@
 #include <thread>
 
 #include "control/episode_params.h"
-#include "control/hzd_controller.h"
+#include "control/gains.h"
+#include "control/gait_library.h"
 #include "coordinator/backend_factory.h"
 #include "coordinator/dds_evaluator.h"
 #include "coordinator/job_config.h"
@@ -130,16 +131,16 @@ std::unique_ptr<coordinator::Evaluator> MakeEvaluator(const Options& o, const pb
 // The episode objective's defaults: the hand-tuned gains and the episode settings.
 coordinator::JobDefaults Defaults() {
   coordinator::JobDefaults d;
-  const control::Gains g = control::HandTunedGains();
-  d.episode_initial = {g.k_fc, g.k_fp, g.k_hip, g.k_knee};
-  const control::EpisodeParams e;
-  d.episode.set_duration_s(e.duration_s);
-  d.episode.set_stall_time_s(e.stall_time_s);
-  d.episode.set_min_distance_m(e.min_distance_m);
-  d.episode.set_speed_tolerance(e.speed_tolerance);
-  d.episode.set_min_steps(e.min_steps);
+  const auto hand = control::GainValues(control::HandTunedGains());
+  d.episode_initial.assign(hand.begin(), hand.end());
+  d.episode = control::ToProto(control::EpisodeParams{});
   d.model = sim::ToProto(sim::ModelParams{});
   d.check_model = [](const pb::ModelParams& m) { sim::FromProto(m); };
+  try {
+    d.gait_library = control::DefaultGaitLibrary().content_hash();
+  } catch (const std::exception& e) {
+    spdlog::warn("no built-in gait library: {}", e.what());
+  }
   return d;
 }
 
@@ -194,6 +195,10 @@ int Run(const Options& o) {
     out = o.resume;
     checkpoint = coordinator::Sweep::LoadCheckpoint(out);
     job = checkpoint.config();
+    coordinator::CheckGaitLibrary(job, Defaults().gait_library);
+    if (job.objective() == pb::OBJECTIVE_EPISODE && !job.has_gait_library()) {
+      spdlog::warn("the run's config records no gait library: it cannot be checked");
+    }
     if (!o.config.empty()) {
       const pb::JobConfig given =
           coordinator::ResolveJobConfig(coordinator::LoadJobConfig(o.config), Defaults());

@@ -2,27 +2,21 @@
 
 #include <algorithm>
 #include <cmath>
+#include <span>
 #include <stdexcept>
 #include <vector>
 
+#include "coordinator/median.h"
 #include "spdlog/fmt/fmt.h"
 
 namespace ramone::coordinator {
 namespace {
 
-double MedianOf(std::vector<double>::const_iterator begin,
-                std::vector<double>::const_iterator end) {
-  std::vector<double> v(begin, end);
-  std::sort(v.begin(), v.end());
-  const std::size_t k = v.size();
-  return k % 2 ? v[k / 2] : 0.5 * (v[k / 2 - 1] + v[k / 2]);
-}
-
 // True when the newest 30 % of the last `window` entries is not better than the oldest 30 %.
 bool NotImproving(const std::vector<double>& history, std::size_t window) {
-  const auto begin = history.end() - static_cast<std::ptrdiff_t>(window);
-  const auto part = static_cast<std::ptrdiff_t>(std::ceil(0.3 * static_cast<double>(window)));
-  return MedianOf(history.end() - part, history.end()) >= MedianOf(begin, begin + part);
+  const std::span<const double> last(history.data() + history.size() - window, window);
+  const auto part = static_cast<std::size_t>(std::ceil(0.3 * static_cast<double>(window)));
+  return Median(last.last(part)) >= Median(last.first(part));
 }
 
 }  // namespace

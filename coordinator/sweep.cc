@@ -10,9 +10,11 @@
 #include <stdexcept>
 #include <vector>
 
+#include "control/gains.h"
 #include "coordinator/cmaes.h"
 #include "coordinator/durable_file.h"
 #include "coordinator/job_config.h"
+#include "coordinator/median.h"
 #include "coordinator/scenario.h"
 #include "coordinator/search_space.h"
 #include "coordinator/stop_criteria.h"
@@ -119,12 +121,6 @@ std::string DecodeCheckpoint(const std::string& file, pb::SweepCheckpoint* out) 
   return "";
 }
 
-double Median(std::vector<double> v) {
-  std::sort(v.begin(), v.end());
-  const std::size_t k = v.size();
-  return k % 2 ? v[k / 2] : 0.5 * (v[k / 2 - 1] + v[k / 2]);
-}
-
 Eigen::VectorXd ToEigen(const google::protobuf::RepeatedField<double>& r) {
   Eigen::VectorXd v(r.size());
   for (int i = 0; i < r.size(); ++i) v[i] = r[i];
@@ -134,7 +130,7 @@ Eigen::VectorXd ToEigen(const google::protobuf::RepeatedField<double>& r) {
 std::string CsvHeader(const pb::JobConfig& c) {
   std::string h = "speed,kind,generation,index,scenario,task_id";
   if (c.objective() == pb::OBJECTIVE_EPISODE) {
-    h += ",k_fc,k_fp,k_hip,k_knee";
+    for (const control::GainField& f : control::kGainFields) h += fmt::format(",{}", f.name);
   } else {
     for (int i = 0; i < c.search().initial_size(); ++i) h += fmt::format(",x{}", i);
   }
@@ -222,13 +218,16 @@ std::string RobustJson(const pb::StageResult& d) {
   std::string sens = "[";
   for (int i = 0; i < v.sensitivity_size(); ++i) {
     const pb::SensitivityCase& c = v.sensitivity(i);
-    static const char* kNames[] = {"k_fc", "k_fp", "k_hip", "k_knee"};
-    sens += fmt::format("{}{{\"gain\": \"{}\", \"scale\": {}, \"walking\": {}, \"fell\": {}, "
-                        "\"fall_time\": {}, \"cot\": {}}}",
-                        i ? ", " : "", c.gain() >= 0 && c.gain() < 4 ? kNames[c.gain()] : "?",
-                        JsonNum(c.scale()), c.episode().walking() ? "true" : "false",
-                        c.episode().fell() ? "true" : "false", JsonNum(c.episode().fall_time()),
-                        JsonNum(c.episode().cot()));
+    sens += fmt::format(
+        "{}{{\"gain\": \"{}\", \"scale\": {}, \"walking\": {}, \"fell\": {}, "
+        "\"fall_time\": {}, \"cot\": {}}}",
+        i ? ", " : "",
+        c.gain() >= 0 && c.gain() < control::kGainCount
+            ? control::kGainFields[static_cast<std::size_t>(c.gain())].name
+            : "?",
+        JsonNum(c.scale()), c.episode().walking() ? "true" : "false",
+        c.episode().fell() ? "true" : "false", JsonNum(c.episode().fall_time()),
+        JsonNum(c.episode().cot()));
   }
   sens += "]";
   return fmt::format(
@@ -396,6 +395,7 @@ pb::Task Sweep::MakeTask(const std::vector<double>& x, const pb::Scenario* scena
     *t.mutable_episode() = state_.config().episode();
     if (duration_s > 0) t.mutable_episode()->set_duration_s(duration_s);
     *t.mutable_model() = state_.config().model();
+    t.set_gait_library(state_.config().gait_library());
   }
   if (scenario) *t.mutable_scenario() = *scenario;
   return t;
@@ -867,10 +867,14 @@ std::string ResultsJson(const pb::SweepCheckpoint& state) {
   for (std::size_t i = 0; i < done.size(); ++i) {
     const pb::StageResult& d = *done[i];
     std::string gains;
-    if (episode && d.best_x_size() == 4) {
-      gains = fmt::format("{{\"k_fc\": {}, \"k_fp\": {}, \"k_hip\": {}, \"k_knee\": {}}}",
-                          JsonNum(d.best_x(0)), JsonNum(d.best_x(1)), JsonNum(d.best_x(2)),
-                          JsonNum(d.best_x(3)));
+    if (episode && d.best_x_size() == control::kGainCount) {
+      gains = "{";
+      for (int j = 0; j < control::kGainCount; ++j) {
+        gains += fmt::format("{}\"{}\": {}", j ? ", " : "",
+                             control::kGainFields[static_cast<std::size_t>(j)].name,
+                             JsonNum(d.best_x(j)));
+      }
+      gains += "}";
     } else {
       gains = "[";
       for (int j = 0; j < d.best_x_size(); ++j)

@@ -3,8 +3,6 @@
 #include <array>
 #include <cstdint>
 
-#include "proto/ramone.pb.h"
-
 namespace ramone::sim {
 
 // Conventions used by every sim/ and control/ interface.
@@ -80,11 +78,6 @@ struct Sensors {
   std::array<FootContact, kNumLegs> contact{};
   double electrical_power = 0.0;  // W, this step's total (may be negative)
 };
-
-// Conversions to and from the wire/config message pb::RobotState. FromProto throws
-// std::invalid_argument when a repeated field does not hold exactly four values.
-pb::RobotState ToProto(const RobotState& state);
-RobotState FromProto(const pb::RobotState& proto);
 
 // Bodies, for reporting which body touched the ground.
 enum class Body : std::uint8_t { kNone, kMainBody, kThigh0, kShank0, kThigh1, kShank1 };

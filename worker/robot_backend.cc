@@ -5,12 +5,14 @@
 #include <chrono>
 #include <cmath>
 #include <limits>
+#include <span>
 #include <stdexcept>
 #include <string>
 #include <thread>
 
-#include "control/episode_params.h"
 #include "control/episode.h"
+#include "control/episode_params.h"
+#include "control/gains.h"
 #include "control/hzd_controller.h"
 #include "control/standing_start.h"
 #include "worker/robot/clock.h"
@@ -138,7 +140,7 @@ pb::Result RobotBackend::Evaluate(const pb::Task& task) {
                                   " is not OBJECTIVE_EPISODE");
     }
     if (task.x_size() != 4) throw std::invalid_argument("task.x must hold the four gains");
-    gains = {task.x(0), task.x(1), task.x(2), task.x(3)};
+    gains = control::GainsFromValues(std::span<const double>(task.x().data(), task.x().size()));
     control::ValidateGains(gains);
     if (!std::isfinite(task.speed()) || !(task.speed() > 0)) {
       throw std::invalid_argument("task.speed must be finite and > 0");

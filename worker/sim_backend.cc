@@ -8,11 +8,13 @@
 #include <cmath>
 #include <exception>
 #include <limits>
+#include <span>
 #include <stdexcept>
 #include <string>
 
-#include "control/episode_params.h"
 #include "control/episode.h"
+#include "control/episode_params.h"
+#include "control/gains.h"
 #include "control/hzd_controller.h"
 
 namespace ramone::worker {
@@ -65,8 +67,13 @@ pb::Result SimBackend::Evaluate(const pb::Task& task) {
                                   " is not OBJECTIVE_EPISODE");
     }
     if (!task.has_model()) throw std::invalid_argument("task.model is not set");
+    if (!task.gait_library().empty() && task.gait_library() != gaits_->content_hash()) {
+      throw std::invalid_argument("task.gait_library " + task.gait_library() +
+                                  " is not this worker's gait library " + gaits_->content_hash());
+    }
     if (task.x_size() != 4) throw std::invalid_argument("task.x must hold the four gains");
-    const control::Gains gains{task.x(0), task.x(1), task.x(2), task.x(3)};
+    const control::Gains gains =
+        control::GainsFromValues(std::span<const double>(task.x().data(), task.x().size()));
     control::ValidateGains(gains);
     if (!std::isfinite(task.speed()) || !(task.speed() > 0)) {
       throw std::invalid_argument("task.speed must be finite and > 0");

@@ -19,7 +19,8 @@ namespace ramone::worker {
 // (m/s), task.episode the episode settings, task.model the model (the job's resolved
 // JobConfig.model; unset fields take sim::ModelParams' defaults), the reference gait the
 // library's nearest to the speed. A task without a model is refused: a worker never runs a model
-// of its own choosing.
+// of its own choosing; nor a task naming another gait library (task.gait_library, the hash of
+// control::GaitLibraryHash) than its own.
 //
 // The backend keeps one built Simulation (one ODE world) per distinct resolved model, reused for
 // every episode on that model, at most `max_models` of them (the least recently used is dropped

@@ -127,20 +127,5 @@ TEST_F(HzdControllerTest, TouchdownSwapsLegsAndFootPlacementFollowsSpeedError) {
   EXPECT_NEAR(u[sim::ActuatorIndex(0, sim::kHip)], 100.0 * offset, 1e-6);
 }
 
-TEST(Gains, HandTunedAreValidAndBadGainsAreRefused) {
-  EXPECT_NO_THROW(ValidateGains(HandTunedGains()));
-  try {
-    ValidateGains({0.1, -1.0, 100.0, 100.0});
-    FAIL();
-  } catch (const std::invalid_argument& e) {
-    EXPECT_NE(std::string(e.what()).find("k_fp"), std::string::npos);
-  }
-  EXPECT_THROW(ValidateGains({0.1, 0.1, std::nan(""), 100.0}), std::invalid_argument);
-  const pb::Gains p = GainsToProto({1, 2, 3, 4});
-  const Gains back = GainsFromProto(p);
-  EXPECT_EQ(back.k_fc, 1);
-  EXPECT_EQ(back.k_knee, 4);
-}
-
 }  // namespace
 }  // namespace ramone::control

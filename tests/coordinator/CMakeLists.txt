@@ -1,4 +1,4 @@
-foreach(unit local_evaluator rng cmaes stop_criteria search_space job_config durable_file scenario
+foreach(unit local_evaluator rng cmaes median stop_criteria search_space job_config durable_file scenario
     sweep)
   ramone_test(${unit}_test SOURCES ${unit}_test.cc
               LIBRARIES ramone_coordinator_eval ramone_cmaes ramone_worker_analytic)

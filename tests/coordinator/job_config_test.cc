@@ -29,6 +29,28 @@ void ExpectError(const std::string& text, const std::string& field, const JobDef
   }
 }
 
+TEST(JobConfigTest, TheGaitLibraryIsRecordedAndAnotherOneRefused) {
+  JobDefaults d = Hand();
+  d.gait_library = "fnv1a64:00000000000000aa";
+  const pb::JobConfig r = ResolveJobConfig(ParseJobConfig("", "job"), d);
+  EXPECT_EQ(r.gait_library(), "fnv1a64:00000000000000aa");
+  EXPECT_NE(ToTextproto(r).find("gait_library: \"fnv1a64:00000000000000aa\""), std::string::npos);
+  // The same library again resolves; another one is refused, naming the field.
+  EXPECT_EQ(ResolveJobConfig(r, d).SerializeAsString(), r.SerializeAsString());
+  ExpectError("gait_library: \"fnv1a64:00000000000000bb\"", "gait_library", d);
+  EXPECT_NO_THROW(CheckGaitLibrary(r, d.gait_library));
+  EXPECT_THROW(CheckGaitLibrary(r, "fnv1a64:00000000000000bb"), ConfigError);
+  EXPECT_THROW(CheckGaitLibrary(r, ""), ConfigError);  // this build has none
+  // A run from before the hash was recorded has nothing to compare.
+  pb::JobConfig old = r;
+  old.clear_gait_library();
+  EXPECT_NO_THROW(CheckGaitLibrary(old, "fnv1a64:00000000000000bb"));
+  ExpectError(
+      "objective: OBJECTIVE_SPHERE search { initial: [1, 1] lower: [0.5, 0.5] upper: [2, 2] } "
+      "gait_library: \"x\"",
+      "gait_library", d);
+}
+
 TEST(JobConfigTest, EmptyEpisodeJobTakesThePapersDefaults) {
   const pb::JobConfig r = ResolveJobConfig(ParseJobConfig("", "job"), Hand());
   EXPECT_EQ(r.objective(), pb::OBJECTIVE_EPISODE);

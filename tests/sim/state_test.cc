@@ -2,8 +2,6 @@
 
 #include <gtest/gtest.h>
 
-#include <stdexcept>
-
 namespace ramone::sim {
 namespace {
 
@@ -23,31 +21,6 @@ TEST(StateTest, MotorsStartAtTheJointsPlusPreDeflection) {
   EXPECT_DOUBLE_EQ(s.motor[3], -0.65);
   EXPECT_EQ(s.motor_rate, qd.joint);
   EXPECT_DOUBLE_EQ(s.q_dot.x, 0.3);
-}
-
-TEST(StateTest, ProtoRoundTrip) {
-  RobotState s = RobotState::WithMotorsAtJoints(Configuration{0.1, 0.5, 0.2, {1, 2, 3, 4}},
-                                                Configuration{0.3, 0.4, 0.5, {5, 6, 7, 8}},
-                                                {0.1, 0.2, 0.3, 0.4});
-  s.motor_rate[2] = 9.0;
-  const RobotState r = FromProto(ToProto(s));
-  EXPECT_DOUBLE_EQ(r.q.pitch, 0.2);
-  EXPECT_DOUBLE_EQ(r.q_dot.y, 0.4);
-  EXPECT_EQ(r.q.joint, s.q.joint);
-  EXPECT_EQ(r.q_dot.joint, s.q_dot.joint);
-  EXPECT_EQ(r.motor, s.motor);
-  EXPECT_EQ(r.motor_rate, s.motor_rate);
-}
-
-TEST(StateTest, ProtoWithWrongCountNamesTheField) {
-  pb::RobotState m = ToProto(RobotState{});
-  m.add_motor_rate(1.0);
-  try {
-    FromProto(m);
-    FAIL() << "expected std::invalid_argument";
-  } catch (const std::invalid_argument& e) {
-    EXPECT_NE(std::string(e.what()).find("motor_rate"), std::string::npos) << e.what();
-  }
 }
 
 TEST(StateTest, BodyNames) {

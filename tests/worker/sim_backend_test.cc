@@ -107,6 +107,26 @@ TEST(SimBackendTest, TasksItCannotRunComeBackAsErrors) {
   EXPECT_NE(backend.Evaluate(t).error().find("shank_mass"), std::string::npos);
 }
 
+TEST(SimBackendTest, ATaskOfAnotherGaitLibraryIsRefused) {
+  const auto lib = Library(sim::ModelParams{});
+  SimBackend backend(lib);
+  pb::Task t = EpisodeTask(control::HandTunedGains(), 0.4);
+  t.set_gait_library(lib->content_hash());
+  const pb::Result same = backend.Evaluate(t);
+  EXPECT_TRUE(same.error().empty()) << same.error();
+  t.set_gait_library("fnv1a64:0000000000000000");
+  const pb::Result other = backend.Evaluate(t);
+  EXPECT_NE(other.error().find("gait_library"), std::string::npos) << other.error();
+  EXPECT_TRUE(std::isinf(other.cost()));
+  // The hash is the library's content: the same gaits give the same hash, another gait another.
+  EXPECT_EQ(Library(sim::ModelParams{})->content_hash(), lib->content_hash());
+  pb::GaitLibrary changed = lib->proto();
+  changed.mutable_gaits(0)->set_step_length(changed.gaits(0).step_length() * 1.01);
+  EXPECT_NE(control::GaitLibraryHash(changed), lib->content_hash());
+  EXPECT_EQ(lib->content_hash().rfind("fnv1a64:", 0), 0u);
+  EXPECT_EQ(lib->content_hash().size(), 8u + 16u);
+}
+
 TEST(SimBackendTest, RunsTheTasksModelAndBuildsEachModelOnce) {
   const sim::ModelParams model;
   SimBackend backend(Library(model), 2);

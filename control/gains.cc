@@ -1,0 +1,37 @@
+#include "control/gains.h"
+
+#include <cmath>
+#include <stdexcept>
+#include <string>
+
+namespace ramone::control {
+
+std::array<double, kGainFields.size()> GainValues(const Gains& g) {
+  std::array<double, kGainFields.size()> v{};
+  for (std::size_t i = 0; i < kGainFields.size(); ++i) v[i] = g.*kGainFields[i].member;
+  return v;
+}
+
+Gains GainsFromValues(std::span<const double> values) {
+  if (values.size() != kGainFields.size()) {
+    throw std::invalid_argument("gains: need " + std::to_string(kGainFields.size()) +
+                                " values, got " + std::to_string(values.size()));
+  }
+  Gains g;
+  for (std::size_t i = 0; i < kGainFields.size(); ++i) g.*kGainFields[i].member = values[i];
+  return g;
+}
+
+Gains HandTunedGains() { return {0.10, 0.10, 120.0, 120.0}; }
+
+void ValidateGains(const Gains& g) {
+  for (const GainField& f : kGainFields) {
+    const double v = g.*f.member;
+    if (!std::isfinite(v) || v < 0.0) {
+      throw std::invalid_argument("gain " + std::string(f.name) + " must be finite and >= 0, got " +
+                                  std::to_string(v));
+    }
+  }
+}
+
+}  // namespace ramone::control
