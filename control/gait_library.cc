@@ -1,13 +1,11 @@
 #include "control/gait_library.h"
 
-#include <google/protobuf/io/coded_stream.h>
-#include <google/protobuf/io/zero_copy_stream_impl_lite.h>
-
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
 #include <stdexcept>
 
+#include "proto/deterministic_bytes.h"
 #include "proto/textproto.h"
 #include "sim/kinematics.h"
 
@@ -122,13 +120,7 @@ pb::GaitInitialState ToGaitInitialState(const sim::RobotState& state, int stance
 }
 
 std::string GaitLibraryHash(const pb::GaitLibrary& library) {
-  std::string bytes;
-  {
-    google::protobuf::io::StringOutputStream stream(&bytes);
-    google::protobuf::io::CodedOutputStream out(&stream);
-    out.SetSerializationDeterministic(true);
-    library.SerializeToCodedStream(&out);
-  }
+  const std::string bytes = wire::DeterministicBytes(library);
   std::uint64_t h = 14695981039346656037ull;  // FNV-1a offset basis
   for (const char c : bytes) {
     h ^= static_cast<unsigned char>(c);

@@ -5,8 +5,8 @@
 
 namespace ramone::coordinator {
 
-// The in-process backend for a resolved job: AnalyticBackend for the analytic objectives,
-// SimBackend (one model per instance) for OBJECTIVE_EPISODE.
+// The in-process backend for a resolved job (worker::MakeBackendFactory): AnalyticBackend for
+// the analytic objectives, SimBackend for OBJECTIVE_EPISODE.
 LocalEvaluator::BackendFactory MakeBackendFactory(const pb::JobConfig& resolved);
 
 }  // namespace ramone::coordinator

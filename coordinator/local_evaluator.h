@@ -25,7 +25,7 @@ namespace ramone::coordinator {
 // rethrows what the factory throws.
 class LocalEvaluator final : public Evaluator {
  public:
-  using BackendFactory = std::function<std::unique_ptr<worker::Backend>()>;
+  using BackendFactory = worker::BackendFactory;
 
   LocalEvaluator(std::size_t threads, const BackendFactory& factory);
   ~LocalEvaluator() override;

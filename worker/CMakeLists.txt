@@ -18,13 +18,19 @@ add_library(ramone_worker_robot STATIC robot_backend.cc)
 target_link_libraries(ramone_worker_robot PUBLIC ramone_worker_backend ramone_robot ramone_control)
 ramone_warnings(ramone_worker_robot)
 
+# The one factory of sim and analytic backends: the worker's slots and the coordinator's threads.
+add_library(ramone_worker_factory STATIC backend_factory.cc)
+target_link_libraries(ramone_worker_factory PUBLIC ramone_worker_backend
+                      PRIVATE ramone_worker_sim ramone_worker_analytic ramone_gaits)
+ramone_warnings(ramone_worker_factory)
+
 # The worker's side of the wire, and the worker process.
 add_library(ramone_worker_service STATIC worker_service.cc)
 target_link_libraries(ramone_worker_service PUBLIC ramone_worker_backend ramone_dds Threads::Threads)
 ramone_warnings(ramone_worker_service)
 
 add_executable(ramone-worker main.cc)
-target_link_libraries(ramone-worker PRIVATE ramone_worker_service ramone_worker_analytic
-                                            ramone_worker_sim ramone_worker_robot ramone_gaits CLI11::CLI11)
+target_link_libraries(ramone-worker PRIVATE ramone_worker_service ramone_worker_factory
+                                            ramone_worker_robot ramone_gaits CLI11::CLI11)
 target_compile_definitions(ramone-worker PRIVATE RAMONE_VERSION="${PROJECT_VERSION}")
 ramone_warnings(ramone-worker)

@@ -1,6 +1,8 @@
 #pragma once
 
+#include <functional>
 #include <limits>
+#include <memory>
 
 #include "proto/ramone.pb.h"
 
@@ -19,6 +21,9 @@ class Backend {
   virtual pb::BackendKind kind() const = 0;
   virtual pb::Result Evaluate(const pb::Task& task) = 0;
 };
+
+// Makes one backend per evaluation slot (thread); called on the thread that will use it.
+using BackendFactory = std::function<std::unique_ptr<Backend>()>;
 
 // The result a backend starts from: the task's ids, and a cost of +infinity until it is
 // scored.

@@ -26,9 +26,9 @@
 #include "proto/dds_participant.h"
 #include "worker/robot/operator_console.h"
 #include "worker/robot/udp_socket.h"
-#include "worker/analytic_backend.h"
+#include "control/gait_library.h"
+#include "worker/backend_factory.h"
 #include "worker/robot_backend.h"
-#include "worker/sim_backend.h"
 #include "worker/worker_service.h"
 
 namespace {
@@ -150,18 +150,11 @@ int main(int argc, char** argv) {
     }
     kind = ramone::pb::BACKEND_ROBOT;
     factory = [robot_backend] { return std::move(*robot_backend); };
-  } else if (backend_name == "analytic") {
-    factory = [] { return std::make_unique<ramone::worker::AnalyticBackend>(); };
   } else {
-    // The built-in gait library, shared by the slots; each slot simulates the model every task
-    // carries (built once per distinct model). The same as the coordinator's in-process
-    // evaluation, so results do not depend on where they ran.
-    kind = ramone::pb::BACKEND_SIM;
-    auto gaits =
-        std::make_shared<const ramone::control::GaitLibrary>(ramone::control::DefaultGaitLibrary());
-    factory = [gaits] {
-      return std::make_unique<ramone::worker::SimBackend>(gaits);
-    };
+    // The same factory as the coordinator's in-process evaluation, so results do not depend on
+    // where they ran.
+    kind = backend_name == "analytic" ? ramone::pb::BACKEND_ANALYTIC : ramone::pb::BACKEND_SIM;
+    factory = ramone::worker::MakeBackendFactory(kind);
   }
   if (worker_id.empty()) worker_id = Sanitize(HostName()) + "-" + std::to_string(getpid());
   try {

@@ -1,8 +1,5 @@
 #include "worker/sim_backend.h"
 
-#include <google/protobuf/io/coded_stream.h>
-#include <google/protobuf/io/zero_copy_stream_impl_lite.h>
-
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -16,21 +13,9 @@
 #include "control/episode_params.h"
 #include "control/gains.h"
 #include "control/hzd_controller.h"
+#include "proto/deterministic_bytes.h"
 
 namespace ramone::worker {
-namespace {
-
-std::string DeterministicBytes(const pb::ModelParams& m) {
-  std::string out;
-  google::protobuf::io::StringOutputStream stream(&out);
-  google::protobuf::io::CodedOutputStream coded(&stream);
-  coded.SetSerializationDeterministic(true);
-  m.SerializeToCodedStream(&coded);
-  coded.Trim();
-  return out;
-}
-
-}  // namespace
 
 SimBackend::SimBackend(std::shared_ptr<const control::GaitLibrary> gaits, std::size_t max_models)
     : gaits_(std::move(gaits)), max_models_(std::max<std::size_t>(1, max_models)) {
@@ -39,7 +24,7 @@ SimBackend::SimBackend(std::shared_ptr<const control::GaitLibrary> gaits, std::s
 
 sim::Simulation* SimBackend::SimulationFor(const pb::ModelParams& model) {
   const sim::ModelParams params = sim::FromProto(model);  // throws for a bad model
-  const std::string key = DeterministicBytes(sim::ToProto(params));
+  const std::string key = wire::DeterministicBytes(sim::ToProto(params));
   ++uses_;
   for (Entry& e : sims_) {
     if (e.key == key) {

@@ -28,9 +28,6 @@ struct WorkerOptions {
   double progress_period_s = 30;  // a progress line this often while results are served
 };
 
-// Makes one backend per slot.
-using BackendFactory = std::function<std::unique_ptr<Backend>()>;
-
 // The worker's side of the wire. Run() takes the tasks addressed to this worker
 // (Task topic, partition of this worker), evaluates them in arrival order on
 // `slots` threads, each with its own backend built on that thread, and writes every Result to the

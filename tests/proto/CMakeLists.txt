@@ -3,3 +3,6 @@ foreach(name dds_check_test dds_config_test dds_participant_test dds_channel_tes
     dds_waitset_test)
   ramone_test(${name} SOURCES ${name}.cc LIBRARIES ramone_dds DDS_DOMAIN TIMEOUT 60)
 endforeach()
+
+# Serialisation helpers (no DDS).
+ramone_test(deterministic_bytes_test SOURCES deterministic_bytes_test.cc LIBRARIES ramone_proto)

@@ -1,6 +1,8 @@
 ramone_test(analytic_backend_test SOURCES analytic_backend_test.cc
             LIBRARIES ramone_worker_analytic)
 ramone_test(sim_backend_test SOURCES sim_backend_test.cc LIBRARIES ramone_worker_sim)
+ramone_test(worker_backend_factory_test SOURCES backend_factory_test.cc
+            LIBRARIES ramone_worker_factory)
 
 # The worker's side of the wire, against a fake coordinator in the same process.
 ramone_test(worker_service_test SOURCES worker_service_test.cc
