@@ -6,7 +6,7 @@ ramone_warnings(ramone_coordinator_eval)
 
 # CMA-ES, stop criteria, search transform, job config and the sweep.
 add_library(ramone_cmaes STATIC rng.cc cmaes.cc stop_criteria.cc search_space.cc job_config.cc
-            durable_file.cc median.cc scenario.cc sweep.cc)
+            durable_file.cc median.cc results_writer.cc checkpoint_store.cc scenario.cc sweep.cc)
 target_link_libraries(ramone_cmaes PUBLIC ramone_proto Eigen3::Eigen spdlog::spdlog
                       PRIVATE ramone_control)
 ramone_layer(ramone_cmaes coordinator)
@@ -14,11 +14,12 @@ ramone_warnings(ramone_cmaes)
 
 add_library(ramone_coordinator_backends STATIC backend_factory.cc)
 target_link_libraries(ramone_coordinator_backends PUBLIC ramone_coordinator_eval ramone_cmaes
-                      ramone_worker_analytic ramone_worker_sim ramone_gaits)
+                      ramone_worker_factory)
 ramone_warnings(ramone_coordinator_backends)
 
 add_executable(ramone-coordinator main.cc)
 target_link_libraries(ramone-coordinator PRIVATE ramone_coordinator_backends ramone_coordinator_dds
+                                                 ramone_gaits
                                                  CLI11::CLI11)
 # --spawn-workers starts the ramone-worker next to this binary.
 add_dependencies(ramone-coordinator ramone-worker)

@@ -25,140 +25,10 @@ namespace {
 
 namespace fs = std::filesystem;
 
-constexpr const char* kCsv = "evaluations.csv";
-constexpr const char* kCheckpoint = "checkpoint.pb";
-constexpr const char* kResults = "results.json";
-
-// Round-trip formatting of doubles (17 significant digits).
-std::string Num(double v) {
-  if (std::isnan(v)) return "nan";
-  if (std::isinf(v)) return v > 0 ? "inf" : "-inf";
-  return fmt::format("{:.17g}", v);
-}
-
-std::string JsonNum(double v) { return std::isfinite(v) ? fmt::format("{:.17g}", v) : "null"; }
-
-std::string JsonString(const std::string& s) {
-  std::string out = "\"";
-  for (char ch : s) {
-    if (ch == '"' || ch == '\\') {
-      out += '\\';
-      out += ch;
-    } else if (static_cast<unsigned char>(ch) < 0x20) {
-      out += fmt::format("\\u{:04x}", static_cast<int>(ch));
-    } else {
-      out += ch;
-    }
-  }
-  return out + "\"";
-}
-
-constexpr const char* kConfig = "config.textproto";
-
-// checkpoint.pb: two integrity fields first, then the body (a serialised SweepCheckpoint). They
-// are SweepCheckpoint fields 30 and 31 on the wire (fixed64: the body's length and FNV-1a 64
-// hash), so the whole file still parses as a SweepCheckpoint; the numbers are kept free in
-// proto/ramone.proto for them.
-constexpr std::size_t kIntegrityBytes = 20;
-constexpr unsigned char kTagBodyBytes[2] = {0xf1, 0x01};  // field 30, wire type 1 (fixed64)
-constexpr unsigned char kTagBodyHash[2] = {0xf9, 0x01};   // field 31, wire type 1
-
-std::uint64_t Fnv1a(const std::string& bytes) {
-  std::uint64_t h = 0xcbf29ce484222325ull;
-  for (unsigned char c : bytes) {
-    h ^= c;
-    h *= 0x100000001b3ull;
-  }
-  return h;
-}
-
-void PutFixed64(std::string* out, std::uint64_t v) {
-  for (int i = 0; i < 8; ++i) out->push_back(static_cast<char>((v >> (8 * i)) & 0xff));
-}
-
-std::uint64_t GetFixed64(const std::string& in, std::size_t at) {
-  std::uint64_t v = 0;
-  for (int i = 0; i < 8; ++i)
-    v |= static_cast<std::uint64_t>(static_cast<unsigned char>(in[at + i])) << (8 * i);
-  return v;
-}
-
-}  // namespace
-
-std::string CheckpointBytes(const pb::SweepCheckpoint& state) {
-  std::string b;
-  if (!state.SerializeToString(&b)) throw std::runtime_error("cannot serialise the checkpoint");
-  std::string out(reinterpret_cast<const char*>(kTagBodyBytes), 2);
-  PutFixed64(&out, b.size());
-  out.append(reinterpret_cast<const char*>(kTagBodyHash), 2);
-  PutFixed64(&out, Fnv1a(b));
-  return out + b;
-}
-
-namespace {
-
-// Parses checkpoint.pb's bytes; an empty string, or what is wrong.
-std::string DecodeCheckpoint(const std::string& file, pb::SweepCheckpoint* out) {
-  if (file.size() < kIntegrityBytes) {
-    return fmt::format("{} bytes, shorter than its {}-byte integrity header", file.size(),
-                       kIntegrityBytes);
-  }
-  if (file.compare(0, 2, reinterpret_cast<const char*>(kTagBodyBytes), 2) != 0 ||
-      file.compare(10, 2, reinterpret_cast<const char*>(kTagBodyHash), 2) != 0) {
-    return "no integrity header (not a checkpoint of this version, or damaged)";
-  }
-  const std::uint64_t length = GetFixed64(file, 2);
-  const std::uint64_t hash = GetFixed64(file, 12);
-  const std::string body = file.substr(kIntegrityBytes);
-  if (body.size() != length) {
-    return fmt::format(
-        "{} bytes after the header where {} were written (truncated or appended "
-        "to)",
-        body.size(), length);
-  }
-  if (Fnv1a(body) != hash) return "checksum mismatch (damaged)";
-  if (!out->ParseFromString(body)) return "does not parse as a SweepCheckpoint";
-  return "";
-}
-
 Eigen::VectorXd ToEigen(const google::protobuf::RepeatedField<double>& r) {
   Eigen::VectorXd v(r.size());
   for (int i = 0; i < r.size(); ++i) v[i] = r[i];
   return v;
-}
-
-std::string CsvHeader(const pb::JobConfig& c) {
-  std::string h = "speed,kind,generation,index,scenario,task_id";
-  if (c.objective() == pb::OBJECTIVE_EPISODE) {
-    for (const control::GainField& f : control::kGainFields) h += fmt::format(",{}", f.name);
-  } else {
-    for (int i = 0; i < c.search().initial_size(); ++i) h += fmt::format(",x{}", i);
-  }
-  return h + ",cost,told_cost,cot,mean_speed,speed_error,fell,walking,steps,scuffs,error\n";
-}
-
-// One evaluation; `scenario` is the task's scenario index (empty for a nominal episode).
-std::string CsvRow(double speed, const char* kind, std::int64_t generation, int index,
-                   const pb::Task& task, const pb::Result& r, double told) {
-  const std::string scenario =
-      task.has_scenario() ? std::to_string(task.scenario().index()) : std::string();
-  std::string row = fmt::format("{},{},{},{},{},{}", Num(speed), kind, generation, index,
-                                scenario, task.task_id());
-  for (double v : task.x()) row += fmt::format(",{}", Num(v));
-  const pb::EpisodeResult& e = r.episode();
-  const bool has_episode = r.has_episode();
-  row += fmt::format(",{},{}", Num(r.cost()), Num(told));
-  if (has_episode) {
-    row += fmt::format(",{},{},{},{},{},{},{}", Num(e.cot()), Num(e.mean_speed()),
-                       Num(e.speed_error()), e.fell() ? 1 : 0, e.walking() ? 1 : 0, e.steps(),
-                       e.scuffs());
-  } else {
-    row += ",,,,,,,";
-  }
-  std::string err = r.error();
-  std::replace(err.begin(), err.end(), ',', ';');
-  std::replace(err.begin(), err.end(), '\n', ' ');
-  return fmt::format("{},{}\n", row, err);
 }
 
 // A stage's best: a walking episode beats one that does not walk, then the lower cost wins.
@@ -169,79 +39,6 @@ bool Better(const pb::Result& r, double cost, const pb::Result& best) {
   return cost < best.cost();
 }
 
-void AppendCsv(const fs::path& path, const std::string& text) {
-  std::ofstream out(path, std::ios::binary | std::ios::app);
-  out << text;
-  out.flush();
-  if (!out) throw std::runtime_error("cannot append to " + path.string());
-}
-
-// The JSON object of one episode outcome (nulls for analytic results).
-std::string OutcomeJson(const pb::Result& r) {
-  const pb::EpisodeResult& e = r.episode();
-  if (!r.has_episode()) {
-    return fmt::format(
-        "{{\"cost\": {}, \"cot\": null, \"mean_speed\": null, \"speed_error\": null, "
-        "\"fell\": null, \"walking\": null}}",
-        JsonNum(r.cost()));
-  }
-  return fmt::format(
-      "{{\"cost\": {}, \"cot\": {}, \"mean_speed\": {}, \"speed_error\": {}, \"fell\": {}, "
-      "\"walking\": {}, \"steps\": {}, \"scuffs\": {}, \"fall_reason\": {}}}",
-      JsonNum(r.cost()), JsonNum(e.cot()), JsonNum(e.mean_speed()), JsonNum(e.speed_error()),
-      e.fell() ? "true" : "false", e.walking() ? "true" : "false", e.steps(), e.scuffs(),
-      JsonString(e.fall_reason()));
-}
-
-pb::Result EpisodeAsResult(const pb::EpisodeResult& e) {
-  pb::Result r;
-  r.set_cost(e.cost());
-  *r.mutable_episode() = e;
-  return r;
-}
-
-std::string SummaryJson(const pb::ScenarioSummary& s) {
-  const double n = std::max(1, s.scenarios());
-  return fmt::format(
-      "{{\"scenarios\": {}, \"walking\": {}, \"walking_fraction\": {}, \"falls\": {}, "
-      "\"errors\": {}, \"cost_mean\": {}, \"cot_mean\": {}, \"cot_p90\": {}, "
-      "\"abs_speed_error_mean\": {}, \"abs_speed_error_p90\": {}, \"scuffs\": {}, "
-      "\"steps\": {}}}",
-      s.scenarios(), s.walking(), JsonNum(s.walking() / n), s.falls(), s.errors(),
-      JsonNum(s.cost_mean()), JsonNum(s.cot_mean()), JsonNum(s.cot_p90()),
-      JsonNum(s.abs_speed_error_mean()), JsonNum(s.abs_speed_error_p90()), s.scuffs(), s.steps());
-}
-
-// The robust part of a stage's entry in results.json.
-std::string RobustJson(const pb::StageResult& d) {
-  const pb::Validation& v = d.validation();
-  std::string sens = "[";
-  for (int i = 0; i < v.sensitivity_size(); ++i) {
-    const pb::SensitivityCase& c = v.sensitivity(i);
-    sens += fmt::format(
-        "{}{{\"gain\": \"{}\", \"scale\": {}, \"walking\": {}, \"fell\": {}, "
-        "\"fall_time\": {}, \"cot\": {}}}",
-        i ? ", " : "",
-        c.gain() >= 0 && c.gain() < control::kGainCount
-            ? control::kGainFields[static_cast<std::size_t>(c.gain())].name
-            : "?",
-        JsonNum(c.scale()), c.episode().walking() ? "true" : "false",
-        c.episode().fell() ? "true" : "false", JsonNum(c.episode().fall_time()),
-        JsonNum(c.episode().cot()));
-  }
-  sens += "]";
-  return fmt::format(
-      "{{\"best_generation\": {}, \"training\": {}, \"hand_training\": {}, "
-      "\"validation_scenarios\": {}, \"validation\": {}, \"hand_validation\": {}, "
-      "\"nominal_duration_s\": {}, \"nominal\": {}, \"hand_nominal\": {}, "
-      "\"sensitivity\": {}}}",
-      d.best_generation(), SummaryJson(d.best_training()),
-      d.has_initial_training() ? SummaryJson(d.initial_training()) : std::string("null"),
-      v.scenarios(), SummaryJson(v.best()), SummaryJson(v.hand()), JsonNum(v.duration_s()),
-      OutcomeJson(EpisodeAsResult(v.best_nominal())),
-      OutcomeJson(EpisodeAsResult(v.hand_nominal())), sens);
-}
-
 }  // namespace
 
 Sweep::Sweep(const pb::JobConfig& resolved, fs::path out_dir, Evaluator* evaluator)
@@ -250,136 +47,26 @@ Sweep::Sweep(const pb::JobConfig& resolved, fs::path out_dir, Evaluator* evaluat
   state_.set_stage(0);
   state_.set_next_task_id(1);
   fs::create_directories(out_dir_);
-  WriteFileDurably(out_dir_ / kConfig, ToTextproto(resolved));
+  WriteFileDurably(out_dir_ / kConfigFile, ToTextproto(resolved));
   const std::string header = CsvHeader(resolved);
-  WriteFileDurably(out_dir_ / kCsv, header);
+  WriteFileDurably(out_dir_ / kEvaluationsFile, header);
   state_.set_csv_bytes(header.size());
+}
+
+pb::SweepCheckpoint Sweep::LoadCheckpoint(const fs::path& dir) {
+  return coordinator::LoadCheckpoint(dir);
 }
 
 Sweep::Sweep(const pb::SweepCheckpoint& checkpoint, fs::path out_dir, Evaluator* evaluator)
     : state_(checkpoint), out_dir_(std::move(out_dir)), evaluator_(evaluator) {
   // Drop rows written after the checkpoint; they will be evaluated again, identically.
-  const fs::path csv = out_dir_ / kCsv;
+  const fs::path csv = out_dir_ / kEvaluationsFile;
   if (!fs::exists(csv) || fs::file_size(csv) < state_.csv_bytes()) {
     throw std::runtime_error("--resume: " + csv.string() +
                              " is missing or shorter than the checkpoint");
   }
   fs::resize_file(csv, state_.csv_bytes());
   evaluations_at_start_ = evaluations();
-}
-
-pb::SweepCheckpoint Sweep::LoadCheckpoint(const fs::path& dir) {
-  const fs::path path = dir / kCheckpoint;
-  const auto fail = [&](const std::string& what) {
-    throw ConfigError("--resume: " + path.string() + ": " + what + "; nothing was changed");
-  };
-  std::string file;
-  std::error_code ec;
-  if (!fs::is_regular_file(path, ec) || !wire::ReadTextFile(path.string(), &file)) {
-    throw ConfigError("--resume: cannot read " + path.string());
-  }
-  pb::SweepCheckpoint c;
-  if (const std::string e = DecodeCheckpoint(file, &c); !e.empty()) fail(e);
-
-  // The config: the run's config.textproto, and one that resolves to itself.
-  const pb::JobConfig& job = c.config();
-  std::string config_text;
-  if (!wire::ReadTextFile((dir / kConfig).string(), &config_text)) {
-    fail("the run's " + std::string(kConfig) + " is missing");
-  }
-  pb::JobConfig written;
-  try {
-    written = ParseJobConfig(config_text, (dir / kConfig).string());
-  } catch (const ConfigError& e) {
-    fail(e.what());
-  }
-  if (written.SerializeAsString() != job.SerializeAsString()) {
-    fail(fmt::format("its config (job {}) is not the run's {} (job {})", job.job_id(), kConfig,
-                     written.job_id()));
-  }
-  try {
-    if (ResolveJobConfig(job, JobDefaults{}).SerializeAsString() != job.SerializeAsString()) {
-      fail("its config is not a resolved config");
-    }
-  } catch (const ConfigError& e) {
-    fail(std::string("its config: ") + e.what());
-  }
-
-  // Stages and the running stage's CMA-ES state.
-  const int n_stages = job.speeds_size();
-  const int n = job.search().initial_size();
-  if (c.stage() < 0 || c.stage() > n_stages) {
-    fail(fmt::format("stage {} is outside [0, {}]", c.stage(), n_stages));
-  }
-  if (c.done_size() != c.stage()) {
-    fail(fmt::format("{} stages done at stage {}", c.done_size(), c.stage()));
-  }
-  for (int k = 0; k < c.done_size(); ++k) {
-    if (c.done(k).speed() != job.speeds(k) || c.done(k).best_x_size() != n) {
-      fail(fmt::format("done[{}] is not the stage of speed {}", k, job.speeds(k)));
-    }
-  }
-  if (c.stage() == n_stages && (c.has_current() || c.cmaes().dim() != 0)) {
-    fail("a finished run with a running stage");
-  }
-  if (c.has_current() && c.current().speed() != job.speeds(c.stage())) {
-    fail(fmt::format("the running stage's speed {} is not speeds[{}]", c.current().speed(),
-                     c.stage()));
-  }
-  if (c.cmaes().dim() != 0) {
-    if (!c.has_current()) fail("a CMA-ES state without a running stage");
-    const StageSettings s = StageFor(job, c.stage());
-    const pb::CmaesState& es = c.cmaes();
-    if (es.dim() != n || es.lambda() != s.params.lambda || es.mu() != s.params.mu ||
-        es.active() != s.params.active) {
-      fail("its CMA-ES state does not belong to the config's stage");
-    }
-    if (es.generation() < 0 || es.generation() != c.current().generations() ||
-        es.evaluations() != es.generation() * es.lambda() ||
-        c.current().evaluations() != es.evaluations() ||
-        es.evaluations() > s.stop.max_evaluations + es.lambda()) {
-      fail(fmt::format("generation {} / evaluations {} out of range", es.generation(),
-                       es.evaluations()));
-    }
-    try {
-      Cmaes check(es);
-    } catch (const std::exception& e) {
-      fail(std::string("its CMA-ES state: ") + e.what());
-    }
-  }
-
-  // evaluations.csv: the header, then rows with task ids 1, 2, ... up to csv_bytes, which ends
-  // where next_task_id - 1's row ends.
-  std::string csv;
-  if (!wire::ReadTextFile((dir / kCsv).string(), &csv))
-    fail("the run's evaluations.csv is missing");
-  const std::string header = CsvHeader(job);
-  if (c.csv_bytes() < header.size() || c.csv_bytes() > csv.size()) {
-    fail(fmt::format("csv_bytes {} is outside [{}, {}] (the header, the file's length)",
-                     c.csv_bytes(), header.size(), csv.size()));
-  }
-  if (csv.compare(0, header.size(), header) != 0) fail("evaluations.csv has another header");
-  const std::size_t task_id_column = static_cast<std::size_t>(
-      std::count(header.begin(), header.begin() + static_cast<long>(header.find("task_id")), ','));
-  if (csv[c.csv_bytes() - 1] != '\n') fail("csv_bytes does not end a row");
-  std::uint64_t expect = 1;
-  for (std::size_t at = header.size(); at < c.csv_bytes(); ++expect) {
-    const std::size_t end = csv.find('\n', at);
-    // The task id's column, from the header (speed,kind,generation,index,scenario,task_id,...).
-    std::size_t field = at;
-    for (std::size_t i = 0; i < task_id_column && field < end; ++i) field = csv.find(',', field) + 1;
-    const std::size_t comma = csv.find(',', field);
-    if (field == 0 || field >= end || comma > end ||
-        csv.compare(field, comma - field, std::to_string(expect)) != 0) {
-      fail(fmt::format("evaluations.csv row {} does not carry task id {}", expect, expect));
-    }
-    at = end + 1;
-  }
-  if (c.next_task_id() != expect) {
-    fail(fmt::format("next_task_id {} does not follow the {} evaluations before csv_bytes",
-                     c.next_task_id(), expect - 1));
-  }
-  return c;
 }
 
 pb::Task Sweep::MakeTask(const std::vector<double>& x, const pb::Scenario* scenario,
@@ -490,8 +177,8 @@ void Sweep::StartRobustStage(const std::vector<std::vector<double>>& points,
     pb::ScenarioSummary summary;
     const pb::Result agg = Aggregate(results, i * m, m, &summary);
     for (std::size_t j = 0; j < m; ++j) {
-      rows += CsvRow(speed, kinds[i], -1, static_cast<int>(i), tasks[i * m + j],
-                     results[i * m + j], agg.cost());
+      rows += CsvRow(speed, kinds[i], -1, static_cast<int>(i), tasks[i * m + j], results[i * m + j],
+                     agg.cost());
     }
     spdlog::info("speed {:.3g}: {} point mean cost {:.6g}, walking {}/{}", speed, kinds[i],
                  agg.cost(), summary.walking(), summary.scenarios());
@@ -501,8 +188,8 @@ void Sweep::StartRobustStage(const std::vector<std::vector<double>>& points,
       *cur->mutable_best_training() = summary;
     }
   }
-  AppendCsv(out_dir_ / kCsv, rows);
-  state_.set_csv_bytes(fs::file_size(out_dir_ / kCsv));
+  AppendCsv(out_dir_ / kEvaluationsFile, rows);
+  state_.set_csv_bytes(fs::file_size(out_dir_ / kEvaluationsFile));
   cur->mutable_best_x()->CopyFrom(cur->start());
   cur->set_best_generation(-1);
   cur->set_best_scenario_set(0);
@@ -533,8 +220,8 @@ void Sweep::StartNominalStage(const std::vector<std::vector<double>>& points,
                                    r.episode().fell(), r.episode().mean_speed())
                      : std::string());
   }
-  AppendCsv(out_dir_ / kCsv, rows);
-  state_.set_csv_bytes(fs::file_size(out_dir_ / kCsv));
+  AppendCsv(out_dir_ / kEvaluationsFile, rows);
+  state_.set_csv_bytes(fs::file_size(out_dir_ / kEvaluationsFile));
   if (c.evaluate_initial()) *cur->mutable_initial() = results.front();
   *cur->mutable_best() = results.back();
   cur->mutable_best_x()->CopyFrom(cur->start());
@@ -573,8 +260,7 @@ bool Sweep::RunGeneration() {
   // that the stage's best is chosen on common scenarios, not on a lucky set.
   const bool incumbent = robust && state_.current().best_scenario_set() != generation;
   if (incumbent) {
-    const std::vector<double> x(state_.current().best_x().begin(),
-                                state_.current().best_x().end());
+    const std::vector<double> x(state_.current().best_x().begin(), state_.current().best_x().end());
     for (const auto& sc : scenarios) tasks.push_back(MakeTask(x, &sc));
   }
   const std::vector<pb::Result> results = evaluator_->EvaluateBatch(tasks);
@@ -641,12 +327,12 @@ bool Sweep::RunGeneration() {
   if (incumbent) {
     for (std::size_t j = 0; j < m; ++j) {
       const std::size_t at = candidates.size() * m + j;
-      rows += CsvRow(s.speed, "incumbent", generation, 0, tasks[at], results[at],
-                     results[at].cost());
+      rows +=
+          CsvRow(s.speed, "incumbent", generation, 0, tasks[at], results[at], results[at].cost());
     }
   }
-  AppendCsv(out_dir_ / kCsv, rows);
-  state_.set_csv_bytes(fs::file_size(out_dir_ / kCsv));
+  AppendCsv(out_dir_ / kEvaluationsFile, rows);
+  state_.set_csv_bytes(fs::file_size(out_dir_ / kEvaluationsFile));
   cur->set_evaluations(cur->evaluations() + static_cast<std::int64_t>(candidates.size()));
   cur->set_generations(es.generation());
 
@@ -736,8 +422,8 @@ void Sweep::Validate() {
   const pb::RobustnessConfig& rc = c.robustness();
   pb::StageResult* cur = state_.mutable_current();
   const double speed = cur->speed();
-  const std::vector<pb::Scenario> scenarios = DrawScenarios(
-      rc, c.seed(), speed, 0, rc.validation_scenarios(), ScenarioStream::kValidation);
+  const std::vector<pb::Scenario> scenarios =
+      DrawScenarios(rc, c.seed(), speed, 0, rc.validation_scenarios(), ScenarioStream::kValidation);
   const std::vector<double> best(cur->best_x().begin(), cur->best_x().end());
   const std::vector<double> hand(c.search().initial().begin(), c.search().initial().end());
   const double long_s = rc.validation_duration_s();
@@ -785,8 +471,8 @@ void Sweep::Validate() {
     rows += CsvRow(speed, entries[i].kind, -1, entries[i].index, tasks[i], results[i],
                    results[i].cost());
   }
-  AppendCsv(out_dir_ / kCsv, rows);
-  state_.set_csv_bytes(fs::file_size(out_dir_ / kCsv));
+  AppendCsv(out_dir_ / kEvaluationsFile, rows);
+  state_.set_csv_bytes(fs::file_size(out_dir_ / kEvaluationsFile));
 
   const std::size_t v = scenarios.size();
   pb::Validation* val = cur->mutable_validation();
@@ -794,8 +480,8 @@ void Sweep::Validate() {
   val->set_scenarios(static_cast<int>(v));
   val->set_duration_s(long_s);
   *val->mutable_best() = Summarize({results.begin(), results.begin() + static_cast<long>(v)});
-  *val->mutable_hand() =
-      Summarize({results.begin() + static_cast<long>(v), results.begin() + static_cast<long>(2 * v)});
+  *val->mutable_hand() = Summarize(
+      {results.begin() + static_cast<long>(v), results.begin() + static_cast<long>(2 * v)});
   std::size_t at = 2 * v;
   *val->mutable_best_nominal() = results[at++].episode();
   *val->mutable_hand_nominal() = results[at++].episode();
@@ -848,62 +534,10 @@ void Sweep::WriteCheckpoint(bool now) {
   if (!now && t - last_checkpoint_ < checkpoint_period_) return;
   last_checkpoint_ = t;
   // The rows the checkpoint counts reach the disk before the checkpoint does.
-  SyncFile(out_dir_ / kCsv);
-  WriteFileDurably(out_dir_ / kCheckpoint, CheckpointBytes(state_));
+  SyncFile(out_dir_ / kEvaluationsFile);
+  WriteFileDurably(out_dir_ / kCheckpointFile, CheckpointBytes(state_));
 }
 
-void Sweep::WriteResults() const { WriteFileDurably(out_dir_ / kResults, ResultsJson(state_)); }
-
-std::string ResultsJson(const pb::SweepCheckpoint& state) {
-  const pb::JobConfig& c = state.config();
-  const bool episode = c.objective() == pb::OBJECTIVE_EPISODE;
-  // Sorted by speed for the tables; each entry says how it was found.
-  std::vector<const pb::StageResult*> done;
-  for (const auto& d : state.done()) done.push_back(&d);
-  std::sort(done.begin(), done.end(), [](auto* a, auto* b) { return a->speed() < b->speed(); });
-  std::string out =
-      fmt::format("{{\"job_id\": {}, \"objective\": {}, \"seed\": {}, \"speeds\": [",
-                  JsonString(c.job_id()), JsonString(pb::Objective_Name(c.objective())), c.seed());
-  for (std::size_t i = 0; i < done.size(); ++i) {
-    const pb::StageResult& d = *done[i];
-    std::string gains;
-    if (episode && d.best_x_size() == control::kGainCount) {
-      gains = "{";
-      for (int j = 0; j < control::kGainCount; ++j) {
-        gains += fmt::format("{}\"{}\": {}", j ? ", " : "",
-                             control::kGainFields[static_cast<std::size_t>(j)].name,
-                             JsonNum(d.best_x(j)));
-      }
-      gains += "}";
-    } else {
-      gains = "[";
-      for (int j = 0; j < d.best_x_size(); ++j)
-        gains += fmt::format("{}{}", j ? ", " : "", JsonNum(d.best_x(j)));
-      gains += "]";
-    }
-    // Robust stages: the figures of the nominal episode of the job's length (validation), the
-    // cost the mean over the best's training scenarios.
-    const bool robust = d.has_validation();
-    pb::Result b = d.best();
-    if (robust) *b.mutable_episode() = d.validation().best_episode();
-    const pb::EpisodeResult& e = b.episode();
-    const auto field = [&](double v) { return b.has_episode() ? JsonNum(v) : std::string("null"); };
-    const auto flag = [&](bool v) {
-      return b.has_episode() ? std::string(v ? "true" : "false") : "null";
-    };
-    out += fmt::format(
-        "{}\n  {{\"speed\": {}, \"gains\": {}, \"cost\": {}, \"cot\": {}, \"mean_speed\": {}, "
-        "\"speed_error\": {}, \"fell\": {}, \"walking\": {}, \"evaluations\": {}, "
-        "\"generations\": {}, \"stop\": {}, \"stop_reason\": {}, \"hand_tuned\": {}{}}}",
-        i ? "," : "", JsonNum(d.speed()), gains, JsonNum(b.cost()), field(e.cot()),
-        field(e.mean_speed()), field(e.speed_error()), flag(e.fell()), flag(e.walking()),
-        d.evaluations(), d.generations(), JsonString(d.stop_name()), JsonString(d.stop_reason()),
-        robust ? OutcomeJson(EpisodeAsResult(d.validation().hand_episode()))
-        : d.has_initial() ? OutcomeJson(d.initial())
-                          : std::string("null"),
-        robust ? ", \"robust\": " + RobustJson(d) : std::string());
-  }
-  return out + "\n]}\n";
-}
+void Sweep::WriteResults() const { WriteFileDurably(out_dir_ / kResultsFile, ResultsJson(state_)); }
 
 }  // namespace ramone::coordinator

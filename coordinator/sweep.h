@@ -8,7 +8,9 @@
 #include <string>
 #include <vector>
 
+#include "coordinator/checkpoint_store.h"
 #include "coordinator/evaluator.h"
+#include "coordinator/results_writer.h"
 #include "proto/ramone.pb.h"
 
 namespace ramone::coordinator {
@@ -103,8 +105,8 @@ class Sweep {
   // The training scenarios of a generation of the running stage.
   std::vector<pb::Scenario> TrainingScenarios(std::int64_t generation) const;
   // The aggregate of results[first .. first + count): cost = the mean cost, the first error.
-  pb::Result Aggregate(const std::vector<pb::Result>& results, std::size_t first,
-                       std::size_t count, pb::ScenarioSummary* summary) const;
+  pb::Result Aggregate(const std::vector<pb::Result>& results, std::size_t first, std::size_t count,
+                       pb::ScenarioSummary* summary) const;
   // A task at the running stage's speed; with a scenario (robust evaluation), and with the
   // episode's duration replaced when duration_s > 0.
   pb::Task MakeTask(const std::vector<double>& x, const pb::Scenario* scenario = nullptr,
@@ -119,11 +121,5 @@ class Sweep {
   std::chrono::steady_clock::time_point last_checkpoint_{};
   std::chrono::milliseconds checkpoint_period_{1000};
 };
-
-// The bytes of checkpoint.pb for a state: the integrity fields, then the body.
-std::string CheckpointBytes(const pb::SweepCheckpoint& state);
-
-// results.json for a checkpoint's finished stages (the keys in docs/optimiser.md).
-std::string ResultsJson(const pb::SweepCheckpoint& state);
 
 }  // namespace ramone::coordinator

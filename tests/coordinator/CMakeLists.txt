@@ -1,4 +1,5 @@
 foreach(unit local_evaluator rng cmaes median stop_criteria search_space job_config durable_file scenario
+    results_writer checkpoint_store
     sweep)
   ramone_test(${unit}_test SOURCES ${unit}_test.cc
               LIBRARIES ramone_coordinator_eval ramone_cmaes ramone_worker_analytic)
@@ -7,7 +8,7 @@ endforeach()
 ramone_test(coordinator_main_test SOURCES coordinator_main_test.cc LIBRARIES ramone_proto
             NEEDS RAMONE_COORDINATOR_BIN=ramone-coordinator)
 ramone_test(backend_factory_test SOURCES backend_factory_test.cc
-            LIBRARIES ramone_coordinator_backends)
+            LIBRARIES ramone_coordinator_backends ramone_gaits)
 
 # The DDS evaluator against in-process workers and fakes.
 ramone_test(dds_evaluator_test SOURCES dds_evaluator_test.cc

@@ -1,0 +1,198 @@
+#include "coordinator/checkpoint_store.h"
+
+#include <algorithm>
+#include <cstdint>
+#include <stdexcept>
+#include <system_error>
+
+#include "coordinator/cmaes.h"
+#include "coordinator/job_config.h"
+#include "coordinator/results_writer.h"
+#include "proto/textproto.h"
+#include "spdlog/fmt/fmt.h"
+
+namespace ramone::coordinator {
+namespace {
+
+namespace fs = std::filesystem;
+
+// checkpoint.pb: two integrity fields first, then the body (a serialised SweepCheckpoint). They
+// are SweepCheckpoint fields 30 and 31 on the wire (fixed64: the body's length and FNV-1a 64
+// hash), so the whole file still parses as a SweepCheckpoint; the numbers are kept free in
+// proto/ramone.proto for them.
+constexpr std::size_t kIntegrityBytes = 20;
+constexpr unsigned char kTagBodyBytes[2] = {0xf1, 0x01};  // field 30, wire type 1 (fixed64)
+constexpr unsigned char kTagBodyHash[2] = {0xf9, 0x01};   // field 31, wire type 1
+
+std::uint64_t Fnv1a(const std::string& bytes) {
+  std::uint64_t h = 0xcbf29ce484222325ull;
+  for (unsigned char c : bytes) {
+    h ^= c;
+    h *= 0x100000001b3ull;
+  }
+  return h;
+}
+
+void PutFixed64(std::string* out, std::uint64_t v) {
+  for (int i = 0; i < 8; ++i) out->push_back(static_cast<char>((v >> (8 * i)) & 0xff));
+}
+
+std::uint64_t GetFixed64(const std::string& in, std::size_t at) {
+  std::uint64_t v = 0;
+  for (int i = 0; i < 8; ++i)
+    v |= static_cast<std::uint64_t>(static_cast<unsigned char>(in[at + i])) << (8 * i);
+  return v;
+}
+
+}  // namespace
+
+std::string CheckpointBytes(const pb::SweepCheckpoint& state) {
+  std::string b;
+  if (!state.SerializeToString(&b)) throw std::runtime_error("cannot serialise the checkpoint");
+  std::string out(reinterpret_cast<const char*>(kTagBodyBytes), 2);
+  PutFixed64(&out, b.size());
+  out.append(reinterpret_cast<const char*>(kTagBodyHash), 2);
+  PutFixed64(&out, Fnv1a(b));
+  return out + b;
+}
+
+// Parses checkpoint.pb's bytes; an empty string, or what is wrong.
+std::string DecodeCheckpoint(const std::string& file, pb::SweepCheckpoint* out) {
+  if (file.size() < kIntegrityBytes) {
+    return fmt::format("{} bytes, shorter than its {}-byte integrity header", file.size(),
+                       kIntegrityBytes);
+  }
+  if (file.compare(0, 2, reinterpret_cast<const char*>(kTagBodyBytes), 2) != 0 ||
+      file.compare(10, 2, reinterpret_cast<const char*>(kTagBodyHash), 2) != 0) {
+    return "no integrity header (not a checkpoint of this version, or damaged)";
+  }
+  const std::uint64_t length = GetFixed64(file, 2);
+  const std::uint64_t hash = GetFixed64(file, 12);
+  const std::string body = file.substr(kIntegrityBytes);
+  if (body.size() != length) {
+    return fmt::format(
+        "{} bytes after the header where {} were written (truncated or appended "
+        "to)",
+        body.size(), length);
+  }
+  if (Fnv1a(body) != hash) return "checksum mismatch (damaged)";
+  if (!out->ParseFromString(body)) return "does not parse as a SweepCheckpoint";
+  return "";
+}
+
+pb::SweepCheckpoint LoadCheckpoint(const fs::path& dir) {
+  const fs::path path = dir / kCheckpointFile;
+  const auto fail = [&](const std::string& what) {
+    throw ConfigError("--resume: " + path.string() + ": " + what + "; nothing was changed");
+  };
+  std::string file;
+  std::error_code ec;
+  if (!fs::is_regular_file(path, ec) || !wire::ReadTextFile(path.string(), &file)) {
+    throw ConfigError("--resume: cannot read " + path.string());
+  }
+  pb::SweepCheckpoint c;
+  if (const std::string e = DecodeCheckpoint(file, &c); !e.empty()) fail(e);
+
+  // The config: the run's config.textproto, and one that resolves to itself.
+  const pb::JobConfig& job = c.config();
+  std::string config_text;
+  if (!wire::ReadTextFile((dir / kConfigFile).string(), &config_text)) {
+    fail("the run's " + std::string(kConfigFile) + " is missing");
+  }
+  pb::JobConfig written;
+  try {
+    written = ParseJobConfig(config_text, (dir / kConfigFile).string());
+  } catch (const ConfigError& e) {
+    fail(e.what());
+  }
+  if (written.SerializeAsString() != job.SerializeAsString()) {
+    fail(fmt::format("its config (job {}) is not the run's {} (job {})", job.job_id(), kConfigFile,
+                     written.job_id()));
+  }
+  try {
+    if (ResolveJobConfig(job, JobDefaults{}).SerializeAsString() != job.SerializeAsString()) {
+      fail("its config is not a resolved config");
+    }
+  } catch (const ConfigError& e) {
+    fail(std::string("its config: ") + e.what());
+  }
+
+  // Stages and the running stage's CMA-ES state.
+  const int n_stages = job.speeds_size();
+  const int n = job.search().initial_size();
+  if (c.stage() < 0 || c.stage() > n_stages) {
+    fail(fmt::format("stage {} is outside [0, {}]", c.stage(), n_stages));
+  }
+  if (c.done_size() != c.stage()) {
+    fail(fmt::format("{} stages done at stage {}", c.done_size(), c.stage()));
+  }
+  for (int k = 0; k < c.done_size(); ++k) {
+    if (c.done(k).speed() != job.speeds(k) || c.done(k).best_x_size() != n) {
+      fail(fmt::format("done[{}] is not the stage of speed {}", k, job.speeds(k)));
+    }
+  }
+  if (c.stage() == n_stages && (c.has_current() || c.cmaes().dim() != 0)) {
+    fail("a finished run with a running stage");
+  }
+  if (c.has_current() && c.current().speed() != job.speeds(c.stage())) {
+    fail(fmt::format("the running stage's speed {} is not speeds[{}]", c.current().speed(),
+                     c.stage()));
+  }
+  if (c.cmaes().dim() != 0) {
+    if (!c.has_current()) fail("a CMA-ES state without a running stage");
+    const StageSettings s = StageFor(job, c.stage());
+    const pb::CmaesState& es = c.cmaes();
+    if (es.dim() != n || es.lambda() != s.params.lambda || es.mu() != s.params.mu ||
+        es.active() != s.params.active) {
+      fail("its CMA-ES state does not belong to the config's stage");
+    }
+    if (es.generation() < 0 || es.generation() != c.current().generations() ||
+        es.evaluations() != es.generation() * es.lambda() ||
+        c.current().evaluations() != es.evaluations() ||
+        es.evaluations() > s.stop.max_evaluations + es.lambda()) {
+      fail(fmt::format("generation {} / evaluations {} out of range", es.generation(),
+                       es.evaluations()));
+    }
+    try {
+      Cmaes check(es);
+    } catch (const std::exception& e) {
+      fail(std::string("its CMA-ES state: ") + e.what());
+    }
+  }
+
+  // evaluations.csv: the header, then rows with task ids 1, 2, ... up to csv_bytes, which ends
+  // where next_task_id - 1's row ends.
+  std::string csv;
+  if (!wire::ReadTextFile((dir / kEvaluationsFile).string(), &csv))
+    fail("the run's evaluations.csv is missing");
+  const std::string header = CsvHeader(job);
+  if (c.csv_bytes() < header.size() || c.csv_bytes() > csv.size()) {
+    fail(fmt::format("csv_bytes {} is outside [{}, {}] (the header, the file's length)",
+                     c.csv_bytes(), header.size(), csv.size()));
+  }
+  if (csv.compare(0, header.size(), header) != 0) fail("evaluations.csv has another header");
+  const std::size_t task_id_column = static_cast<std::size_t>(
+      std::count(header.begin(), header.begin() + static_cast<long>(header.find("task_id")), ','));
+  if (csv[c.csv_bytes() - 1] != '\n') fail("csv_bytes does not end a row");
+  std::uint64_t expect = 1;
+  for (std::size_t at = header.size(); at < c.csv_bytes(); ++expect) {
+    const std::size_t end = csv.find('\n', at);
+    // The task id's column, from the header (speed,kind,generation,index,scenario,task_id,...).
+    std::size_t field = at;
+    for (std::size_t i = 0; i < task_id_column && field < end; ++i)
+      field = csv.find(',', field) + 1;
+    const std::size_t comma = csv.find(',', field);
+    if (field == 0 || field >= end || comma > end ||
+        csv.compare(field, comma - field, std::to_string(expect)) != 0) {
+      fail(fmt::format("evaluations.csv row {} does not carry task id {}", expect, expect));
+    }
+    at = end + 1;
+  }
+  if (c.next_task_id() != expect) {
+    fail(fmt::format("next_task_id {} does not follow the {} evaluations before csv_bytes",
+                     c.next_task_id(), expect - 1));
+  }
+  return c;
+}
+
+}  // namespace ramone::coordinator

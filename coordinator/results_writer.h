@@ -1,0 +1,30 @@
+#pragma once
+
+#include <cstdint>
+#include <filesystem>
+#include <string>
+
+#include "proto/ramone.pb.h"
+
+namespace ramone::coordinator {
+
+// The files a run writes besides its checkpoint (coordinator/checkpoint_store.h).
+inline constexpr const char* kEvaluationsFile = "evaluations.csv";
+inline constexpr const char* kResultsFile = "results.json";
+
+// evaluations.csv: its header for a resolved job (the gains' names from control::kGainFields for
+// episode jobs, x0, x1, ... otherwise), and one row per evaluation: speed, kind (initial, start,
+// cma, ...), generation, index, scenario, task id, x, cost, the cost told to CMA-ES, the episode's
+// figures (empty for analytic results) and the error with commas and newlines replaced. Doubles
+// with 17 significant digits.
+std::string CsvHeader(const pb::JobConfig& config);
+std::string CsvRow(double speed, const char* kind, std::int64_t generation, int index,
+                   const pb::Task& task, const pb::Result& r, double told);
+// Appends `text` to the file; throws std::runtime_error when it cannot.
+void AppendCsv(const std::filesystem::path& path, const std::string& text);
+
+// results.json for a checkpoint's finished stages, sorted by speed (the keys in
+// docs/optimiser.md).
+std::string ResultsJson(const pb::SweepCheckpoint& state);
+
+}  // namespace ramone::coordinator

@@ -1,0 +1,57 @@
+#include "coordinator/checkpoint_store.h"
+
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <filesystem>
+#include <string>
+
+#include "coordinator/job_config.h"
+
+namespace ramone::coordinator {
+namespace {
+
+pb::SweepCheckpoint State() {
+  pb::SweepCheckpoint s;
+  s.mutable_config()->set_job_id("store");
+  s.set_stage(1);
+  s.set_next_task_id(42);
+  s.set_csv_bytes(1234);
+  return s;
+}
+
+TEST(CheckpointStore, BytesDecodeToTheSameState) {
+  const std::string bytes = CheckpointBytes(State());
+  pb::SweepCheckpoint back;
+  EXPECT_EQ(DecodeCheckpoint(bytes, &back), "");
+  EXPECT_EQ(back.SerializeAsString(), State().SerializeAsString());
+  // The integrity fields are fields of SweepCheckpoint too: the file still parses as one.
+  pb::SweepCheckpoint plain;
+  EXPECT_TRUE(plain.ParseFromString(bytes));
+  EXPECT_EQ(plain.next_task_id(), 42u);
+}
+
+TEST(CheckpointStore, DamageIsNamed) {
+  const std::string bytes = CheckpointBytes(State());
+  pb::SweepCheckpoint out;
+  EXPECT_NE(DecodeCheckpoint(bytes.substr(0, 10), &out).find("shorter"), std::string::npos);
+  EXPECT_NE(DecodeCheckpoint(bytes.substr(0, bytes.size() - 1), &out).find("truncated"),
+            std::string::npos);
+  EXPECT_NE(DecodeCheckpoint(bytes + "x", &out).find("appended"), std::string::npos);
+  std::string flipped = bytes;
+  flipped.back() = static_cast<char>(flipped.back() ^ 1);
+  EXPECT_NE(DecodeCheckpoint(flipped, &out).find("checksum"), std::string::npos);
+  EXPECT_NE(DecodeCheckpoint(std::string(30, 'a'), &out).find("integrity header"),
+            std::string::npos);
+}
+
+TEST(CheckpointStore, AMissingCheckpointIsAConfigError) {
+  const std::filesystem::path dir =
+      std::filesystem::temp_directory_path() / ("ramone-store-" + std::to_string(getpid()));
+  std::filesystem::create_directories(dir);
+  EXPECT_THROW(LoadCheckpoint(dir), ConfigError);
+  std::filesystem::remove_all(dir);
+}
+
+}  // namespace
+}  // namespace ramone::coordinator
