@@ -33,4 +33,9 @@ struct EpisodeParams {
 // its phase outside (0, 1], its maximum speed outside [0, 2] m/s).
 EpisodeParams ResolveEpisodeParams(const pb::EpisodeConfig& config);
 
+// The params as a config that resolves to them: every field set, except `start` at kOrbit and
+// `control_period_s` at 0 (one model step), which are left unset because unset means them.
+// ToProto(EpisodeParams{}) is the coordinator's default episode section.
+pb::EpisodeConfig ToProto(const EpisodeParams& params);
+
 }  // namespace ramone::control

@@ -1,34 +1,21 @@
 #include "worker/sim_backend.h"
 
-#include <google/protobuf/io/coded_stream.h>
-#include <google/protobuf/io/zero_copy_stream_impl_lite.h>
-
 #include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <exception>
 #include <limits>
+#include <span>
 #include <stdexcept>
 #include <string>
 
-#include "control/episode_params.h"
 #include "control/episode.h"
+#include "control/episode_params.h"
+#include "control/gains.h"
 #include "control/hzd_controller.h"
+#include "proto/deterministic_bytes.h"
 
 namespace ramone::worker {
-namespace {
-
-std::string DeterministicBytes(const pb::ModelParams& m) {
-  std::string out;
-  google::protobuf::io::StringOutputStream stream(&out);
-  google::protobuf::io::CodedOutputStream coded(&stream);
-  coded.SetSerializationDeterministic(true);
-  m.SerializeToCodedStream(&coded);
-  coded.Trim();
-  return out;
-}
-
-}  // namespace
 
 SimBackend::SimBackend(std::shared_ptr<const control::GaitLibrary> gaits, std::size_t max_models)
     : gaits_(std::move(gaits)), max_models_(std::max<std::size_t>(1, max_models)) {
@@ -37,7 +24,7 @@ SimBackend::SimBackend(std::shared_ptr<const control::GaitLibrary> gaits, std::s
 
 sim::Simulation* SimBackend::SimulationFor(const pb::ModelParams& model) {
   const sim::ModelParams params = sim::FromProto(model);  // throws for a bad model
-  const std::string key = DeterministicBytes(sim::ToProto(params));
+  const std::string key = wire::DeterministicBytes(sim::ToProto(params));
   ++uses_;
   for (Entry& e : sims_) {
     if (e.key == key) {
@@ -65,8 +52,13 @@ pb::Result SimBackend::Evaluate(const pb::Task& task) {
                                   " is not OBJECTIVE_EPISODE");
     }
     if (!task.has_model()) throw std::invalid_argument("task.model is not set");
+    if (!task.gait_library().empty() && task.gait_library() != gaits_->content_hash()) {
+      throw std::invalid_argument("task.gait_library " + task.gait_library() +
+                                  " is not this worker's gait library " + gaits_->content_hash());
+    }
     if (task.x_size() != 4) throw std::invalid_argument("task.x must hold the four gains");
-    const control::Gains gains{task.x(0), task.x(1), task.x(2), task.x(3)};
+    const control::Gains gains =
+        control::GainsFromValues(std::span<const double>(task.x().data(), task.x().size()));
     control::ValidateGains(gains);
     if (!std::isfinite(task.speed()) || !(task.speed() > 0)) {
       throw std::invalid_argument("task.speed must be finite and > 0");
