@@ -80,6 +80,11 @@ pb::EpisodeConfig ToProto(const EpisodeParams& p) {
   c.set_max_pitch_rad(p.max_pitch_rad);
   if (p.start == EpisodeStart::kStanding) c.set_start(pb::START_STANDING);
   if (p.control_period_s > 0.0) c.set_control_period_s(p.control_period_s);
+  if (p.start_push > 0.0) {
+    c.set_start_push(p.start_push);
+    c.set_start_push_phase(p.start_push_phase);
+    c.set_start_push_max_speed(p.start_push_max_speed);
+  }
   return c;
 }
 

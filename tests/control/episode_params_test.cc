@@ -70,12 +70,16 @@ TEST(EpisodeParams, ToProtoResolvesToTheSameParams) {
   EXPECT_EQ(d.max_pitch_rad(), 0.9);
   EXPECT_FALSE(d.has_start());
   EXPECT_FALSE(d.has_control_period_s());
+  EXPECT_FALSE(d.has_start_push());
   EpisodeParams p;
   p.duration_s = 2.5;
   p.min_steps = 3;
   p.max_pitch_rad = 0.7;
   p.start = EpisodeStart::kStanding;
   p.control_period_s = 0.001;
+  p.start_push = 2.5;
+  p.start_push_phase = 0.4;
+  p.start_push_max_speed = 0.75;
   const EpisodeParams r = ResolveEpisodeParams(ToProto(p));
   EXPECT_EQ(r.duration_s, 2.5);
   EXPECT_EQ(r.stall_time_s, p.stall_time_s);
@@ -86,6 +90,9 @@ TEST(EpisodeParams, ToProtoResolvesToTheSameParams) {
   EXPECT_EQ(r.max_pitch_rad, 0.7);
   EXPECT_EQ(r.start, EpisodeStart::kStanding);
   EXPECT_EQ(r.control_period_s, 0.001);
+  EXPECT_EQ(r.start_push, 2.5);
+  EXPECT_EQ(r.start_push_phase, 0.4);
+  EXPECT_EQ(r.start_push_max_speed, 0.75);
 }
 
 }  // namespace
