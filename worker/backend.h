@@ -14,7 +14,8 @@ namespace ramone::worker {
 //
 // Evaluate never throws for a bad candidate: a fall or a non-finite state is a
 // result. A task the backend cannot evaluate at all (wrong objective, wrong
-// dimension) comes back with Result::error set and a cost of +infinity.
+// dimension) comes back with Result::error set and a cost of +infinity. Evaluate sets
+// Result::wall_time (the time it took); nothing downstream sets it again.
 class Backend {
  public:
   virtual ~Backend() = default;

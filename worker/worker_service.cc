@@ -205,8 +205,7 @@ void WorkerService::SlotLoop(Backend* backend) {
     result.set_task_id(task.task_id());
     result.set_job_id(options_.job_id);
     result.set_worker_id(options_.worker_id);
-    const auto spent = Clock::now() - t0;
-    result.set_wall_time(std::chrono::duration<double>(spent).count());
+    const auto spent = Clock::now() - t0;  // the backend set result.wall_time itself
     try {
       results_.Send(options_.worker_id, task.task_id(), options_.job_id, result);
       busy_ns_ += static_cast<uint64_t>(
