@@ -135,8 +135,8 @@ pb::EpisodeResult RunEpisode(RobotInterface* robot, const sim::ModelParams& mode
   for (n = 0; measured || n < steps; ++n) {
     const double t_now = measured ? t_read : static_cast<double>(n) * h;
     if (startup && startup->Update(s, t_now, &command.torque)) {
+      controller.Reset(s, 0, startup->plan().p_td);
       startup.reset();
-      controller.Reset(s, 0);
     }
     const bool touchdown = !startup && controller.Update(s, &command.torque);
     if (touchdown) {

@@ -54,6 +54,13 @@ void HzdController::Reset(const Sensors& sensors, int stance_leg) {
   phase_ = 0.0;
 }
 
+void HzdController::Reset(const Sensors& sensors, int stance_leg, double p_td) {
+  Reset(sensors, stance_leg);
+  p_td_ = p_td;
+  phase_ = (sensors.q.x - sensors.foot[stance_leg].x - p_td_) /
+           std::max(gait_.hip_offset_end() - p_td_, params_.min_phase_span * gait_.step_length);
+}
+
 bool HzdController::Update(const Sensors& sensors, sim::ActuatorArray* u) {
   const double p_end = gait_.hip_offset_end();
   const double min_span = params_.min_phase_span * gait_.step_length;

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "sim/actuator.h"
 #include "sim/kinematics.h"
 
 namespace ramone::control {
@@ -24,29 +25,104 @@ bool PoseFor(const sim::ModelParams& model, double x, double y, double pitch,
   return true;
 }
 
+// Potential of one leg's thigh and shank under gravity and the inertial force of the
+// acceleration accel_x (the main body fixed).
+double LegPotential(const sim::ModelParams& model, const sim::Configuration& q, int leg,
+                    double accel_x) {
+  const auto bodies = sim::BodyStates(model, q, sim::Configuration{});
+  const sim::Vec2 t = bodies[sim::ThighIndex(leg)].position;
+  const sim::Vec2 s = bodies[sim::ShankIndex(leg)].position;
+  return model.gravity * (model.thigh_mass * t.y + model.shank_mass * s.y) +
+         accel_x * (model.thigh_mass * t.x + model.shank_mass * s.x);
+}
+
 }  // namespace
+
+sim::ActuatorArray StaticJointTorques(const sim::ModelParams& model, const sim::Configuration& q,
+                                      double accel_x) {
+  const auto feet = sim::FootCentres(model, q);
+  const sim::Vec2 c = sim::CentreOfMass(model, q);
+  const double m = model.total_mass();
+  const double fx = m * accel_x, fy = m * model.gravity;
+  const sim::Vec2 d0{c.x - feet[0].x, c.y - feet[0].y}, d1{c.x - feet[1].x, c.y - feet[1].y};
+  const double det = d0.x * d1.y - d1.x * d0.y;
+  double l0 = 0.0, l1 = 0.0;
+  if (std::abs(det) > 1e-9) {
+    l0 = (fx * d1.y - d1.x * fy) / det;
+    l1 = (d0.x * fy - fx * d0.y) / det;
+  }
+  if (!(l0 >= 0.0) || !(l1 >= 0.0) || std::abs(det) <= 1e-9) {
+    // One foot would have to pull: the other carries the weight alone.
+    const bool front = !(l1 >= 0.0) || (std::abs(det) <= 1e-9 && std::abs(d0.x) < std::abs(d1.x));
+    l0 = front ? fy / d0.y : 0.0;
+    l1 = front ? 0.0 : fy / d1.y;
+  }
+  const std::array<sim::Vec2, sim::kNumLegs> force{sim::Vec2{l0 * d0.x, l0 * d0.y},
+                                                   sim::Vec2{l1 * d1.x, l1 * d1.y}};
+  sim::ActuatorArray tau{};
+  constexpr double kEps = 1e-6;
+  for (int leg = 0; leg < sim::kNumLegs; ++leg) {
+    for (int joint = 0; joint < 2; ++joint) {
+      const int i = sim::ActuatorIndex(leg, joint);
+      sim::Configuration plus = q, minus = q;
+      plus.joint[i] += kEps;
+      minus.joint[i] -= kEps;
+      const double dv =
+          (LegPotential(model, plus, leg, accel_x) - LegPotential(model, minus, leg, accel_x)) /
+          (2.0 * kEps);
+      const sim::Vec2 fp = sim::FootCentres(model, plus)[leg];
+      const sim::Vec2 fm = sim::FootCentres(model, minus)[leg];
+      const double jx = (fp.x - fm.x) / (2.0 * kEps), jy = (fp.y - fm.y) / (2.0 * kEps);
+      tau[i] = dv - (jx * force[leg].x + jy * force[leg].y);
+    }
+  }
+  return tau;
+}
+
+double SpringDeflectionFor(const sim::ModelParams& model, int joint, double tau) {
+  if (joint == sim::kHip) return tau / model.hip.spring_stiffness;
+  // The knee's spring torque rises monotonically with phi - alpha (slope >= k2 > 0).
+  double lo = -1.0, hi = 1.0;
+  for (int it = 0; it < 60; ++it) {
+    const double mid = 0.5 * (lo + hi);
+    const double t = sim::KneeSpringTorque(model.knee, model.knee_spring, mid, 0.0, 0.0, 0.0);
+    (t < tau ? lo : hi) = mid;
+  }
+  return 0.5 * (lo + hi);
+}
 
 StandingStartPlan PlanStandingStart(const sim::ModelParams& model, const Gait& gait,
                                     const StandingStartParams& params) {
-  const sim::RobotState q0 = InitialRobotState(model, gait, 0);
-  const auto feet0 = sim::FootCentres(model, q0.q);
+  const StandingStartParams& p = params;
+  if (!(p.handover_phase >= 0.0 && p.handover_phase < 0.9) || !(p.push_distance > 0.0) ||
+      !(p.rear_offset >= 0.0) || !(p.handover_speed > 0.0) || !(p.settle_s >= 0.0)) {
+    throw std::invalid_argument("standing start: parameters out of range");
+  }
   StandingStartPlan plan;
-  plan.params = params;
-  plan.feet[0] = {feet0[0].x, model.foot_radius};
-  plan.feet[1] = {feet0[1].x, model.foot_radius};
-  plan.x_switch = q0.q.x;
-  plan.speed = q0.q_dot.x;
-  plan.hip_offset_switch = q0.q.x - feet0[0].x;
+  plan.params = p;
+  plan.phase_switch = p.handover_phase;
+  // The hand-over configuration from leg 0's stance references at s_h, foot 0 at x = 0.
+  sim::Configuration h;
+  h.pitch = gait.pitch;
+  h.joint[sim::ActuatorIndex(0, sim::kHip)] = gait.stance_hip.Value(p.handover_phase);
+  h.joint[sim::ActuatorIndex(0, sim::kKnee)] = gait.stance_knee.Value(p.handover_phase);
+  const sim::Vec2 f0 = sim::LegGeometry(model, h, 0).foot;  // hip at the origin
+  plan.hip_offset_switch = -f0.x;
+  plan.x_switch = plan.hip_offset_switch;
+  const double x_s = plan.x_switch - p.push_distance;
+  plan.feet[0] = {0.0, model.foot_radius};
+  plan.feet[1] = {x_s - p.rear_offset, model.foot_radius};
+  plan.speed = p.handover_speed * gait.speed;
   if (!(plan.speed > 0.0)) throw std::invalid_argument("standing start: gait speed <= 0");
-  const double behind = plan.x_switch - plan.feet[1].x;
-  if (!(behind > 0.0)) throw std::invalid_argument("standing start: rear foot not behind hip");
-  const double x_s = plan.x_switch - params.push_fraction * behind;
-  // Hip height: the orbit's, lowered where a leg would have to straighten beyond a knee of
-  // params.min_knee_bend to reach its foot anywhere on the push.
-  const double k = -params.min_knee_bend;
+  // The first step's p_td: phase s_h at p_h, 1 at the gait's p_end.
+  const double p_end = gait.hip_offset_end();
+  plan.p_td = (plan.hip_offset_switch - p.handover_phase * p_end) / (1.0 - p.handover_phase);
+  // Hip height: the hand-over's, lowered where a leg would have to straighten beyond a knee of
+  // min_knee_bend to reach its foot anywhere on the push.
+  const double k = -p.min_knee_bend;
   const double reach = std::hypot(model.shank_length * std::sin(k),
                                   model.thigh_length + model.shank_length * std::cos(k));
-  double y = q0.q.y;
+  double y = model.foot_radius - f0.y;
   for (double x : {x_s, plan.x_switch}) {
     for (const sim::Vec2& f : plan.feet) {
       const double dx = x - f.x;
@@ -54,15 +130,14 @@ StandingStartPlan PlanStandingStart(const sim::ModelParams& model, const Gait& g
       y = std::min(y, f.y + std::sqrt(reach * reach - dx * dx));
     }
   }
-  if (!PoseFor(model, x_s, y, q0.q.pitch, plan.feet, &plan.pose)) {
+  if (!PoseFor(model, x_s, y, gait.pitch, plan.feet, &plan.pose)) {
     throw std::invalid_argument("standing start: standing pose out of reach");
   }
   sim::Configuration end;
-  if (!PoseFor(model, plan.x_switch, y, q0.q.pitch, plan.feet, &end)) {
+  if (!PoseFor(model, plan.x_switch, y, gait.pitch, plan.feet, &end)) {
     throw std::invalid_argument("standing start: hand-over pose out of reach");
   }
-  const double distance = plan.x_switch - x_s;
-  plan.accel = plan.speed * plan.speed / (2.0 * distance);
+  plan.accel = plan.speed * plan.speed / (2.0 * p.push_distance);
   plan.push_time = plan.speed / plan.accel;
   return plan;
 }
@@ -85,6 +160,11 @@ double StartupController::HipX(double t) const {
   return plan_.pose.x + 0.5 * plan_.accel * tau * tau;
 }
 
+double StartupController::Accel(double t) const {
+  const double tau = t - plan_.params.settle_s;
+  return tau >= 0.0 && tau < plan_.push_time ? plan_.accel : 0.0;
+}
+
 sim::ActuatorArray StartupController::Reference(double t) const {
   sim::Configuration q;
   if (!PoseFor(model_, HipX(t), plan_.pose.y, plan_.pose.pitch, plan_.feet, &q)) {
@@ -100,14 +180,23 @@ bool StartupController::Update(const Sensors& s, double t, sim::ActuatorArray* u
     return true;
   }
   constexpr double kDt = 1e-4;
-  const sim::ActuatorArray r = Reference(t);
+  sim::Configuration q;
+  if (!PoseFor(model_, HipX(t), plan_.pose.y, plan_.pose.pitch, plan_.feet, &q)) q = plan_.pose;
+  const sim::ActuatorArray r = q.joint;
   const sim::ActuatorArray r_plus = Reference(t + kDt), r_minus = Reference(t - kDt);
+  sim::ActuatorArray ff{}, delta{};
+  if (plan_.params.feed_forward) {
+    ff = StaticJointTorques(model_, q, Accel(t));
+    for (int i = 0; i < sim::kNumActuators; ++i) {
+      delta[i] = SpringDeflectionFor(model_, i % 2, ff[i]);
+    }
+  }
   for (int i = 0; i < sim::kNumActuators; ++i) {
     const bool hip = i % 2 == sim::kHip;
     const double k = hip ? gains_.k_hip : gains_.k_knee;
     const double d = hip ? d_hip_ : d_knee_;
     const double r_dot = (r_plus[i] - r_minus[i]) / (2.0 * kDt);
-    (*u)[i] = k * (r[i] - s.motor[i]) + d * (r_dot - s.motor_rate[i]);
+    (*u)[i] = ff[i] + k * (r[i] + delta[i] - s.motor[i]) + d * (r_dot - s.motor_rate[i]);
   }
   return false;
 }

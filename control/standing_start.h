@@ -11,51 +11,73 @@
 namespace ramone::control {
 
 // The standing start: an episode that begins with the robot standing still, as a trial on
-// the robot must, and brings it up to the gait's speed before the walking controller takes
+// the robot must, and brings it into the gait's step before the walking controller takes
 // over. Used identically in simulation and on the robot (docs/hardware.md).
 //
-// The plan, from the gait's periodic initial state Q0 (s = 0, leg 0 in stance):
-//   feet      foot 0 where Q0 has it (on the ground); foot 1 at Q0's swing-foot x, on the
-//             ground. Both stay there during the start-up.
-//   pose      hip at x_s = x_0 - push_fraction (x_0 - x_1) (x_0: Q0's hip x, x_1: foot 1's x),
-//             at Q0's pitch and hip height (lowered so that no knee is straighter than
-//             min_knee_bend at x_s or x_0), joint angles by inverse kinematics to the feet;
-//             the robot is placed there at rest with the motors at the joints.
-//   settle    for settle_s the motors hold the pose's joint angles.
-//   push      the hip reference moves from x_s to x_0 with constant acceleration
-//             a = v_0^2 / (2 (x_0 - x_s)), reaching Q0's speed v_0 at x_0 after
-//             T = 2 (x_0 - x_s) / v_0; height and pitch held; joint references r(t) by inverse
-//             kinematics, r_dot by central differences.
-//   hand-over the walking controller takes over (Reset, leg 0 in stance) at the first period
-//             with the measured hip past x_0 relative to the measured foot 0, or at
-//             settle_s + T + handover_timeout_s.
-// Motor law during the start-up, as the walking controller's: u = k (r - phi) + d (r_dot -
-// phi_dot) with the candidate's k_hip / k_knee and d = 2 zeta sqrt(k J).
+// The plan, from the gait (leg 0 the first stance leg, leg 1 the first swing leg):
+//   hand-over  the configuration the gait's stance references give at phase s_h
+//              (handover_phase): pitch = the gait's pitch, leg 0's joints B_sh(s_h), B_sk(s_h),
+//              foot 0 on the ground at x = 0. Its hip offset p_h = x_h - x_foot0.
+//   feet       foot 0 there; foot 1 on the ground rear_offset behind the standing hip.
+//   pose       hip at x_s = x_h - push_distance at the hand-over's pitch and height (lowered
+//              where a knee would be straighter than min_knee_bend anywhere on the push), the
+//              joint angles by inverse kinematics to the feet; at rest, motors at the joints.
+//   settle     for settle_s the motors hold the pose.
+//   push       the hip reference moves from x_s to x_h with constant acceleration, reaching
+//              v_h = handover_speed x the gait's speed at x_h; height and pitch held; joint
+//              references r(t) by inverse kinematics, r_dot by central differences.
+//   hand-over  the walking controller takes over (leg 0 in stance, its phase continued at s_h:
+//              HzdController::Reset with p_td from s_h and p_h) at the first period with the
+//              measured hip offset past p_h, or at settle_s + T + handover_timeout_s.
+// Motor law during the start-up: u = u_ff + k (r + delta - phi) + d (r_dot - phi_dot), with
+// the candidate's k_hip / k_knee, d = 2 zeta sqrt(k J), and a quasi-static feed-forward
+// (StaticJointTorques): u_ff the joint torques that hold the reference pose against gravity
+// and the push's acceleration with both feet on the ground, delta the spring deflection that
+// carries u_ff (so the joints, not the motors, reach the references).
 struct StandingStartParams {
-  double push_fraction = 0.5;  // share of the rear foot's distance to x_0 pushed over
+  double handover_phase = 0.3;   // s_h, phase of the first step at the hand-over
+  double push_distance = 0.04;   // m, hip travel of the push
+  double rear_offset = 0.05;     // m, rear foot behind the standing hip
+  double handover_speed = 1.3;   // v_h as a multiple of the gait's speed
   double settle_s = 0.3;
   double handover_timeout_s = 0.5;
   double min_knee_bend = 0.3;  // rad: no leg straighter than this during the start-up
+  bool feed_forward = true;    // u_ff and delta as above (false: plain motor position loops)
 };
 
 struct StandingStartPlan {
   sim::Configuration pose;                      // the standing pose (hip x = x_s)
   std::array<sim::Vec2, sim::kNumLegs> feet{};  // foot centres on the ground
-  double x_switch = 0.0;                        // x_0
-  double speed = 0.0;                           // v_0
+  double x_switch = 0.0;                        // x_h
+  double speed = 0.0;                           // v_h
   double accel = 0.0;                           // a
   double push_time = 0.0;                       // T
-  double hip_offset_switch = 0.0;               // x_0 - foot 0's x (the gait's hip_offset_start)
+  double hip_offset_switch = 0.0;               // p_h = x_h - foot 0's x
+  double phase_switch = 0.0;                    // s_h
+  double p_td = 0.0;                            // the first step's p_td for the hand-over
   StandingStartParams params;
 };
 
-// Throws std::invalid_argument when the gait's initial state gives no standing pose (a foot
-// out of reach, the rear foot not behind the hip, v_0 <= 0).
+// Throws std::invalid_argument when the gait gives no standing pose (a foot out of reach,
+// v_h <= 0, parameters out of range).
 StandingStartPlan PlanStandingStart(const sim::ModelParams& model, const Gait& gait,
                                     const StandingStartParams& params = {});
 
 // The plan's standing pose at rest, motors at the joints.
 sim::RobotState StandingStartState(const StandingStartPlan& plan);
+
+// Joint torques (positive increases the joint angle) that hold configuration q quasi-statically
+// with both feet on the ground while the whole robot accelerates at (accel_x, 0): the ground
+// forces F_i = lambda_i (c - p_i) point from each foot centre p_i at the centre of mass c
+// (no pitch moment), sum M (accel_x, g), lambda_i >= 0 (a foot that would pull carries
+// nothing); per leg tau = dV/dq - J^T F with V the leg's potential (gravity and the inertial
+// force of the acceleration) and J the foot's Jacobian, the main body fixed.
+sim::ActuatorArray StaticJointTorques(const sim::ModelParams& model, const sim::Configuration& q,
+                                      double accel_x);
+
+// The motor-minus-joint deflection of the actuator's spring carrying torque tau at rest
+// (hip: tau / k; knee: the nonlinear spring's inverse).
+double SpringDeflectionFor(const sim::ModelParams& model, int joint, double tau);
 
 // The start-up phase's controller. No allocation.
 class StartupController {
@@ -67,9 +89,11 @@ class StartupController {
   bool Update(const Sensors& sensors, double t, sim::ActuatorArray* u);
   // Joint references at time t (for tests).
   sim::ActuatorArray Reference(double t) const;
+  const StandingStartPlan& plan() const { return plan_; }
 
  private:
   double HipX(double t) const;
+  double Accel(double t) const;
   const sim::ModelParams& model_;
   StandingStartPlan plan_;
   Gains gains_;

@@ -45,6 +45,13 @@ bool BackendServes(pb::BackendKind backend, pb::Objective objective) {
   }
 }
 
+bool TaskServedBy(pb::BackendKind backend, const pb::Task& task) {
+  if (task.objective() == pb::OBJECTIVE_EPISODE) {
+    return task.has_sim_gate() ? backend == pb::BACKEND_ROBOT : backend == pb::BACKEND_SIM;
+  }
+  return BackendServes(backend, task.objective());
+}
+
 DdsEvaluator::DdsEvaluator(const DdsEvaluatorOptions& options)
     : options_(options),
       participant_(options.domain_id),
@@ -55,6 +62,9 @@ DdsEvaluator::DdsEvaluator(const DdsEvaluatorOptions& options)
       next_wire_id_(session_base_ + 1),
       batch_first_wire_id_(next_wire_id_) {
   if (options_.task_timeout_s <= 0) throw std::invalid_argument("task_timeout_s: must be > 0");
+  if (options_.robot_task_timeout_s <= 0) {
+    throw std::invalid_argument("robot_task_timeout_s: must be > 0");
+  }
   if (options_.worker_timeout_s <= 0) throw std::invalid_argument("worker_timeout_s: must be > 0");
   if (options_.tasks_per_slot < 1) throw std::invalid_argument("tasks_per_slot: must be >= 1");
   if (options_.max_attempts < 1) throw std::invalid_argument("max_attempts: must be >= 1");
@@ -81,6 +91,14 @@ bool DdsEvaluator::Serves(const Worker& w) const {
 uint32_t DdsEvaluator::serving_workers() const {
   uint32_t n = 0;
   for (const auto& [id, w] : workers_) n += w.alive && bindings_.confirmed(id) && Serves(w) ? 1 : 0;
+  return n;
+}
+
+uint32_t DdsEvaluator::robot_workers() const {
+  uint32_t n = 0;
+  for (const auto& [id, w] : workers_) {
+    n += w.alive && bindings_.confirmed(id) && w.status.backend() == pb::BACKEND_ROBOT ? 1 : 0;
+  }
   return n;
 }
 
@@ -194,7 +212,10 @@ std::vector<pb::Result> DdsEvaluator::EvaluateBatch(const std::vector<pb::Task>&
 
   auto next_log = Clock::now() + kWaitLogPeriod;
   auto served_at = Clock::now();  // the last time a serving worker was live
+  auto robot_at = Clock::now();   // ... a robot worker, for a batch of robot tasks
   const auto no_server_limit = std::chrono::duration<double>(options_.startup_timeout_s);
+  const bool robot_batch = std::any_of(tasks.begin(), tasks.end(),
+                                       [](const pb::Task& t) { return t.has_sim_gate(); });
   while (batch.done < tasks.size()) {
     if (waitset_.shutdown_requested()) throw std::runtime_error("dds: stopped");
     if (serving_workers() > 0) {
@@ -202,6 +223,13 @@ std::vector<pb::Result> DdsEvaluator::EvaluateBatch(const std::vector<pb::Task>&
     } else if (Clock::now() - served_at > no_server_limit) {
       throw std::runtime_error(fmt::format(
           "dds: no worker able to serve job {} for {} s with {} task(s) left (live: {})",
+          options_.job_id, options_.startup_timeout_s, tasks.size() - batch.done, LiveBackends()));
+    }
+    if (!robot_batch || robot_workers() > 0) {
+      robot_at = Clock::now();
+    } else if (Clock::now() - robot_at > no_server_limit) {
+      throw std::runtime_error(fmt::format(
+          "dds: no robot worker for job {}'s robot trials for {} s with {} task(s) left (live: {})",
           options_.job_id, options_.startup_timeout_s, tasks.size() - batch.done, LiveBackends()));
     }
     Dispatch(&batch);
@@ -513,14 +541,16 @@ void DdsEvaluator::ConfirmReaders() {
   }
 }
 
-int64_t DdsEvaluator::FreeCapacity(const std::string& id, const Worker& w, pb::Objective objective,
+int64_t DdsEvaluator::FreeCapacity(const std::string& id, const Worker& w, const pb::Task& task,
                                    Clock::time_point now) const {
-  if (!w.alive || !BackendServes(w.status.backend(), objective) || !w.tasks ||
+  if (!w.alive || !TaskServedBy(w.status.backend(), task) || !w.tasks ||
       !bindings_.confirmed(id)) {
     return 0;
   }
   int64_t capacity =
       static_cast<int64_t>(std::max<uint32_t>(w.status.slots(), 1)) * options_.tasks_per_slot;
+  // A robot runs one trial at a time; a second one queued would wait out its deadline there.
+  if (w.status.backend() == pb::BACKEND_ROBOT) capacity = 1;
   if (w.misses > 0) {
     if (now < w.backoff_until) return 0;  // backed off after a missed deadline
     capacity = 1;                         // then probed with one task at a time
@@ -540,22 +570,25 @@ void DdsEvaluator::Dispatch(Batch* batch) {
   std::vector<size_t> left;
   const auto deadline_after = std::chrono::duration_cast<Clock::duration>(
       std::chrono::duration<double>(options_.task_timeout_s));
+  const auto robot_deadline_after = std::chrono::duration_cast<Clock::duration>(
+      std::chrono::duration<double>(options_.robot_task_timeout_s));
   // Live workers, checked once per round; whether any that answered is live.
   const auto now = Clock::now();
   std::vector<std::pair<Worker*, std::string>> usable;
   for (auto& [id, w] : workers_) {
     if (w.alive) usable.emplace_back(&w, id);
   }
-  std::map<pb::Objective, bool> proven_by_objective;  // a live worker that answered, per objective
-  const auto any_proven = [&](pb::Objective objective) {
-    auto it = proven_by_objective.find(objective);
-    if (it != proven_by_objective.end()) return it->second;
+  // A live worker that answered, per objective and kind (robot task or not).
+  std::map<std::pair<pb::Objective, bool>, bool> proven_by_kind;
+  const auto any_proven = [&](const pb::Task& task) {
+    const std::pair<pb::Objective, bool> kind{task.objective(), task.has_sim_gate()};
+    auto it = proven_by_kind.find(kind);
+    if (it != proven_by_kind.end()) return it->second;
     bool any = false;
     for (auto& [w, id] : usable) {
-      any = any ||
-            (w->answered > 0 && w->misses == 0 && BackendServes(w->status.backend(), objective));
+      any = any || (w->answered > 0 && w->misses == 0 && TaskServedBy(w->status.backend(), task));
     }
-    return proven_by_objective[objective] = any;
+    return proven_by_kind[kind] = any;
   };
   for (size_t i : todo) {
     if (batch->results[i].has_value()) continue;  // a speculative copy answered it
@@ -563,7 +596,7 @@ void DdsEvaluator::Dispatch(Batch* batch) {
     // Workers that answered first, then the most free capacity. A task that already missed a
     // deadline, lost its worker or has a speculative copy out waits for one that answered,
     // while any is live.
-    const bool proven_live = any_proven(task.objective());
+    const bool proven_live = any_proven(task);
     const bool proven_only = (batch->retried[i] || batch->speculative[i]) && proven_live;
     Worker* best = nullptr;
     const std::string* best_id = nullptr;
@@ -571,7 +604,7 @@ void DdsEvaluator::Dispatch(Batch* batch) {
     for (auto& [w, id] : usable) {
       const bool proven = w->answered > 0 && w->misses == 0;
       if (proven_only && !proven) continue;
-      const int64_t free = FreeCapacity(id, *w, task.objective(), now);
+      const int64_t free = FreeCapacity(id, *w, task, now);
       const std::pair<bool, int64_t> key{proven, free};
       if (free > 0 && (best == nullptr || key > best_key)) {
         best = w;
@@ -608,7 +641,9 @@ void DdsEvaluator::Dispatch(Batch* batch) {
     ++batch->attempts[i];
     if (new_holder) holders.push_back(*best_id);
     ++best->in_flight;
-    attempts_[wire_id] = Attempt{i, *best_id, Clock::now() + deadline_after, true};
+    attempts_[wire_id] = Attempt{
+        i, *best_id, Clock::now() + (task.has_sim_gate() ? robot_deadline_after : deadline_after),
+        true};
     if (!best_key.first && proven_live) {
       // A worker that has not answered (or is on probe) gets a copy; the task stays pending for
       // the workers that answered, so one that never answers delays nothing.

@@ -25,6 +25,9 @@ struct DdsEvaluatorOptions {
   uint32_t min_workers = 1;        // the first batch waits until this many workers are live
   double startup_timeout_s = 120;  // ... for at most this long, then throws
   double task_timeout_s = 30;      // an assignment not answered within this is made again
+  // The same for a robot task (one carrying Task.sim_gate): a trial with the operator's
+  // confirmation and the robot's reset takes minutes, not the seconds of a simulated episode.
+  double robot_task_timeout_s = 900;
   double worker_timeout_s = 2;     // a worker silent (no heartbeat) this long is dead
   uint32_t tasks_per_slot = 2;     // in flight per worker: slots * this (queued at the worker)
   // A task held by this many distinct workers without an answer throws (the same worker holding
@@ -68,8 +71,9 @@ struct DdsEvaluatorStats {
 // Assignment: a worker is live once its heartbeats come from the participant its id is bound
 // to and that participant owns the matched reader of its task partition (see below); it is
 // usable when it is live, its heartbeats are fresh (worker_timeout_s),
-// its backend can evaluate the task's objective (sim or robot for episodes,
-// analytic for test functions) and the worker's task reader is matched to the
+// its backend can evaluate the task (TaskServedBy: a robot task, one carrying a sim-gate
+// record, only on a robot worker, one at a time and under robot_task_timeout_s; any other
+// episode only on a sim worker; analytic for test functions) and the worker's task reader is matched to the
 // writer of its partition (so nothing is sent before it can be received). Each
 // task goes to the usable worker with the most free capacity (slots *
 // tasks_per_slot minus tasks in flight) under a fresh wire task id and a
@@ -179,8 +183,10 @@ class DdsEvaluator final : public Evaluator {
   void ForgetGone();                     // forgets entries gone longer than forget_after_s
   bool Serves(const Worker& w) const;
   // Tasks `w` may take now besides those in flight (backoff, probation, capacity).
-  int64_t FreeCapacity(const std::string& id, const Worker& w, pb::Objective objective,
+  int64_t FreeCapacity(const std::string& id, const Worker& w, const pb::Task& task,
                        Clock::time_point now) const;
+  // Live confirmed robot workers.
+  uint32_t robot_workers() const;
   void ConfirmReaders();
   void CountImpostor(const char* what, const std::string& id);
 
@@ -206,5 +212,10 @@ class DdsEvaluator final : public Evaluator {
 
 // Whether a worker with this backend can evaluate this objective.
 bool BackendServes(pb::BackendKind backend, pb::Objective objective);
+
+// Whether a worker with this backend may take this task: a task carrying Task.sim_gate is a
+// robot trial and goes only to BACKEND_ROBOT; any other episode only to BACKEND_SIM (a robot
+// worker refuses tasks without a passed sim-gate); test functions to BACKEND_ANALYTIC.
+bool TaskServedBy(pb::BackendKind backend, const pb::Task& task);
 
 }  // namespace ramone::coordinator

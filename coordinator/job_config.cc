@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <set>
 
+#include "coordinator/robot_validation.h"
 #include "coordinator/scenario.h"
 #include "proto/textproto.h"
 #include "spdlog/fmt/fmt.h"
@@ -51,6 +52,11 @@ const FieldRange kFieldRanges[] = {
     {"ramone.pb.EpisodeConfig.min_hip_height_m", 0, 2, kOpen, 0, "m"},
     {"ramone.pb.EpisodeConfig.max_pitch_rad", 0, 3.14159265358979, kOpen, 0, "rad"},
     {"ramone.pb.EpisodeConfig.control_period_s", 0, 1, kOpen, 0, "s"},
+    {"ramone.pb.RobotValidationConfig.trials", 1, 100},
+    {"ramone.pb.RobotValidationConfig.duration_s", 0, kMaxEpisode, kOpen, 0, "s"},
+    {"ramone.pb.RobotValidationConfig.task_timeout_s", 0, 86400, kOpen, 0, "s"},
+    {"ramone.pb.RobotValidationConfig.gate_scenarios", 0, 4096},
+    {"ramone.pb.RobotValidationConfig.gate_min_walking", 0, 1},
 };
 
 // Message types whose own module checks them (by full name); CheckRanges does not descend.
@@ -372,6 +378,13 @@ pb::JobConfig ResolveJobConfig(const pb::JobConfig& config, const JobDefaults& d
   if (r.has_robustness()) {
     if (!episode) throw ConfigError("robustness: only the episode objective has scenarios");
     *r.mutable_robustness() = ResolveRobustness(r.robustness());
+  }
+  if (r.has_robot_validation()) {
+    try {
+      *r.mutable_robot_validation() = ResolveRobotValidation(r.robot_validation(), r);
+    } catch (const std::invalid_argument& err) {
+      throw ConfigError(err.what());
+    }
   }
   CheckRanges(r);  // the defaults too
   return r;

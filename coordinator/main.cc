@@ -77,6 +77,7 @@ std::unique_ptr<coordinator::Evaluator> MakeDdsEvaluator(const Options& o, const
   d.job_id = job.job_id();
   d.min_workers = static_cast<uint32_t>(o.min_workers > 0 ? o.min_workers : o.spawn_workers);
   d.task_timeout_s = o.task_timeout;
+  if (job.has_robot_validation()) d.robot_task_timeout_s = job.robot_validation().task_timeout_s();
   d.tasks_per_slot = static_cast<uint32_t>(o.tasks_per_slot);
   d.objective = job.objective();
   d.startup_timeout_s = o.worker_wait;
@@ -119,6 +120,11 @@ std::unique_ptr<coordinator::Evaluator> MakeEvaluator(const Options& o, const pb
           "exclude each other");
     }
     return MakeDdsEvaluator(o, job, spawner);
+  }
+  if (job.has_robot_validation()) {
+    throw coordinator::ConfigError(
+        "robot_validation: the robot stage needs DDS workers and a robot worker (--min-workers); "
+        "in-process threads only simulate");
   }
   int threads = o.local_threads;
   if (threads == 0) threads = std::max(1u, std::thread::hardware_concurrency());

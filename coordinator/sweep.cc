@@ -13,6 +13,7 @@
 #include "coordinator/cmaes.h"
 #include "coordinator/durable_file.h"
 #include "coordinator/job_config.h"
+#include "coordinator/robot_validation.h"
 #include "coordinator/scenario.h"
 #include "coordinator/search_space.h"
 #include "coordinator/stop_criteria.h"
@@ -838,8 +839,80 @@ pb::SweepCheckpoint Sweep::Run() {
       WriteCheckpoint(false);
     }
   }
+  while (state_.config().has_robot_validation() && state_.robot_size() < state_.done_size()) {
+    CheckStopFlag();
+    ValidateOnRobot();
+    WriteResults();
+    WriteCheckpoint(true);
+  }
   WriteResults();
   return state_;
+}
+
+void Sweep::ValidateOnRobot() {
+  const pb::JobConfig& c = state_.config();
+  const pb::RobotValidationConfig& rv = c.robot_validation();
+  const pb::StageResult& d = state_.done(state_.robot_size());
+  const double speed = d.speed();
+  const std::vector<double> gains(d.best_x().begin(), d.best_x().end());
+  pb::RobotStageResult out;
+  out.set_speed(speed);
+  for (double g : gains) out.add_gains(g);
+  const auto next_id = [&] {
+    const std::uint64_t id = state_.next_task_id();
+    state_.set_next_task_id(id + 1);
+    return id;
+  };
+  const auto record = [&](const char* kind, const std::vector<pb::Task>& tasks,
+                          const std::vector<pb::Result>& results) {
+    if (results.size() != tasks.size()) throw std::runtime_error("evaluator returned a short batch");
+    std::string rows;
+    for (std::size_t i = 0; i < tasks.size(); ++i) {
+      rows += CsvRow(speed, kind, -1, static_cast<int>(i), tasks[i], results[i], results[i].cost());
+    }
+    AppendCsv(out_dir_ / kCsv, rows);
+    state_.set_csv_bytes(fs::file_size(out_dir_ / kCsv));
+  };
+
+  // 1. The sim-gate: exactly the robot's episode, in simulation.
+  std::vector<pb::Scenario> scenarios;
+  if (rv.gate_scenarios() > 0) {
+    scenarios = DrawScenarios(c.robustness(), c.seed(), speed, 0, rv.gate_scenarios(),
+                              ScenarioStream::kValidation);
+  }
+  std::vector<pb::Task> tasks{RobotStageTask(c, next_id(), speed, gains, nullptr, nullptr)};
+  for (const pb::Scenario& sc : scenarios) {
+    tasks.push_back(RobotStageTask(c, next_id(), speed, gains, &sc, nullptr));
+  }
+  spdlog::info("robot stage, speed {:.3g}: sim-gate, {} standing-start episodes in simulation",
+               speed, tasks.size());
+  std::vector<pb::Result> results = evaluator_->EvaluateBatch(tasks);
+  record("gate", tasks, results);
+  *out.mutable_sim_nominal() = results[0].episode();
+  *out.mutable_gate_scenarios() = Summarize({results.begin() + 1, results.end()});
+  *out.mutable_gate() = DecideSimGate(rv, speed, gains, out.sim_nominal(), out.gate_scenarios());
+  spdlog::info("robot stage, speed {:.3g}: sim-gate {}: {}", speed,
+               out.gate().passed() ? "passed" : "not passed", out.gate().evidence());
+
+  // 2. The robot's trials, only for gains that passed.
+  if (!out.gate().passed()) {
+    out.set_skipped("the sim-gate was not passed: " + out.gate().evidence());
+  } else {
+    tasks.clear();
+    for (int i = 0; i < rv.trials(); ++i) {
+      tasks.push_back(RobotStageTask(c, next_id(), speed, gains, nullptr, &out.gate()));
+    }
+    spdlog::info("robot stage, speed {:.3g}: {} trials on the robot", speed, tasks.size());
+    results = evaluator_->EvaluateBatch(tasks);
+    record("robot", tasks, results);
+    SummarizeTrials(results, &out);
+    spdlog::info(
+        "robot stage, speed {:.3g}: {}/{} trials walking; CoT robot {:.4g} vs sim {:.4g}, speed "
+        "error robot {:+.3f} vs sim {:+.3f} m/s",
+        speed, out.trials_walking(), out.trials_size(), out.robot_cot_mean(),
+        out.sim_nominal().cot(), out.robot_speed_error_mean(), out.sim_nominal().speed_error());
+  }
+  *state_.add_robot() = out;
 }
 
 void Sweep::WriteCheckpoint(bool now) {
@@ -899,7 +972,15 @@ std::string ResultsJson(const pb::SweepCheckpoint& state) {
                           : std::string("null"),
         robust ? ", \"robust\": " + RobustJson(d) : std::string());
   }
-  return out + "\n]}\n";
+  out += "\n]";
+  if (c.has_robot_validation()) {
+    out += ", \"robot\": [";
+    for (int i = 0; i < state.robot_size(); ++i) {
+      out += fmt::format("{}\n  {}", i ? "," : "", RobotStageJson(state.robot(i)));
+    }
+    out += "\n]";
+  }
+  return out + "}\n";
 }
 
 }  // namespace ramone::coordinator

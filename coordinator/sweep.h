@@ -32,7 +32,8 @@ namespace ramone::coordinator {
 //   checkpoint.pb    SweepCheckpoint after a generation when the last one is a second old
 //                    (SetCheckpointPeriod), and at every stage's end; led by its length and
 //                    checksum
-//   results.json     best per speed, written after every stage and at the end
+//   results.json     best per speed, written after every stage and at the end; with
+//                    robot_validation also "robot": the sim-gate and the robot's trials per speed
 // Every file but the appended CSV is replaced whole (WriteFileDurably: fsync of the file and its
 // directory); the CSV is fsynced before each checkpoint that counts its rows. A run from a
 // checkpoint truncates evaluations.csv to the checkpoint's length and continues, so a resumed
@@ -46,6 +47,12 @@ namespace ramone::coordinator {
 // and the stage's best, the run's evaluations against its budget (every stage run to its
 // max_evaluations, rounded up to whole generations) and the time that budget would still take at
 // this process's rate (an upper bound: stages often stop earlier).
+//
+// The robot stage (config.robot_validation): after the last speed, for each finished speed in
+// run order, the sim-gate batch (standing start, 1 ms period: a nominal episode and the gate's
+// scenario episodes, kind "gate" in evaluations.csv), then, when the gate passes, a batch of
+// `trials` robot tasks carrying the gate record (kind "robot"); each speed's RobotStageResult is
+// checkpointed (SweepCheckpoint.robot), so a resumed run continues with the next speed.
 //
 // Stopping: with a stop flag set (SetStopFlag), Run() returns control by throwing Interrupted at
 // the next point where the checkpoint is complete (after a generation's checkpoint; the batch in
@@ -100,6 +107,9 @@ class Sweep {
   // Robust evaluation: the stage's best and the hand-tuned gains on the held-out scenarios and
   // in the nominal episodes (StageResult.validation).
   void Validate();
+  // The robot stage (coordinator/robot_validation.h) for the next finished speed without one:
+  // the sim-gate in simulation, then, when it passes, the robot's trials.
+  void ValidateOnRobot();
   // The training scenarios of a generation of the running stage.
   std::vector<pb::Scenario> TrainingScenarios(std::int64_t generation) const;
   // The aggregate of results[first .. first + count): cost = the mean cost, the first error.

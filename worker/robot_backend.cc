@@ -245,6 +245,7 @@ pb::Result RobotBackend::Evaluate(const pb::Task& task) {
                    episode.aborted() ? "aborted: " + episode.abort_reason()
                    : episode.fell()  ? "fell: " + episode.fall_reason()
                                      : "completed");
+      result.set_trace_file(stem + ".csv");
     } catch (const std::exception& e) {
       spdlog::error("robot backend: {}", e.what());
     }

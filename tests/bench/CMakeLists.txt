@@ -15,3 +15,8 @@ target_link_libraries(dds_bench PRIVATE ramone_coordinator_dds ramone_gaits benc
 target_compile_definitions(dds_bench PRIVATE RAMONE_WORKER_BINARY="$<TARGET_FILE:ramone-worker>")
 add_dependencies(dds_bench ramone-worker)
 ramone_warnings(dds_bench)
+
+# The robot backend's 1 kHz loop against the emulator: cycle start error over whole trials.
+add_executable(robot_loop_bench robot_loop_bench.cc)
+target_link_libraries(robot_loop_bench PRIVATE ramone_worker_robot ramone_gaits CLI11::CLI11)
+ramone_warnings(robot_loop_bench)

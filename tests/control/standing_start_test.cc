@@ -5,16 +5,18 @@
 #include <cmath>
 
 #include "control/episode.h"
+#include "control/sim_robot.h"
 #include "sim/kinematics.h"
 #include "sim/simulation.h"
 
 namespace ramone::control {
 namespace {
 
-// The plan's geometry at every speed of the library: both feet on the ground where the
-// gait's step begins, the standing pose reaches them with knees bent, the push's constant
-// acceleration reaches the gait's initial speed exactly at the hand-over point.
-TEST(StandingStartTest, PlanPutsBothFeetOnTheGroundAndReachesTheGaitsSpeed) {
+// The plan's geometry at every speed of the library: both feet on the ground, the standing
+// pose reaches them with knees bent, the rear foot behind the hip, the push's constant
+// acceleration reaches v_h exactly at the hand-over point, and the first step's p_td puts the
+// hand-over at phase s_h.
+TEST(StandingStartTest, PlanPutsBothFeetOnTheGroundAndHandsOverAtItsPhase) {
   const sim::ModelParams model;
   for (const Gait& gait : DefaultGaitLibrary().gaits()) {
     const StandingStartPlan plan = PlanStandingStart(model, gait);
@@ -29,30 +31,71 @@ TEST(StandingStartTest, PlanPutsBothFeetOnTheGroundAndReachesTheGaitsSpeed) {
     const double distance = 0.5 * plan.accel * plan.push_time * plan.push_time;
     EXPECT_NEAR(plan.pose.x + distance, plan.x_switch, 1e-12);
     EXPECT_NEAR(plan.accel * plan.push_time, plan.speed, 1e-12);
-    // References: the standing pose at the start, the hand-over pose after the push.
+    EXPECT_NEAR(plan.speed, plan.params.handover_speed * gait.speed, 1e-12);
+    const double p_end = gait.hip_offset_end();
+    EXPECT_NEAR((plan.hip_offset_switch - plan.p_td) / (p_end - plan.p_td), plan.phase_switch,
+                1e-12);
     StartupController c(model, plan, HandTunedGains());
     const sim::ActuatorArray r0 = c.Reference(0.0);
     for (int i = 0; i < 4; ++i) EXPECT_NEAR(r0[i], plan.pose.joint[i], 1e-9);
   }
 }
 
-// The standing start on the model: placed at rest in the plan's pose, the robot starts from
-// standing (no fall in the settle phase) and the episode is a result, not a crash. It does not
-// walk yet (docs/hardware.md): this test holds what is true today, that the robot neither
-// diverges nor falls over before the walking controller takes over.
-TEST(StandingStartTest, StartsAtRestAndHoldsThroughTheSettlePhase) {
+// The static feed-forward carries the robot's weight: the two legs' torques balance gravity
+// (checked through the sim: with the feed-forward the joints hold the standing pose through the
+// settle phase to within 0.02 rad; the plain motor loops sag by several times more).
+TEST(StandingStartTest, TheFeedForwardHoldsTheStandingPoseWithoutSag) {
+  const sim::ModelParams model;
+  const Gait& gait = DefaultGaitLibrary().ForSpeed(0.4);
+  double worst[2] = {0, 0};
+  for (int ff = 0; ff < 2; ++ff) {
+    StandingStartParams params;
+    params.feed_forward = ff == 1;
+    params.settle_s = 0.3;
+    const StandingStartPlan plan = PlanStandingStart(model, gait, params);
+    sim::Simulation sim{model};
+    sim.Reset(StandingStartState(plan));
+    SimRobot robot(&sim, 2);  // the robot's 1 ms period
+    ASSERT_TRUE(robot.Init().ok());
+    ASSERT_TRUE(robot.Enable().ok());
+    StartupController c(model, plan, HandTunedGains());
+    Sensors s;
+    Commands cmd;
+    for (int n = 0; n < 290; ++n) {  // the settle phase
+      ASSERT_TRUE(robot.Read(&s).ok());
+      ASSERT_FALSE(c.Update(s, n * 0.001, &cmd.torque));
+      ASSERT_TRUE(robot.Write(cmd).ok());
+    }
+    ASSERT_TRUE(robot.Read(&s).ok());
+    for (int i = 0; i < 4; ++i) {
+      worst[ff] = std::max(worst[ff], std::abs(s.q.joint[i] - plan.pose.joint[i]));
+    }
+    EXPECT_TRUE(s.contact[0] && s.contact[1]) << "feed-forward " << ff;
+  }
+  EXPECT_LT(worst[1], 0.02);
+  EXPECT_GT(worst[0], 3.0 * worst[1]);
+}
+
+// The standing start walks on the model at the sweep's speeds from 0.2 to 0.9 m/s with the
+// hand-tuned gains and the robot's 1 ms period: the episode verdict `walking` (no fall: the
+// main body stays up; at least min_steps alternating steps; the last steps' mean speed within
+// the tolerance of the desired one) after starting at rest. 0.1 and 1.0 m/s do not
+// (docs/hardware.md).
+TEST(StandingStartTest, WalksFromStandingAtTheSweepsSpeeds) {
   sim::Simulation sim{sim::ModelParams{}};
   pb::EpisodeConfig config;
   config.set_start(pb::START_STANDING);
   config.set_control_period_s(0.001);
-  config.set_duration_s(0.3);
-  const Gait& gait = DefaultGaitLibrary().ForSpeed(0.4);
-  const pb::EpisodeResult r =
-      RunEpisode(&sim, gait, HandTunedGains(), 0.4, ResolveEpisodeParams(config));
-  EXPECT_FALSE(r.aborted());
-  EXPECT_FALSE(r.fell()) << r.fall_reason();
-  EXPECT_NEAR(r.sim_time(), 0.3, 1e-9);
-  EXPECT_LT(std::abs(r.distance_m()), 0.05);  // still standing, nearly where it was
+  const EpisodeParams params = ResolveEpisodeParams(config);
+  for (double v : {0.2, 0.3, 0.4, 0.5, 0.6, 0.7, 0.8, 0.9}) {
+    const Gait& gait = DefaultGaitLibrary().ForSpeed(v);
+    const pb::EpisodeResult r = RunEpisode(&sim, gait, HandTunedGains(), v, params);
+    EXPECT_TRUE(r.walking()) << v << " m/s: fell " << r.fell() << " " << r.fall_reason()
+                             << ", steps " << r.steps() << ", speed " << r.mean_speed();
+    EXPECT_FALSE(r.fell()) << v;
+    EXPECT_GE(r.steps(), params.min_steps) << v;
+    EXPECT_LT(std::abs(r.speed_error()), 0.1 * v) << v;
+  }
 }
 
 }  // namespace

@@ -1,4 +1,5 @@
-foreach(unit local_evaluator rng cmaes stop_criteria search_space job_config durable_file scenario sweep)
+foreach(unit local_evaluator rng cmaes stop_criteria search_space job_config durable_file scenario
+             robot_validation sweep)
   add_executable(${unit}_test ${unit}_test.cc)
   target_link_libraries(${unit}_test PRIVATE ramone_coordinator_eval ramone_cmaes
                         ramone_worker_analytic GTest::gtest_main)

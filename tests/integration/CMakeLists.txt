@@ -39,6 +39,9 @@ set_tests_properties(integration.fuzz_config_test PROPERTIES
 ramone_integration_test(robust_workers_test 45)
 # The robot worker and the emulator (loopback UDP; DDS domain 65).
 ramone_integration_test(robot_cli_test 65)
+# The robot stage with a sim worker and a robot worker on the emulator (domain 66).
+ramone_integration_test(robot_validation_test 66)
+set_tests_properties(integration.robot_validation_test PROPERTIES TIMEOUT 600)
 
 # The report of a tiny real sweep: figures, gaits, report.html, rendered in headless Chromium.
 add_test(NAME integration.report_test

@@ -1,0 +1,49 @@
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "proto/ramone.pb.h"
+
+namespace ramone::coordinator {
+
+// The robot stage's parts that are pure functions (the stage itself runs in Sweep::Run, after
+// the last speed; docs/hardware.md):
+//   1. the sim-gate: each speed's best gains in simulation exactly as the robot will run them
+//      (start standing, 1 ms control period, duration_s): one nominal episode and
+//      gate_scenarios episodes under the speed's held-out robustness scenarios;
+//   2. when the gate passes, `trials` robot tasks carrying the gate record (Task.sim_gate),
+//      which the DDS evaluator sends only to robot workers (and the robot worker refuses any
+//      task without a passed gate for its speed and gains);
+//   3. the table: simulated against measured CoT and speed error (results.json, the report).
+
+// The robot stage's settings with defaults filled in; throws std::invalid_argument naming the
+// field for a job that cannot have one (not the episode objective).
+pb::RobotValidationConfig ResolveRobotValidation(const pb::RobotValidationConfig& config,
+                                                 const pb::JobConfig& job);
+
+// The episode of the gate and of the robot's trials: the job's episode with start =
+// START_STANDING, control_period_s = 0.001 (the robot's period) and duration_s.
+pb::EpisodeConfig RobotEpisodeConfig(const pb::JobConfig& resolved);
+
+// A task of the robot stage: the job's model and the robot episode, at `speed`, with the
+// scenario (a gate episode) or the gate record (a robot trial) when given.
+pb::Task RobotStageTask(const pb::JobConfig& resolved, std::uint64_t task_id, double speed,
+                        const std::vector<double>& gains, const pb::Scenario* scenario,
+                        const pb::SimGate* gate);
+
+// The gate's verdict: passed when the nominal standing episode walks and at least
+// gate_min_walking of the scenario episodes walk (none: the nominal alone decides); evidence
+// says what was run and what it came to.
+pb::SimGate DecideSimGate(const pb::RobotValidationConfig& rv, double speed,
+                          const std::vector<double>& gains, const pb::EpisodeResult& nominal,
+                          const pb::ScenarioSummary& scenarios);
+
+// Fills trials, trials_walking and the means over the walking trials (NaN when none walks).
+void SummarizeTrials(const std::vector<pb::Result>& trials, pb::RobotStageResult* out);
+
+// One entry of results.json's "robot" list.
+std::string RobotStageJson(const pb::RobotStageResult& r);
+
+}  // namespace ramone::coordinator
