@@ -431,5 +431,23 @@ TEST(DdsEvaluator, BackendServes) {
   EXPECT_FALSE(BackendServes(pb::BACKEND_SIM, pb::OBJECTIVE_SPHERE));
 }
 
+// Robot trials (tasks carrying a sim-gate record) go only to robot workers, every other
+// episode only to sim workers: a robot worker in the pool never receives a sweep candidate.
+TEST(DdsEvaluator, TasksWithASimGateGoOnlyToRobotWorkers) {
+  pb::Task sim;
+  sim.set_objective(pb::OBJECTIVE_EPISODE);
+  pb::Task robot = sim;
+  robot.mutable_sim_gate()->set_passed(true);
+  EXPECT_TRUE(TaskServedBy(pb::BACKEND_SIM, sim));
+  EXPECT_FALSE(TaskServedBy(pb::BACKEND_ROBOT, sim));
+  EXPECT_TRUE(TaskServedBy(pb::BACKEND_ROBOT, robot));
+  EXPECT_FALSE(TaskServedBy(pb::BACKEND_SIM, robot));
+  EXPECT_FALSE(TaskServedBy(pb::BACKEND_ANALYTIC, robot));
+  pb::Task analytic;
+  analytic.set_objective(pb::OBJECTIVE_SPHERE);
+  EXPECT_TRUE(TaskServedBy(pb::BACKEND_ANALYTIC, analytic));
+  EXPECT_FALSE(TaskServedBy(pb::BACKEND_ROBOT, analytic));
+}
+
 }  // namespace
 }  // namespace ramone::coordinator

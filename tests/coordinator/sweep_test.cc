@@ -531,3 +531,78 @@ TEST(SweepTest, DamagedCheckpointsAreRefusedAndChangeNothing) {
 
 }  // namespace
 }  // namespace ramone::coordinator
+
+namespace ramone::coordinator {
+namespace {
+
+// The robot stage: after the sweep, each speed's best is screened from standing in simulation
+// (the gate batch, no sim-gate record), and only a speed whose gate passed gets robot trials,
+// each carrying the passed gate for exactly its speed and gains. Here every standing-start
+// episode at 0.5 m/s falls, so 0.5 m/s never reaches the robot.
+class GateFailsAtHalf final : public Evaluator {
+ public:
+  std::vector<pb::Result> EvaluateBatch(const std::vector<pb::Task>& tasks) override {
+    std::vector<pb::Result> out = inner.EvaluateBatch(tasks);
+    for (std::size_t i = 0; i < tasks.size(); ++i) {
+      if (tasks[i].episode().start() == pb::START_STANDING && tasks[i].speed() == 0.5) {
+        out[i].mutable_episode()->set_walking(false);
+        out[i].mutable_episode()->set_fell(true);
+      }
+    }
+    return out;
+  }
+  FakeEpisodes inner;
+};
+
+TEST(SweepTest, OnlyGainsThatPassedTheSimGateFromStandingReachTheRobot) {
+  const fs::path dir = TempDir("robot-stage");
+  pb::JobConfig job = RobustJob();
+  job.mutable_robot_validation()->set_trials(2);
+  job.mutable_robot_validation()->set_gate_scenarios(3);
+  job = ResolveJobConfig(job, {});
+  GateFailsAtHalf eval;
+  Sweep sweep(job, dir, &eval);
+  const pb::SweepCheckpoint done = sweep.Run();
+  ASSERT_EQ(done.robot_size(), 2);
+  int robot_batches = 0;
+  for (const auto& batch : eval.inner.batches) {
+    const bool robot = std::any_of(batch.begin(), batch.end(),
+                                   [](const pb::Task& t) { return t.has_sim_gate(); });
+    if (!robot) continue;
+    ++robot_batches;
+    ASSERT_EQ(batch.size(), 2u);
+    for (const pb::Task& t : batch) {
+      ASSERT_TRUE(t.has_sim_gate());
+      EXPECT_TRUE(t.sim_gate().passed());
+      EXPECT_EQ(t.sim_gate().start(), pb::START_STANDING);
+      EXPECT_EQ(t.sim_gate().speed(), t.speed());
+      EXPECT_NE(t.speed(), 0.5);
+      ASSERT_EQ(t.sim_gate().gains_size(), t.x_size());
+      for (int i = 0; i < t.x_size(); ++i) EXPECT_EQ(t.sim_gate().gains(i), t.x(i));
+      EXPECT_EQ(t.episode().start(), pb::START_STANDING);
+      EXPECT_DOUBLE_EQ(t.episode().control_period_s(), 0.001);
+      EXPECT_FALSE(t.has_scenario());
+    }
+  }
+  EXPECT_EQ(robot_batches, 1);
+  for (const pb::RobotStageResult& r : done.robot()) {
+    if (r.speed() == 0.5) {
+      EXPECT_FALSE(r.gate().passed());
+      EXPECT_FALSE(r.skipped().empty());
+      EXPECT_EQ(r.trials_size(), 0);
+    } else {
+      EXPECT_TRUE(r.gate().passed()) << r.gate().evidence();
+      EXPECT_EQ(r.gate_scenarios().scenarios(), 3);
+      EXPECT_EQ(r.trials_size(), 2);
+    }
+  }
+  const std::string json = Slurp(dir / "results.json");
+  EXPECT_NE(json.find("\"robot\": ["), std::string::npos) << json;
+  EXPECT_NE(json.find("\"sim_cot\""), std::string::npos);
+  // The run's files still load as a finished checkpoint (rows and task ids consistent).
+  EXPECT_NO_THROW(Sweep::LoadCheckpoint(dir));
+  fs::remove_all(dir);
+}
+
+}  // namespace
+}  // namespace ramone::coordinator

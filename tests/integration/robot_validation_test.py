@@ -22,8 +22,10 @@ def test(env):
     out = env.path("run")
     traces = os.path.join(out, "robot-traces")
     os.makedirs(traces)
-    # A 50 ms blackout of the states 1 s into the first trial: past the 10 ms watchdog.
-    e = subprocess.Popen([emu_bin, "--port", "0", "--time-scale", "2", "--blackout-at", "1.0",
+    # Real time, so that a 7 s trial outlasts the sim workers' 5 s task deadline (the robot
+    # tasks have their own, robot_validation.task_timeout_s). A 50 ms blackout of the states
+    # 1 s into the first trial: past the 10 ms watchdog.
+    e = subprocess.Popen([emu_bin, "--port", "0", "--time-scale", "1", "--blackout-at", "1.0",
                           "--blackout-for", "0.05", "--blackout-trials", "1"],
                          stdout=subprocess.PIPE, stderr=open(env.path("emulator.log"), "w"),
                          text=True)
@@ -58,6 +60,8 @@ def test(env):
           f"speed error robot {r['robot_speed_error_mean']} vs sim {r['sim_speed_error']}")
     counts = final_counts(log)
     check(counts.get("aborted", 0) >= 1, f"the blackout did not abort a trial: {counts}")
+    # No deadline missed: a 7 s trial is not held to the sim workers' 5 s.
+    check(counts.get("missed", -1) == 0, f"a deadline was missed: {counts}")
 
     with open(os.path.join(out, "evaluations.csv"), newline="") as f:
         rows = list(csv.DictReader(f))
