@@ -81,6 +81,7 @@ pb::Task RobotStageTask(const pb::JobConfig& resolved, std::uint64_t task_id, do
   t.set_speed(speed);
   *t.mutable_episode() = RobotEpisodeConfig(resolved);
   *t.mutable_model() = resolved.model();
+  t.set_gait_library(resolved.gait_library());
   if (scenario != nullptr) *t.mutable_scenario() = *scenario;
   if (gate != nullptr) *t.mutable_sim_gate() = *gate;
   return t;

@@ -1,5 +1,5 @@
-foreach(unit local_evaluator rng cmaes stop_criteria search_space job_config durable_file scenario
-             robot_validation sweep)
+foreach(unit local_evaluator rng cmaes median stop_criteria search_space job_config durable_file scenario
+    robot_validation sweep)
   ramone_test(${unit}_test SOURCES ${unit}_test.cc
               LIBRARIES ramone_coordinator_eval ramone_cmaes ramone_worker_analytic)
 endforeach()
