@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "control/gains.h"
+#include "coordinator/robot_validation.h"
 #include "spdlog/fmt/fmt.h"
 
 namespace ramone::coordinator {
@@ -196,7 +197,15 @@ std::string ResultsJson(const pb::SweepCheckpoint& state) {
                           : std::string("null"),
         robust ? ", \"robust\": " + RobustJson(d) : std::string());
   }
-  return out + "\n]}\n";
+  out += "\n]";
+  if (c.has_robot_validation()) {
+    out += ", \"robot\": [";
+    for (int i = 0; i < state.robot_size(); ++i) {
+      out += fmt::format("{}\n  {}", i ? "," : "", RobotStageJson(state.robot(i)));
+    }
+    out += "\n]";
+  }
+  return out + "}\n";
 }
 
 }  // namespace ramone::coordinator

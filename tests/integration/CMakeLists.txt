@@ -35,6 +35,11 @@ foreach(name netns_test slurm_test kubernetes_test)
               ${RAMONE_INTEGRATION_ARGS} DDS_DOMAIN SKIP_RETURN_CODE 77)
 endforeach()
 
+# The robot stage of a job: a sim worker and a robot worker on the emulator together.
+ramone_test(robot_validation_test COMMAND ${Python3_EXECUTABLE}
+            ${CMAKE_CURRENT_SOURCE_DIR}/robot_validation_test.py ${RAMONE_INTEGRATION_ARGS}
+            DDS_DOMAIN TIMEOUT 600)
+
 # Mutated shipped configs and command lines (seeded, bounded; in-process runs).
 ramone_test(fuzz_config_test COMMAND ${Python3_EXECUTABLE}
             ${CMAKE_CURRENT_SOURCE_DIR}/fuzz_config_test.py ${RAMONE_INTEGRATION_ARGS}
