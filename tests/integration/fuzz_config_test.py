@@ -27,7 +27,8 @@ import time
 from harness import check, main
 
 LIMIT_S = 6      # a case still running after this is stopped with SIGTERM
-STOP_S = 15      # ... and must have exited this long after it
+STOP_S = 40      # ... and must have exited this long after it (a loaded 2-core machine
+                 # can take longer than 7 s to finish a robust generation or its validation)
 
 
 def shipped_configs(root):
