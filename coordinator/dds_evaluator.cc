@@ -612,16 +612,20 @@ void DdsEvaluator::Dispatch(Batch* batch) {
   for (auto& [id, w] : workers_) {
     if (w.alive) usable.emplace_back(&w, id);
   }
-  // Ids per participant: a worker process has one; a participant speaking for many ids (a
-  // flood, fakes) is offered a task after every worker that speaks for fewer.
-  std::map<wire::ParticipantKey, int64_t> ids_of_participant;
-  for (auto& [w, id] : usable) {
-    if (const auto p = bindings_.participant(id); p.has_value()) ++ids_of_participant[*p];
+  // Ids per participant, per usable worker: a worker process has one; a participant speaking
+  // for many ids (a flood, fakes) is offered a task after every worker that speaks for fewer.
+  std::vector<int64_t> sharing(usable.size(), 1);
+  {
+    std::vector<std::optional<wire::ParticipantKey>> of(usable.size());
+    std::map<wire::ParticipantKey, int64_t> ids_of_participant;
+    for (size_t k = 0; k < usable.size(); ++k) {
+      of[k] = bindings_.participant(usable[k].second);
+      if (of[k].has_value()) ++ids_of_participant[*of[k]];
+    }
+    for (size_t k = 0; k < usable.size(); ++k) {
+      if (of[k].has_value()) sharing[k] = ids_of_participant[*of[k]];
+    }
   }
-  const auto sharing = [&](const std::string& id) -> int64_t {
-    const auto p = bindings_.participant(id);
-    return p.has_value() ? ids_of_participant[*p] : 1;
-  };
   // A live worker that answered, per objective and kind (robot task or not).
   std::map<std::pair<pb::Objective, bool>, bool> proven_by_kind;
   const auto any_proven = [&](const pb::Task& task) {
@@ -647,14 +651,15 @@ void DdsEvaluator::Dispatch(Batch* batch) {
     Worker* best = nullptr;
     const std::string* best_id = nullptr;
     std::tuple<bool, bool, int64_t, int64_t> best_key{false, false, 0, 0};
-    for (auto& [w, id] : usable) {
+    for (size_t k = 0; k < usable.size(); ++k) {
+      auto& [w, id] = usable[k];
       const bool proven = w->answered > 0 && w->misses == 0;
       if (proven_only && !proven) continue;
       const int64_t free = FreeCapacity(id, *w, task, now);
       if (free <= 0) continue;
       const bool fresh =
           w->misses == 0 && std::find(held_by.begin(), held_by.end(), id) == held_by.end();
-      const std::tuple<bool, bool, int64_t, int64_t> key{proven, fresh, -sharing(id), free};
+      const std::tuple<bool, bool, int64_t, int64_t> key{proven, fresh, -sharing[k], free};
       if (best == nullptr || key > best_key) {
         best = w;
         best_id = &id;
