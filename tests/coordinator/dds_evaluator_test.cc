@@ -5,6 +5,7 @@
 #include <atomic>
 #include <chrono>
 #include <memory>
+#include <string>
 #include <thread>
 #include <vector>
 
@@ -65,25 +66,36 @@ class LocalWorker {
   std::thread thread_;
 };
 
-// Heartbeats like a worker (with the given backend) but never answers a task.
+// Heartbeats as workers `ids` of `job`, all from one participant, reads their tasks and never
+// answers (a hung worker, or fakes that one process speaks for).
 class BlackHole {
  public:
-  BlackHole(const std::string& job, const std::string& id, pb::BackendKind backend)
+  BlackHole(const std::string& job, std::vector<std::string> ids, pb::BackendKind backend)
       : participant_(wire::testing::TestDomain()),
         status_(participant_, wire::Channel::kWorkerStatus, wire::JobPartition(job)),
-        tasks_(participant_, wire::Channel::kTask, wire::WorkerPartition(job, id)),
-        thread_([this, job, id, backend] {
+        ids_(std::move(ids)) {
+    for (const std::string& id : ids_) {
+      readers_.push_back(std::make_unique<wire::EnvelopeReader>(
+          participant_, wire::Channel::kTask, wire::WorkerPartition(job, id)));
+    }
+    thread_ = std::thread([this, job, backend] {
+      while (!stop_) {
+        for (size_t i = 0; i < ids_.size(); ++i) {
           pb::WorkerStatus s;
-          s.set_worker_id(id);
+          s.set_worker_id(ids_[i]);
           s.set_job_id(job);
           s.set_backend(backend);
           s.set_slots(1);
-          while (!stop_) {
-            status_.Send(id, 0, job, s);
-            received_ += tasks_.TakeRaw().size();
-            std::this_thread::sleep_for(std::chrono::milliseconds(100));
-          }
-        }) {}
+          s.set_free_slots(1);
+          status_.Send(ids_[i], 0, job, s);
+          received_ += readers_[i]->TakeRaw().size();
+        }
+        std::this_thread::sleep_for(std::chrono::milliseconds(100));
+      }
+    });
+  }
+  BlackHole(const std::string& job, const std::string& id, pb::BackendKind backend)
+      : BlackHole(job, std::vector<std::string>{id}, backend) {}
   ~BlackHole() {
     stop_ = true;
     thread_.join();
@@ -93,7 +105,8 @@ class BlackHole {
  private:
   wire::Participant participant_;
   wire::EnvelopeWriter status_;
-  wire::EnvelopeReader tasks_;
+  std::vector<std::string> ids_;
+  std::vector<std::unique_ptr<wire::EnvelopeReader>> readers_;
   std::atomic<bool> stop_{false};
   std::atomic<size_t> received_{0};
   std::thread thread_;
@@ -315,47 +328,12 @@ TEST(DdsEvaluator, RequestStopEndsAWaitingBatch) {
 }
 
 // `n` workers on one participant that heartbeat and read their task partitions, never answering.
-class FakeWorkers {
- public:
-  FakeWorkers(const std::string& job, int n)
-      : participant_(wire::testing::TestDomain()),
-        status_(participant_, wire::Channel::kWorkerStatus, wire::JobPartition(job)) {
-    for (int i = 0; i < n; ++i) {
-      ids_.push_back("fake-" + std::to_string(i));
-      readers_.push_back(std::make_unique<wire::EnvelopeReader>(
-          participant_, wire::Channel::kTask, wire::WorkerPartition(job, ids_.back())));
-    }
-    thread_ = std::thread([this, job] {
-      while (!stop_) {
-        for (size_t i = 0; i < ids_.size(); ++i) {
-          pb::WorkerStatus s;
-          s.set_worker_id(ids_[i]);
-          s.set_job_id(job);
-          s.set_backend(pb::BACKEND_ANALYTIC);
-          s.set_slots(1);
-          s.set_free_slots(1);
-          status_.Send(ids_[i], 0, job, s);
-          received_ += readers_[i]->TakeRaw().size();
-        }
-        std::this_thread::sleep_for(std::chrono::milliseconds(100));
-      }
-    });
-  }
-  ~FakeWorkers() {
-    stop_ = true;
-    thread_.join();
-  }
-  size_t received() const { return received_; }
-
- private:
-  wire::Participant participant_;
-  wire::EnvelopeWriter status_;
-  std::vector<std::string> ids_;
-  std::vector<std::unique_ptr<wire::EnvelopeReader>> readers_;
-  std::atomic<bool> stop_{false};
-  std::atomic<size_t> received_{0};
-  std::thread thread_;
-};
+// fake-0 ... fake-(n-1).
+std::vector<std::string> FakeIds(int n) {
+  std::vector<std::string> ids;
+  for (int i = 0; i < n; ++i) ids.push_back("fake-" + std::to_string(i));
+  return ids;
+}
 
 TEST(DdsEvaluator, OnlyWorkersWhoseBackendServesTheJobCount) {
   BlackHole sim("serving", "sim", pb::BACKEND_SIM);
@@ -380,7 +358,7 @@ TEST(DdsEvaluator, SixtyFourWorkersThatNeverAnswerNeitherAbortNorStallTheRun) {
   o.task_timeout_s = 0.3;
   DdsEvaluator eval(o);
   eval.WaitForWorkers(1, 10);
-  FakeWorkers fakes("fakes", 64);
+  BlackHole fakes("fakes", FakeIds(64), pb::BACKEND_ANALYTIC);
   eval.WaitForWorkers(65, 20);  // the fakes confirmed, so that they are offered tasks
   for (int round = 0; round < 30; ++round) {
     const auto tasks = SphereTasks(16, 1000 + 100 * static_cast<uint64_t>(round));
