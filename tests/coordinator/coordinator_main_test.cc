@@ -49,6 +49,19 @@ class CoordinatorMainTest : public ::testing::Test {
   fs::path dir_;
 };
 
+// A two-speed analytic job (the sphere) that the tests below run and mutate.
+constexpr const char* kSphere = R"pb(
+  job_id: "main-test"
+  objective: OBJECTIVE_SPHERE
+  speeds: [ 0.4, 0.3 ]
+  search {
+    initial: [ 1, 2, 3 ]
+    lower: [ 0.001, 0.001, 0.001 ]
+    upper: [ 10, 10, 10 ]
+  }
+  stop { max_evaluations: 300 target_cost: 1e-6 }
+)pb";
+
 TEST_F(CoordinatorMainTest, BadConfigsExit2NamingTheField) {
   const auto bad = Write("bad.textproto",
                          "objective: OBJECTIVE_SPHERE\ncmaes { sigma0: -1 }\n"
@@ -67,17 +80,7 @@ TEST_F(CoordinatorMainTest, BadConfigsExit2NamingTheField) {
 }
 
 TEST_F(CoordinatorMainTest, AnalyticJobWritesItsFilesAndResumesToTheSameResults) {
-  const auto job = Write("job.textproto", R"pb(
-    job_id: "main-test"
-    objective: OBJECTIVE_SPHERE
-    speeds: [ 0.4, 0.3 ]
-    search {
-      initial: [ 1, 2, 3 ]
-      lower: [ 0.001, 0.001, 0.001 ]
-      upper: [ 10, 10, 10 ]
-    }
-    stop { max_evaluations: 300 target_cost: 1e-6 }
-  )pb");
+  const auto job = Write("job.textproto", kSphere);
   const fs::path out = dir_ / "out";
   Outcome r = Coordinator(
       "--config " + job.string() + " --out " + out.string() + " --local-threads 2", dir_);
@@ -110,18 +113,6 @@ std::map<std::string, std::string> Snapshot(const fs::path& dir) {
   for (const auto& e : fs::directory_iterator(dir)) files[e.path().filename()] = Slurp(e.path());
   return files;
 }
-
-constexpr const char* kSphere = R"pb(
-  job_id: "main-test"
-  objective: OBJECTIVE_SPHERE
-  speeds: [ 0.4, 0.3 ]
-  search {
-    initial: [ 1, 2, 3 ]
-    lower: [ 0.001, 0.001, 0.001 ]
-    upper: [ 10, 10, 10 ]
-  }
-  stop { max_evaluations: 300 target_cost: 1e-6 }
-)pb";
 
 TEST_F(CoordinatorMainTest, BadOptionsAndConfigFilesExit2NamingThem) {
   const std::string job = Write("job.textproto", kSphere).string();
