@@ -552,7 +552,7 @@ void DdsEvaluator::ExpireDeadlines(Batch* batch) {
       spdlog::warn(
           "dds: task {} not answered by {} within {} s, assigning it again; {} backed off {} s "
           "(missed {})",
-          wire_id, a.worker_id, options_.task_timeout_s, a.worker_id, backoff, stats_.missed);
+          wire_id, a.worker_id, a.timeout_s, a.worker_id, backoff, stats_.missed);
     }
     Requeue(&a, batch);
   }
@@ -695,9 +695,10 @@ void DdsEvaluator::Dispatch(Batch* batch) {
     ++batch->attempts[i];
     if (new_holder) holders.push_back(*best_id);
     ++best->in_flight;
-    attempts_[wire_id] = Attempt{
-        i, *best_id, Clock::now() + (task.has_sim_gate() ? robot_deadline_after : deadline_after),
-        true};
+    const bool robot_task = task.has_sim_gate();
+    attempts_[wire_id] =
+        Attempt{i, *best_id, Clock::now() + (robot_task ? robot_deadline_after : deadline_after),
+                true, robot_task ? options_.robot_task_timeout_s : options_.task_timeout_s};
     if (!std::get<0>(best_key) && proven_live) {
       // A worker that has not answered (or is on probe) gets a copy; the task stays pending for
       // the workers that answered, so one that never answers delays nothing.

@@ -163,6 +163,7 @@ class DdsEvaluator final : public Evaluator {
     std::string worker_id;
     Clock::time_point deadline;
     bool live = true;  // false once answered, given up (re-assigned) or its worker died
+    double timeout_s = 0;  // the deadline's length: task_timeout_s, or robot_task_timeout_s
   };
   struct Batch {
     const std::vector<pb::Task>* tasks = nullptr;

@@ -1,7 +1,10 @@
 #include "coordinator/dds_evaluator.h"
 
 #include <gtest/gtest.h>
+#include <spdlog/sinks/ringbuffer_sink.h>
+#include <spdlog/spdlog.h>
 
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <memory>
@@ -425,6 +428,40 @@ TEST(DdsEvaluator, TasksWithASimGateGoOnlyToRobotWorkers) {
   analytic.set_objective(pb::OBJECTIVE_SPHERE);
   EXPECT_TRUE(TaskServedBy(pb::BACKEND_ANALYTIC, analytic));
   EXPECT_FALSE(TaskServedBy(pb::BACKEND_ROBOT, analytic));
+}
+
+// A robot task's deadline is robot_task_timeout_s, and the warning of a missed one says so (not
+// the sim tasks' task_timeout_s).
+TEST(DdsEvaluator, AMissedRobotDeadlineIsLoggedWithTheRobotTimeout) {
+  auto sink = std::make_shared<spdlog::sinks::ringbuffer_sink_mt>(256);
+  spdlog::default_logger()->sinks().push_back(sink);
+  BlackHole robot("robot-deadline", "robot", pb::BACKEND_ROBOT);
+  DdsEvaluatorOptions o = Options("robot-deadline", 1);
+  o.task_timeout_s = 30;
+  o.robot_task_timeout_s = 0.25;
+  DdsEvaluator eval(o);
+  pb::Task task;
+  task.set_task_id(7);
+  task.set_objective(pb::OBJECTIVE_EPISODE);
+  task.mutable_sim_gate()->set_passed(true);
+  std::string missed;
+  std::thread stopper([&] {
+    const auto give_up = Clock::now() + std::chrono::seconds(20);
+    while (missed.empty() && Clock::now() < give_up) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(50));
+      for (const std::string& line : sink->last_formatted()) {
+        if (line.find("not answered by robot") != std::string::npos) missed = line;
+      }
+    }
+    eval.RequestStop();
+  });
+  EXPECT_THROW(eval.EvaluateBatch({task}), std::runtime_error);
+  stopper.join();
+  auto& sinks = spdlog::default_logger()->sinks();
+  sinks.erase(std::find(sinks.begin(), sinks.end(), sink));
+  ASSERT_FALSE(missed.empty()) << "no missed-deadline warning";
+  EXPECT_NE(missed.find("within 0.25 s"), std::string::npos) << missed;
+  EXPECT_GE(robot.received(), 1u);
 }
 
 }  // namespace
