@@ -457,17 +457,21 @@ void DdsEvaluator::HandleResults(Batch* batch) {
       spdlog::info("dds: duplicate result of task {} from {} dropped", r.task_id, r.worker_id);
       continue;
     }
+    const pb::Task& task = (*batch->tasks)[a.index];
     if (r.body.aborted()) {
       // A robot trial that was aborted has no cost: assign the task again (up to
       // max_attempts, after which the job stops as for an unanswered task).
       ++stats_.aborted;
       spdlog::warn("dds: task {} aborted on {} ({}), assigning it again", r.task_id, r.worker_id,
                    r.body.episode().abort_reason());
+      r.body.set_task_id(task.task_id());
+      OnResult(task, a.attempt, &r.body);
       Requeue(&a, batch);
       continue;
     }
     pb::Result result = std::move(r.body);
-    result.set_task_id((*batch->tasks)[a.index].task_id());
+    result.set_task_id(task.task_id());
+    OnResult(task, a.attempt, &result);
     batch->results[a.index] = std::move(result);
     ++batch->done;
     ++stats_.results;
@@ -697,8 +701,12 @@ void DdsEvaluator::Dispatch(Batch* batch) {
     ++best->in_flight;
     const bool robot_task = task.has_sim_gate();
     attempts_[wire_id] =
-        Attempt{i, *best_id, Clock::now() + (robot_task ? robot_deadline_after : deadline_after),
-                true, robot_task ? options_.robot_task_timeout_s : options_.task_timeout_s};
+        Attempt{i,
+                *best_id,
+                Clock::now() + (robot_task ? robot_deadline_after : deadline_after),
+                true,
+                robot_task ? options_.robot_task_timeout_s : options_.task_timeout_s,
+                out.attempt()};
     if (!std::get<0>(best_key) && proven_live) {
       // A worker that has not answered (or is on probe) gets a copy; the task stays pending for
       // the workers that answered, so one that never answers delays nothing.

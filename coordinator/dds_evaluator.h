@@ -164,6 +164,7 @@ class DdsEvaluator final : public Evaluator {
     Clock::time_point deadline;
     bool live = true;  // false once answered, given up (re-assigned) or its worker died
     double timeout_s = 0;  // the deadline's length: task_timeout_s, or robot_task_timeout_s
+    uint32_t attempt = 0;  // Task.attempt as sent
   };
   struct Batch {
     const std::vector<pb::Task>* tasks = nullptr;

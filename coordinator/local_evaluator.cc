@@ -64,6 +64,8 @@ std::vector<pb::Result> LocalEvaluator::EvaluateBatch(const std::vector<pb::Task
   batch_done_.wait(lock, [&] { return done_ == tasks.size(); });
   tasks_ = nullptr;
   results_ = nullptr;
+  lock.unlock();
+  for (std::size_t i = 0; i < tasks.size(); ++i) OnResult(tasks[i], 0, &results[i]);
   return results;
 }
 

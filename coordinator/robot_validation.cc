@@ -38,6 +38,21 @@ std::string EpisodeJson(const pb::EpisodeResult& e) {
       JsonText(e.aborted() ? e.abort_reason() : e.fall_reason()));
 }
 
+// One robot trial: who ran it, its trace files (paths relative to the run directory once the
+// coordinator has them; else the worker's own file name, or empty) and its episode.
+std::string TrialJson(const pb::Result& t) {
+  std::string events;
+  const std::string& f = t.trace_file();
+  if (f.size() > 4 && f.compare(f.size() - 4, 4, ".csv") == 0) {
+    events = f.substr(0, f.size() - 4) + "_events.csv";
+  }
+  return fmt::format(
+      "{{\"worker\": {}, \"trace\": {}, \"events\": {}, \"trace_rows\": {}, "
+      "\"trace_row_stride\": {}, \"error\": {}, \"episode\": {}}}",
+      JsonText(t.worker_id()), JsonText(f), JsonText(events), t.trace().rows(),
+      t.has_trace() ? t.trace().row_stride() : 0, JsonText(t.error()), EpisodeJson(t.episode()));
+}
+
 }  // namespace
 
 pb::RobotValidationConfig ResolveRobotValidation(const pb::RobotValidationConfig& config,
@@ -130,25 +145,25 @@ std::string RobotStageJson(const pb::RobotStageResult& r) {
   for (int i = 0; i < r.gains_size(); ++i) gains += fmt::format("{}{}", i ? ", " : "", JsonNum(r.gains(i)));
   gains += "]";
   std::string trials = "[";
-  for (int i = 0; i < r.trials_size(); ++i) {
-    const pb::Result& t = r.trials(i);
-    trials += fmt::format("{}{{\"worker\": {}, \"trace\": {}, \"error\": {}, \"episode\": {}}}",
-                          i ? ", " : "", JsonText(t.worker_id()), JsonText(t.trace_file()),
-                          JsonText(t.error()), EpisodeJson(t.episode()));
-  }
+  for (int i = 0; i < r.trials_size(); ++i) trials += (i ? ", " : "") + TrialJson(r.trials(i));
   trials += "]";
+  std::string aborted = "[";
+  for (int i = 0; i < r.aborted_trials_size(); ++i) {
+    aborted += (i ? ", " : "") + TrialJson(r.aborted_trials(i));
+  }
+  aborted += "]";
   const pb::ScenarioSummary& s = r.gate_scenarios();
   return fmt::format(
       "{{\"speed\": {}, \"gains\": {}, \"gate\": {{\"passed\": {}, \"evidence\": {}, "
       "\"scenarios\": {}, \"scenarios_walking\": {}}}, \"sim\": {}, \"skipped\": {}, "
       "\"trials_run\": {}, \"trials_walking\": {}, \"robot_cot_mean\": {}, "
       "\"robot_speed_error_mean\": {}, \"sim_cot\": {}, \"sim_speed_error\": {}, "
-      "\"trials\": {}}}",
+      "\"trials\": {}, \"aborted_trials\": {}}}",
       JsonNum(r.speed()), gains, r.gate().passed() ? "true" : "false",
       JsonText(r.gate().evidence()), s.scenarios(), s.walking(), EpisodeJson(r.sim_nominal()),
       r.skipped().empty() ? "null" : JsonText(r.skipped()), r.trials_size(), r.trials_walking(),
       JsonNum(r.robot_cot_mean()), JsonNum(r.robot_speed_error_mean()),
-      JsonNum(r.sim_nominal().cot()), JsonNum(r.sim_nominal().speed_error()), trials);
+      JsonNum(r.sim_nominal().cot()), JsonNum(r.sim_nominal().speed_error()), trials, aborted);
 }
 
 }  // namespace ramone::coordinator

@@ -19,6 +19,7 @@
 #include "coordinator/scenario.h"
 #include "coordinator/search_space.h"
 #include "coordinator/stop_criteria.h"
+#include "coordinator/trace_store.h"
 #include "proto/textproto.h"
 
 namespace ramone::coordinator {
@@ -596,9 +597,41 @@ void Sweep::ValidateOnRobot() {
       tasks.push_back(RobotStageTask(c, next_id(), speed, gains, nullptr, &out.gate()));
     }
     spdlog::info("robot stage, speed {:.3g}: {} trials on the robot", speed, tasks.size());
-    results = evaluator_->EvaluateBatch(tasks);
+    // Every trial's trace, an aborted one's too, goes into the run directory as it arrives.
+    std::vector<pb::Result> aborted;
+    evaluator_->SetResultHook([&](const pb::Task& task, uint32_t attempt, pb::Result* r) {
+      try {
+        const std::size_t wire_bytes = r->trace().samples().size() + r->trace().events().size();
+        if (StoreRobotTrace(out_dir_, task.task_id(), attempt, r)) {
+          const pb::RobotTrace& t = r->trace();
+          spdlog::info(
+              "robot stage: trial {} (attempt {}) from {}: trace {} ({} rows{}; {} bytes, {} "
+              "compressed)",
+              task.task_id(), attempt, r->worker_id(), r->trace_file(), t.rows(),
+              t.row_stride() > 1 ? fmt::format(", every {}th sent", t.row_stride()) : std::string(),
+              t.samples_size() + t.events_size(), wire_bytes);
+        } else if (r->error().empty()) {
+          spdlog::warn("robot stage: trial {} (attempt {}) from {} came without a trace{}",
+                       task.task_id(), attempt, r->worker_id(),
+                       r->trace_file().empty() ? "" : " (the worker kept " + r->trace_file() + ")");
+        }
+      } catch (const std::exception& e) {
+        spdlog::error("robot stage: the trace of trial {} (attempt {}) from {} is not stored: {}",
+                      task.task_id(), attempt, r->worker_id(), e.what());
+        r->clear_trace();
+      }
+      if (r->aborted()) aborted.push_back(*r);
+    });
+    try {
+      results = evaluator_->EvaluateBatch(tasks);
+    } catch (...) {
+      evaluator_->SetResultHook(nullptr);
+      throw;
+    }
+    evaluator_->SetResultHook(nullptr);
     record("robot", tasks, results);
     SummarizeTrials(results, &out);
+    for (pb::Result& r : aborted) *out.add_aborted_trials() = std::move(r);
     spdlog::info(
         "robot stage, speed {:.3g}: {}/{} trials walking; CoT robot {:.4g} vs sim {:.4g}, speed "
         "error robot {:+.3f} vs sim {:+.3f} m/s",

@@ -2,7 +2,7 @@
 //
 //   ramone-worker --backend analytic|sim [--slots N] [--domain D] [--job ID] [--id ID]
 //   ramone-worker --backend robot --robot udp://HOST:PORT [--auto-confirm]
-//       [--max-trials-per-hour N] [--trace-dir DIR] ...
+//       [--max-trials-per-hour N] [--trace-dir DIR] [--max-trace-mib M] ...
 //
 // The robot backend (docs/hardware.md) has one slot; the operator confirms every trial on
 // this terminal (Enter during a trial is the emergency stop; so is SIGUSR1); --auto-confirm
@@ -67,6 +67,7 @@ int main(int argc, char** argv) {
   bool auto_confirm = false;
   int max_trials_per_hour = 20;
   std::string trace_dir;
+  double max_trace_mib = 8;
   app.add_option("--backend", backend_name,
                  "sim (walking episodes), analytic (test functions) or robot (the UDP robot)")
       ->required()
@@ -76,7 +77,13 @@ int main(int argc, char** argv) {
                "robot backend: start trials without asking (the emulator only)");
   app.add_option("--max-trials-per-hour", max_trials_per_hour, "robot backend: cap, default 20")
       ->check(CLI::Range(1, 3600));
-  app.add_option("--trace-dir", trace_dir, "robot backend: write every trial's trace here");
+  app.add_option("--trace-dir", trace_dir,
+                 "robot backend: also write every trial's trace here (a local copy; the trace "
+                 "goes to the coordinator with the result either way)");
+  app.add_option("--max-trace-mib", max_trace_mib,
+                 "robot backend: cap of a trial's compressed trace in a result, MiB (default 8; "
+                 "a longer trace is sent with every k-th row; 0: send no trace)")
+      ->check(CLI::Range(0.0, 256.0));
   app.add_option("--slots", slots, "evaluation slots (threads)")->check(CLI::Range(1, 256));
   app.add_option("--domain", domain, "DDS domain id")->check(CLI::Range(0, 232));
   app.add_option("--job", job_id, "job id (the coordinator's job_id), default sweep");
@@ -126,6 +133,11 @@ int main(int argc, char** argv) {
     o.auto_confirm = auto_confirm;
     o.max_trials_per_hour = max_trials_per_hour;
     o.trace_dir = trace_dir;
+    if (!(max_trace_mib >= 0.0 && max_trace_mib <= 256.0)) {  // NaN passes CLI::Range
+      spdlog::error("--max-trace-mib: must be within [0, 256], got {}", max_trace_mib);
+      return 2;
+    }
+    o.max_trace_bytes = static_cast<std::size_t>(max_trace_mib * 1024.0 * 1024.0);
     o.gaits =
         std::make_shared<const ramone::control::GaitLibrary>(ramone::control::DefaultGaitLibrary());
     o.estop = &g_estop;

@@ -239,14 +239,26 @@ pb::Result RobotBackend::Evaluate(const pb::Task& task) {
       episode.cost(), episode.steps(), episode.mean_speed(), t.Median() * 1e6,
       t.Percentile(99) * 1e6, t.overruns, link_.stats().states, link_.stats().missed,
       link_.stats().malformed);
+  const std::string end_reason = episode.aborted() ? "aborted: " + episode.abort_reason()
+                                 : episode.fell()  ? "fell: " + episode.fall_reason()
+                                                   : "completed";
+  if (options_.max_trace_bytes > 0) {
+    *result.mutable_trace() = trace_.Pack(supervisor_.events(), end_reason, options_.max_trace_bytes);
+    const pb::RobotTrace& tr = result.trace();
+    if (tr.row_stride() > 1) {
+      spdlog::warn(
+          "robot backend: trial {}'s trace ({} rows) does not fit the result's cap of {} bytes "
+          "compressed (--max-trace-mib): sending every {}th row ({} bytes){}",
+          task.task_id(), tr.rows(), options_.max_trace_bytes, tr.row_stride(),
+          tr.samples().size() + tr.events().size(),
+          options_.trace_dir.empty() ? "" : "; the full trace is in --trace-dir");
+    }
+  }
   if (!options_.trace_dir.empty()) {
     const std::string stem =
         "trial_" + std::to_string(task.task_id()) + "_" + std::to_string(task.attempt());
     try {
-      trace_.Write(options_.trace_dir, stem, supervisor_.events(),
-                   episode.aborted() ? "aborted: " + episode.abort_reason()
-                   : episode.fell()  ? "fell: " + episode.fall_reason()
-                                     : "completed");
+      trace_.Write(options_.trace_dir, stem, supervisor_.events(), end_reason);
       result.set_trace_file(stem + ".csv");
     } catch (const std::exception& e) {
       spdlog::error("robot backend: {}", e.what());

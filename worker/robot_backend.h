@@ -24,7 +24,10 @@ struct RobotBackendOptions {
   bool auto_confirm = false;
   int max_trials_per_hour = 20;
   robot::SafetyLimits limits;
-  std::string trace_dir;  // every trial's trace goes here (empty: none)
+  std::string trace_dir;  // a local copy of every trial's trace goes here (empty: none)
+  // Every trial's trace goes back with its result (Result.trace), compressed to at most this
+  // many bytes (robot::TrialTrace::Pack: every k-th row above it); 0: no trace in the result.
+  std::size_t max_trace_bytes = std::size_t{8} << 20;
   sim::ModelParams model;
   std::shared_ptr<const control::GaitLibrary> gaits;
   const std::atomic<bool>* estop = nullptr;  // set by a signal handler or a key
@@ -52,7 +55,9 @@ struct RobotBackendOptions {
 //   5. the episode runs; a supervisor stop, a link loss, an e-stop or the operator declining
 //      makes the result aborted (Result.aborted, episode.aborted and abort_reason; cost
 //      +infinity, never a score) for the coordinator to assign again.
-// Each trial's trace and events are written to trace_dir as trial_<task>_<attempt>.
+// Each trial's trace and events (aborted trials included) travel back in Result.trace for the
+// coordinator to write into its run directory, and with trace_dir are also written there as
+// trial_<task>_<attempt>.csv and _events.csv.
 class RobotBackend final : public Backend {
  public:
   // Connects to the robot (Init). Throws std::runtime_error when it does not answer,

@@ -161,6 +161,29 @@ TEST(DdsEvaluator, BatchesComeBackInTaskOrderFromTwoWorkers) {
   EXPECT_EQ(eval.stats().malformed + eval.stats().unknown + eval.stats().reassigned, 0u);
 }
 
+// The result hook sees each result once, with its task and attempt, and what it changes is
+// what the batch returns.
+TEST(DdsEvaluator, TheResultHookSeesEveryResultAndMayChangeIt) {
+  LocalWorker worker("hook", "w");
+  DdsEvaluator eval(Options("hook", 1));
+  std::vector<uint64_t> seen;
+  eval.SetResultHook([&](const pb::Task& task, uint32_t attempt, pb::Result* r) {
+    EXPECT_EQ(r->task_id(), task.task_id());
+    EXPECT_EQ(attempt, 0u);
+    seen.push_back(task.task_id());
+    r->set_trace_file("seen");
+  });
+  const auto tasks = SphereTasks(5);
+  const auto results = eval.EvaluateBatch(tasks);
+  ExpectSphereResults(tasks, results);
+  std::sort(seen.begin(), seen.end());
+  EXPECT_EQ(seen, (std::vector<uint64_t>{1000, 1001, 1002, 1003, 1004}));
+  for (const pb::Result& r : results) EXPECT_EQ(r.trace_file(), "seen");
+  eval.SetResultHook(nullptr);
+  const auto again = eval.EvaluateBatch(SphereTasks(2, 3000));
+  for (const pb::Result& r : again) EXPECT_EQ(r.trace_file(), "");
+}
+
 TEST(DdsEvaluator, NoWorkersMeansATimeoutNamingTheJob) {
   DdsEvaluatorOptions o = Options("lonely", 1);
   o.startup_timeout_s = 0.3;

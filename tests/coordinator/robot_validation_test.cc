@@ -114,5 +114,33 @@ TEST(RobotValidationTest, TrialMeansAreOverTheWalkingTrials) {
   EXPECT_NE(json.find("\"sim_cot\""), std::string::npos) << json;
 }
 
+// results.json lists each trial's trace files in the run directory, the aborted trials too.
+TEST(RobotValidationTest, TheJsonListsEveryTrialsTraceFilesAbortedOnesToo) {
+  pb::RobotStageResult r;
+  pb::Result t;
+  t.set_worker_id("robot-0");
+  t.set_trace_file("robot-traces/trial_12_1.csv");
+  t.mutable_trace()->set_rows(7000);
+  t.mutable_trace()->set_row_stride(1);
+  *t.mutable_episode() = Episode(true, 0.16, -0.01);
+  SummarizeTrials({t}, &r);
+  pb::Result a = t;
+  a.set_trace_file("robot-traces/trial_12_0.csv");
+  a.set_aborted(true);
+  a.mutable_episode()->set_aborted(true);
+  a.mutable_episode()->set_abort_reason("Read: timeout: watchdog");
+  *r.add_aborted_trials() = a;
+  const std::string json = RobotStageJson(r);
+  EXPECT_NE(json.find("\"trace\": \"robot-traces/trial_12_1.csv\", \"events\": "
+                      "\"robot-traces/trial_12_1_events.csv\", \"trace_rows\": 7000, "
+                      "\"trace_row_stride\": 1"),
+            std::string::npos)
+      << json;
+  const std::size_t ab = json.find("\"aborted_trials\": [{");
+  ASSERT_NE(ab, std::string::npos) << json;
+  EXPECT_NE(json.find("robot-traces/trial_12_0_events.csv", ab), std::string::npos) << json;
+  EXPECT_NE(json.find("watchdog", ab), std::string::npos) << json;
+}
+
 }  // namespace
 }  // namespace ramone::coordinator

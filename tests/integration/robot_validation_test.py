@@ -3,7 +3,9 @@ The sweep's episodes and the sim-gate go to the sim worker only, the gated robot
 robot worker only; a blackout past the watchdog in the first trial aborts it (motors off), the
 coordinator runs it again and nothing is lost (two trials in results.json, both walking); the
 table of simulated against measured CoT and speed error is in results.json and the report; every
-trial's trace and events are in the run directory."""
+trial's trace and events, the aborted one's too, reach the coordinator's run directory with the
+results over DDS: the robot worker runs in a directory of its own, without --trace-dir, and
+writes no file."""
 import csv
 import json
 import os
@@ -21,7 +23,9 @@ def test(env):
     emu_bin = os.path.join(os.path.dirname(env.worker), "ramone-robot-emulator")
     out = env.path("run")
     traces = os.path.join(out, "robot-traces")
-    os.makedirs(traces)
+    # The robot's computer: another working directory, no path into the run directory.
+    robot_pc = env.path("robot-pc")
+    os.makedirs(robot_pc)
     # Real time, so that a 7 s trial outlasts the sim workers' 5 s task deadline (the robot
     # tasks have their own, robot_validation.task_timeout_s). A 50 ms blackout of the states
     # 1 s into the first trial: past the 10 ms watchdog.
@@ -34,9 +38,12 @@ def test(env):
     check(line.startswith("listening on 127.0.0.1:"), f"emulator said {line!r}")
     port = line.strip().rsplit(":", 1)[1]
     sim = env.start_worker("sim-0", "robot-short", backend="sim")
-    robot = env.start([env.worker, "--backend", "robot", "--robot", f"udp://127.0.0.1:{port}",
-                       "--auto-confirm", "--trace-dir", traces, "--domain", str(env.domain),
-                       "--job", "robot-short", "--id", "robot-0"], "worker-robot-0.log")
+    robot = subprocess.Popen([env.worker, "--backend", "robot", "--robot",
+                              f"udp://127.0.0.1:{port}", "--auto-confirm", "--domain",
+                              str(env.domain), "--job", "robot-short", "--id", "robot-0"],
+                             cwd=robot_pc, stdout=open(env.path("worker-robot-0.log"), "wb"),
+                             stderr=subprocess.STDOUT)
+    env.children.append(robot)
     log = env.run_coordinator("run", "--min-workers", "2", timeout=240)
     for p in (sim, robot):
         p.send_signal(signal.SIGTERM)
@@ -72,15 +79,46 @@ def test(env):
     rlog = env.log("worker-robot-0.log")
     check("refused" not in rlog, f"the robot worker refused a task:\n{rlog}")
 
-    # Every trial's trace, the aborted one too, with its events and why it ended.
-    events = sorted(n for n in os.listdir(traces) if n.endswith("_events.csv"))
-    check(len(events) >= 3, f"trace files {os.listdir(traces)}")
-    text = "".join(open(os.path.join(traces, n)).read() for n in events)
-    check("watchdog" in text.lower(), f"no watchdog event in the traces:\n{text}")
-    for t in r["trials"]:
-        check(os.path.exists(os.path.join(traces, t["trace"])), f"missing {t['trace']}")
+    # Every trial's trace, the aborted one too, with its events and why it ended: carried back
+    # with the results and written by the coordinator; the robot worker wrote nothing.
+    check(os.listdir(robot_pc) == [], f"the robot worker wrote files: {os.listdir(robot_pc)}")
+    check(os.path.isdir(traces), f"no robot-traces in the run directory: {os.listdir(out)}")
+    aborted = r["aborted_trials"]
+    check(len(aborted) >= 1 and all(a["episode"]["aborted"] for a in aborted),
+          f"the aborted trial is not listed: {aborted}")
+    listed = r["trials"] + aborted
+    files = sorted(os.listdir(traces))
+    check(len(files) == 2 * len(listed), f"trace files {files} for {len(listed)} trials")
+    watchdog_events = 0
+    for t in listed:
+        check(t["trace"].startswith("robot-traces/") and t["trace_row_stride"] == 1,
+              f"trial entry {t}")
+        with open(os.path.join(out, t["trace"]), newline="") as f:
+            samples = list(csv.DictReader(f))
+        with open(os.path.join(out, t["events"]), newline="") as f:
+            events = list(csv.DictReader(f))
+        check(len(samples) == t["trace_rows"] and len(samples) >= 1,
+              f"{t['trace']}: {len(samples)} rows, results.json says {t['trace_rows']}")
+        times = [float(row["t"]) for row in samples]
+        check(all(b >= a for a, b in zip(times, times[1:])), f"{t['trace']}: time goes back")
+        check(all(float(row["bus_voltage"]) > 40 for row in samples), f"{t['trace']}: voltage")
+        check(events and events[-1]["event"] == "end", f"{t['events']}: no end row: {events}")
+        check(all(t["trace_rows"] == 0 or len(row) == len(samples[0]) for row in samples),
+              f"{t['trace']}: rows of different lengths")
+        if t["episode"]["aborted"]:
+            # The blackout's watchdog (a stall of the loaded machine may abort another attempt
+            # through the emulator's own command watchdog: a robot fault).
+            watchdog_events += sum(e["event"] == "watchdog" for e in events)
+            check(events[-1]["detail"].startswith("aborted"), f"{t['events']}: {events[-1]}")
+        else:
+            check(events[-1]["detail"] == "completed", f"{t['events']}: {events[-1]}")
+            # A completed 7 s trial at 1 kHz: its last row is at the end of the episode.
+            check(times[-1] > 6.9, f"{t['trace']}: ends at {times[-1]} s")
+    check(watchdog_events >= 1, f"no watchdog event in the aborted trials' traces: {aborted}")
+    sizes = [(os.path.getsize(os.path.join(out, t["trace"])), t["trace_rows"]) for t in listed]
+    print(f"traces in the run directory (bytes, rows): {sizes}")
     plot = subprocess.run([os.path.join(HERE, "..", "..", "scripts", "plot_trace"),
-                           os.path.join(traces, r["trials"][0]["trace"]), "--snapshots", "4",
+                           os.path.join(out, r["trials"][0]["trace"]), "--snapshots", "4",
                            "--out", env.path("trial")], capture_output=True, text=True,
                           timeout=120)
     check(plot.returncode == 0, f"plot_trace failed: {plot.stderr}")
