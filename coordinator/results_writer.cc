@@ -6,8 +6,15 @@
 #include <stdexcept>
 #include <vector>
 
+#include <google/protobuf/descriptor.h>
+#include <google/protobuf/util/json_util.h>
+#include <google/protobuf/util/type_resolver.h>
+#include <google/protobuf/util/type_resolver_util.h>
+
+#include <memory>
+
 #include "control/gains.h"
-#include "coordinator/robot_validation.h"
+#include "proto/deterministic_bytes.h"
 #include "spdlog/fmt/fmt.h"
 
 namespace ramone::coordinator {
@@ -22,90 +29,201 @@ std::string Num(double v) {
   return fmt::format("{:.17g}", v);
 }
 
-std::string JsonNum(double v) { return std::isfinite(v) ? fmt::format("{:.17g}", v) : "null"; }
+constexpr const char* kTypeUrlPrefix = "type.googleapis.com";
 
-std::string JsonString(const std::string& s) {
-  std::string out = "\"";
-  for (char ch : s) {
-    if (ch == '"' || ch == '\\') {
-      out += '\\';
-      out += ch;
-    } else if (static_cast<unsigned char>(ch) < 0x20) {
-      out += fmt::format("\\u{:04x}", static_cast<int>(ch));
-    } else {
-      out += ch;
-    }
-  }
-  return out + "\"";
+// Sets a double field only when the value is finite (absent: no value).
+template <typename Setter>
+void SetFinite(double v, Setter set) {
+  if (std::isfinite(v)) set(v);
 }
 
-// The JSON object of one episode outcome (nulls for analytic results).
-std::string OutcomeJson(const pb::Result& r) {
+// An episode's outcome (only the cost for an analytic result).
+pb::EpisodeOutcome Outcome(const pb::Result& r) {
+  pb::EpisodeOutcome o;
+  SetFinite(r.cost(), [&](double v) { o.set_cost(v); });
+  if (!r.has_episode()) return o;
   const pb::EpisodeResult& e = r.episode();
-  if (!r.has_episode()) {
-    return fmt::format(
-        "{{\"cost\": {}, \"cot\": null, \"mean_speed\": null, \"speed_error\": null, "
-        "\"fell\": null, \"walking\": null}}",
-        JsonNum(r.cost()));
-  }
-  return fmt::format(
-      "{{\"cost\": {}, \"cot\": {}, \"mean_speed\": {}, \"speed_error\": {}, \"fell\": {}, "
-      "\"walking\": {}, \"steps\": {}, \"scuffs\": {}, \"fall_reason\": {}}}",
-      JsonNum(r.cost()), JsonNum(e.cot()), JsonNum(e.mean_speed()), JsonNum(e.speed_error()),
-      e.fell() ? "true" : "false", e.walking() ? "true" : "false", e.steps(), e.scuffs(),
-      JsonString(e.fall_reason()));
+  SetFinite(e.cot(), [&](double v) { o.set_cot(v); });
+  SetFinite(e.mean_speed(), [&](double v) { o.set_mean_speed(v); });
+  SetFinite(e.speed_error(), [&](double v) { o.set_speed_error(v); });
+  o.set_fell(e.fell());
+  o.set_walking(e.walking());
+  o.set_steps(e.steps());
+  o.set_scuffs(e.scuffs());
+  o.set_fall_reason(e.fall_reason());
+  SetFinite(e.energy_j(), [&](double v) { o.set_energy_j(v); });
+  SetFinite(e.distance_m(), [&](double v) { o.set_distance_m(v); });
+  o.set_aborted(e.aborted());
+  if (e.aborted()) o.set_abort_reason(e.abort_reason());
+  return o;
 }
 
-pb::Result EpisodeAsResult(const pb::EpisodeResult& e) {
+pb::EpisodeOutcome Outcome(const pb::EpisodeResult& e) {
   pb::Result r;
   r.set_cost(e.cost());
   *r.mutable_episode() = e;
-  return r;
+  return Outcome(r);
 }
 
-std::string SummaryJson(const pb::ScenarioSummary& s) {
-  const double n = std::max(1, s.scenarios());
-  return fmt::format(
-      "{{\"scenarios\": {}, \"walking\": {}, \"walking_fraction\": {}, \"falls\": {}, "
-      "\"errors\": {}, \"cost_mean\": {}, \"cot_mean\": {}, \"cot_p90\": {}, "
-      "\"abs_speed_error_mean\": {}, \"abs_speed_error_p90\": {}, \"scuffs\": {}, "
-      "\"steps\": {}}}",
-      s.scenarios(), s.walking(), JsonNum(s.walking() / n), s.falls(), s.errors(),
-      JsonNum(s.cost_mean()), JsonNum(s.cot_mean()), JsonNum(s.cot_p90()),
-      JsonNum(s.abs_speed_error_mean()), JsonNum(s.abs_speed_error_p90()), s.scuffs(), s.steps());
+pb::SummaryResults Summary(const pb::ScenarioSummary& s) {
+  pb::SummaryResults o;
+  o.set_scenarios(s.scenarios());
+  o.set_walking(s.walking());
+  o.set_walking_fraction(s.walking() / static_cast<double>(std::max(1, s.scenarios())));
+  o.set_falls(s.falls());
+  o.set_errors(s.errors());
+  SetFinite(s.cost_mean(), [&](double v) { o.set_cost_mean(v); });
+  SetFinite(s.cot_mean(), [&](double v) { o.set_cot_mean(v); });
+  SetFinite(s.cot_p90(), [&](double v) { o.set_cot_p90(v); });
+  SetFinite(s.abs_speed_error_mean(), [&](double v) { o.set_abs_speed_error_mean(v); });
+  SetFinite(s.abs_speed_error_p90(), [&](double v) { o.set_abs_speed_error_p90(v); });
+  o.set_scuffs(s.scuffs());
+  o.set_steps(s.steps());
+  return o;
 }
 
-// The robust part of a stage's entry in results.json.
-std::string RobustJson(const pb::StageResult& d) {
+// The robust part of a stage's entry.
+pb::RobustResults Robust(const pb::StageResult& d) {
   const pb::Validation& v = d.validation();
-  std::string sens = "[";
-  for (int i = 0; i < v.sensitivity_size(); ++i) {
-    const pb::SensitivityCase& c = v.sensitivity(i);
-    sens += fmt::format(
-        "{}{{\"gain\": \"{}\", \"scale\": {}, \"walking\": {}, \"fell\": {}, "
-        "\"fall_time\": {}, \"cot\": {}}}",
-        i ? ", " : "",
-        c.gain() >= 0 && c.gain() < control::kGainCount
-            ? control::kGainFields[static_cast<std::size_t>(c.gain())].name
-            : "?",
-        JsonNum(c.scale()), c.episode().walking() ? "true" : "false",
-        c.episode().fell() ? "true" : "false", JsonNum(c.episode().fall_time()),
-        JsonNum(c.episode().cot()));
+  pb::RobustResults o;
+  o.set_best_generation(static_cast<std::int32_t>(d.best_generation()));
+  *o.mutable_training() = Summary(d.best_training());
+  if (d.has_initial_training()) *o.mutable_hand_training() = Summary(d.initial_training());
+  o.set_validation_scenarios(v.scenarios());
+  *o.mutable_validation() = Summary(v.best());
+  *o.mutable_hand_validation() = Summary(v.hand());
+  SetFinite(v.duration_s(), [&](double x) { o.set_nominal_duration_s(x); });
+  *o.mutable_nominal() = Outcome(v.best_nominal());
+  *o.mutable_hand_nominal() = Outcome(v.hand_nominal());
+  for (const pb::SensitivityCase& c : v.sensitivity()) {
+    pb::SensitivityResults* s = o.add_sensitivity();
+    s->set_gain(c.gain() >= 0 && c.gain() < control::kGainCount
+                    ? std::string(control::kGainFields[static_cast<std::size_t>(c.gain())].name)
+                    : std::string("?"));
+    SetFinite(c.scale(), [&](double x) { s->set_scale(x); });
+    s->set_walking(c.episode().walking());
+    s->set_fell(c.episode().fell());
+    SetFinite(c.episode().fall_time(), [&](double x) { s->set_fall_time(x); });
+    SetFinite(c.episode().cot(), [&](double x) { s->set_cot(x); });
   }
-  sens += "]";
-  return fmt::format(
-      "{{\"best_generation\": {}, \"training\": {}, \"hand_training\": {}, "
-      "\"validation_scenarios\": {}, \"validation\": {}, \"hand_validation\": {}, "
-      "\"nominal_duration_s\": {}, \"nominal\": {}, \"hand_nominal\": {}, "
-      "\"sensitivity\": {}}}",
-      d.best_generation(), SummaryJson(d.best_training()),
-      d.has_initial_training() ? SummaryJson(d.initial_training()) : std::string("null"),
-      v.scenarios(), SummaryJson(v.best()), SummaryJson(v.hand()), JsonNum(v.duration_s()),
-      OutcomeJson(EpisodeAsResult(v.best_nominal())),
-      OutcomeJson(EpisodeAsResult(v.hand_nominal())), sens);
+  return o;
+}
+
+google::protobuf::Value Number(double v) {
+  google::protobuf::Value n;
+  if (std::isfinite(v)) {
+    n.set_number_value(v);
+  } else {
+    n.set_null_value(google::protobuf::NULL_VALUE);
+  }
+  return n;
+}
+
+// The gains of a stage: by name for an episode job, a list otherwise.
+google::protobuf::Value Gains(const pb::StageResult& d, bool episode) {
+  google::protobuf::Value g;
+  if (episode && d.best_x_size() == control::kGainCount) {
+    auto& fields = *g.mutable_struct_value()->mutable_fields();
+    for (int j = 0; j < control::kGainCount; ++j)
+      fields[std::string(control::kGainFields[static_cast<std::size_t>(j)].name)] = Number(d.best_x(j));
+  } else {
+    google::protobuf::ListValue* list = g.mutable_list_value();
+    for (double v : d.best_x()) *list->add_values() = Number(v);
+  }
+  return g;
+}
+
+pb::SpeedResults Speed(const pb::StageResult& d, bool episode) {
+  pb::SpeedResults o;
+  SetFinite(d.speed(), [&](double v) { o.set_speed(v); });
+  *o.mutable_gains() = Gains(d, episode);
+  // Robust stages: the figures of the nominal episode of the job's length (validation), the
+  // cost the mean over the best's training scenarios.
+  const bool robust = d.has_validation();
+  pb::Result b = d.best();
+  if (robust) *b.mutable_episode() = d.validation().best_episode();
+  const pb::EpisodeOutcome best = Outcome(b);
+  if (best.has_cost()) o.set_cost(best.cost());
+  if (best.has_cot()) o.set_cot(best.cot());
+  if (best.has_mean_speed()) o.set_mean_speed(best.mean_speed());
+  if (best.has_speed_error()) o.set_speed_error(best.speed_error());
+  if (best.has_fell()) o.set_fell(best.fell());
+  if (best.has_walking()) o.set_walking(best.walking());
+  o.set_evaluations(static_cast<std::int32_t>(d.evaluations()));
+  o.set_generations(static_cast<std::int32_t>(d.generations()));
+  o.set_stop(d.stop_name());
+  o.set_stop_reason(d.stop_reason());
+  if (robust) {
+    *o.mutable_hand_tuned() = Outcome(d.validation().hand_episode());
+    *o.mutable_robust() = Robust(d);
+  } else if (d.has_initial()) {
+    *o.mutable_hand_tuned() = Outcome(d.initial());
+  }
+  return o;
 }
 
 }  // namespace
+
+pb::RobotStageResults RobotResults(const pb::RobotStageResult& r) {
+  pb::RobotStageResults o;
+  SetFinite(r.speed(), [&](double v) { o.set_speed(v); });
+  for (double v : r.gains()) o.add_gains(v);
+  pb::RobotGateResults* g = o.mutable_gate();
+  g->set_passed(r.gate().passed());
+  g->set_evidence(r.gate().evidence());
+  g->set_scenarios(r.gate_scenarios().scenarios());
+  g->set_scenarios_walking(r.gate_scenarios().walking());
+  *o.mutable_sim() = Outcome(r.sim_nominal());
+  if (!r.skipped().empty()) o.set_skipped(r.skipped());
+  o.set_trials_run(r.trials_size());
+  o.set_trials_walking(r.trials_walking());
+  SetFinite(r.robot_cot_mean(), [&](double v) { o.set_robot_cot_mean(v); });
+  SetFinite(r.robot_speed_error_mean(), [&](double v) { o.set_robot_speed_error_mean(v); });
+  SetFinite(r.sim_nominal().cot(), [&](double v) { o.set_sim_cot(v); });
+  SetFinite(r.sim_nominal().speed_error(), [&](double v) { o.set_sim_speed_error(v); });
+  for (const pb::Result& t : r.trials()) {
+    pb::RobotTrialResults* trial = o.add_trials();
+    trial->set_worker(t.worker_id());
+    trial->set_trace(t.trace_file());
+    trial->set_error(t.error());
+    *trial->mutable_episode() = Outcome(t.episode());
+  }
+  return o;
+}
+
+pb::ResultsFile Results(const pb::SweepCheckpoint& state) {
+  const pb::JobConfig& c = state.config();
+  pb::ResultsFile out;
+  out.set_job_id(c.job_id());
+  out.set_objective(c.objective());
+  out.set_seed(c.seed());
+  // Sorted by speed for the tables; each entry says how it was found.
+  std::vector<const pb::StageResult*> done;
+  for (const auto& d : state.done()) done.push_back(&d);
+  std::sort(done.begin(), done.end(), [](auto* a, auto* b) { return a->speed() < b->speed(); });
+  for (const pb::StageResult* d : done)
+    *out.add_speeds() = Speed(*d, c.objective() == pb::OBJECTIVE_EPISODE);
+  for (const pb::RobotStageResult& r : state.robot()) *out.add_robot() = RobotResults(r);
+  return out;
+}
+
+std::string ResultsJson(const pb::SweepCheckpoint& state) {
+  // Deterministic bytes sort the gains' map keys; the printer keeps their order.
+  const std::string bytes = wire::DeterministicBytes(Results(state));
+  static const std::unique_ptr<google::protobuf::util::TypeResolver> resolver(
+      google::protobuf::util::NewTypeResolverForDescriptorPool(
+          kTypeUrlPrefix, google::protobuf::DescriptorPool::generated_pool()));
+  google::protobuf::util::JsonPrintOptions options;
+  options.add_whitespace = true;
+  options.preserve_proto_field_names = true;
+  std::string json;
+  const auto status = google::protobuf::util::BinaryToJsonString(
+      resolver.get(), std::string(kTypeUrlPrefix) + "/" + pb::ResultsFile::descriptor()->full_name(),
+      bytes, &json, options);
+  if (!status.ok()) throw std::runtime_error("results.json: " + status.ToString());
+  return json;
+}
+
 
 std::string CsvHeader(const pb::JobConfig& c) {
   std::string h = "speed,kind,generation,index,scenario,task_id";
@@ -146,66 +264,6 @@ void AppendCsv(const fs::path& path, const std::string& text) {
   out << text;
   out.flush();
   if (!out) throw std::runtime_error("cannot append to " + path.string());
-}
-
-std::string ResultsJson(const pb::SweepCheckpoint& state) {
-  const pb::JobConfig& c = state.config();
-  const bool episode = c.objective() == pb::OBJECTIVE_EPISODE;
-  // Sorted by speed for the tables; each entry says how it was found.
-  std::vector<const pb::StageResult*> done;
-  for (const auto& d : state.done()) done.push_back(&d);
-  std::sort(done.begin(), done.end(), [](auto* a, auto* b) { return a->speed() < b->speed(); });
-  std::string out =
-      fmt::format("{{\"job_id\": {}, \"objective\": {}, \"seed\": {}, \"speeds\": [",
-                  JsonString(c.job_id()), JsonString(pb::Objective_Name(c.objective())), c.seed());
-  for (std::size_t i = 0; i < done.size(); ++i) {
-    const pb::StageResult& d = *done[i];
-    std::string gains;
-    if (episode && d.best_x_size() == control::kGainCount) {
-      gains = "{";
-      for (int j = 0; j < control::kGainCount; ++j) {
-        gains += fmt::format("{}\"{}\": {}", j ? ", " : "",
-                             control::kGainFields[static_cast<std::size_t>(j)].name,
-                             JsonNum(d.best_x(j)));
-      }
-      gains += "}";
-    } else {
-      gains = "[";
-      for (int j = 0; j < d.best_x_size(); ++j)
-        gains += fmt::format("{}{}", j ? ", " : "", JsonNum(d.best_x(j)));
-      gains += "]";
-    }
-    // Robust stages: the figures of the nominal episode of the job's length (validation), the
-    // cost the mean over the best's training scenarios.
-    const bool robust = d.has_validation();
-    pb::Result b = d.best();
-    if (robust) *b.mutable_episode() = d.validation().best_episode();
-    const pb::EpisodeResult& e = b.episode();
-    const auto field = [&](double v) { return b.has_episode() ? JsonNum(v) : std::string("null"); };
-    const auto flag = [&](bool v) {
-      return b.has_episode() ? std::string(v ? "true" : "false") : "null";
-    };
-    out += fmt::format(
-        "{}\n  {{\"speed\": {}, \"gains\": {}, \"cost\": {}, \"cot\": {}, \"mean_speed\": {}, "
-        "\"speed_error\": {}, \"fell\": {}, \"walking\": {}, \"evaluations\": {}, "
-        "\"generations\": {}, \"stop\": {}, \"stop_reason\": {}, \"hand_tuned\": {}{}}}",
-        i ? "," : "", JsonNum(d.speed()), gains, JsonNum(b.cost()), field(e.cot()),
-        field(e.mean_speed()), field(e.speed_error()), flag(e.fell()), flag(e.walking()),
-        d.evaluations(), d.generations(), JsonString(d.stop_name()), JsonString(d.stop_reason()),
-        robust            ? OutcomeJson(EpisodeAsResult(d.validation().hand_episode()))
-        : d.has_initial() ? OutcomeJson(d.initial())
-                          : std::string("null"),
-        robust ? ", \"robust\": " + RobustJson(d) : std::string());
-  }
-  out += "\n]";
-  if (c.has_robot_validation()) {
-    out += ", \"robot\": [";
-    for (int i = 0; i < state.robot_size(); ++i) {
-      out += fmt::format("{}\n  {}", i ? "," : "", RobotStageJson(state.robot(i)));
-    }
-    out += "\n]";
-  }
-  return out + "}\n";
 }
 
 }  // namespace ramone::coordinator

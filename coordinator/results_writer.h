@@ -23,8 +23,12 @@ std::string CsvRow(double speed, const char* kind, std::int64_t generation, int 
 // Appends `text` to the file; throws std::runtime_error when it cannot.
 void AppendCsv(const std::filesystem::path& path, const std::string& text);
 
-// results.json for a checkpoint's finished stages, sorted by speed (the keys in
-// docs/optimiser.md).
+// results.json: pb::ResultsFile (proto/ramone.proto) of a checkpoint's finished stages, sorted by
+// speed, and of its robot stage (the keys in docs/optimiser.md).
+pb::ResultsFile Results(const pb::SweepCheckpoint& state);
+pb::RobotStageResults RobotResults(const pb::RobotStageResult& r);
+// Results(state) printed by Protobuf's JSON printer (proto field names, indented, the gains' keys
+// sorted); throws std::runtime_error when the printer refuses.
 std::string ResultsJson(const pb::SweepCheckpoint& state);
 
 }  // namespace ramone::coordinator

@@ -11,33 +11,6 @@ namespace {
 
 constexpr double kRobotPeriod = 0.001;  // s, RAMone's control period (docs/robot-protocol.md)
 
-std::string JsonNum(double v) { return std::isfinite(v) ? fmt::format("{:.17g}", v) : "null"; }
-
-std::string JsonText(const std::string& s) {
-  std::string out = "\"";
-  for (char c : s) {
-    if (c == '"' || c == '\\') {
-      out += '\\';
-      out += c;
-    } else if (static_cast<unsigned char>(c) < 0x20) {
-      out += fmt::format("\\u{:04x}", static_cast<int>(static_cast<unsigned char>(c)));
-    } else {
-      out += c;
-    }
-  }
-  return out + "\"";
-}
-
-std::string EpisodeJson(const pb::EpisodeResult& e) {
-  return fmt::format(
-      "{{\"walking\": {}, \"fell\": {}, \"cot\": {}, \"mean_speed\": {}, \"speed_error\": {}, "
-      "\"steps\": {}, \"energy_j\": {}, \"distance_m\": {}, \"aborted\": {}, \"reason\": {}}}",
-      e.walking() ? "true" : "false", e.fell() ? "true" : "false", JsonNum(e.cot()),
-      JsonNum(e.mean_speed()), JsonNum(e.speed_error()), e.steps(), JsonNum(e.energy_j()),
-      JsonNum(e.distance_m()), e.aborted() ? "true" : "false",
-      JsonText(e.aborted() ? e.abort_reason() : e.fall_reason()));
-}
-
 }  // namespace
 
 pb::RobotValidationConfig ResolveRobotValidation(const pb::RobotValidationConfig& config,
@@ -123,32 +96,6 @@ void SummarizeTrials(const std::vector<pb::Result>& trials, pb::RobotStageResult
   out->set_trials_walking(walking);
   out->set_robot_cot_mean(walking > 0 ? cot / walking : nan);
   out->set_robot_speed_error_mean(walking > 0 ? err / walking : nan);
-}
-
-std::string RobotStageJson(const pb::RobotStageResult& r) {
-  std::string gains = "[";
-  for (int i = 0; i < r.gains_size(); ++i) gains += fmt::format("{}{}", i ? ", " : "", JsonNum(r.gains(i)));
-  gains += "]";
-  std::string trials = "[";
-  for (int i = 0; i < r.trials_size(); ++i) {
-    const pb::Result& t = r.trials(i);
-    trials += fmt::format("{}{{\"worker\": {}, \"trace\": {}, \"error\": {}, \"episode\": {}}}",
-                          i ? ", " : "", JsonText(t.worker_id()), JsonText(t.trace_file()),
-                          JsonText(t.error()), EpisodeJson(t.episode()));
-  }
-  trials += "]";
-  const pb::ScenarioSummary& s = r.gate_scenarios();
-  return fmt::format(
-      "{{\"speed\": {}, \"gains\": {}, \"gate\": {{\"passed\": {}, \"evidence\": {}, "
-      "\"scenarios\": {}, \"scenarios_walking\": {}}}, \"sim\": {}, \"skipped\": {}, "
-      "\"trials_run\": {}, \"trials_walking\": {}, \"robot_cot_mean\": {}, "
-      "\"robot_speed_error_mean\": {}, \"sim_cot\": {}, \"sim_speed_error\": {}, "
-      "\"trials\": {}}}",
-      JsonNum(r.speed()), gains, r.gate().passed() ? "true" : "false",
-      JsonText(r.gate().evidence()), s.scenarios(), s.walking(), EpisodeJson(r.sim_nominal()),
-      r.skipped().empty() ? "null" : JsonText(r.skipped()), r.trials_size(), r.trials_walking(),
-      JsonNum(r.robot_cot_mean()), JsonNum(r.robot_speed_error_mean()),
-      JsonNum(r.sim_nominal().cot()), JsonNum(r.sim_nominal().speed_error()), trials);
 }
 
 }  // namespace ramone::coordinator

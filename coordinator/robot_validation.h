@@ -43,7 +43,4 @@ pb::SimGate DecideSimGate(const pb::RobotValidationConfig& rv, double speed,
 // Fills trials, trials_walking and the means over the walking trials (NaN when none walks).
 void SummarizeTrials(const std::vector<pb::Result>& trials, pb::RobotStageResult* out);
 
-// One entry of results.json's "robot" list.
-std::string RobotStageJson(const pb::RobotStageResult& r);
-
 }  // namespace ramone::coordinator

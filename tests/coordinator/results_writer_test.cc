@@ -1,5 +1,6 @@
 #include "coordinator/results_writer.h"
 
+#include <google/protobuf/util/json_util.h>
 #include <gtest/gtest.h>
 
 #include <limits>
@@ -50,14 +51,72 @@ TEST(ResultsWriter, ResultsJsonListsTheFinishedStagesBySpeed) {
     d->set_stop_name("max_evaluations");
   }
   const std::string json = ResultsJson(s);
-  EXPECT_EQ(json.rfind("{\"job_id\": \"j\", \"objective\": \"OBJECTIVE_EPISODE\", \"seed\": 3", 0),
-            0u);
-  EXPECT_LT(json.find("\"speed\": 0.29999999999999999"), json.find("\"speed\": 0.5"));
-  EXPECT_NE(json.find("\"gains\": {\"k_fc\": 0.10000000000000001, \"k_fp\": 0.20000000000000001, "
-                      "\"k_hip\": 100, \"k_knee\": 110}"),
-            std::string::npos);
+  // Protobuf's JSON printer: the message reads back, the speeds sorted, the gains by name.
+  pb::ResultsFile back;
+  ASSERT_TRUE(google::protobuf::util::JsonStringToMessage(json, &back).ok()) << json;
+  EXPECT_EQ(back.job_id(), "j");
+  EXPECT_EQ(back.objective(), pb::OBJECTIVE_EPISODE);
+  EXPECT_EQ(back.seed(), 3u);
+  ASSERT_EQ(back.speeds_size(), 2);
+  EXPECT_EQ(back.speeds(0).speed(), 0.3);
+  EXPECT_EQ(back.speeds(1).speed(), 0.5);
+  EXPECT_LT(json.find("\"speed\": 0.3"), json.find("\"speed\": 0.5"));
+  const auto& gains = back.speeds(0).gains().struct_value().fields();
+  ASSERT_EQ(gains.size(), 4u);
+  EXPECT_EQ(gains.at("k_fc").number_value(), 0.1);
+  EXPECT_EQ(gains.at("k_knee").number_value(), 110.0);
+  // The keys in the gains' order (control/gains.h), proto field names.
+  EXPECT_LT(json.find("\"k_fc\": 0.1"), json.find("\"k_fp\": 0.2"));
+  EXPECT_LT(json.find("\"k_fp\": 0.2"), json.find("\"k_hip\": 100"));
+  EXPECT_LT(json.find("\"k_hip\": 100"), json.find("\"k_knee\": 110"));
+  EXPECT_TRUE(back.speeds(0).walking());
   EXPECT_NE(json.find("\"walking\": true"), std::string::npos);
-  EXPECT_EQ(json.substr(json.size() - 4), "\n]}\n");
+  EXPECT_NE(json.find("\"stop_reason\""), std::string::npos);
+  EXPECT_EQ(json.back(), '\n');
+  EXPECT_EQ(ResultsJson(s), json);
+}
+
+TEST(ResultsWriter, AbsentFiguresHaveNoValue) {
+  pb::SweepCheckpoint s;
+  s.mutable_config()->set_objective(pb::OBJECTIVE_SPHERE);
+  pb::StageResult* d = s.add_done();
+  for (double v : {1.5, -2.0}) d->add_best_x(v);
+  d->mutable_best()->set_cost(0.25);
+  d->mutable_initial()->set_cost(std::numeric_limits<double>::infinity());
+  pb::ResultsFile back;
+  const std::string json = ResultsJson(s);
+  ASSERT_TRUE(google::protobuf::util::JsonStringToMessage(json, &back).ok()) << json;
+  // An analytic point: its coordinates as a list, a cost and no episode figures.
+  const pb::SpeedResults& e = back.speeds(0);
+  ASSERT_EQ(e.gains().list_value().values_size(), 2);
+  EXPECT_EQ(e.gains().list_value().values(1).number_value(), -2.0);
+  EXPECT_EQ(e.cost(), 0.25);
+  EXPECT_FALSE(e.has_cot() || e.has_fell() || e.has_walking());
+  EXPECT_EQ(json.find("\"cot\""), std::string::npos) << json;
+  // A non-finite figure is absent, never "Infinity" or "NaN".
+  EXPECT_TRUE(e.has_hand_tuned());
+  EXPECT_FALSE(e.hand_tuned().has_cost());
+  EXPECT_EQ(json.find("Infinity"), std::string::npos) << json;
+}
+
+TEST(ResultsWriter, RobotStageMeansOverNoWalkingTrialHaveNoValue) {
+  pb::RobotStageResult r;
+  r.set_speed(0.6);
+  r.mutable_sim_nominal()->set_cot(0.2);
+  r.mutable_sim_nominal()->set_walking(true);
+  r.add_trials()->mutable_episode()->set_walking(false);
+  r.set_robot_cot_mean(std::numeric_limits<double>::quiet_NaN());
+  const pb::RobotStageResults o = RobotResults(r);
+  EXPECT_FALSE(o.has_robot_cot_mean());
+  EXPECT_EQ(o.sim_cot(), 0.2);
+  EXPECT_EQ(o.trials_run(), 1);
+  EXPECT_FALSE(o.trials(0).episode().walking());
+  pb::SweepCheckpoint s;
+  *s.add_robot() = r;
+  const std::string json = ResultsJson(s);
+  EXPECT_NE(json.find("\"sim_cot\""), std::string::npos) << json;
+  EXPECT_EQ(json.find("\"robot_cot_mean\""), std::string::npos) << json;
+  EXPECT_EQ(json.find("NaN"), std::string::npos) << json;
 }
 
 }  // namespace

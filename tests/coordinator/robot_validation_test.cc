@@ -109,9 +109,6 @@ TEST(RobotValidationTest, TrialMeansAreOverTheWalkingTrials) {
   SummarizeTrials(trials, &r);
   EXPECT_EQ(r.trials_size(), 1);
   EXPECT_TRUE(std::isnan(r.robot_cot_mean()));
-  const std::string json = RobotStageJson(r);
-  EXPECT_NE(json.find("\"robot_cot_mean\": null"), std::string::npos) << json;
-  EXPECT_NE(json.find("\"sim_cot\""), std::string::npos) << json;
 }
 
 }  // namespace

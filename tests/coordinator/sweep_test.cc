@@ -1,5 +1,6 @@
 #include "coordinator/sweep.h"
 
+#include <google/protobuf/util/json_util.h>
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -114,11 +115,20 @@ TEST(SweepTest, RunsEveryStageFromItsNeighbour) {
   EXPECT_EQ(rows, 1 + 3 + 2 + evals);
   EXPECT_NE(csv.find(",start,-1,1,"), std::string::npos);
   const std::string json = Slurp(dir / "results.json");
-  for (const char* key :
-       {"\"speed\"", "\"gains\"", "\"cost\"", "\"cot\"", "\"mean_speed\"", "\"speed_error\"",
-        "\"fell\"", "\"walking\"", "\"evaluations\"", "\"hand_tuned\""}) {
-    EXPECT_NE(json.find(key), std::string::npos) << key;
+  pb::ResultsFile results;
+  ASSERT_TRUE(google::protobuf::util::JsonStringToMessage(json, &results).ok()) << json;
+  ASSERT_EQ(results.speeds_size(), 3);
+  for (const pb::SpeedResults& e : results.speeds()) {
+    EXPECT_TRUE(e.has_speed() && e.has_gains() && e.has_cost() && e.has_evaluations() &&
+                e.has_stop() && e.has_hand_tuned() && e.hand_tuned().has_cost())
+        << json;
+    // Analytic results: no episode figures.
+    EXPECT_FALSE(e.has_cot() || e.has_mean_speed() || e.has_speed_error() || e.has_fell() ||
+                 e.has_walking())
+        << json;
   }
+  for (const char* key : {"\"speed\"", "\"gains\"", "\"cost\"", "\"evaluations\"", "\"hand_tuned\""})
+    EXPECT_NE(json.find(key), std::string::npos) << key;
   fs::remove_all(dir);
 }
 
