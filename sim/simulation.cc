@@ -105,7 +105,12 @@ struct Simulation::World {
   dGeomID ground = nullptr;
   std::array<dBodyID, kNumBodies> bodies{};
   std::array<dJointID, kNumBodies> planes{};  // legacy configuration only
-  std::array<dJointID, kNumActuators> hinges{};
+  // The model: ball joints (three rows each; the planar reset holds the rest) with the joint
+  // limits on one-axis angular motors. The legacy configuration: hinges about z.
+  std::array<dJointID, kNumActuators> joints{};
+  std::array<dJointID, kNumActuators> stops{};  // null without joint limits or in legacy
+  std::array<dBodyID, kNumActuators> child{};
+  std::array<dBodyID, kNumActuators> parent{};
   dJointID fixed = nullptr;
   std::array<dGeomID, kNumGeoms> geoms{};
   std::array<Body, kNumGeoms> geom_body{};
@@ -195,25 +200,47 @@ Simulation::Simulation(const ModelParams& params, const SimOptions& options)
     dJointSetFixed(w.fixed);
   }
 
-  // Hinges attach (child, parent) so that the angle is child minus parent, counter-clockwise.
+  // Joints attach (child, parent) so that the angle is child minus parent, counter-clockwise.
   for (int leg = 0; leg < kNumLegs; ++leg) {
     const LegPoints pts = LegGeometry(p, zero, leg);
     const int hip = ActuatorIndex(leg, kHip);
     const int knee = ActuatorIndex(leg, kKnee);
-    w.hinges[hip] = dJointCreateHinge(w.world, nullptr);
-    dJointAttach(w.hinges[hip], w.bodies[ThighIndex(leg)], w.bodies[kMainBodyIndex]);
-    dJointSetHingeAnchor(w.hinges[hip], pts.hip.x, pts.hip.y, 0.0);
-    dJointSetHingeAxis(w.hinges[hip], 0.0, 0.0, 1.0);
-    w.hinges[knee] = dJointCreateHinge(w.world, nullptr);
-    dJointAttach(w.hinges[knee], w.bodies[ShankIndex(leg)], w.bodies[ThighIndex(leg)]);
-    dJointSetHingeAnchor(w.hinges[knee], pts.knee.x, pts.knee.y, 0.0);
-    dJointSetHingeAxis(w.hinges[knee], 0.0, 0.0, 1.0);
-    if (p.joint_limits) {
-      dJointSetHingeParam(w.hinges[hip], dParamLoStop, p.hip_min);
-      dJointSetHingeParam(w.hinges[hip], dParamHiStop, p.hip_max);
-      dJointSetHingeParam(w.hinges[knee], dParamLoStop, p.knee_min);
-      dJointSetHingeParam(w.hinges[knee], dParamHiStop, p.knee_max);
-      for (int j : {hip, knee}) dJointSetHingeParam(w.hinges[j], dParamBounce, 0.0);
+    w.child[hip] = w.bodies[ThighIndex(leg)];
+    w.parent[hip] = w.bodies[kMainBodyIndex];
+    w.child[knee] = w.bodies[ShankIndex(leg)];
+    w.parent[knee] = w.bodies[ThighIndex(leg)];
+    const Vec2 anchors[2] = {pts.hip, pts.knee};
+    const double lo[2] = {p.hip_min, p.knee_min};
+    const double hi[2] = {p.hip_max, p.knee_max};
+    for (int j : {hip, knee}) {
+      const Vec2& anchor = anchors[j % 2];
+      if (options_.legacy_constraints) {
+        w.joints[j] = dJointCreateHinge(w.world, nullptr);
+        dJointAttach(w.joints[j], w.child[j], w.parent[j]);
+        dJointSetHingeAnchor(w.joints[j], anchor.x, anchor.y, 0.0);
+        dJointSetHingeAxis(w.joints[j], 0.0, 0.0, 1.0);
+        if (p.joint_limits) {
+          dJointSetHingeParam(w.joints[j], dParamLoStop, lo[j % 2]);
+          dJointSetHingeParam(w.joints[j], dParamHiStop, hi[j % 2]);
+          dJointSetHingeParam(w.joints[j], dParamBounce, 0.0);
+        }
+        continue;
+      }
+      w.joints[j] = dJointCreateBall(w.world, nullptr);
+      dJointAttach(w.joints[j], w.child[j], w.parent[j]);
+      dJointSetBallAnchor(w.joints[j], anchor.x, anchor.y, 0.0);
+      if (!p.joint_limits) continue;
+      // The hinge's limit law on an angular motor about z: ODE's joint-limit rows (the same
+      // dxJointLimitMotor, stop ERP and CFM as a hinge's), with the angle given before each solve
+      // (user mode), and no rows while the joint is inside its range.
+      w.stops[j] = dJointCreateAMotor(w.world, nullptr);
+      dJointAttach(w.stops[j], w.child[j], w.parent[j]);
+      dJointSetAMotorMode(w.stops[j], dAMotorUser);
+      dJointSetAMotorNumAxes(w.stops[j], 1);
+      dJointSetAMotorAxis(w.stops[j], 0, 1, 0.0, 0.0, 1.0);
+      dJointSetAMotorParam(w.stops[j], dParamLoStop, lo[j % 2]);
+      dJointSetAMotorParam(w.stops[j], dParamHiStop, hi[j % 2]);
+      dJointSetAMotorParam(w.stops[j], dParamBounce, 0.0);
     }
   }
 
@@ -320,9 +347,9 @@ StepReport Simulation::Step(const ActuatorArray& u) {
     report.torque_limited = report.torque_limited || limited || !std::isfinite(u[i]);
     const double alpha = sensors_.q.joint[i];
     const double alpha_dot = sensors_.q_dot.joint[i];
-    tau_s[i] = hip ? SpringTorque(a, w.phi[i], w.phi_dot[i], alpha, alpha_dot)
-                   : KneeSpringTorque(a, params_.knee_spring, w.phi[i], w.phi_dot[i], alpha,
-                                      alpha_dot);
+    tau_s[i] =
+        hip ? SpringTorque(a, w.phi[i], w.phi_dot[i], alpha, alpha_dot)
+            : KneeSpringTorque(a, params_.knee_spring, w.phi[i], w.phi_dot[i], alpha, alpha_dot);
   }
 
   // The step, solved again with fixed friction bounds while a contact breaks |Fx| <= mu Fy.
@@ -426,7 +453,16 @@ StepReport Simulation::Step(const ActuatorArray& u) {
 
 void Simulation::SolveStep(const ActuatorArray& tau_s, const double* bounds) {
   World& w = *world_;
-  for (int i = 0; i < kNumActuators; ++i) dJointAddHingeTorque(w.hinges[i], tau_s[i]);
+  // Joint torques act on child and parent in opposite directions about z; the stops get the
+  // joint angles of the pose this step starts from.
+  for (int i = 0; i < kNumActuators; ++i) {
+    dBodyAddTorque(w.child[i], 0.0, 0.0, tau_s[i]);
+    dBodyAddTorque(w.parent[i], 0.0, 0.0, -tau_s[i]);
+    if (w.stops[i] != nullptr) {
+      dJointSetAMotorAngle(w.stops[i], 0,
+                           WrapAngle(BodyAngle(w.child[i]) - BodyAngle(w.parent[i])));
+    }
+  }
   // Ground contacts found for the current pose become soft contact joints for this step.
   for (int c = 0; c < w.num_contacts; ++c) {
     const int g = w.contact_geom[c];

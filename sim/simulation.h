@@ -14,18 +14,20 @@ namespace ramone::sim {
 // advances. One Simulation is reused for every episode; Step allocates nothing.
 //
 // Physics: five bodies (main body, two thighs, two shanks) in the sagittal plane. Nothing
-// pushes them out of it (gravity along -y, ground normal along y, friction along x, hinges about
-// z, isotropic body inertias, so no gyroscopic torque), so instead of ODE Plane2D joints (three
-// constraint rows per body that only resist drift) each body's z position and velocity are reset
-// to 0, its quaternion to its z rotation and its angular velocity to (0, 0, w_z) after every
-// step; out-of-plane deviation stays below 1e-6 (simulation_test). Hips and knees are hinges
-// about z with the joint limits of the params; each shank ends in a sphere foot. The ground
-// y = 0 is a soft contact (ERP/CFM from ground_stiffness/damping, sim/contacts.h) with Coulomb
-// friction mu along x (one friction row per contact: there is nothing to resist along z). Only
-// robot-ground pairs collide (leg-leg and leg-body are filtered). A series elastic actuator
-// drives each joint (sim/actuator.h: linear at the hips, the nonlinear knee spring at both
-// knees), its motor limited and accounted for electrically (sim/electrics.h). dWorldStep, step
-// h = params.time_step.
+// pushes them out of it (gravity along -y, ground normal along y, friction along x, joint torques
+// about z, isotropic body inertias, so no gyroscopic torque), so instead of ODE Plane2D joints
+// (three constraint rows per body that only resist drift) each body's z position and velocity are
+// reset to 0, its quaternion to its z rotation and its angular velocity to (0, 0, w_z) after
+// every step; out-of-plane deviation stays below 1e-6 (simulation_test). For the same reason hips
+// and knees are ball joints (three rows; a hinge's two out-of-plane rotation rows would carry no
+// force), with the joint limits of the params on a one-axis angular motor about z that adds a
+// row only while a joint is at a stop (ODE's hinge limit law). Each shank ends in a sphere foot.
+// The ground y = 0 is a soft contact (ERP/CFM from ground_stiffness/damping, sim/contacts.h)
+// with Coulomb friction mu along x (one friction row per contact: there is nothing to resist
+// along z). Only robot-ground pairs collide (leg-leg and leg-body are filtered). A series elastic
+// actuator drives each joint (sim/actuator.h: linear at the hips, the nonlinear knee spring at
+// both knees), its motor limited and accounted for electrically (sim/electrics.h). dWorldStep,
+// step h = params.time_step.
 //
 // Friction: ODE's dContactApprox1 bounds each friction row by mu times the normal force, but its
 // Dantzig LCP fixes that bound once, from the normal forces solved before any friction row is
@@ -44,8 +46,9 @@ inline constexpr double kFrictionTolerance = 1e-6;
 
 // How the world is assembled. Only for benchmarks: the default is the model.
 struct SimOptions {
-  // The step as it was before the constraint clean-up: a Plane2D joint on every body, three rows
-  // per contact (friction along z too), friction left to dContactApprox1 alone (no check).
+  // The step as it was before the constraint clean-up: a Plane2D joint on every body, hinges at
+  // the joints (five rows each, limits on the hinges), three rows per contact (friction along z
+  // too), friction left to dContactApprox1 alone (no check).
   bool legacy_constraints = false;
 };
 

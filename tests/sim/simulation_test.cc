@@ -213,18 +213,41 @@ TEST(SimulationTest, SeaOnALockedJointRingsAtTwoPiSqrtJOverK) {
 }
 
 TEST(SimulationTest, JointLimitsStopTheJointsAtTheirRange) {
+  // The model's stops (angular motors beside ball joints) hold each joint where the hinges' own
+  // stops of the legacy configuration hold it; without limits the same torques go past the range.
   const ModelParams p = InTheAir();
+  ModelParams free = p;
+  free.joint_limits = false;
   Simulation sim(p);
+  Simulation hinged(p, SimOptions{.legacy_constraints = true});
+  Simulation unlimited(free);
   for (double sign : {1.0, -1.0}) {
-    sim.Reset(RobotState::WithMotorsAtJoints(BentPose(1.0), Configuration{}));
-    // Full torque on every motor for 1.5 s drives each joint into one end of its range.
-    for (int k = 0; k < 3000; ++k) sim.Step({20.0 * sign, 20.0 * sign, 20.0 * sign, 20.0 * sign});
+    auto end_of = [&](int i) {
+      return i % 2 == kHip ? (sign > 0 ? p.hip_max : p.hip_min)
+                           : (sign > 0 ? p.knee_max : p.knee_min);
+    };
+    ActuatorArray farthest_past{-10.0, -10.0, -10.0, -10.0};  // unlimited, before any wrap
+    for (Simulation* s : {&sim, &hinged, &unlimited}) {
+      s->Reset(RobotState::WithMotorsAtJoints(BentPose(1.0), Configuration{}));
+      // Full torque on every motor for 1.5 s drives each joint into one end of its range.
+      for (int k = 0; k < 3000; ++k) {
+        s->Step({20.0 * sign, 20.0 * sign, 20.0 * sign, 20.0 * sign});
+        if (s != &unlimited) continue;
+        for (int i = 0; i < kNumActuators; ++i) {
+          const double past = sign * (s->sensors().q.joint[i] - end_of(i));
+          if (past < 1.0) farthest_past[i] = std::max(farthest_past[i], past);
+        }
+      }
+    }
     const Sensors& s = sim.sensors();
     for (int leg = 0; leg < kNumLegs; ++leg) {
-      const double hip = s.q.joint[ActuatorIndex(leg, kHip)];
-      const double knee = s.q.joint[ActuatorIndex(leg, kKnee)];
-      EXPECT_NEAR(hip, sign > 0 ? p.hip_max : p.hip_min, 0.03) << leg;
-      EXPECT_NEAR(knee, sign > 0 ? p.knee_max : p.knee_min, 0.03) << leg;
+      for (int joint : {kHip, kKnee}) {
+        const int i = ActuatorIndex(leg, joint);
+        const double end = end_of(i);
+        EXPECT_NEAR(s.q.joint[i], end, 0.03) << leg << " " << joint;
+        EXPECT_NEAR(s.q.joint[i], hinged.sensors().q.joint[i], 1e-3) << leg << " " << joint;
+        EXPECT_GT(farthest_past[i], 0.1) << leg << " " << joint;
+      }
     }
   }
 }
