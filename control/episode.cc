@@ -86,11 +86,20 @@ class ScuffCounter {
   int scuffs_ = 0;
 };
 
-}  // namespace
+// The gait a standing start's plan is made for: with a library, StandingStartGait (a slower
+// gait above the direct start's speeds), else the episode's own.
+const Gait& StartGait(const Gait& gait, const GaitLibrary* library, double desired_speed,
+                      const EpisodeParams& params) {
+  if (library == nullptr || params.start != EpisodeStart::kStanding) return gait;
+  return StandingStartSpeed(desired_speed) < desired_speed
+             ? StandingStartGait(*library, desired_speed)
+             : gait;
+}
 
-pb::EpisodeResult RunEpisode(RobotInterface* robot, const sim::ModelParams& model, const Gait& gait,
-                             const Gains& gains, double desired_speed, const EpisodeParams& params,
-                             const EpisodeHooks& hooks) {
+pb::EpisodeResult RunEpisodeOn(RobotInterface* robot, const sim::ModelParams& model,
+                               const Gait& gait, const GaitLibrary* library, const Gains& gains,
+                               double desired_speed, const EpisodeParams& params,
+                               const EpisodeHooks& hooks) {
   if (hooks.trace != nullptr) {
     throw std::invalid_argument("RunEpisode: hooks.trace needs the simulation overload");
   }
@@ -122,13 +131,23 @@ pb::EpisodeResult RunEpisode(RobotInterface* robot, const sim::ModelParams& mode
   controller_params.start_push = params.start_push;
   controller_params.start_push_phase = params.start_push_phase;
   controller_params.start_push_max_speed = params.start_push_max_speed;
-  HzdController controller(model, gait, gains, desired_speed, controller_params);
+  // A standing start: the start-up phase first, then the walking controller from its hand-over;
+  // above the direct start's speeds on a slower gait, then the speed ramp (standing_start.h).
+  const Gait& start_gait = StartGait(gait, library, desired_speed, params);
+  double ramp_speed = &start_gait == &gait ? desired_speed : StandingStartSpeed(desired_speed);
+  HzdController controller(model, start_gait, gains, ramp_speed, controller_params);
   controller.Reset(s, 0);
-  // A standing start: the start-up phase first, then the walking controller from its hand-over.
   std::optional<StartupController> startup;
   if (params.start == EpisodeStart::kStanding) {
-    startup.emplace(model, PlanStandingStart(model, gait), gains);
+    startup.emplace(model, PlanStandingStart(model, start_gait), gains);
   }
+  // The ramp's next step, from the next touchdown on.
+  auto ramp = [&] {
+    if (ramp_speed >= desired_speed) return;
+    ramp_speed = NextRampSpeed(ramp_speed, desired_speed);
+    controller.SetGaitAtNextTouchdown(
+        ramp_speed >= desired_speed ? gait : library->ForSpeed(ramp_speed), ramp_speed);
+  };
 
   log.Start(0.0, s.q.x, 0);
   double last_x = s.q.x, energy = 0.0, last_energy = 0.0, last_time = 0.0;
@@ -144,8 +163,10 @@ pb::EpisodeResult RunEpisode(RobotInterface* robot, const sim::ModelParams& mode
     if (startup && startup->Update(s, t_now, &command.torque)) {
       controller.Reset(s, 0, startup->plan().p_td);
       startup.reset();
+      ramp();
     }
     const bool touchdown = !startup && controller.Update(s, &command.torque);
+    if (touchdown) ramp();
     if (touchdown) {
       log.Touchdown(t_now, s.q.x, controller.stance_leg());
       if (hooks.on_touchdown)
@@ -196,15 +217,10 @@ pb::EpisodeResult RunEpisode(RobotInterface* robot, const sim::ModelParams& mode
   return result;
 }
 
-pb::EpisodeResult RunEpisode(sim::Simulation* sim, const Gait& gait, const Gains& gains,
-                             double desired_speed, const EpisodeParams& params,
-                             const EpisodeHooks& hooks) {
-  return RunEpisode(sim, gait, gains, desired_speed, params, Disturbance{}, hooks);
-}
-
-pb::EpisodeResult RunEpisode(sim::Simulation* sim, const Gait& gait, const Gains& gains,
-                             double desired_speed, const EpisodeParams& params,
-                             const Disturbance& disturbance, const EpisodeHooks& hooks) {
+pb::EpisodeResult RunSimEpisode(sim::Simulation* sim, const Gait& gait, const GaitLibrary* library,
+                                const Gains& gains, double desired_speed,
+                                const EpisodeParams& params, const Disturbance& disturbance,
+                                const EpisodeHooks& hooks) {
   const sim::ModelParams& model = sim->params();
   int steps_per_period = 1;
   if (params.control_period_s > 0.0) {
@@ -217,7 +233,8 @@ pb::EpisodeResult RunEpisode(sim::Simulation* sim, const Gait& gait, const Gains
     }
   }
   sim->Reset(params.start == EpisodeStart::kStanding
-                 ? StandingStartState(PlanStandingStart(model, gait))
+                 ? StandingStartState(
+                       PlanStandingStart(model, StartGait(gait, library, desired_speed, params)))
                  : PerturbInitialState(InitialRobotState(model, gait, 0), disturbance));
   SimRobot sim_robot(sim, steps_per_period);
   sim_robot.Init();
@@ -225,7 +242,7 @@ pb::EpisodeResult RunEpisode(sim::Simulation* sim, const Gait& gait, const Gains
   const bool plain = disturbance.nominal_sensors() && !disturbance.pushes();
   RobotInterface* robot = plain ? static_cast<RobotInterface*>(&sim_robot) : &disturbed;
   if (hooks.trace == nullptr) {
-    return RunEpisode(robot, model, gait, gains, desired_speed, params, hooks);
+    return RunEpisodeOn(robot, model, gait, library, gains, desired_speed, params, hooks);
   }
   Tracing tracing{&hooks, &sim_robot};
   EpisodeHooks inner;
@@ -233,7 +250,48 @@ pb::EpisodeResult RunEpisode(sim::Simulation* sim, const Gait& gait, const Gains
   inner.after_step = &Tracing::AfterStep;
   if (hooks.override_commands) inner.override_commands = &Tracing::Override;
   if (hooks.on_touchdown) inner.on_touchdown = &Tracing::Touchdown;
-  return RunEpisode(robot, model, gait, gains, desired_speed, params, inner);
+  return RunEpisodeOn(robot, model, gait, library, gains, desired_speed, params, inner);
+}
+
+}  // namespace
+
+pb::EpisodeResult RunEpisode(RobotInterface* robot, const sim::ModelParams& model, const Gait& gait,
+                             const Gains& gains, double desired_speed, const EpisodeParams& params,
+                             const EpisodeHooks& hooks) {
+  return RunEpisodeOn(robot, model, gait, nullptr, gains, desired_speed, params, hooks);
+}
+
+pb::EpisodeResult RunEpisode(RobotInterface* robot, const sim::ModelParams& model,
+                             const GaitLibrary& library, const Gains& gains, double desired_speed,
+                             const EpisodeParams& params, const EpisodeHooks& hooks) {
+  return RunEpisodeOn(robot, model, library.ForSpeed(desired_speed), &library, gains,
+                      desired_speed, params, hooks);
+}
+
+pb::EpisodeResult RunEpisode(sim::Simulation* sim, const Gait& gait, const Gains& gains,
+                             double desired_speed, const EpisodeParams& params,
+                             const EpisodeHooks& hooks) {
+  return RunSimEpisode(sim, gait, nullptr, gains, desired_speed, params, Disturbance{}, hooks);
+}
+
+pb::EpisodeResult RunEpisode(sim::Simulation* sim, const Gait& gait, const Gains& gains,
+                             double desired_speed, const EpisodeParams& params,
+                             const Disturbance& disturbance, const EpisodeHooks& hooks) {
+  return RunSimEpisode(sim, gait, nullptr, gains, desired_speed, params, disturbance, hooks);
+}
+
+pb::EpisodeResult RunEpisode(sim::Simulation* sim, const GaitLibrary& library, const Gains& gains,
+                             double desired_speed, const EpisodeParams& params,
+                             const EpisodeHooks& hooks) {
+  return RunSimEpisode(sim, library.ForSpeed(desired_speed), &library, gains, desired_speed,
+                       params, Disturbance{}, hooks);
+}
+
+pb::EpisodeResult RunEpisode(sim::Simulation* sim, const GaitLibrary& library, const Gains& gains,
+                             double desired_speed, const EpisodeParams& params,
+                             const Disturbance& disturbance, const EpisodeHooks& hooks) {
+  return RunSimEpisode(sim, library.ForSpeed(desired_speed), &library, gains, desired_speed,
+                       params, disturbance, hooks);
 }
 
 }  // namespace ramone::control

@@ -57,6 +57,15 @@ pb::EpisodeResult RunEpisode(RobotInterface* robot, const sim::ModelParams& mode
                              const Gains& gains, double desired_speed, const EpisodeParams& params,
                              const EpisodeHooks& hooks = {});
 
+// The same with the gait library.ForSpeed(desired_speed); a standing start above the standing
+// start's max_direct_speed then begins on a slower gait of the library and ramps up to the
+// desired speed (control/standing_start.h: StandingStartGait, the speed ramp), so the owner
+// places the robot in the pose of StandingStartGait's plan. What the backends run (the
+// simulation's and the robot's), so that the sim-gate screens exactly the robot's episode.
+pb::EpisodeResult RunEpisode(RobotInterface* robot, const sim::ModelParams& model,
+                             const GaitLibrary& library, const Gains& gains, double desired_speed,
+                             const EpisodeParams& params, const EpisodeHooks& hooks = {});
+
 // The same episode on the ODE model: places the robot at the start of a step of `gait`
 // (leg 0 in stance), or in the standing start's pose (params.start), and runs it on a SimRobot
 // with params.control_period_s / time_step physics steps per control period (one by
@@ -76,6 +85,15 @@ pb::EpisodeResult RunEpisode(sim::Simulation* sim, const Gait& gait, const Gains
 // through a SensorLayer: noise, delay), so the episode, like one on the robot, sees only what
 // the sensors report. With Disturbance{} it equals the overload above bit for bit.
 pb::EpisodeResult RunEpisode(sim::Simulation* sim, const Gait& gait, const Gains& gains,
+                             double desired_speed, const EpisodeParams& params,
+                             const Disturbance& disturbance, const EpisodeHooks& hooks = {});
+
+// The two above with the gait library (the speed ramp of a fast standing start, as the
+// RobotInterface overload with the library).
+pb::EpisodeResult RunEpisode(sim::Simulation* sim, const GaitLibrary& library, const Gains& gains,
+                             double desired_speed, const EpisodeParams& params,
+                             const EpisodeHooks& hooks = {});
+pb::EpisodeResult RunEpisode(sim::Simulation* sim, const GaitLibrary& library, const Gains& gains,
                              double desired_speed, const EpisodeParams& params,
                              const Disturbance& disturbance, const EpisodeHooks& hooks = {});
 

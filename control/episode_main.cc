@@ -150,7 +150,6 @@ int main(int argc, char** argv) {
   }
 
   try {
-    const ramone::control::Gait& gait = ramone::control::DefaultGaitLibrary().ForSpeed(speed);
     ramone::sim::Simulation sim{model};
     std::unique_ptr<ramone::sim::TraceWriter> trace;
     ramone::control::EpisodeHooks hooks;
@@ -159,7 +158,8 @@ int main(int argc, char** argv) {
       hooks.trace = trace.get();
     }
     const ramone::pb::EpisodeResult r =
-        ramone::control::RunEpisode(&sim, gait, gains, speed, params, disturbance, hooks);
+        ramone::control::RunEpisode(&sim, ramone::control::DefaultGaitLibrary(), gains, speed,
+                                    params, disturbance, hooks);
     if (trace) trace->Close();
     std::printf(
         "{\"cost\": %.17g, \"fell\": %s, \"fall_time\": %.17g, \"walking\": %s, \"cot\": %.17g, "

@@ -14,7 +14,7 @@ double HzdController::ClearanceBump(double s) {
 
 HzdController::HzdController(const sim::ModelParams& model, const Gait& gait, const Gains& gains,
                              double desired_speed, const ControllerParams& params)
-    : gait_(gait), gains_(gains), desired_speed_(desired_speed), params_(params) {
+    : gait_(&gait), gains_(gains), desired_speed_(desired_speed), params_(params) {
   d_hip_ = 2.0 * params_.damping_ratio *
            std::sqrt(std::max(gains_.k_hip, 0.0) * model.hip.motor_inertia);
   d_knee_ = 2.0 * params_.damping_ratio *
@@ -29,7 +29,7 @@ void HzdController::Reset(const Sensors& sensors, int stance_leg) {
   step_speed_ = desired_speed_;
   phase_ = 0.0;
   push_ = 0.0;
-  const double orbit_vx = gait_.initial.body_vx();
+  const double orbit_vx = gait_->initial.body_vx();
   if (params_.start_push > 0.0 && desired_speed_ <= params_.start_push_max_speed &&
       orbit_vx > 0.0) {
     push_ = params_.start_push * std::clamp(1.0 - sensors.q_dot.x / orbit_vx, 0.0, 0.5);
@@ -40,12 +40,17 @@ void HzdController::Reset(const Sensors& sensors, int stance_leg, double p_td) {
   Reset(sensors, stance_leg);
   p_td_ = p_td;
   phase_ = (sensors.q.x - sensors.foot[stance_leg].x - p_td_) /
-           std::max(gait_.hip_offset_end() - p_td_, params_.min_phase_span * gait_.step_length);
+           std::max(gait_->hip_offset_end() - p_td_, params_.min_phase_span * gait_->step_length);
+}
+
+void HzdController::SetGaitAtNextTouchdown(const Gait& gait, double desired_speed) {
+  next_gait_ = &gait;
+  next_speed_ = desired_speed;
 }
 
 bool HzdController::Update(const Sensors& sensors, sim::ActuatorArray* u) {
-  const double p_end = gait_.hip_offset_end();
-  const double min_span = params_.min_phase_span * gait_.step_length;
+  double p_end = gait_->hip_offset_end();
+  double min_span = params_.min_phase_span * gait_->step_length;
   const double x = sensors.q.x;
 
   // Touchdown: the swing foot lands ahead of the stance foot late in the step.
@@ -62,6 +67,14 @@ bool HzdController::Update(const Sensors& sensors, sim::ActuatorArray* u) {
     step_start_x_ = x;
     touchdown = true;
     push_ = 0.0;
+    if (next_gait_ != nullptr) {
+      // The step that begins walks the next gait.
+      gait_ = next_gait_;
+      desired_speed_ = next_speed_;
+      next_gait_ = nullptr;
+      p_end = gait_->hip_offset_end();
+      min_span = params_.min_phase_span * gait_->step_length;
+    }
   }
 
   // Phase and its rate.
@@ -80,20 +93,20 @@ bool HzdController::Update(const Sensors& sensors, sim::ActuatorArray* u) {
   const double push = pushing ? push_ * (1.0 - sc / push_phase) : 0.0;
   const double push_rate = pushing && inside > 0.0 ? -push_ / push_phase : 0.0;
   const double fp = gains_.k_fp * (step_speed_ - desired_speed_);
-  const double pitch_error = params_.pitch_feedback * (sensors.q.pitch - gait_.pitch);
+  const double pitch_error = params_.pitch_feedback * (sensors.q.pitch - gait_->pitch);
   const double pitch_rate = params_.pitch_feedback * sensors.q_dot.pitch;
   sim::ActuatorArray r{}, r_dot{};
-  r[sim::ActuatorIndex(st, sim::kHip)] = gait_.stance_hip.Value(s) + pitch_error;
-  r[sim::ActuatorIndex(st, sim::kKnee)] = gait_.stance_knee.Value(s);
-  r[sim::ActuatorIndex(sw, sim::kHip)] = gait_.swing_hip.Value(s) - pitch_error + fp * sc;
+  r[sim::ActuatorIndex(st, sim::kHip)] = gait_->stance_hip.Value(s) + pitch_error;
+  r[sim::ActuatorIndex(st, sim::kKnee)] = gait_->stance_knee.Value(s);
+  r[sim::ActuatorIndex(sw, sim::kHip)] = gait_->swing_hip.Value(s) - pitch_error + fp * sc;
   r[sim::ActuatorIndex(sw, sim::kKnee)] =
-      gait_.swing_knee.Value(s) - gains_.k_fc * ClearanceBump(s) + push;
-  r_dot[sim::ActuatorIndex(st, sim::kHip)] = gait_.stance_hip.Derivative(s) * s_dot + pitch_rate;
-  r_dot[sim::ActuatorIndex(st, sim::kKnee)] = gait_.stance_knee.Derivative(s) * s_dot;
+      gait_->swing_knee.Value(s) - gains_.k_fc * ClearanceBump(s) + push;
+  r_dot[sim::ActuatorIndex(st, sim::kHip)] = gait_->stance_hip.Derivative(s) * s_dot + pitch_rate;
+  r_dot[sim::ActuatorIndex(st, sim::kKnee)] = gait_->stance_knee.Derivative(s) * s_dot;
   r_dot[sim::ActuatorIndex(sw, sim::kHip)] =
-      (gait_.swing_hip.Derivative(s) + fp * inside) * s_dot - pitch_rate;
+      (gait_->swing_hip.Derivative(s) + fp * inside) * s_dot - pitch_rate;
   r_dot[sim::ActuatorIndex(sw, sim::kKnee)] =
-      (gait_.swing_knee.Derivative(s) - gains_.k_fc * bump_rate + push_rate) * s_dot;
+      (gait_->swing_knee.Derivative(s) - gains_.k_fc * bump_rate + push_rate) * s_dot;
 
   // Motor position loops.
   for (int leg = 0; leg < sim::kNumLegs; ++leg) {

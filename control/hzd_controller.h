@@ -44,7 +44,9 @@ struct ControllerParams {
 // body's actual pitch.
 // A touchdown is a ground contact of the swing foot ahead of the stance foot with
 // s >= touchdown_phase; the legs then swap roles and p_td is measured anew. On the first
-// step v = v_des (no correction) and p_td is measured at Reset.
+// step v = v_des (no correction) and p_td is measured at Reset. A gait and desired speed set
+// with SetGaitAtNextTouchdown take over at the next touchdown, for the step it begins (the
+// standing start's speed ramp, control/standing_start.h).
 //
 // The object holds only what Reset sets and Update advances; no allocation.
 class HzdController {
@@ -64,7 +66,12 @@ class HzdController {
   // was detected (the legs have swapped before computing u).
   bool Update(const Sensors& sensors, sim::ActuatorArray* u);
 
+  // From the next touchdown on: `gait` (which must outlive the controller) and desired_speed.
+  void SetGaitAtNextTouchdown(const Gait& gait, double desired_speed);
+
   int stance_leg() const { return stance_leg_; }
+  double desired_speed() const { return desired_speed_; }
+  const Gait& gait() const { return *gait_; }
   double phase() const { return phase_; }
   double last_step_speed() const { return step_speed_; }
 
@@ -72,9 +79,11 @@ class HzdController {
   static double ClearanceBump(double s);
 
  private:
-  const Gait& gait_;
+  const Gait* gait_;
   Gains gains_;
   double desired_speed_;
+  const Gait* next_gait_ = nullptr;  // SetGaitAtNextTouchdown's, until that touchdown
+  double next_speed_ = 0.0;
   ControllerParams params_;
   double d_hip_ = 0.0, d_knee_ = 0.0;
 

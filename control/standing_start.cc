@@ -91,11 +91,25 @@ double SpringDeflectionFor(const sim::ModelParams& model, int joint, double tau)
   return 0.5 * (lo + hi);
 }
 
+double StandingStartSpeed(double desired_speed, const StandingStartParams& params) {
+  return std::min(desired_speed, params.max_direct_speed);
+}
+
+const Gait& StandingStartGait(const GaitLibrary& library, double desired_speed,
+                              const StandingStartParams& params) {
+  return library.ForSpeed(StandingStartSpeed(desired_speed, params));
+}
+
+double NextRampSpeed(double speed, double desired_speed, const StandingStartParams& params) {
+  return std::min(desired_speed, speed + params.ramp_step);
+}
+
 StandingStartPlan PlanStandingStart(const sim::ModelParams& model, const Gait& gait,
                                     const StandingStartParams& params) {
   const StandingStartParams& p = params;
   if (!(p.handover_phase >= 0.0 && p.handover_phase < 0.9) || !(p.push_distance > 0.0) ||
-      !(p.rear_offset >= 0.0) || !(p.handover_speed > 0.0) || !(p.settle_s >= 0.0)) {
+      !(p.rear_offset >= 0.0) || !(p.handover_speed > 0.0) || !(p.settle_s >= 0.0) ||
+      !(p.max_direct_speed > 0.0) || !(p.ramp_step > 0.0)) {
     throw std::invalid_argument("standing start: parameters out of range");
   }
   StandingStartPlan plan;

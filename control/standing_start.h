@@ -29,6 +29,12 @@ namespace ramone::control {
 //   hand-over  the walking controller takes over (leg 0 in stance, its phase continued at s_h:
 //              HzdController::Reset with p_td from s_h and p_h) at the first period with the
 //              measured hip offset past p_h, or at settle_s + T + handover_timeout_s.
+// The speed ramp, above max_direct_speed (where a push from rest cannot reach the fast gait's
+// long steps): the start-up is the one of the gait at max_direct_speed (StandingStartGait),
+// the walking controller takes over on that gait with that desired speed, and every step after
+// the hand-over raises the desired speed by ramp_step (the step beginning at each touchdown
+// walks the library's gait nearest its desired speed, HzdController::SetGaitAtNextTouchdown)
+// until it is the episode's. Up to max_direct_speed there is no ramp.
 // Motor law during the start-up: u = u_ff + k (r + delta - phi) + d (r_dot - phi_dot), with
 // the candidate's k_hip / k_knee, d = 2 zeta sqrt(k J), and a quasi-static feed-forward
 // (StaticJointTorques): u_ff the joint torques that hold the reference pose against gravity
@@ -43,7 +49,18 @@ struct StandingStartParams {
   double handover_timeout_s = 0.5;
   double min_knee_bend = 0.3;  // rad: no leg straighter than this during the start-up
   bool feed_forward = true;    // u_ff and delta as above (false: plain motor position loops)
+  double max_direct_speed = 0.9;  // m/s: the fastest desired speed started without a ramp
+  double ramp_step = 0.05;        // m/s of desired speed more per step on the ramp
 };
+
+// The desired speed the walking controller takes over with: min(desired, max_direct_speed).
+double StandingStartSpeed(double desired_speed, const StandingStartParams& params = {});
+// The gait whose standing start an episode at desired_speed begins with: the library's gait
+// for StandingStartSpeed(desired_speed).
+const Gait& StandingStartGait(const GaitLibrary& library, double desired_speed,
+                              const StandingStartParams& params = {});
+// The ramp's next step: min(desired_speed, speed + ramp_step).
+double NextRampSpeed(double speed, double desired_speed, const StandingStartParams& params = {});
 
 struct StandingStartPlan {
   sim::Configuration pose;                      // the standing pose (hip x = x_s)

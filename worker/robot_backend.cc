@@ -170,7 +170,8 @@ pb::Result RobotBackend::Evaluate(const pb::Task& task) {
   const control::Gait& gait = options_.gaits->ForSpeed(task.speed());
   sim::RobotState start;
   try {
-    start = standing ? control::StandingStartState(control::PlanStandingStart(options_.model, gait))
+    start = standing ? control::StandingStartState(control::PlanStandingStart(
+                           options_.model, control::StandingStartGait(*options_.gaits, task.speed())))
                      : control::InitialRobotState(options_.model, gait, 0);
   } catch (const std::invalid_argument& e) {
     result.set_error(std::string("refused: ") + e.what());
@@ -227,7 +228,8 @@ pb::Result RobotBackend::Evaluate(const pb::Task& task) {
   hooks.after_step = &Recorder::AfterStep;
   if (trial_running_) trial_running_(true);
   const pb::EpisodeResult episode =
-      control::RunEpisode(&supervisor_, options_.model, gait, gains, task.speed(), params, hooks);
+      control::RunEpisode(&supervisor_, options_.model, *options_.gaits, gains, task.speed(), params,
+                          hooks);
   if (trial_running_) trial_running_(false);
   *result.mutable_episode() = episode;
   const robot::CycleTiming& t = paced_.timing();

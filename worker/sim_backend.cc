@@ -70,7 +70,6 @@ pb::Result SimBackend::Evaluate(const pb::Task& task) {
     } catch (const std::invalid_argument& e) {
       throw std::invalid_argument(std::string("task.model: ") + e.what());
     }
-    const control::Gait& gait = gaits_->ForSpeed(task.speed());
     if (task.has_scenario()) {
       // A perturbed copy of the task's model in a world of its own, and the episode's
       // disturbances (robust evaluation).
@@ -78,9 +77,9 @@ pb::Result SimBackend::Evaluate(const pb::Task& task) {
       const control::Disturbance d = control::DisturbanceFromScenario(task.scenario());
       sim::Simulation scenario_sim(model);
       *result.mutable_episode() =
-          control::RunEpisode(&scenario_sim, gait, gains, task.speed(), params, d);
+          control::RunEpisode(&scenario_sim, *gaits_, gains, task.speed(), params, d);
     } else {
-      *result.mutable_episode() = control::RunEpisode(sim, gait, gains, task.speed(), params);
+      *result.mutable_episode() = control::RunEpisode(sim, *gaits_, gains, task.speed(), params);
     }
     result.set_cost(result.episode().cost());
   } catch (const std::exception& e) {

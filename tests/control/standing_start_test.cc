@@ -76,26 +76,53 @@ TEST(StandingStartTest, TheFeedForwardHoldsTheStandingPoseWithoutSag) {
   EXPECT_GT(worst[0], 3.0 * worst[1]);
 }
 
-// The standing start walks on the model at the sweep's speeds from 0.2 to 0.9 m/s with the
+// The standing start walks on the model at the sweep's speeds from 0.2 to 1.0 m/s with the
 // hand-tuned gains and the robot's 1 ms period: the episode verdict `walking` (no fall: the
 // main body stays up; at least min_steps alternating steps; the last steps' mean speed within
-// the tolerance of the desired one) after starting at rest. 0.1 and 1.0 m/s do not
-// (docs/hardware.md).
+// the tolerance of the desired one) after starting at rest; 1.0 m/s through the speed ramp
+// from the 0.9 m/s gait's start. 0.1 m/s does not: the hand-tuned gains walk too fast there
+// from any start (docs/hardware.md).
 TEST(StandingStartTest, WalksFromStandingAtTheSweepsSpeeds) {
   sim::Simulation sim{sim::ModelParams{}};
   pb::EpisodeConfig config;
   config.set_start(pb::START_STANDING);
   config.set_control_period_s(0.001);
   const EpisodeParams params = ResolveEpisodeParams(config);
-  for (double v : {0.2, 0.3, 0.4, 0.5, 0.6, 0.7, 0.8, 0.9}) {
-    const Gait& gait = DefaultGaitLibrary().ForSpeed(v);
-    const pb::EpisodeResult r = RunEpisode(&sim, gait, HandTunedGains(), v, params);
+  for (double v : {0.2, 0.3, 0.4, 0.5, 0.6, 0.7, 0.8, 0.9, 1.0}) {
+    const pb::EpisodeResult r = RunEpisode(&sim, DefaultGaitLibrary(), HandTunedGains(), v, params);
     EXPECT_TRUE(r.walking()) << v << " m/s: fell " << r.fell() << " " << r.fall_reason()
                              << ", steps " << r.steps() << ", speed " << r.mean_speed();
     EXPECT_FALSE(r.fell()) << v;
     EXPECT_GE(r.steps(), params.min_steps) << v;
     EXPECT_LT(std::abs(r.speed_error()), 0.1 * v) << v;
   }
+}
+
+// Up to max_direct_speed the library's episode is the gait's own, bit for bit (no ramp); above
+// it the start-up is the slower gait's and the episode differs from a direct start of the fast
+// gait, which stalls after its first step.
+TEST(StandingStartTest, TheRampOnlyChangesSpeedsAboveTheDirectStart) {
+  sim::Simulation sim{sim::ModelParams{}};
+  pb::EpisodeConfig config;
+  config.set_start(pb::START_STANDING);
+  config.set_control_period_s(0.001);
+  const EpisodeParams params = ResolveEpisodeParams(config);
+  const GaitLibrary& lib = DefaultGaitLibrary();
+  EXPECT_EQ(&StandingStartGait(lib, 0.6), &lib.ForSpeed(0.6));
+  EXPECT_EQ(&StandingStartGait(lib, 1.0), &lib.ForSpeed(0.9));
+  EXPECT_DOUBLE_EQ(NextRampSpeed(0.9, 1.0), 0.95);
+  EXPECT_DOUBLE_EQ(NextRampSpeed(0.95, 1.0), 1.0);
+  for (double v : {0.2, 0.9}) {
+    const pb::EpisodeResult a = RunEpisode(&sim, lib, HandTunedGains(), v, params);
+    const pb::EpisodeResult b = RunEpisode(&sim, lib.ForSpeed(v), HandTunedGains(), v, params);
+    pb::EpisodeResult a0 = a, b0 = b;
+    a0.clear_wall_time();
+    b0.clear_wall_time();
+    EXPECT_EQ(a0.SerializeAsString(), b0.SerializeAsString()) << v;
+  }
+  const pb::EpisodeResult direct = RunEpisode(&sim, lib.ForSpeed(1.0), HandTunedGains(), 1.0, params);
+  EXPECT_FALSE(direct.walking());
+  EXPECT_TRUE(direct.fell());
 }
 
 }  // namespace
