@@ -49,3 +49,8 @@ ramone_test(fuzz_config_test COMMAND ${Python3_EXECUTABLE}
 # headless Chromium.
 ramone_test(report_test COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/report_test.py ${PROJECT_SOURCE_DIR}
             $<TARGET_FILE_DIR:ramone-coordinator> ${CMAKE_CURRENT_BINARY_DIR}/report_test)
+
+# scripts/offtraining's table from a hand-written two-speed run: falling gains against walking.
+ramone_test(offtraining_test COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/offtraining_test.py
+            ${PROJECT_SOURCE_DIR} $<TARGET_FILE_DIR:ramone-episode>
+            ${CMAKE_CURRENT_BINARY_DIR}/offtraining_test)
