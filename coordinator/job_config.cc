@@ -331,7 +331,8 @@ pb::JobConfig ResolveJobConfig(const pb::JobConfig& config, const JobDefaults& d
         "search.initial, search.lower and search.upper are required for analytic objectives");
   }
   if (s->transform() == pb::TRANSFORM_UNSPECIFIED) s->set_transform(pb::TRANSFORM_LOG);
-  if (s->bound_handling() == pb::BOUND_HANDLING_UNSPECIFIED) s->set_bound_handling(pb::BOUND_TRANSFORM);
+  if (s->bound_handling() == pb::BOUND_HANDLING_UNSPECIFIED)
+    s->set_bound_handling(pb::BOUND_TRANSFORM);
   try {
     SearchSpace check(*s);
   } catch (const std::invalid_argument& e) {
@@ -386,6 +387,12 @@ pb::JobConfig ResolveJobConfig(const pb::JobConfig& config, const JobDefaults& d
     throw ConfigError("gait_library: only the episode objective uses a gait library");
   }
   if (!r.has_evaluate_initial()) r.set_evaluate_initial(true);
+  if (r.stage_start() == pb::STAGE_START_UNSPECIFIED) r.set_stage_start(pb::STAGE_START_NEIGHBOUR);
+  if (r.stage_start() == pb::STAGE_START_BETTER && !r.evaluate_initial()) {
+    throw ConfigError(
+        "stage_start: STAGE_START_BETTER compares with search.initial, which needs "
+        "evaluate_initial: true");
+  }
   if (r.has_robustness()) {
     if (!episode) throw ConfigError("robustness: only the episode objective has scenarios");
     *r.mutable_robustness() = ResolveRobustness(r.robustness());

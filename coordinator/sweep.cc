@@ -174,21 +174,27 @@ void Sweep::StartRobustStage(const std::vector<std::vector<double>>& points,
   const auto results = evaluator_->EvaluateBatch(tasks);
   if (results.size() != tasks.size()) throw std::runtime_error("evaluator returned a short batch");
   std::string rows;
+  std::vector<pb::Result> aggs(points.size());
+  std::vector<pb::ScenarioSummary> summaries(points.size());
   for (std::size_t i = 0; i < points.size(); ++i) {
-    pb::ScenarioSummary summary;
-    const pb::Result agg = Aggregate(results, i * m, m, &summary);
+    aggs[i] = Aggregate(results, i * m, m, &summaries[i]);
     for (std::size_t j = 0; j < m; ++j) {
       rows += CsvRow(speed, kinds[i], -1, static_cast<int>(i), tasks[i * m + j], results[i * m + j],
-                     agg.cost());
+                     aggs[i].cost());
     }
     spdlog::info("speed {:.3g}: {} point mean cost {:.6g}, walking {}/{}", speed, kinds[i],
-                 agg.cost(), summary.walking(), summary.scenarios());
-    if (c.evaluate_initial() && i == 0) *cur->mutable_initial_training() = summary;
-    if (i + 1 == points.size()) {
-      *cur->mutable_best() = agg;
-      *cur->mutable_best_training() = summary;
-    }
+                 aggs[i].cost(), summaries[i].walking(), summaries[i].scenarios());
   }
+  if (c.evaluate_initial()) *cur->mutable_initial_training() = summaries.front();
+  // The start (the last point) unless search.initial is strictly better on the same scenarios.
+  std::size_t pick = points.size() - 1;
+  if (c.stage_start() == pb::STAGE_START_BETTER && points.size() == 2 &&
+      BetterSummary(summaries[0], summaries[1])) {
+    pick = 0;
+    TakeInitialAsStart(aggs[1].cost(), aggs[0].cost());
+  }
+  *cur->mutable_best() = aggs[pick];
+  *cur->mutable_best_training() = summaries[pick];
   AppendCsv(out_dir_ / kEvaluationsFile, rows);
   state_.set_csv_bytes(fs::file_size(out_dir_ / kEvaluationsFile));
   cur->mutable_best_x()->CopyFrom(cur->start());
@@ -197,6 +203,16 @@ void Sweep::StartRobustStage(const std::vector<std::vector<double>>& points,
   if (!cur->best().error().empty() || std::isnan(cur->best().cost())) {
     cur->mutable_best()->set_cost(std::numeric_limits<double>::infinity());
   }
+}
+
+void Sweep::TakeInitialAsStart(double start_cost, double initial_cost) {
+  const pb::JobConfig& c = state_.config();
+  pb::StageResult* cur = state_.mutable_current();
+  spdlog::info(
+      "speed {:.3g}: starting from search.initial instead, better here than the neighbour's "
+      "best (cost {:.6g} against {:.6g})",
+      cur->speed(), initial_cost, start_cost);
+  cur->mutable_start()->CopyFrom(c.search().initial());
 }
 
 void Sweep::StartNominalStage(const std::vector<std::vector<double>>& points,
@@ -224,7 +240,14 @@ void Sweep::StartNominalStage(const std::vector<std::vector<double>>& points,
   AppendCsv(out_dir_ / kEvaluationsFile, rows);
   state_.set_csv_bytes(fs::file_size(out_dir_ / kEvaluationsFile));
   if (c.evaluate_initial()) *cur->mutable_initial() = results.front();
-  *cur->mutable_best() = results.back();
+  // The start (the last point) unless search.initial is strictly better.
+  std::size_t pick = results.size() - 1;
+  if (c.stage_start() == pb::STAGE_START_BETTER && results.size() == 2 &&
+      Better(results[0], results[0].cost(), results[1])) {
+    pick = 0;
+    TakeInitialAsStart(results[1].cost(), results[0].cost());
+  }
+  *cur->mutable_best() = results[pick];
   cur->mutable_best_x()->CopyFrom(cur->start());
   if (!cur->best().error().empty() || std::isnan(cur->best().cost())) {
     cur->mutable_best()->set_cost(std::numeric_limits<double>::infinity());
@@ -558,7 +581,8 @@ void Sweep::ValidateOnRobot() {
   };
   const auto record = [&](const char* kind, const std::vector<pb::Task>& tasks,
                           const std::vector<pb::Result>& results) {
-    if (results.size() != tasks.size()) throw std::runtime_error("evaluator returned a short batch");
+    if (results.size() != tasks.size())
+      throw std::runtime_error("evaluator returned a short batch");
     std::string rows;
     for (std::size_t i = 0; i < tasks.size(); ++i) {
       rows += CsvRow(speed, kind, -1, static_cast<int>(i), tasks[i], results[i], results[i].cost());

@@ -106,6 +106,8 @@ class Sweep {
                          const std::vector<const char*>& kinds);
   void StartRobustStage(const std::vector<std::vector<double>>& points,
                         const std::vector<const char*>& kinds);
+  // STAGE_START_BETTER found search.initial better at this speed: it becomes the start.
+  void TakeInitialAsStart(double start_cost, double initial_cost);
   // Robust evaluation: the stage's best and the hand-tuned gains on the held-out scenarios and
   // in the nominal episodes (StageResult.validation).
   void Validate();

@@ -15,6 +15,7 @@
 
 #include "coordinator/job_config.h"
 #include "coordinator/local_evaluator.h"
+#include "coordinator/scenario.h"
 #include "proto/textproto.h"
 #include "worker/analytic_backend.h"
 
@@ -162,7 +163,8 @@ class FakeEpisodes final : public Evaluator {
       pb::Result r;
       r.set_task_id(t.task_id());
       const double friction = t.has_scenario() ? t.scenario().friction() : 1.0;
-      const double d = std::abs(std::log(t.x(0)));
+      const auto at = optimum.find(t.speed());
+      const double d = std::abs(std::log(t.x(0) / (at == optimum.end() ? 1.0 : at->second)));
       const bool walks = d < 0.5 * friction;
       pb::EpisodeResult* e = r.mutable_episode();
       e->set_walking(walks);
@@ -179,25 +181,23 @@ class FakeEpisodes final : public Evaluator {
     return out;
   }
   std::vector<std::vector<pb::Task>> batches;
+  std::map<double, double> optimum;  // speed -> the best x(0) there (1 where not listed)
 };
 
 pb::JobConfig RobustJob() {
-  return ResolveJobConfig(ParseJobConfig(R"pb(
-                                           job_id: "robust"
-                                           seed: 5
-                                           speeds: [ 0.4, 0.5 ]
-                                           search { initial: [ 0.5, 0.3, 100, 100 ] }
-                                           cmaes { sigma0: 0.5 lambda: 6 }
-                                           stop { max_evaluations: 18 }
-                                           episode { duration_s: 2 }
-                                           robustness {
-                                             scenarios: 4
-                                             validation_scenarios: 10
-                                             validation_duration_s: 3
-                                           }
-                                         )pb",
-                                         "robust"),
-                          {});
+  return ResolveJobConfig(
+      ParseJobConfig(R"pb(
+                       job_id: "robust"
+                       seed: 5
+                       speeds: [ 0.4, 0.5 ]
+                       search { initial: [ 0.5, 0.3, 100, 100 ] }
+                       cmaes { sigma0: 0.5 lambda: 6 }
+                       stop { max_evaluations: 18 }
+                       episode { duration_s: 2 }
+                       robustness { scenarios: 4 validation_scenarios: 10 validation_duration_s: 3 }
+                     )pb",
+                     "robust"),
+      {});
 }
 
 TEST(SweepTest, RobustGenerationsAreLambdaTimesMTasksOnSharedScenarios) {
@@ -234,11 +234,12 @@ TEST(SweepTest, RobustGenerationsAreLambdaTimesMTasksOnSharedScenarios) {
   EXPECT_EQ(val[0].scenario().SerializeAsString(), val[10].scenario().SerializeAsString());
   EXPECT_EQ(val[20].episode().duration_s(), 3.0);  // the long nominal episode
   EXPECT_FALSE(val[20].has_scenario());
-  EXPECT_EQ(val[22].episode().duration_s(), 2.0);  // the job's episode
+  EXPECT_EQ(val[22].episode().duration_s(), 2.0);        // the job's episode
   EXPECT_NEAR(val[24].x(0), 0.95 * val[0].x(0), 1e-12);  // sensitivity: k_fc x 0.95
   for (const auto& t : val) {
     if (t.has_scenario()) {
-      EXPECT_NE(t.scenario().SerializeAsString(), eval.batches[1][0].scenario().SerializeAsString());
+      EXPECT_NE(t.scenario().SerializeAsString(),
+                eval.batches[1][0].scenario().SerializeAsString());
     }
   }
   for (const auto& d : done.done()) {
@@ -253,14 +254,70 @@ TEST(SweepTest, RobustGenerationsAreLambdaTimesMTasksOnSharedScenarios) {
     EXPECT_GE(d.best_training().walking(), d.initial_training().walking());
   }
   const std::string json = Slurp(dir / "results.json");
-  for (const char* key : {"\"robust\"", "\"validation\"", "\"hand_validation\"",
-                          "\"walking_fraction\"", "\"cot_p90\"", "\"sensitivity\"",
-                          "\"nominal\"", "\"scuffs\"", "\"abs_speed_error_p90\""}) {
+  for (const char* key :
+       {"\"robust\"", "\"validation\"", "\"hand_validation\"", "\"walking_fraction\"",
+        "\"cot_p90\"", "\"sensitivity\"", "\"nominal\"", "\"scuffs\"", "\"abs_speed_error_p90\""}) {
     EXPECT_NE(json.find(key), std::string::npos) << key;
   }
   const std::string csv = Slurp(dir / "evaluations.csv");
   EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'), 1 + 4 + 72 + 8 + 32 + 8 + 72 + 8 + 32);
   fs::remove_all(dir);
+}
+
+TEST(SweepTest, StageStartBetterTakesSearchInitialOnlyWhereItIsBetter) {
+  // At 0.5 m/s the optimum is search.initial's k_fc (0.5), at 0.4 m/s k_fc = 0.05: the 0.4 best
+  // does not walk at 0.5, the hand-tuned point does. Robust and nominal stages alike.
+  for (const bool robust : {true, false}) {
+    for (const auto start : {pb::STAGE_START_NEIGHBOUR, pb::STAGE_START_BETTER}) {
+      SCOPED_TRACE(std::string(robust ? "robust " : "nominal ") + pb::StageStart_Name(start));
+      const fs::path dir = TempDir("stage_start");
+      FakeEpisodes eval;
+      eval.optimum[0.4] = 0.05;
+      eval.optimum[0.5] = 0.5;
+      pb::JobConfig job = RobustJob();
+      if (!robust) job.clear_robustness();
+      job.set_stage_start(start);
+      job.mutable_stop()->set_max_evaluations(60);
+      const pb::SweepCheckpoint done = Sweep(ResolveJobConfig(job, {}), dir, &eval).Run();
+      ASSERT_EQ(done.done_size(), 2);
+      const auto& first = done.done(0);
+      const auto& second = done.done(1);
+      EXPECT_LT(first.best_x(0), 0.15);  // 0.4 m/s went towards its optimum at 0.05
+      if (start == pb::STAGE_START_BETTER) {
+        EXPECT_EQ(second.start(0), 0.5);  // search.initial
+      } else {
+        EXPECT_EQ(second.start(0), first.best_x(0));
+      }
+      // The second stage's first generation is drawn around its start (log-normal, the search
+      // space's transform): its mean ln k_fc is nearer to that start's than to the other's.
+      std::size_t at = 0;  // the second stage's start batch, then its first generation
+      while (at < eval.batches.size() && eval.batches[at][0].speed() != 0.5) ++at;
+      ASSERT_LT(at + 1, eval.batches.size());
+      const auto& gen0 = eval.batches[at + 1];
+      double mean = 0.0;
+      for (const auto& t : gen0) mean += std::log(t.x(0)) / static_cast<double>(gen0.size());
+      const double other = start == pb::STAGE_START_BETTER ? first.best_x(0) : 0.5;
+      EXPECT_LT(std::abs(mean - std::log(second.start(0))), std::abs(mean - std::log(other)))
+          << mean;
+      if (!robust && start == pb::STAGE_START_BETTER) {
+        EXPECT_LE(second.best().cost(), second.initial().cost());  // never worse than its start
+      }
+      fs::remove_all(dir);
+    }
+  }
+}
+
+TEST(SweepTest, StageStartBetterNeedsTheInitialEvaluation) {
+  pb::JobConfig job = RobustJob();
+  job.set_stage_start(pb::STAGE_START_BETTER);
+  job.set_evaluate_initial(false);
+  try {
+    ResolveJobConfig(job, {});
+    FAIL() << "accepted";
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("stage_start"), std::string::npos) << e.what();
+  }
+  EXPECT_EQ(RobustJob().stage_start(), pb::STAGE_START_NEIGHBOUR);  // the resolved default
 }
 
 TEST(SweepTest, RobustResumeGivesIdenticalFiles) {
@@ -598,8 +655,8 @@ TEST(SweepTest, OnlyGainsThatPassedTheSimGateFromStandingReachTheRobot) {
   ASSERT_EQ(done.robot_size(), 2);
   int robot_batches = 0;
   for (const auto& batch : eval.inner.batches) {
-    const bool robot = std::any_of(batch.begin(), batch.end(),
-                                   [](const pb::Task& t) { return t.has_sim_gate(); });
+    const bool robot =
+        std::any_of(batch.begin(), batch.end(), [](const pb::Task& t) { return t.has_sim_gate(); });
     if (!robot) continue;
     ++robot_batches;
     ASSERT_EQ(batch.size(), 2u);
