@@ -1,17 +1,16 @@
 #include "coordinator/results_writer.h"
 
-#include <algorithm>
-#include <cmath>
-#include <fstream>
-#include <stdexcept>
-#include <vector>
-
 #include <google/protobuf/descriptor.h>
 #include <google/protobuf/util/json_util.h>
 #include <google/protobuf/util/type_resolver.h>
 #include <google/protobuf/util/type_resolver_util.h>
 
+#include <algorithm>
+#include <cmath>
+#include <fstream>
 #include <memory>
+#include <stdexcept>
+#include <vector>
 
 #include "control/gains.h"
 #include "proto/deterministic_bytes.h"
@@ -125,7 +124,8 @@ google::protobuf::Value Gains(const pb::StageResult& d, bool episode) {
   if (episode && d.best_x_size() == control::kGainCount) {
     auto& fields = *g.mutable_struct_value()->mutable_fields();
     for (int j = 0; j < control::kGainCount; ++j)
-      fields[std::string(control::kGainFields[static_cast<std::size_t>(j)].name)] = Number(d.best_x(j));
+      fields[std::string(control::kGainFields[static_cast<std::size_t>(j)].name)] =
+          Number(d.best_x(j));
   } else {
     google::protobuf::ListValue* list = g.mutable_list_value();
     for (double v : d.best_x()) *list->add_values() = Number(v);
@@ -218,12 +218,12 @@ std::string ResultsJson(const pb::SweepCheckpoint& state) {
   options.preserve_proto_field_names = true;
   std::string json;
   const auto status = google::protobuf::util::BinaryToJsonString(
-      resolver.get(), std::string(kTypeUrlPrefix) + "/" + pb::ResultsFile::descriptor()->full_name(),
-      bytes, &json, options);
+      resolver.get(),
+      std::string(kTypeUrlPrefix) + "/" + pb::ResultsFile::descriptor()->full_name(), bytes, &json,
+      options);
   if (!status.ok()) throw std::runtime_error("results.json: " + status.ToString());
   return json;
 }
-
 
 std::string CsvHeader(const pb::JobConfig& c) {
   std::string h = "speed,kind,generation,index,scenario,task_id";

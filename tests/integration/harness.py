@@ -51,6 +51,33 @@ class Env:
         check(p.wait(timeout=120) == 0, "reference run failed:\n" + self.log("ref.log"))
         return self.read("ref", "results.json"), self.read("ref", "evaluations.csv")
 
+    def disturbed_run(self, out, ref, job_id, workers, disturbed, rows, sig, backend="analytic",
+                      timeout=120):
+        """`workers` workers and a coordinator that waits for all of them; once `rows`
+        evaluations are in, `sig` (SIGKILL, SIGSTOP) goes to the first `disturbed` workers. The
+        run must end with the reference's files (ref: results.json and evaluations.csv bytes) and
+        with the disturbed workers noticed. Every worker is stopped afterwards; returns the
+        coordinator's final counts."""
+        ws = [self.start_worker(f"{out}{i}", job_id, backend=backend) for i in range(workers)]
+        log = out + ".log"
+        coord = self.start(self.coordinator_args(out, "--min-workers", str(workers)), log)
+        self.wait_rows(out, rows)
+        for w in ws[:disturbed]:
+            os.kill(w.pid, sig)
+        what = f"{sig.name} to {disturbed} of {workers} workers"
+        check(coord.wait(timeout=timeout) == 0, f"coordinator failed ({what}):\n" + self.log(log))
+        counts = final_counts(self.log(log))
+        check(counts["workers lost"] >= disturbed, f"{what}: not noticed: {counts}")
+        ref_json, ref_csv = ref
+        check(self.read(out, "results.json") == ref_json, f"results.json differs after {what}")
+        check(self.read(out, "evaluations.csv") == ref_csv, f"evaluations.csv differs after {what}")
+        for w in ws:
+            if w.poll() is None:
+                os.kill(w.pid, signal.SIGCONT)
+                w.terminate()
+                w.wait(timeout=10)
+        return counts
+
     def read(self, *parts):
         with open(self.path(*parts), "rb") as f:
             return f.read()

@@ -35,19 +35,9 @@ def test(env):
         print(f"{n} sim worker(s): identical; {final_counts(log)}")
 
     # One of two workers killed mid-run.
-    workers = [env.start_worker(f"k{i}", JOB_ID, backend="sim") for i in range(2)]
-    coord = env.start(env.coordinator_args("killed", "--min-workers", "2"), "killed.log")
-    env.wait_rows("killed", 10)
-    os.kill(workers[0].pid, signal.SIGKILL)
-    check(coord.wait(timeout=240) == 0, "coordinator failed:\n" + env.log("killed.log"))
-    counts = final_counts(env.log("killed.log"))
-    check(counts["workers lost"] >= 1, f"the killed worker was not noticed: {counts}")
-    check(env.read("killed", "results.json") == ref_json, "results.json differs after a SIGKILL")
-    check(env.read("killed", "evaluations.csv") == ref_csv,
-          "evaluations.csv differs after a SIGKILL")
+    counts = env.disturbed_run("killed", (ref_json, ref_csv), JOB_ID, workers=2, disturbed=1,
+                               rows=10, sig=signal.SIGKILL, backend="sim", timeout=240)
     print(f"one of two killed: identical; {counts}")
-    workers[1].terminate()
-    workers[1].wait(timeout=10)
 
     # The coordinator killed after the first generation and resumed.
     coord = env.start(env.coordinator_args("run", "--spawn-workers", "2"), "run.log")

@@ -1,14 +1,17 @@
 #include "worker/robot/protocol.h"
 
 #include <cmath>
+#include <concepts>
 #include <cstring>
+#include <type_traits>
 
 namespace ramone::robot {
 namespace {
 
 static_assert(sizeof(double) == 8, "IEEE-754 doubles");
 
-// Little-endian writer and reader over a byte buffer.
+// Little-endian writer and reader over a byte buffer, with the same member names, so that one
+// field list per message (Fields below) both encodes and decodes it.
 class Writer {
  public:
   explicit Writer(std::uint8_t* out) : p_(out) {}
@@ -24,7 +27,7 @@ class Writer {
   void F64s(const std::array<double, N>& a) {
     for (double v : a) F64(v);
   }
-  std::uint8_t* at() const { return p_; }
+  void Mode(ResetMode m) { U32(static_cast<std::uint32_t>(m)); }
 
  private:
   void Bytes(std::uint64_t v, int n) {
@@ -39,18 +42,26 @@ class Reader {
   std::uint16_t U16() { return static_cast<std::uint16_t>(Bytes(2)); }
   std::uint32_t U32() { return static_cast<std::uint32_t>(Bytes(4)); }
   std::uint64_t U64() { return Bytes(8); }
-  double F64() {
+  void U32(std::uint32_t& v) { v = U32(); }
+  void U64(std::uint64_t& v) { v = U64(); }
+  void F64(double& v) {
     const std::uint64_t bits = U64();
-    double v;
     std::memcpy(&v, &bits, 8);
     finite_ = finite_ && std::isfinite(v);
-    return v;
   }
   template <std::size_t N>
-  void F64s(std::array<double, N>* a) {
-    for (double& v : *a) v = F64();
+  void F64s(std::array<double, N>& a) {
+    for (double& v : a) F64(v);
   }
-  bool finite() const { return finite_; }
+  void Mode(ResetMode& m) {
+    const std::uint32_t v = U32();
+    if (v != 1 && v != 2) bad_type_ = true;
+    m = static_cast<ResetMode>(v);
+  }
+  DecodeError error() const {
+    if (bad_type_) return DecodeError::kBadType;
+    return finite_ ? DecodeError::kNone : DecodeError::kNonFinite;
+  }
 
  private:
   std::uint64_t Bytes(int n) {
@@ -60,7 +71,62 @@ class Reader {
   }
   const std::uint8_t* p_;
   bool finite_ = true;
+  bool bad_type_ = false;
 };
+
+// Each payload's fields in wire order, for a Writer (const message) or a Reader.
+template <typename IO, typename M>
+requires std::same_as<std::remove_const_t<M>, RobotInfo>
+void Fields(IO& io, M& info) {
+  io.U32(info.flags);
+  io.U32(info.num_actuators);
+  io.U64(info.period_ns);
+  io.F64(info.time_scale);
+  io.F64s(info.torque_constant);
+}
+
+template <typename IO, typename M>
+requires std::same_as<std::remove_const_t<M>, Command>
+void Fields(IO& io, M& c) {
+  io.U64(c.state_sequence);
+  io.F64s(c.current);
+}
+
+template <typename IO, typename M>
+requires std::same_as<std::remove_const_t<M>, Reset>
+void Fields(IO& io, M& r) {
+  io.Mode(r.mode);
+  io.U32(r.reserved);
+  io.F64s(r.state);
+}
+
+template <typename IO, typename M>
+requires std::same_as<std::remove_const_t<M>, State>
+void Fields(IO& io, M& s) {
+  io.U64(s.robot_time_ns);
+  io.U32(s.flags);
+  io.U32(s.command_age_periods);
+  io.F64(s.body_x);
+  io.F64(s.body_y);
+  io.F64(s.body_pitch);
+  io.F64(s.body_x_rate);
+  io.F64(s.body_y_rate);
+  io.F64(s.body_pitch_rate);
+  io.F64s(s.joint);
+  io.F64s(s.joint_rate);
+  io.F64s(s.motor);
+  io.F64s(s.motor_rate);
+  io.F64s(s.current);
+  io.F64(s.bus_voltage);
+  io.F64(s.bus_current);
+  io.F64s(s.reserved);
+}
+
+// The message type of each payload.
+constexpr MessageType TypeOf(const RobotInfo&) { return MessageType::kHelloReply; }
+constexpr MessageType TypeOf(const Command&) { return MessageType::kCommand; }
+constexpr MessageType TypeOf(const Reset&) { return MessageType::kReset; }
+constexpr MessageType TypeOf(const State&) { return MessageType::kState; }
 
 constexpr std::size_t kInfoSize = 4 + 4 + 8 + 8 + 4 * 8;
 constexpr std::size_t kCommandSize = 8 + 4 * 8;
@@ -94,6 +160,22 @@ DecodeError Expect(const std::uint8_t* data, std::size_t n, MessageType type) {
   const DecodeError e = DecodeHeader(data, n, &h);
   if (e != DecodeError::kNone) return e;
   return h.type == type ? DecodeError::kNone : DecodeError::kBadType;
+}
+
+template <typename M>
+std::size_t EncodePayload(const Header& h, const M& message, std::uint8_t* out) {
+  WriteHeader(TypeOf(message), h, out);
+  Writer w(out + kHeaderSize);
+  Fields(w, message);
+  return Finish(TypeOf(message), out);
+}
+
+template <typename M>
+DecodeError DecodePayload(const std::uint8_t* data, std::size_t n, M* message) {
+  if (DecodeError e = Expect(data, n, TypeOf(*message)); e != DecodeError::kNone) return e;
+  Reader r(data + kHeaderSize);
+  Fields(r, *message);
+  return r.error();
 }
 
 }  // namespace
@@ -159,52 +241,16 @@ std::size_t EncodeEmpty(MessageType type, const Header& h, std::uint8_t* out) {
 }
 
 std::size_t Encode(const Header& h, const RobotInfo& info, std::uint8_t* out) {
-  WriteHeader(MessageType::kHelloReply, h, out);
-  Writer w(out + kHeaderSize);
-  w.U32(info.flags);
-  w.U32(info.num_actuators);
-  w.U64(info.period_ns);
-  w.F64(info.time_scale);
-  w.F64s(info.torque_constant);
-  return Finish(MessageType::kHelloReply, out);
+  return EncodePayload(h, info, out);
 }
-
 std::size_t Encode(const Header& h, const Command& c, std::uint8_t* out) {
-  WriteHeader(MessageType::kCommand, h, out);
-  Writer w(out + kHeaderSize);
-  w.U64(c.state_sequence);
-  w.F64s(c.current);
-  return Finish(MessageType::kCommand, out);
+  return EncodePayload(h, c, out);
 }
-
 std::size_t Encode(const Header& h, const Reset& r, std::uint8_t* out) {
-  WriteHeader(MessageType::kReset, h, out);
-  Writer w(out + kHeaderSize);
-  w.U32(static_cast<std::uint32_t>(r.mode));
-  w.U32(r.reserved);
-  w.F64s(r.state);
-  return Finish(MessageType::kReset, out);
+  return EncodePayload(h, r, out);
 }
-
 std::size_t Encode(const Header& h, const State& s, std::uint8_t* out) {
-  WriteHeader(MessageType::kState, h, out);
-  Writer w(out + kHeaderSize);
-  w.U64(s.robot_time_ns);
-  w.U32(s.flags);
-  w.U32(s.command_age_periods);
-  for (double v :
-       {s.body_x, s.body_y, s.body_pitch, s.body_x_rate, s.body_y_rate, s.body_pitch_rate}) {
-    w.F64(v);
-  }
-  w.F64s(s.joint);
-  w.F64s(s.joint_rate);
-  w.F64s(s.motor);
-  w.F64s(s.motor_rate);
-  w.F64s(s.current);
-  w.F64(s.bus_voltage);
-  w.F64(s.bus_current);
-  w.F64s(s.reserved);
-  return Finish(MessageType::kState, out);
+  return EncodePayload(h, s, out);
 }
 
 DecodeError DecodeHeader(const std::uint8_t* data, std::size_t n, Header* h) {
@@ -229,56 +275,16 @@ DecodeError DecodeHeader(const std::uint8_t* data, std::size_t n, Header* h) {
 }
 
 DecodeError Decode(const std::uint8_t* data, std::size_t n, RobotInfo* info) {
-  if (DecodeError e = Expect(data, n, MessageType::kHelloReply); e != DecodeError::kNone) return e;
-  Reader r(data + kHeaderSize);
-  info->flags = r.U32();
-  info->num_actuators = r.U32();
-  info->period_ns = r.U64();
-  info->time_scale = r.F64();
-  r.F64s(&info->torque_constant);
-  return r.finite() ? DecodeError::kNone : DecodeError::kNonFinite;
+  return DecodePayload(data, n, info);
 }
-
 DecodeError Decode(const std::uint8_t* data, std::size_t n, Command* c) {
-  if (DecodeError e = Expect(data, n, MessageType::kCommand); e != DecodeError::kNone) return e;
-  Reader r(data + kHeaderSize);
-  c->state_sequence = r.U64();
-  r.F64s(&c->current);
-  return r.finite() ? DecodeError::kNone : DecodeError::kNonFinite;
+  return DecodePayload(data, n, c);
 }
-
-DecodeError Decode(const std::uint8_t* data, std::size_t n, Reset* reset) {
-  if (DecodeError e = Expect(data, n, MessageType::kReset); e != DecodeError::kNone) return e;
-  Reader r(data + kHeaderSize);
-  const std::uint32_t mode = r.U32();
-  if (mode != 1 && mode != 2) return DecodeError::kBadType;
-  reset->mode = static_cast<ResetMode>(mode);
-  reset->reserved = r.U32();
-  r.F64s(&reset->state);
-  return r.finite() ? DecodeError::kNone : DecodeError::kNonFinite;
+DecodeError Decode(const std::uint8_t* data, std::size_t n, Reset* r) {
+  return DecodePayload(data, n, r);
 }
-
 DecodeError Decode(const std::uint8_t* data, std::size_t n, State* s) {
-  if (DecodeError e = Expect(data, n, MessageType::kState); e != DecodeError::kNone) return e;
-  Reader r(data + kHeaderSize);
-  s->robot_time_ns = r.U64();
-  s->flags = r.U32();
-  s->command_age_periods = r.U32();
-  s->body_x = r.F64();
-  s->body_y = r.F64();
-  s->body_pitch = r.F64();
-  s->body_x_rate = r.F64();
-  s->body_y_rate = r.F64();
-  s->body_pitch_rate = r.F64();
-  r.F64s(&s->joint);
-  r.F64s(&s->joint_rate);
-  r.F64s(&s->motor);
-  r.F64s(&s->motor_rate);
-  r.F64s(&s->current);
-  s->bus_voltage = r.F64();
-  s->bus_current = r.F64();
-  r.F64s(&s->reserved);
-  return r.finite() ? DecodeError::kNone : DecodeError::kNonFinite;
+  return DecodePayload(data, n, s);
 }
 
 }  // namespace ramone::robot
