@@ -1,6 +1,6 @@
 # coordinator/ targets
 add_library(ramone_coordinator_eval STATIC local_evaluator.cc)
-target_link_libraries(ramone_coordinator_eval PUBLIC ramone_worker_backend Threads::Threads)
+target_link_libraries(ramone_coordinator_eval PUBLIC ramone_worker_pool)
 ramone_layer(ramone_coordinator_eval coordinator)
 ramone_warnings(ramone_coordinator_eval)
 

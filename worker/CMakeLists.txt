@@ -5,6 +5,11 @@ add_library(ramone_worker_backend INTERFACE)
 target_link_libraries(ramone_worker_backend INTERFACE ramone_proto)
 ramone_layer(ramone_worker_backend worker)
 
+# The per-thread backend pool: the coordinator's in-process threads and a worker's slots.
+add_library(ramone_worker_pool STATIC backend_pool.cc)
+target_link_libraries(ramone_worker_pool PUBLIC ramone_worker_backend Threads::Threads)
+ramone_warnings(ramone_worker_pool)
+
 add_subdirectory(robot)
 add_library(ramone_worker_analytic STATIC analytic_backend.cc)
 target_link_libraries(ramone_worker_analytic PUBLIC ramone_worker_backend)
@@ -26,7 +31,7 @@ ramone_warnings(ramone_worker_factory)
 
 # The worker's side of the wire, and the worker process.
 add_library(ramone_worker_service STATIC worker_service.cc)
-target_link_libraries(ramone_worker_service PUBLIC ramone_worker_backend ramone_dds Threads::Threads)
+target_link_libraries(ramone_worker_service PUBLIC ramone_worker_pool ramone_dds)
 ramone_warnings(ramone_worker_service)
 
 add_executable(ramone-worker main.cc)

@@ -4,7 +4,7 @@
 #include <unistd.h>
 
 #include <chrono>
-#include <limits>
+#include <cmath>
 #include <stdexcept>
 
 namespace ramone::worker {
@@ -13,6 +13,13 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 constexpr dds_attach_t kTasksTag = 1;
+
+std::size_t CheckedSlots(uint32_t slots) {
+  if (slots < 1 || slots > 256) {
+    throw std::invalid_argument("slots: must be 1..256, got " + std::to_string(slots));
+  }
+  return slots;
+}
 
 }  // namespace
 
@@ -24,57 +31,12 @@ WorkerService::WorkerService(const wire::Participant& participant, WorkerOptions
              wire::WorkerPartition(options_.job_id, options_.worker_id)),
       results_(participant, wire::Channel::kResult, wire::JobPartition(options_.job_id)),
       status_(participant, wire::Channel::kWorkerStatus, wire::JobPartition(options_.job_id)),
-      waitset_(participant) {
-  if (options_.slots < 1 || options_.slots > 256) {
-    throw std::invalid_argument("slots: must be 1..256, got " + std::to_string(options_.slots));
-  }
+      waitset_(participant),
+      pool_(CheckedSlots(options_.slots), make_backend) {
   waitset_.Attach(tasks_.condition(), kTasksTag);
-  // Each slot builds its backend on its own thread (an ODE world is stepped on the thread that
-  // built it); the constructor waits for all of them and rethrows the first failure.
-  backends_.resize(options_.slots);
-  std::exception_ptr error;
-  uint32_t ready = 0;
-  for (uint32_t i = 0; i < options_.slots; ++i) {
-    slots_.emplace_back([this, i, &make_backend, &error, &ready] {
-      std::unique_ptr<Backend> backend;
-      std::exception_ptr e;
-      try {
-        backend = make_backend();
-        if (!backend) throw std::invalid_argument("backend factory returned null");
-      } catch (...) {
-        e = std::current_exception();
-      }
-      {
-        std::lock_guard<std::mutex> lock(mu_);
-        backends_[i] = std::move(backend);
-        if (e && !error) error = e;
-        ++ready;
-      }
-      cv_.notify_all();
-      if (!e) SlotLoop(backends_[i].get());
-    });
-  }
-  std::unique_lock<std::mutex> lock(mu_);
-  cv_.wait(lock, [&] { return ready == options_.slots; });
-  lock.unlock();
-  if (error) {
-    StopSlots();
-    std::rethrow_exception(error);
-  }
 }
 
-WorkerService::~WorkerService() { StopSlots(); }
-
-void WorkerService::StopSlots() {
-  {
-    std::lock_guard<std::mutex> lock(mu_);
-    stopping_ = true;
-  }
-  cv_.notify_all();
-  for (std::thread& t : slots_) {
-    if (t.joinable()) t.join();
-  }
-}
+WorkerService::~WorkerService() = default;
 
 void WorkerService::Run() {
   spdlog::info("worker {}: job {}, {} slot(s), waiting for a coordinator", options_.worker_id,
@@ -98,7 +60,7 @@ void WorkerService::Run() {
       next_progress = Clock::now() + progress_period;
     }
   }
-  StopSlots();
+  pool_.Stop();
   status_.Dispose(options_.worker_id);
   if (done_ != logged_done_) LogProgress();
   spdlog::info("worker {}: shut down after {} result(s), {} task(s) dropped", options_.worker_id,
@@ -107,8 +69,6 @@ void WorkerService::Run() {
 
 void WorkerService::HandleTasks() {
   std::vector<wire::Received<pb::Task>> got = tasks_.Take<pb::Task>();
-  if (got.empty()) return;
-  std::lock_guard<std::mutex> lock(mu_);
   for (auto& r : got) {
     if (!r.has_data) continue;
     const char* why = nullptr;
@@ -127,9 +87,12 @@ void WorkerService::HandleTasks() {
                    options_.worker_id, why, r.worker_id, r.task_id);
       continue;
     }
-    queue_.push_back(std::move(r.body));
+    const uint64_t task_id = r.body.task_id();
+    pool_.Submit(std::move(r.body), [this, task_id](pb::Result result) {
+      result.set_task_id(task_id);
+      Send(std::move(result));
+    });
   }
-  cv_.notify_all();
 }
 
 void WorkerService::SendHeartbeat() {
@@ -153,11 +116,8 @@ void WorkerService::SendHeartbeat() {
   s.set_job_id(options_.job_id);
   s.set_backend(backend_kind_);
   s.set_slots(options_.slots);
-  {
-    std::lock_guard<std::mutex> lock(mu_);
-    const uint64_t taken = busy_ + queue_.size();
-    s.set_free_slots(taken >= options_.slots ? 0 : options_.slots - static_cast<uint32_t>(taken));
-  }
+  const uint64_t taken = pool_.taken();
+  s.set_free_slots(taken >= options_.slots ? 0 : options_.slots - static_cast<uint32_t>(taken));
   s.set_version(options_.version);
   s.set_host(options_.host);
   s.set_pid(static_cast<uint32_t>(getpid()));
@@ -168,11 +128,7 @@ void WorkerService::SendHeartbeat() {
 
 void WorkerService::LogProgress() {
   const uint64_t done = done_;
-  size_t queued = 0;
-  {
-    std::lock_guard<std::mutex> lock(mu_);
-    queued = queue_.size();
-  }
+  const size_t queued = pool_.queued();
   const double mean_s =
       done > 0 ? static_cast<double>(busy_ns_.load()) * 1e-9 / static_cast<double>(done) : 0.0;
   spdlog::info(
@@ -182,42 +138,19 @@ void WorkerService::LogProgress() {
   logged_done_ = done;
 }
 
-void WorkerService::SlotLoop(Backend* backend) {
-  for (;;) {
-    pb::Task task;
-    {
-      std::unique_lock<std::mutex> lock(mu_);
-      cv_.wait(lock, [this] { return stopping_ || !queue_.empty(); });
-      if (stopping_) return;
-      task = std::move(queue_.front());
-      queue_.pop_front();
-      ++busy_;
-    }
-    const auto t0 = Clock::now();
-    pb::Result result;
-    try {
-      result = backend->Evaluate(task);
-    } catch (const std::exception& e) {
-      result.Clear();
-      result.set_cost(std::numeric_limits<double>::infinity());
-      result.set_error(std::string("backend threw: ") + e.what());
-    }
-    result.set_task_id(task.task_id());
-    result.set_job_id(options_.job_id);
-    result.set_worker_id(options_.worker_id);
-    const auto spent = Clock::now() - t0;  // the backend set result.wall_time itself
-    try {
-      results_.Send(options_.worker_id, task.task_id(), options_.job_id, result);
-      busy_ns_ += static_cast<uint64_t>(
-          std::chrono::duration_cast<std::chrono::nanoseconds>(spent).count());
-      ++done_;
-    } catch (const std::exception& e) {
-      // The coordinator assigns the task again when no result comes.
-      spdlog::error("worker {}: result of task {} not sent: {}", options_.worker_id, task.task_id(),
-                    e.what());
-    }
-    std::lock_guard<std::mutex> lock(mu_);
-    --busy_;
+void WorkerService::Send(pb::Result result) {
+  const uint64_t task_id = result.task_id();
+  result.set_job_id(options_.job_id);
+  result.set_worker_id(options_.worker_id);
+  try {
+    results_.Send(options_.worker_id, task_id, options_.job_id, result);
+    // The backend set result.wall_time, the time the evaluation took.
+    busy_ns_ += static_cast<uint64_t>(std::llround(result.wall_time() * 1e9));
+    ++done_;
+  } catch (const std::exception& e) {
+    // The coordinator assigns the task again when no result comes.
+    spdlog::error("worker {}: result of task {} not sent: {}", options_.worker_id, task_id,
+                  e.what());
   }
 }
 

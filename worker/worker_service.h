@@ -1,21 +1,15 @@
 #pragma once
 
 #include <atomic>
-#include <condition_variable>
 #include <cstdint>
-#include <deque>
-#include <functional>
-#include <memory>
-#include <mutex>
 #include <string>
-#include <thread>
-#include <vector>
 
 #include "proto/dds_channel.h"
 #include "proto/dds_participant.h"
 #include "proto/dds_waitset.h"
 #include "proto/ramone.pb.h"
 #include "worker/backend.h"
+#include "worker/backend_pool.h"
 
 namespace ramone::worker {
 
@@ -30,11 +24,12 @@ struct WorkerOptions {
 
 // The worker's side of the wire. Run() takes the tasks addressed to this worker
 // (Task topic, partition of this worker), evaluates them in arrival order on
-// `slots` threads, each with its own backend built on that thread, and writes every Result to the
-// job partition. It heartbeats a WorkerStatus every kHeartbeatPeriodMs once a coordinator's result
-// reader is matched. A task whose envelope or body names another job or worker, or whose body does
-// not parse, is dropped, logged and counted (WorkerStatus::tasks_dropped). A backend that throws
-// gives a Result with `error` set and cost +inf, never a dead worker.
+// `slots` threads (a worker::BackendPool, each thread with its own backend built on it), and writes
+// every Result to the job partition. It heartbeats a WorkerStatus every kHeartbeatPeriodMs once a
+// coordinator's result reader is matched. A task whose envelope or body names another job or
+// worker, or whose body does not parse, is dropped, logged and counted
+// (WorkerStatus::tasks_dropped). A backend that throws gives a Result with `error` set and cost
+// +inf, never a dead worker.
 //
 // Logs: when a coordinator is found, when it goes away (its result reader no longer matched:
 // the worker keeps waiting for the next one), and every progress_period_s while serving
@@ -61,8 +56,7 @@ class WorkerService {
  private:
   void HandleTasks();
   void SendHeartbeat();
-  void SlotLoop(Backend* backend);
-  void StopSlots();
+  void Send(pb::Result result);  // on the pool thread that evaluated the task
   void LogProgress();
 
   const WorkerOptions options_;
@@ -71,19 +65,12 @@ class WorkerService {
   wire::EnvelopeWriter results_;
   wire::EnvelopeWriter status_;
   wire::Waitset waitset_;
-
-  std::vector<std::unique_ptr<Backend>> backends_;
-  std::vector<std::thread> slots_;
-  std::mutex mu_;
-  std::condition_variable cv_;
-  std::deque<pb::Task> queue_;
-  bool stopping_ = false;
-  uint32_t busy_ = 0;
   std::atomic<uint64_t> done_{0};
   std::atomic<uint64_t> dropped_{0};
   std::atomic<uint64_t> busy_ns_{0};  // evaluation time summed over the results sent
   bool announced_ = false;
   uint64_t logged_done_ = 0;
+  BackendPool pool_;  // last: its threads stop before the members they send through go
 };
 
 }  // namespace ramone::worker
