@@ -33,6 +33,16 @@ struct EpisodeParams {
 // its phase outside (0, 1], its maximum speed outside [0, 2] m/s).
 EpisodeParams ResolveEpisodeParams(const pb::EpisodeConfig& config);
 
+// The episode a Task carries (coordinator -> worker): every field set, `start` and
+// `control_period_s` (0: one model time step) and the start push's phase and maximum speed
+// too, so the worker reads it with FromTaskProto and fills in nothing.
+pb::EpisodeConfig ToTaskProto(const EpisodeParams& params);
+
+// The params of a Task's episode. Throws std::invalid_argument naming the first unset field
+// ("task.episode.duration_s is not set: ...", an episode the coordinator did not resolve) or a
+// value out of the ranges ResolveEpisodeParams accepts (control_period_s may be 0).
+EpisodeParams FromTaskProto(const pb::EpisodeConfig& episode);
+
 // The params as a config that resolves to them: every field set, except `start` at kOrbit and
 // `control_period_s` at 0 (one model step), which are left unset because unset means them.
 // ToProto(EpisodeParams{}) is the coordinator's default episode section.

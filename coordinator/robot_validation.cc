@@ -1,5 +1,7 @@
 #include "coordinator/robot_validation.h"
 
+#include "control/episode_params.h"
+
 #include "spdlog/fmt/fmt.h"
 
 #include <cmath>
@@ -40,7 +42,7 @@ pb::EpisodeConfig RobotEpisodeConfig(const pb::JobConfig& resolved) {
   e.set_start(pb::START_STANDING);
   e.set_control_period_s(kRobotPeriod);
   e.set_duration_s(resolved.robot_validation().duration_s());
-  return e;
+  return control::ToTaskProto(control::ResolveEpisodeParams(e));
 }
 
 pb::Task RobotStageTask(const pb::JobConfig& resolved, std::uint64_t task_id, double speed,

@@ -23,8 +23,9 @@ namespace ramone::coordinator {
 pb::RobotValidationConfig ResolveRobotValidation(const pb::RobotValidationConfig& config,
                                                  const pb::JobConfig& job);
 
-// The episode of the gate and of the robot's trials: the job's episode with start =
-// START_STANDING, control_period_s = 0.001 (the robot's period) and duration_s.
+// The episode of the gate and of the robot's trials, resolved as a Task carries it
+// (control::ToTaskProto): the job's episode with start = START_STANDING, control_period_s =
+// 0.001 (the robot's period) and duration_s.
 pb::EpisodeConfig RobotEpisodeConfig(const pb::JobConfig& resolved);
 
 // A task of the robot stage: the job's model and the robot episode, at `speed`, with the

@@ -10,6 +10,7 @@
 #include <stdexcept>
 #include <vector>
 
+#include "control/episode_params.h"
 #include "control/gains.h"
 #include "coordinator/cmaes.h"
 #include "coordinator/durable_file.h"
@@ -25,6 +26,17 @@ namespace ramone::coordinator {
 namespace {
 
 namespace fs = std::filesystem;
+
+// The episode every episode task of the job carries: the job's episode resolved once
+// (control::ToTaskProto); nothing for an analytic job. Throws ConfigError for a bad episode.
+pb::EpisodeConfig TaskEpisode(const pb::JobConfig& job) {
+  if (job.objective() != pb::OBJECTIVE_EPISODE) return {};
+  try {
+    return control::ToTaskProto(control::ResolveEpisodeParams(job.episode()));
+  } catch (const std::invalid_argument& e) {
+    throw ConfigError(std::string("episode: ") + e.what());
+  }
+}
 
 Eigen::VectorXd ToEigen(const google::protobuf::RepeatedField<double>& r) {
   Eigen::VectorXd v(r.size());
@@ -45,6 +57,7 @@ bool Better(const pb::Result& r, double cost, const pb::Result& best) {
 Sweep::Sweep(const pb::JobConfig& resolved, fs::path out_dir, Evaluator* evaluator)
     : out_dir_(std::move(out_dir)), evaluator_(evaluator) {
   *state_.mutable_config() = resolved;
+  task_episode_ = TaskEpisode(resolved);
   state_.set_stage(0);
   state_.set_next_task_id(1);
   fs::create_directories(out_dir_);
@@ -68,6 +81,7 @@ Sweep::Sweep(const pb::SweepCheckpoint& checkpoint, fs::path out_dir, Evaluator*
   }
   fs::resize_file(csv, state_.csv_bytes());
   evaluations_at_start_ = evaluations();
+  task_episode_ = TaskEpisode(state_.config());
 }
 
 pb::Task Sweep::MakeTask(const std::vector<double>& x, const pb::Scenario* scenario,
@@ -80,7 +94,7 @@ pb::Task Sweep::MakeTask(const std::vector<double>& x, const pb::Scenario* scena
   for (double v : x) t.add_x(v);
   t.set_speed(state_.current().speed());
   if (state_.config().objective() == pb::OBJECTIVE_EPISODE) {
-    *t.mutable_episode() = state_.config().episode();
+    *t.mutable_episode() = task_episode_;
     if (duration_s > 0) t.mutable_episode()->set_duration_s(duration_s);
     *t.mutable_model() = state_.config().model();
     t.set_gait_library(state_.config().gait_library());

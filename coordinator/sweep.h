@@ -123,6 +123,8 @@ class Sweep {
                     double duration_s = 0);
 
   pb::SweepCheckpoint state_;
+  // The job's episode resolved once, as every episode task carries it (control::ToTaskProto).
+  pb::EpisodeConfig task_episode_;
   std::filesystem::path out_dir_;
   Evaluator* evaluator_;
   const std::atomic<int>* stop_ = nullptr;

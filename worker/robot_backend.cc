@@ -145,7 +145,7 @@ pb::Result RobotBackend::Evaluate(const pb::Task& task) {
     if (!std::isfinite(task.speed()) || !(task.speed() > 0)) {
       throw std::invalid_argument("task.speed must be finite and > 0");
     }
-    params = control::ResolveEpisodeParams(task.episode());
+    params = control::FromTaskProto(task.episode());
   } catch (const std::exception& e) {
     result.set_error(e.what());
     return finish();

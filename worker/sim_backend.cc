@@ -63,7 +63,7 @@ pb::Result SimBackend::Evaluate(const pb::Task& task) {
     if (!std::isfinite(task.speed()) || !(task.speed() > 0)) {
       throw std::invalid_argument("task.speed must be finite and > 0");
     }
-    const control::EpisodeParams params = control::ResolveEpisodeParams(task.episode());
+    const control::EpisodeParams params = control::FromTaskProto(task.episode());
     sim::Simulation* sim = nullptr;
     try {
       sim = SimulationFor(task.model());

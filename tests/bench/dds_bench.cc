@@ -26,6 +26,7 @@
 #include <string>
 #include <vector>
 
+#include "control/episode_params.h"
 #include "control/hzd_controller.h"
 #include "coordinator/dds_evaluator.h"
 #include "coordinator/worker_spawner.h"
@@ -123,8 +124,9 @@ void BM_SimScaling(benchmark::State& state) {
     const double f = 1.0 + 0.01 * static_cast<double>(i);
     for (double v : {g.k_fc * f, g.k_fp * f, g.k_hip * f, g.k_knee * f}) tasks[i].add_x(v);
     tasks[i].set_speed(0.4);
-    // A sim worker runs exactly the task's model: the default one.
+    // A sim worker runs exactly the task's model and episode: the default ones.
     *tasks[i].mutable_model() = sim::ToProto(sim::ModelParams{});
+    *tasks[i].mutable_episode() = control::ToTaskProto(control::EpisodeParams{});
   }
   double worker_cpu0 = 0;
   for (pid_t pid : s.spawner.pids()) worker_cpu0 += ProcessCpuSeconds(pid);

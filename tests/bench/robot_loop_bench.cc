@@ -12,6 +12,7 @@
 
 #include <CLI/CLI.hpp>
 
+#include "control/episode_params.h"
 #include "control/gait_library.h"
 #include "control/hzd_controller.h"
 #include "worker/robot/emulator.h"
@@ -49,9 +50,11 @@ int main(int argc, char** argv) {
     const control::Gains g = control::HandTunedGains();
     for (double v : {g.k_fc, g.k_fp, g.k_hip, g.k_knee}) t.add_x(v);
     t.set_speed(speed);
-    t.mutable_episode()->set_duration_s(duration);
-    t.mutable_episode()->set_control_period_s(0.001);
-    t.mutable_episode()->set_start(pb::START_STANDING);
+    control::EpisodeParams episode;
+    episode.duration_s = duration;
+    episode.control_period_s = 0.001;
+    episode.start = control::EpisodeStart::kStanding;
+    *t.mutable_episode() = control::ToTaskProto(episode);
     pb::SimGate* gate = t.mutable_sim_gate();
     gate->set_passed(true);
     gate->set_speed(speed);

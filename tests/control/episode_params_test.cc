@@ -1,5 +1,6 @@
 #include "control/episode_params.h"
 
+#include <google/protobuf/descriptor.h>
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -93,6 +94,54 @@ TEST(EpisodeParams, ToProtoResolvesToTheSameParams) {
   EXPECT_EQ(r.start_push, 2.5);
   EXPECT_EQ(r.start_push_phase, 0.4);
   EXPECT_EQ(r.start_push_max_speed, 0.75);
+}
+
+TEST(EpisodeParams, ATasksEpisodeHasEveryFieldAndReadsBackWithoutDefaults) {
+  EpisodeParams p;
+  p.duration_s = 2.5;
+  p.start = EpisodeStart::kStanding;
+  p.start_push_phase = 0.4;  // kept even with the push off: the worker fills in nothing
+  const pb::EpisodeConfig t = ToTaskProto(p);
+  const google::protobuf::Descriptor* d = t.GetDescriptor();
+  for (int i = 0; i < d->field_count(); ++i)
+    EXPECT_TRUE(t.GetReflection()->HasField(t, d->field(i))) << d->field(i)->name();
+  EXPECT_EQ(t.control_period_s(), 0.0);  // one model time step
+  const EpisodeParams r = FromTaskProto(t);
+  EXPECT_EQ(r.duration_s, 2.5);
+  EXPECT_EQ(r.start, EpisodeStart::kStanding);
+  EXPECT_EQ(r.control_period_s, 0.0);
+  EXPECT_EQ(r.start_push, 0.0);
+  EXPECT_EQ(r.start_push_phase, 0.4);
+  EXPECT_EQ(r.min_steps, p.min_steps);
+  // The same params as the config they came from resolves to.
+  pb::EpisodeConfig config;
+  config.set_duration_s(2.5);
+  config.set_start(pb::START_STANDING);
+  const EpisodeParams c = ResolveEpisodeParams(config);
+  EXPECT_EQ(FromTaskProto(ToTaskProto(c)).duration_s, c.duration_s);
+  EXPECT_EQ(FromTaskProto(ToTaskProto(c)).stall_time_s, c.stall_time_s);
+  // Unset fields are refused by name, never filled in; bad values as from a config.
+  for (const char* field : {"duration_s", "start", "control_period_s", "start_push_max_speed"}) {
+    pb::EpisodeConfig missing = t;
+    missing.GetReflection()->ClearField(&missing, d->FindFieldByName(field));
+    try {
+      FromTaskProto(missing);
+      FAIL() << field << " unset accepted";
+    } catch (const std::invalid_argument& e) {
+      EXPECT_NE(std::string(e.what()).find(std::string("task.episode.") + field), std::string::npos)
+          << e.what();
+    }
+  }
+  pb::EpisodeConfig bad = t;
+  bad.set_min_steps(0);
+  EXPECT_THROW(FromTaskProto(bad), std::invalid_argument);
+  bad = t;
+  bad.set_control_period_s(-0.001);
+  EXPECT_THROW(FromTaskProto(bad), std::invalid_argument);
+  // A config that sets a control period of 0 is refused (unset means one time step).
+  pb::EpisodeConfig zero;
+  zero.set_control_period_s(0.0);
+  EXPECT_THROW(ResolveEpisodeParams(zero), std::invalid_argument);
 }
 
 }  // namespace

@@ -127,7 +127,8 @@ TEST(SweepTest, RunsEveryStageFromItsNeighbour) {
                  e.has_walking())
         << json;
   }
-  for (const char* key : {"\"speed\"", "\"gains\"", "\"cost\"", "\"evaluations\"", "\"hand_tuned\""})
+  for (const char* key :
+       {"\"speed\"", "\"gains\"", "\"cost\"", "\"evaluations\"", "\"hand_tuned\""})
     EXPECT_NE(json.find(key), std::string::npos) << key;
   fs::remove_all(dir);
 }

@@ -4,6 +4,8 @@
 
 #include <stdexcept>
 
+#include "control/episode_params.h"
+
 namespace ramone::worker {
 namespace {
 
@@ -25,7 +27,9 @@ TEST(BackendFactory, SimBackendsOfOneFactoryScoreATaskAlike) {
   t.set_objective(pb::OBJECTIVE_EPISODE);
   for (double v : {0.1, 0.1, 120.0, 120.0}) t.add_x(v);
   t.set_speed(0.4);
-  t.mutable_episode()->set_duration_s(1.0);
+  control::EpisodeParams episode;
+  episode.duration_s = 1.0;
+  *t.mutable_episode() = control::ToTaskProto(episode);
   *t.mutable_model() = pb::ModelParams{};
   const pb::Result r1 = sim()->Evaluate(t);
   const pb::Result r2 = sim()->Evaluate(t);

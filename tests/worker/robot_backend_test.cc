@@ -10,6 +10,7 @@
 #include <thread>
 
 #include "control/episode.h"
+#include "control/episode_params.h"
 #include "control/gait_library.h"
 #include "control/hzd_controller.h"
 #include "control/sim_robot.h"
@@ -59,9 +60,12 @@ class RobotBackendTest : public ::testing::Test {
     const control::Gains g = control::HandTunedGains();
     for (double v : {g.k_fc, g.k_fp, g.k_hip, g.k_knee}) t.add_x(v);
     t.set_speed(0.4);
-    t.mutable_episode()->set_duration_s(duration);
-    t.mutable_episode()->set_control_period_s(0.001);
-    t.mutable_episode()->set_start(start);
+    control::EpisodeParams episode;
+    episode.duration_s = duration;
+    episode.control_period_s = 0.001;
+    episode.start = start == pb::START_STANDING ? control::EpisodeStart::kStanding
+                                                : control::EpisodeStart::kOrbit;
+    *t.mutable_episode() = control::ToTaskProto(episode);
     pb::SimGate* gate = t.mutable_sim_gate();
     gate->set_passed(true);
     gate->set_speed(0.4);

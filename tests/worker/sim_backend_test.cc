@@ -6,6 +6,7 @@
 #include <thread>
 #include <vector>
 
+#include "control/episode_params.h"
 #include "control/gait_design.h"
 #include "control/hzd_controller.h"
 
@@ -24,7 +25,9 @@ pb::Task EpisodeTask(const control::Gains& g, double speed) {
   t.set_objective(pb::OBJECTIVE_EPISODE);
   for (double v : {g.k_fc, g.k_fp, g.k_hip, g.k_knee}) t.add_x(v);
   t.set_speed(speed);
-  t.mutable_episode()->set_duration_s(2.0);
+  control::EpisodeParams episode;
+  episode.duration_s = 2.0;
+  *t.mutable_episode() = control::ToTaskProto(episode);  // resolved, as the coordinator sends it
   *t.mutable_model() = sim::ToProto(sim::ModelParams{});
   return t;
 }
@@ -102,6 +105,12 @@ TEST(SimBackendTest, TasksItCannotRunComeBackAsErrors) {
   t = EpisodeTask(control::HandTunedGains(), 0.4);
   t.clear_model();
   EXPECT_NE(backend.Evaluate(t).error().find("task.model"), std::string::npos);
+  // An episode the coordinator did not resolve: refused, the worker fills in no default.
+  t = EpisodeTask(control::HandTunedGains(), 0.4);
+  t.mutable_episode()->clear_stall_time_s();
+  EXPECT_NE(backend.Evaluate(t).error().find("task.episode.stall_time_s is not set"),
+            std::string::npos)
+      << backend.Evaluate(t).error();
   t = EpisodeTask(control::HandTunedGains(), 0.4);
   t.mutable_model()->set_shank_mass(-1.0);
   EXPECT_NE(backend.Evaluate(t).error().find("shank_mass"), std::string::npos);
