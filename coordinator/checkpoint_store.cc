@@ -1,5 +1,7 @@
 #include "coordinator/checkpoint_store.h"
 
+#include <google/protobuf/util/message_differencer.h>
+
 #include <algorithm>
 #include <cstdint>
 #include <stdexcept>
@@ -109,12 +111,20 @@ pb::SweepCheckpoint LoadCheckpoint(const fs::path& dir) {
     fail(fmt::format("its config (job {}) is not the run's {} (job {})", job.job_id(), kConfigFile,
                      written.job_id()));
   }
+  pb::JobConfig resolved;
   try {
-    if (ResolveJobConfig(job, JobDefaults{}).SerializeAsString() != job.SerializeAsString()) {
-      fail("its config is not a resolved config");
-    }
+    resolved = ResolveJobConfig(job, JobDefaults{});
   } catch (const ConfigError& e) {
     fail(std::string("its config: ") + e.what());
+  }
+  if (resolved.SerializeAsString() != job.SerializeAsString()) {
+    // Typically a checkpoint of a build whose config had fewer fields: name what resolving adds.
+    std::string diff;
+    google::protobuf::util::MessageDifferencer differ;
+    differ.ReportDifferencesToString(&diff);
+    differ.Compare(job, resolved);
+    if (const auto end = diff.find('\n'); end != std::string::npos) diff.resize(end);
+    fail("its config is not a resolved config (resolving it again differs: " + diff + ")");
   }
 
   // Stages and the running stage's CMA-ES state.

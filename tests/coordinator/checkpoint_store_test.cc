@@ -6,6 +6,7 @@
 #include <filesystem>
 #include <string>
 
+#include "coordinator/durable_file.h"
 #include "coordinator/job_config.h"
 
 namespace ramone::coordinator {
@@ -50,6 +51,39 @@ TEST(CheckpointStore, AMissingCheckpointIsAConfigError) {
       std::filesystem::temp_directory_path() / ("ramone-store-" + std::to_string(getpid()));
   std::filesystem::create_directories(dir);
   EXPECT_THROW(LoadCheckpoint(dir), ConfigError);
+  std::filesystem::remove_all(dir);
+}
+
+TEST(CheckpointStore, AConfigOfOtherDefaultsIsRefusedNamingTheField) {
+  // A checkpoint written by a build that did not resolve stage_start yet.
+  const std::filesystem::path dir =
+      std::filesystem::temp_directory_path() / ("ramone-store-old-" + std::to_string(getpid()));
+  std::filesystem::create_directories(dir);
+  pb::JobConfig old = ResolveJobConfig(ParseJobConfig(R"pb(
+                                                        objective: OBJECTIVE_SPHERE
+                                                        search {
+                                                          initial: [ 1, 1 ]
+                                                          transform: TRANSFORM_LINEAR
+                                                          lower: [ -5, -5 ]
+                                                          upper: [ 5, 5 ]
+                                                        }
+                                                      )pb",
+                                                      "old"),
+                                       {});
+  old.clear_stage_start();
+  pb::SweepCheckpoint c;
+  *c.mutable_config() = old;
+  WriteFileDurably(dir / kCheckpointFile, CheckpointBytes(c));
+  WriteFileDurably(dir / kConfigFile, ToTextproto(old));
+  try {
+    LoadCheckpoint(dir);
+    ADD_FAILURE() << "accepted";
+  } catch (const ConfigError& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find("not a resolved config"), std::string::npos) << what;
+    EXPECT_NE(what.find("stage_start"), std::string::npos) << what;
+    EXPECT_EQ(what.find("--resume"), what.rfind("--resume")) << what;  // said once
+  }
   std::filesystem::remove_all(dir);
 }
 
