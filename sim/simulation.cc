@@ -458,10 +458,8 @@ void Simulation::SolveStep(const ActuatorArray& tau_s, const double* bounds) {
   for (int i = 0; i < kNumActuators; ++i) {
     dBodyAddTorque(w.child[i], 0.0, 0.0, tau_s[i]);
     dBodyAddTorque(w.parent[i], 0.0, 0.0, -tau_s[i]);
-    if (w.stops[i] != nullptr) {
-      dJointSetAMotorAngle(w.stops[i], 0,
-                           WrapAngle(BodyAngle(w.child[i]) - BodyAngle(w.parent[i])));
-    }
+    // sensors_.q.joint is that pose's angle (UpdateSensors; a re-solve restores the same pose).
+    if (w.stops[i] != nullptr) dJointSetAMotorAngle(w.stops[i], 0, sensors_.q.joint[i]);
   }
   // Ground contacts found for the current pose become soft contact joints for this step.
   for (int c = 0; c < w.num_contacts; ++c) {
