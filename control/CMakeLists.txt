@@ -1,6 +1,7 @@
 # control/: the HZD-style walking controller, gait library, episodes and the cost.
 add_library(ramone_control STATIC
   bezier.cc
+  design_objective.cc
   disturbance.cc
   drive_electrics.cc
   episode.cc
@@ -21,7 +22,8 @@ ramone_layer(ramone_control control)
 ramone_warnings(ramone_control)
 
 # The gait library control/gaits/gaits.textproto compiled in (DefaultGaitLibrary); the build
-# reconfigures when the file changes. Regenerate it with ramone-gait-design (docs/controller.md).
+# reconfigures when the file changes. Regenerate it with the gait design job and
+# ramone-gait-library (docs/controller.md).
 set(RAMONE_GAITS_FILE ${CMAKE_CURRENT_SOURCE_DIR}/gaits/gaits.textproto)
 if(EXISTS ${RAMONE_GAITS_FILE})
   file(READ ${RAMONE_GAITS_FILE} RAMONE_GAITS_TEXT)
@@ -36,9 +38,3 @@ target_link_libraries(ramone_gaits PUBLIC ramone_control)
 add_executable(ramone-episode episode_main.cc)
 target_link_libraries(ramone-episode PRIVATE ramone_gaits CLI11::CLI11 spdlog::spdlog)
 ramone_warnings(ramone-episode)
-
-# The gait design tool: writes the gait library (needs no existing library).
-add_executable(ramone-gait-design gait_design_main.cc)
-target_link_libraries(ramone-gait-design PRIVATE ramone_control Eigen3::Eigen CLI11::CLI11
-  spdlog::spdlog)
-ramone_warnings(ramone-gait-design)

@@ -70,6 +70,54 @@ pb::GaitDesign DefaultDesign(double speed) {
   return d;
 }
 
+DesignBox DesignBoxFor(double v) {
+  const double l0 = DefaultDesign(v).step_length();
+  return {{-0.35, -1.1, -1.1, -1.1, 0.0, 0.3, -0.3, -0.15, 0.5 * l0, 0.4 * v},
+          {0.05, -0.1, -0.1, -0.1, 1.2, 0.8, 0.3, 0.35, 1.7 * l0, 1.8 * v}};
+}
+
+std::array<double, kDesignDim> DesignValues(const pb::GaitDesign& d) {
+  return {d.pitch(),           d.stance_knee_start(), d.stance_knee_mid(), d.stance_knee_end(),
+          d.swing_knee_lift(), d.swing_knee_peak(),   d.swing_leg_shape(), d.swing_leg_retraction(),
+          d.step_length(),     d.initial_speed()};
+}
+
+pb::GaitDesign DesignFromValues(std::span<const double, kDesignDim> a) {
+  pb::GaitDesign d;
+  d.set_pitch(a[0]);
+  d.set_stance_knee_start(a[1]);
+  d.set_stance_knee_mid(a[2]);
+  d.set_stance_knee_end(a[3]);
+  d.set_swing_knee_lift(a[4]);
+  d.set_swing_knee_peak(a[5]);
+  d.set_swing_leg_shape(a[6]);
+  d.set_swing_leg_retraction(a[7]);
+  d.set_step_length(a[8]);
+  d.set_initial_speed(a[9]);
+  return d;
+}
+
+std::vector<double> DesignToUnit(const pb::GaitDesign& design, double speed) {
+  const DesignBox box = DesignBoxFor(speed);
+  const auto a = DesignValues(design);
+  std::vector<double> u(kDesignDim);
+  for (int i = 0; i < kDesignDim; ++i) u[i] = (a[i] - box.lower[i]) / (box.upper[i] - box.lower[i]);
+  return u;
+}
+
+pb::GaitDesign DesignFromUnit(std::span<const double> unit, double speed) {
+  if (unit.size() != static_cast<std::size_t>(kDesignDim)) {
+    throw std::invalid_argument("a gait design has " + std::to_string(kDesignDim) +
+                                " parameters, got " + std::to_string(unit.size()));
+  }
+  const DesignBox box = DesignBoxFor(speed);
+  std::array<double, kDesignDim> a{};
+  for (int i = 0; i < kDesignDim; ++i) {
+    a[i] = box.lower[i] + unit[i] * (box.upper[i] - box.lower[i]);
+  }
+  return DesignFromValues(a);
+}
+
 pb::Gait DesignGait(const sim::ModelParams& model, const pb::GaitDesign& d, double speed) {
   Check(std::isfinite(speed) && speed > 0.0, "speed");
   Check(std::isfinite(d.pitch()) && std::abs(d.pitch()) < 1.0, "pitch");

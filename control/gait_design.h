@@ -1,5 +1,9 @@
 #pragma once
 
+#include <array>
+#include <span>
+#include <vector>
+
 #include "proto/ramone.pb.h"
 #include "sim/model_params.h"
 
@@ -32,7 +36,27 @@ namespace ramone::control {
 // length <= 0 or unreachable, peak outside (0, 1), non-finite values, speed <= 0).
 pb::Gait DesignGait(const sim::ModelParams& model, const pb::GaitDesign& design, double speed);
 
-// A starting design for a speed (what the design tool's search starts from).
+// A starting design for a speed (where a gait design job starts by default).
 pb::GaitDesign DefaultDesign(double speed);
+
+// The searched box of the ten design parameters at speed v, in pb::GaitDesign's field order
+// (pitch, stance_knee_start, _mid, _end, swing_knee_lift, swing_knee_peak, swing_leg_shape,
+// swing_leg_retraction, step_length, initial_speed). The step length spans 0.5 ... 1.7 times
+// DefaultDesign(v)'s and the initial speed 0.4 v ... 1.8 v, so a design carried to another speed
+// keeps its unit coordinates when its step length and speed scale with the default's.
+constexpr int kDesignDim = 10;
+struct DesignBox {
+  std::array<double, kDesignDim> lower, upper;
+};
+DesignBox DesignBoxFor(double speed);
+
+// A design's values in field order, and back.
+std::array<double, kDesignDim> DesignValues(const pb::GaitDesign& design);
+pb::GaitDesign DesignFromValues(std::span<const double, kDesignDim> values);
+
+// Unit coordinates u = (value - lower) / (upper - lower) of DesignBoxFor(speed), not clamped;
+// DesignFromUnit is the inverse (throws std::invalid_argument unless u has kDesignDim entries).
+std::vector<double> DesignToUnit(const pb::GaitDesign& design, double speed);
+pb::GaitDesign DesignFromUnit(std::span<const double> unit, double speed);
 
 }  // namespace ramone::control

@@ -26,6 +26,16 @@ target_link_libraries(ramone-coordinator PRIVATE ramone_coordinator_backends ram
 add_dependencies(ramone-coordinator ramone-worker)
 ramone_warnings(ramone-coordinator)
 
+# The gait library writer: a gait design run's results to control/gaits/gaits.textproto.
+add_library(ramone_gait_writer STATIC gait_library_writer.cc)
+target_link_libraries(ramone_gait_writer PUBLIC ramone_cmaes PRIVATE ramone_control)
+ramone_layer(ramone_gait_writer coordinator)
+ramone_warnings(ramone_gait_writer)
+add_executable(ramone-gait-library gait_library_main.cc)
+target_link_libraries(ramone-gait-library PRIVATE ramone_gait_writer ramone_control CLI11::CLI11
+                                                  spdlog::spdlog)
+ramone_warnings(ramone-gait-library)
+
 # The convergence benchmark (source in tests/bench).
 add_executable(ramone-cma-bench ${PROJECT_SOURCE_DIR}/tests/bench/cma_bench.cc)
 target_link_libraries(ramone-cma-bench PRIVATE ramone_cmaes ramone_worker_analytic CLI11::CLI11)

@@ -5,9 +5,9 @@
 namespace ramone::coordinator {
 
 LocalEvaluator::BackendFactory MakeBackendFactory(const pb::JobConfig& resolved) {
-  return worker::MakeBackendFactory(resolved.objective() == pb::OBJECTIVE_EPISODE
-                                        ? pb::BACKEND_SIM
-                                        : pb::BACKEND_ANALYTIC);
+  const bool simulated = resolved.objective() == pb::OBJECTIVE_EPISODE ||
+                         resolved.objective() == pb::OBJECTIVE_GAIT_DESIGN;
+  return worker::MakeBackendFactory(simulated ? pb::BACKEND_SIM : pb::BACKEND_ANALYTIC);
 }
 
 }  // namespace ramone::coordinator

@@ -2,11 +2,14 @@
 
 #include <google/protobuf/text_format.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <filesystem>
 #include <set>
 
+#include "control/design_objective.h"
+#include "control/gait_design.h"
 #include "coordinator/robot_validation.h"
 #include "coordinator/scenario.h"
 #include "proto/textproto.h"
@@ -31,6 +34,11 @@ const FieldRange kFieldRanges[] = {
     {"ramone.pb.JobConfig.speeds", 0, kMaxSpeed, kOpen, kMaxSpeeds, "m/s"},
     {"ramone.pb.JobConfig.speed_overrides", 0, 0, false, kMaxSpeeds},  // count only
     {"ramone.pb.SpeedOverride.speed", 0, kMaxSpeed, kOpen, 0, "m/s"},
+    {"ramone.pb.SpeedOverride.start", -1e12, 1e12, false, kMaxDim},
+    {"ramone.pb.GaitDesignConfig.gains", 0, 1e6, false, 4},
+    {"ramone.pb.GaitDesignConfig.not_walking_penalty", 0, 1e6},
+    {"ramone.pb.GaitDesignConfig.min_clearance_m", 0, 0.5, false, 0, "m"},
+    {"ramone.pb.GaitDesignConfig.clearance_penalty", 0, 1e9, false, 0, "per m"},
     {"ramone.pb.SearchSpace.initial", -1e12, 1e12, false, kMaxDim},
     {"ramone.pb.SearchSpace.lower", -1e12, 1e12, false, kMaxDim},
     {"ramone.pb.SearchSpace.upper", -1e12, 1e12, false, kMaxDim},
@@ -169,6 +177,77 @@ void Merged(const pb::JobConfig& job, double speed, pb::CmaesConfig* cmaes,
   }
 }
 
+// Gait design's scoring defaults (the values the former design tool used).
+pb::GaitDesignConfig ResolvedGaitDesign(const pb::GaitDesignConfig& given,
+                                        const JobDefaults& defaults) {
+  pb::GaitDesignConfig g = given;
+  if (g.gains_size() == 0) {
+    for (double v : defaults.episode_initial) g.add_gains(v);
+  }
+  if (!g.has_not_walking_penalty()) g.set_not_walking_penalty(50.0);
+  if (!g.has_min_clearance_m()) g.set_min_clearance_m(0.025);
+  if (!g.has_clearance_penalty()) g.set_clearance_penalty(1000.0);
+  g.clear_start_from_library();
+  return g;
+}
+
+// The default start of a gait design job: DefaultDesign in the unit box (the same point at
+// every speed, up to rounding).
+std::vector<double> DefaultDesignStart(double speed) {
+  return control::DesignToUnit(control::DefaultDesign(speed), speed);
+}
+
+// Resolves the gait design sections of `r` (OBJECTIVE_GAIT_DESIGN): the job's scoring, every
+// override's merged over it and checked, and start_from_library into per-speed starts.
+void ResolveGaitDesignJob(pb::JobConfig* r, const JobDefaults& defaults) {
+  const bool from_library = r->gait_design().start_from_library();
+  *r->mutable_gait_design() = ResolvedGaitDesign(r->gait_design(), defaults);
+  auto check = [](const pb::GaitDesignConfig& g, const std::string& path) {
+    try {
+      control::ScoringFromProto(g);
+    } catch (const std::invalid_argument& e) {
+      throw ConfigError(path + e.what());
+    }
+  };
+  check(r->gait_design(), "");
+  for (int i = 0; i < r->speed_overrides_size(); ++i) {
+    const auto& o = r->speed_overrides(i);
+    if (o.has_gait_design()) {
+      pb::GaitDesignConfig merged = r->gait_design();
+      merged.MergeFrom(o.gait_design());
+      if (o.gait_design().gains_size() > 0) {
+        merged.clear_gains();
+        for (double v : o.gait_design().gains()) merged.add_gains(v);
+      }
+      merged.clear_start_from_library();
+      check(merged, fmt::format("speed_overrides[{}].", i));
+    }
+  }
+  if (!from_library) return;
+  if (!defaults.library_design) {
+    throw ConfigError("gait_design.start_from_library: no built-in gait library known");
+  }
+  const pb::SearchSpace& box = r->search();
+  for (double v : r->speeds()) {
+    const std::optional<pb::GaitDesign> d = defaults.library_design(v);
+    if (!d) continue;
+    pb::SpeedOverride* o = nullptr;
+    for (auto& existing : *r->mutable_speed_overrides()) {
+      if (existing.speed() == v) o = &existing;
+    }
+    if (!o) {
+      o = r->add_speed_overrides();
+      o->set_speed(v);
+    }
+    if (o->start_size() > 0) continue;  // the config's own start wins
+    const std::vector<double> u = control::DesignToUnit(*d, v);
+    for (std::size_t j = 0; j < u.size(); ++j) {
+      o->add_start(
+          std::clamp(u[j], box.lower(static_cast<int>(j)), box.upper(static_cast<int>(j))));
+    }
+  }
+}
+
 // Strategy and stop settings from merged messages; errors carry `prefix`.
 StageSettings Settings(const pb::CmaesConfig& cmaes, const pb::StopCriteria& stop, int n,
                        const std::string& prefix) {
@@ -291,6 +370,7 @@ pb::JobConfig ResolveJobConfig(const pb::JobConfig& config, const JobDefaults& d
   if (!r.has_seed()) r.set_seed(1);
   if (r.objective() == pb::OBJECTIVE_UNSPECIFIED) r.set_objective(pb::OBJECTIVE_EPISODE);
   const bool episode = r.objective() == pb::OBJECTIVE_EPISODE;
+  const bool design = r.objective() == pb::OBJECTIVE_GAIT_DESIGN;
 
   // Speeds: the paper's order by default; each finite, > 0 and listed once.
   if (r.speeds_size() == 0) {
@@ -326,6 +406,26 @@ pb::JobConfig ResolveJobConfig(const pb::JobConfig& config, const JobDefaults& d
       for (double v : kDefaultGainUpper) s->add_upper(v);
     if (s->initial_size() != 4)
       throw ConfigError("search.initial: the episode objective has 4 gains");
+  } else if (design) {
+    // The unit box of control::DesignBoxFor, searched linearly; a candidate outside it is
+    // evaluated at its projection and told a quadratic penalty.
+    if (s->initial_size() == 0) {
+      for (double v : DefaultDesignStart(r.speeds(0))) s->add_initial(std::clamp(v, 0.0, 1.0));
+    }
+    if (s->lower_size() == 0)
+      for (int j = 0; j < control::kDesignDim; ++j) s->add_lower(0.0);
+    if (s->upper_size() == 0)
+      for (int j = 0; j < control::kDesignDim; ++j) s->add_upper(1.0);
+    if (s->transform() == pb::TRANSFORM_UNSPECIFIED) s->set_transform(pb::TRANSFORM_LINEAR);
+    if (s->bound_handling() == pb::BOUND_HANDLING_UNSPECIFIED) {
+      s->set_bound_handling(pb::BOUND_PENALTY);
+      if (!s->has_bound_penalty()) s->set_bound_penalty(100.0);
+    }
+    if (s->initial_size() != control::kDesignDim) {
+      throw ConfigError(
+          fmt::format("search.initial: a gait design has {} parameters", control::kDesignDim));
+    }
+    if (!r.cmaes().has_sigma0()) r.mutable_cmaes()->set_sigma0(0.15);
   } else if (s->initial_size() == 0 || s->lower_size() == 0 || s->upper_size() == 0) {
     throw ConfigError(
         "search.initial, search.lower and search.upper are required for analytic objectives");
@@ -360,8 +460,31 @@ pb::JobConfig ResolveJobConfig(const pb::JobConfig& config, const JobDefaults& d
     Merged(r, r.speed_overrides(i).speed(), &c, &st);
     Settings(c, st, n, fmt::format("speed_overrides[{}].", i));
   }
+  if (design) {
+    ResolveGaitDesignJob(&r, defaults);
+  } else if (r.has_gait_design()) {
+    throw ConfigError("gait_design: only the gait design objective designs gaits");
+  }
+  for (int i = 0; i < r.speed_overrides_size(); ++i) {
+    const pb::SpeedOverride& o = r.speed_overrides(i);
+    if (!design && o.has_gait_design()) {
+      throw ConfigError(fmt::format(
+          "speed_overrides[{}].gait_design: only the gait design objective designs gaits", i));
+    }
+    if (o.start_size() == 0) continue;
+    if (o.start_size() != n) {
+      throw ConfigError(fmt::format("speed_overrides[{}].start has {} values, the search {}", i,
+                                    o.start_size(), n));
+    }
+    for (int j = 0; j < n; ++j) {
+      if (!(o.start(j) >= s->lower(j) && o.start(j) <= s->upper(j))) {
+        throw ConfigError(fmt::format(
+            "speed_overrides[{}].start[{}] = {} is outside the search box", i, j, o.start(j)));
+      }
+    }
+  }
 
-  if (episode) {
+  if (episode || design) {
     pb::EpisodeConfig e = defaults.episode;
     e.MergeFrom(r.episode());
     *r.mutable_episode() = e;
@@ -375,14 +498,19 @@ pb::JobConfig ResolveJobConfig(const pb::JobConfig& config, const JobDefaults& d
       }
     }
     *r.mutable_model() = m;
+  }
+  if (design && r.has_gait_library()) {
+    throw ConfigError("gait_library: only the episode objective uses a gait library");
+  }
+  if (episode) {
     if (!r.has_gait_library() && !defaults.gait_library.empty()) {
       r.set_gait_library(defaults.gait_library);
     }
     // Without a library of its own (a checkpoint's check of its config) there is nothing to
     // compare; the resume compares with the build's library itself.
     if (!defaults.gait_library.empty()) CheckGaitLibrary(r, defaults.gait_library);
-  } else if (r.has_model()) {
-    throw ConfigError("model: only the episode objective simulates a model");
+  } else if (!design && r.has_model()) {
+    throw ConfigError("model: only the episode objective and gait design simulate a model");
   } else if (r.has_gait_library()) {
     throw ConfigError("gait_library: only the episode objective uses a gait library");
   }
@@ -424,6 +552,22 @@ StageSettings StageFor(const pb::JobConfig& r, int k) {
   Merged(r, speed, &c, &st);
   StageSettings s = Settings(c, st, r.search().initial_size(), "");
   s.speed = speed;
+  for (const auto& o : r.speed_overrides()) {
+    if (o.speed() == speed && o.start_size() > 0)
+      s.start.assign(o.start().begin(), o.start().end());
+  }
+  if (r.objective() == pb::OBJECTIVE_GAIT_DESIGN) {
+    s.gait_design = r.gait_design();
+    for (const auto& o : r.speed_overrides()) {
+      if (o.speed() != speed || !o.has_gait_design()) continue;
+      s.gait_design.MergeFrom(o.gait_design());
+      if (o.gait_design().gains_size() > 0) {
+        s.gait_design.clear_gains();
+        for (double v : o.gait_design().gains()) s.gait_design.add_gains(v);
+      }
+      s.gait_design.clear_start_from_library();
+    }
+  }
   // Stage seeds: the first xoshiro output of seed + golden ratio * (k + 1).
   Rng rng(r.seed() + 0x9e3779b97f4a7c15ULL * static_cast<std::uint64_t>(k + 1));
   s.seed = rng.Next();

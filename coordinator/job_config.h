@@ -31,6 +31,9 @@ struct JobDefaults {
   std::function<void(const pb::ModelParams&)> check_model;
   // The content hash of the built-in gait library (control::GaitLibraryHash); empty: none.
   std::string gait_library;
+  // The built-in library's design at exactly this speed, if it has a gait there (gait design's
+  // start_from_library). Optional.
+  std::function<std::optional<pb::GaitDesign>(double speed)> library_design;
 };
 
 // Default box of the four gains for the episode objective (natural units: rad, rad per m/s,
@@ -67,6 +70,11 @@ std::vector<std::string> FieldsWithoutRange(const google::protobuf::Descriptor* 
 pb::JobConfig ParseJobConfig(const std::string& text, const std::string& what);
 pb::JobConfig LoadJobConfig(const std::string& path);
 
+// Gait design jobs (OBJECTIVE_GAIT_DESIGN): the search is the unit box of control::DesignBoxFor,
+// linear, BOUND_PENALTY with penalty 100, sigma0 0.15, starting from control::DefaultDesign; the
+// model is resolved as for episodes; gait_design's scoring takes its defaults (the hand-tuned
+// gains) and every override's is checked merged; start_from_library becomes per-speed
+// speed_overrides[].start (the library's design, clamped into the box).
 // Fills every default (seed 1, the paper's speed order 0.4 0.3 0.2 0.1 0.5 ... 1.0, the gain box,
 // sigma0 0.3, lambda and mu from n, the stop criteria's defaults, episode defaults, for the
 // episode objective the model: defaults.model with every field of config.model over it) and checks
@@ -87,6 +95,8 @@ struct StageSettings {
   double sigma0 = 0;
   StopSettings stop;
   std::uint64_t seed = 0;  // this stage's CMA-ES seed, derived from the job seed and k
+  std::vector<double> start;       // speed_overrides[].start; empty: the nearest speed's best
+  pb::GaitDesignConfig gait_design;  // gait design jobs: the job's scoring, the override's merged
 };
 StageSettings StageFor(const pb::JobConfig& resolved, int k);
 

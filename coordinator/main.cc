@@ -22,6 +22,7 @@
 
 #include <CLI/CLI.hpp>
 #include <atomic>
+#include <cmath>
 #include <cstdlib>
 #include <filesystem>
 #include <memory>
@@ -103,7 +104,10 @@ std::unique_ptr<coordinator::Evaluator> MakeDdsEvaluator(const Options& o, const
   auto eval = std::make_unique<coordinator::DdsEvaluator>(d);
   g_dds = eval.get();
   if (o.spawn_workers > 0) {
-    const char* backend = job.objective() == pb::OBJECTIVE_EPISODE ? "sim" : "analytic";
+    const char* backend =
+        job.objective() == pb::OBJECTIVE_EPISODE || job.objective() == pb::OBJECTIVE_GAIT_DESIGN
+            ? "sim"
+            : "analytic";
     spawner->Spawn(o.spawn_workers, coordinator::WorkerBinaryNextToThisExecutable(),
                    {"--backend", backend, "--domain", std::to_string(o.domain), "--job", d.job_id},
                    "local-" + std::to_string(getpid()));
@@ -144,6 +148,12 @@ coordinator::JobDefaults Defaults() {
   d.check_model = [](const pb::ModelParams& m) { sim::FromProto(m); };
   try {
     d.gait_library = control::DefaultGaitLibrary().content_hash();
+    d.library_design = [](double speed) -> std::optional<pb::GaitDesign> {
+      for (const control::Gait& g : control::DefaultGaitLibrary().gaits()) {
+        if (std::abs(g.speed - speed) < 1e-9 && g.proto.has_design()) return g.proto.design();
+      }
+      return std::nullopt;
+    };
   } catch (const std::exception& e) {
     spdlog::warn("no built-in gait library: {}", e.what());
   }

@@ -9,10 +9,12 @@
 #include <cmath>
 #include <fstream>
 #include <memory>
+#include <span>
 #include <stdexcept>
 #include <vector>
 
 #include "control/gains.h"
+#include "control/gait_design.h"
 #include "proto/deterministic_bytes.h"
 #include "spdlog/fmt/fmt.h"
 
@@ -214,8 +216,13 @@ pb::ResultsFile Results(const pb::SweepCheckpoint& state) {
   std::vector<const pb::StageResult*> done;
   for (const auto& d : state.done()) done.push_back(&d);
   std::sort(done.begin(), done.end(), [](auto* a, auto* b) { return a->speed() < b->speed(); });
-  for (const pb::StageResult* d : done)
-    *out.add_speeds() = Speed(*d, c.objective() == pb::OBJECTIVE_EPISODE);
+  for (const pb::StageResult* d : done) {
+    pb::SpeedResults& s = *out.add_speeds() = Speed(*d, c.objective() == pb::OBJECTIVE_EPISODE);
+    if (c.objective() == pb::OBJECTIVE_GAIT_DESIGN && d->best_x_size() == control::kDesignDim) {
+      *s.mutable_design() = control::DesignFromUnit(
+          std::span<const double>(d->best_x().data(), d->best_x().size()), d->speed());
+    }
+  }
   for (const pb::RobotStageResult& r : state.robot()) *out.add_robot() = RobotResults(r);
   return out;
 }
@@ -242,6 +249,10 @@ std::string CsvHeader(const pb::JobConfig& c) {
   std::string h = "speed,kind,generation,index,scenario,task_id";
   if (c.objective() == pb::OBJECTIVE_EPISODE) {
     for (const control::GainField& f : control::kGainFields) h += fmt::format(",{}", f.name);
+  } else if (c.objective() == pb::OBJECTIVE_GAIT_DESIGN) {
+    // The design's fields, in unit coordinates of control::DesignBoxFor.
+    const auto* d = pb::GaitDesign::descriptor();
+    for (int i = 0; i < d->field_count(); ++i) h += fmt::format(",{}", d->field(i)->name());
   } else {
     for (int i = 0; i < c.search().initial_size(); ++i) h += fmt::format(",x{}", i);
   }

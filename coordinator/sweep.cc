@@ -31,7 +31,9 @@ namespace fs = std::filesystem;
 // The episode every episode task of the job carries: the job's episode resolved once
 // (control::ToTaskProto); nothing for an analytic job. Throws ConfigError for a bad episode.
 pb::EpisodeConfig TaskEpisode(const pb::JobConfig& job) {
-  if (job.objective() != pb::OBJECTIVE_EPISODE) return {};
+  if (job.objective() != pb::OBJECTIVE_EPISODE && job.objective() != pb::OBJECTIVE_GAIT_DESIGN) {
+    return {};
+  }
   try {
     return control::ToTaskProto(control::ResolveEpisodeParams(job.episode()));
   } catch (const std::invalid_argument& e) {
@@ -99,6 +101,11 @@ pb::Task Sweep::MakeTask(const std::vector<double>& x, const pb::Scenario* scena
     if (duration_s > 0) t.mutable_episode()->set_duration_s(duration_s);
     *t.mutable_model() = state_.config().model();
     t.set_gait_library(state_.config().gait_library());
+  } else if (state_.config().objective() == pb::OBJECTIVE_GAIT_DESIGN) {
+    *t.mutable_episode() = task_episode_;
+    if (duration_s > 0) t.mutable_episode()->set_duration_s(duration_s);
+    *t.mutable_model() = state_.config().model();
+    *t.mutable_gait_design() = StageFor(state_.config(), state_.stage()).gait_design;
   }
   if (scenario) *t.mutable_scenario() = *scenario;
   return t;
@@ -142,14 +149,18 @@ void Sweep::StartStage() {
   for (const auto& d : state_.done()) {
     if (!from || std::abs(d.speed() - s.speed) < std::abs(from->speed() - s.speed)) from = &d;
   }
-  if (from) {
+  std::string origin = "search.initial";
+  if (!s.start.empty()) {
+    for (double v : s.start) cur->add_start(v);
+    origin = "its speed override's start";
+  } else if (from) {
     cur->mutable_start()->CopyFrom(from->best_x());
+    origin = fmt::format("the best of {:.3g} m/s", from->speed());
   } else {
     cur->mutable_start()->CopyFrom(c.search().initial());
   }
-  spdlog::info(
-      "speed {:.3g}: stage {}/{}, starting from {}", s.speed, k + 1, c.speeds_size(),
-      from ? fmt::format("the best of {:.3g} m/s", from->speed()) : std::string("search.initial"));
+  spdlog::info("speed {:.3g}: stage {}/{}, starting from {}", s.speed, k + 1, c.speeds_size(),
+               origin);
 
   // The initial (hand-tuned) point and the stage's start point at this speed, in one batch; the
   // start is the stage's first best, so a stage never reports worse than where it began.

@@ -5,13 +5,16 @@
 #include <cmath>
 #include <exception>
 #include <limits>
+#include <optional>
 #include <span>
 #include <stdexcept>
 #include <string>
 
+#include "control/design_objective.h"
 #include "control/episode.h"
 #include "control/episode_params.h"
 #include "control/gains.h"
+#include "control/gait_design.h"
 #include "control/hzd_controller.h"
 #include "proto/deterministic_bytes.h"
 
@@ -43,25 +46,44 @@ sim::Simulation* SimBackend::SimulationFor(const pb::ModelParams& model) {
   return sims_.back().sim.get();
 }
 
+namespace {
+
+// The cost of a gait design that cannot be built (an unreachable step, a knee bent the wrong
+// way): far above any episode's, so CMA-ES moves away from it.
+constexpr double kInfeasibleDesignCost = 1e6;
+
+}  // namespace
+
 pb::Result SimBackend::Evaluate(const pb::Task& task) {
   const auto start = std::chrono::steady_clock::now();
   pb::Result result = UnscoredResult(task);
   try {
-    if (task.objective() != pb::OBJECTIVE_EPISODE) {
+    const bool design = task.objective() == pb::OBJECTIVE_GAIT_DESIGN;
+    if (task.objective() != pb::OBJECTIVE_EPISODE && !design) {
       throw std::invalid_argument("task.objective " + pb::Objective_Name(task.objective()) +
-                                  " is not OBJECTIVE_EPISODE");
+                                  " is not OBJECTIVE_EPISODE or OBJECTIVE_GAIT_DESIGN");
     }
     if (!task.has_model()) throw std::invalid_argument("task.model is not set");
-    if (!task.gait_library().empty() && task.gait_library() != gaits_->content_hash()) {
-      throw std::invalid_argument("task.gait_library " + task.gait_library() +
-                                  " is not this worker's gait library " + gaits_->content_hash());
-    }
-    if (task.x_size() != 4) throw std::invalid_argument("task.x must hold the four gains");
-    const control::Gains gains =
-        control::GainsFromValues(std::span<const double>(task.x().data(), task.x().size()));
-    control::ValidateGains(gains);
     if (!std::isfinite(task.speed()) || !(task.speed() > 0)) {
       throw std::invalid_argument("task.speed must be finite and > 0");
+    }
+    control::Gains gains;
+    control::DesignScoring scoring;
+    if (design) {
+      if (task.x_size() != control::kDesignDim) {
+        throw std::invalid_argument("task.x must hold the " + std::to_string(control::kDesignDim) +
+                                    " gait design parameters");
+      }
+      if (!task.has_gait_design()) throw std::invalid_argument("task.gait_design is not set");
+      scoring = control::ScoringFromProto(task.gait_design());
+    } else {
+      if (!task.gait_library().empty() && task.gait_library() != gaits_->content_hash()) {
+        throw std::invalid_argument("task.gait_library " + task.gait_library() +
+                                    " is not this worker's gait library " + gaits_->content_hash());
+      }
+      if (task.x_size() != 4) throw std::invalid_argument("task.x must hold the four gains");
+      gains = control::GainsFromValues(std::span<const double>(task.x().data(), task.x().size()));
+      control::ValidateGains(gains);
     }
     const control::EpisodeParams params = control::FromTaskProto(task.episode());
     sim::Simulation* sim = nullptr;
@@ -70,20 +92,40 @@ pb::Result SimBackend::Evaluate(const pb::Task& task) {
     } catch (const std::invalid_argument& e) {
       throw std::invalid_argument(std::string("task.model: ") + e.what());
     }
+    // A perturbed copy of the task's model in a world of its own, and the episode's
+    // disturbances (robust evaluation).
+    std::optional<sim::Simulation> scenario_sim;
+    control::Disturbance disturbance;
     if (task.has_scenario()) {
-      // A perturbed copy of the task's model in a world of its own, and the episode's
-      // disturbances (robust evaluation).
-      const sim::ModelParams model = control::ModelForScenario(sim->params(), task.scenario());
-      const control::Disturbance d = control::DisturbanceFromScenario(task.scenario());
-      sim::Simulation scenario_sim(model);
-      *result.mutable_episode() =
-          control::RunEpisode(&scenario_sim, *gaits_, gains, task.speed(), params, d);
-    } else {
-      *result.mutable_episode() = control::RunEpisode(sim, *gaits_, gains, task.speed(), params);
+      scenario_sim.emplace(control::ModelForScenario(sim->params(), task.scenario()));
+      disturbance = control::DisturbanceFromScenario(task.scenario());
+      sim = &*scenario_sim;
     }
-    result.set_cost(result.episode().cost());
+    if (design) {
+      control::Gait gait;
+      try {
+        const pb::GaitDesign d = control::DesignFromUnit(
+            std::span<const double>(task.x().data(), task.x().size()), task.speed());
+        gait = control::GaitFromProto(control::DesignGait(sim->params(), d, task.speed()));
+      } catch (const std::invalid_argument& e) {
+        result.set_infeasible(e.what());
+        result.set_cost(kInfeasibleDesignCost);
+      }
+      if (result.infeasible().empty()) {
+        const control::DesignScore s =
+            control::ScoreGait(sim, gait, task.speed(), params, disturbance, scoring);
+        *result.mutable_episode() = s.episode;
+        result.set_clearance_m(s.clearance);
+        result.set_cost(s.score);
+      }
+    } else {
+      *result.mutable_episode() =
+          control::RunEpisode(sim, *gaits_, gains, task.speed(), params, disturbance);
+      result.set_cost(result.episode().cost());
+    }
   } catch (const std::exception& e) {
     result.clear_episode();
+    result.clear_infeasible();
     result.set_cost(std::numeric_limits<double>::infinity());
     result.set_error(e.what());
   }

@@ -28,6 +28,12 @@ namespace ramone::worker {
 // a world built for it from control::ModelForScenario(task's model, scenario), under
 // control::DisturbanceFromScenario(scenario); a bad scenario is an error result.
 //
+// An OBJECTIVE_GAIT_DESIGN task scores a designed gait instead (control/design_objective.h):
+// task.x = a pb::GaitDesign in the unit box of control::DesignBoxFor(task.speed), built by
+// control::DesignGait on the task's model and run with task.gait_design's gains; cost = the
+// design score, clearance_m set. A design that cannot be built is a result too: cost 1e6,
+// `infeasible` saying why, no episode. The library is not used.
+//
 // Result: cost = episode.cost, episode filled, wall_time. A fall is a result. A task it cannot
 // run (another objective, no model or a bad one, not four gains, a negative or non-finite gain,
 // a speed that is not finite and > 0, bad episode settings) returns error set and cost +inf;

@@ -1,11 +1,9 @@
 # tests/control: controller, gaits, cost and episodes (physics tests use the sim).
 foreach(unit bezier episode_params fall_reason episode_log score drive_electrics gains hzd_controller
-    gait_design gait_library episode mock_robot robot_interface sim_robot standing_start
+    gait_design design_objective gait_library episode mock_robot robot_interface sim_robot standing_start
     disturbance)
   ramone_test(${unit}_test SOURCES ${unit}_test.cc LIBRARIES ramone_gaits)
 endforeach()
 
 ramone_test(episode_main_test SOURCES episode_main_test.cc
             NEEDS RAMONE_EPISODE_BIN=ramone-episode)
-ramone_test(gait_design_main_test SOURCES gait_design_main_test.cc LIBRARIES ramone_control
-            NEEDS RAMONE_GAIT_DESIGN_BIN=ramone-gait-design)

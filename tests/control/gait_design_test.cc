@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <stdexcept>
+#include <vector>
 
 #include "control/gait_library.h"
 #include "sim/kinematics.h"
@@ -76,6 +77,32 @@ TEST(GaitDesign, RefusesBadDesigns) {
   } catch (const std::invalid_argument& e) {
     EXPECT_NE(std::string(e.what()).find("swing_knee_peak"), std::string::npos);
   }
+}
+
+}  // namespace
+}  // namespace ramone::control
+
+namespace ramone::control {
+namespace {
+
+TEST(GaitDesignBox, UnitCoordinatesRoundTripAndScaleWithSpeed) {
+  for (double v : {0.1, 0.4, 1.0}) {
+    const pb::GaitDesign d = DefaultDesign(v);
+    const std::vector<double> u = DesignToUnit(d, v);
+    ASSERT_EQ(u.size(), static_cast<std::size_t>(kDesignDim));
+    const auto back = DesignValues(DesignFromUnit(u, v));
+    const auto orig = DesignValues(d);
+    const DesignBox box = DesignBoxFor(v);
+    for (int i = 0; i < kDesignDim; ++i) {
+      EXPECT_NEAR(back[i], orig[i], 1e-12) << i;
+      EXPECT_LT(box.lower[i], box.upper[i]) << i;
+      // The default design is inside the box, at the same unit point at every speed.
+      EXPECT_GT(u[i], 0.0) << i;
+      EXPECT_LT(u[i], 1.0) << i;
+      EXPECT_NEAR(u[i], DesignToUnit(DefaultDesign(0.4), 0.4)[i], 1e-12) << i;
+    }
+  }
+  EXPECT_THROW(DesignFromUnit(std::vector<double>(9, 0.5), 0.4), std::invalid_argument);
 }
 
 }  // namespace

@@ -2,7 +2,7 @@ foreach(unit local_evaluator rng cmaes median stop_criteria search_space job_con
     results_writer checkpoint_store robot_validation trace_store
     sweep)
   ramone_test(${unit}_test SOURCES ${unit}_test.cc
-              LIBRARIES ramone_coordinator_eval ramone_cmaes ramone_worker_analytic)
+              LIBRARIES ramone_coordinator_eval ramone_cmaes ramone_worker_analytic ramone_control)
 endforeach()
 
 ramone_test(coordinator_main_test SOURCES coordinator_main_test.cc LIBRARIES ramone_proto
@@ -21,3 +21,8 @@ ramone_test(worker_spawner_test SOURCES worker_spawner_test.cc LIBRARIES ramone_
 
 # Worker id -> participant bindings (no DDS traffic).
 ramone_test(worker_binding_test SOURCES worker_binding_test.cc LIBRARIES ramone_coordinator_dds)
+
+# A gait design job and the library writer, as a user runs them.
+ramone_test(gait_library_main_test SOURCES gait_library_main_test.cc LIBRARIES ramone_gaits
+            NEEDS RAMONE_COORDINATOR_BIN=ramone-coordinator
+                  RAMONE_GAIT_LIBRARY_BIN=ramone-gait-library)

@@ -5,10 +5,12 @@
 
 #include <filesystem>
 #include <fstream>
-
-#include "spdlog/fmt/fmt.h"
-
+#include <optional>
 #include <string>
+
+#include "control/gait_design.h"
+#include "sim/model_params.h"
+#include "spdlog/fmt/fmt.h"
 
 namespace ramone::coordinator {
 namespace {
@@ -97,9 +99,9 @@ TEST(JobConfigTest, ModelIsResolvedOverTheDefaultsAndChecked) {
                                                           "job"),
                                            WithModel());
   ASSERT_TRUE(r.has_model());
-  EXPECT_DOUBLE_EQ(r.model().friction(), 0.6);                 // set: overrides
-  EXPECT_DOUBLE_EQ(r.model().main_body_mass(), 6.54);          // unset: the default
-  EXPECT_DOUBLE_EQ(r.model().knee().motor_power(), 1500.0);    // nested fields merge
+  EXPECT_DOUBLE_EQ(r.model().friction(), 0.6);               // set: overrides
+  EXPECT_DOUBLE_EQ(r.model().main_body_mass(), 6.54);        // unset: the default
+  EXPECT_DOUBLE_EQ(r.model().knee().motor_power(), 1500.0);  // nested fields merge
   EXPECT_DOUBLE_EQ(r.model().knee().c_lim(), 0.0707);
   EXPECT_EQ(ResolveJobConfig(r, WithModel()).SerializeAsString(), r.SerializeAsString());
   // No model section: exactly the defaults.
@@ -107,7 +109,11 @@ TEST(JobConfigTest, ModelIsResolvedOverTheDefaultsAndChecked) {
   EXPECT_EQ(d.model().SerializeAsString(), WithModel().model.SerializeAsString());
   ExpectError("model { friction: -1 }", "model: model params: friction", WithModel());
   ExpectError(R"pb(objective: OBJECTIVE_SPHERE
-                   search { initial: [ 1 ] lower: [ 0.5 ] upper: [ 2 ] }
+                   search {
+                     initial: [ 1 ]
+                     lower: [ 0.5 ]
+                     upper: [ 2 ]
+                   }
                    model { friction: 0.5 })pb",
               "model: only the episode objective", WithModel());
 }
@@ -259,6 +265,91 @@ TEST(JobConfigTest, RobustnessIsResolvedAndChecked) {
       "objective: OBJECTIVE_SPHERE search { initial: [1] lower: [0] upper: [2] transform: "
       "TRANSFORM_LINEAR } robustness {}",
       "robustness");
+}
+
+}  // namespace
+}  // namespace ramone::coordinator
+
+namespace ramone::coordinator {
+namespace {
+
+JobDefaults DesignDefaults() {
+  JobDefaults d = Hand();
+  d.model = sim::ToProto(sim::ModelParams{});
+  d.gait_library = "fnv1a64:00000000000000aa";
+  d.library_design = [](double speed) -> std::optional<pb::GaitDesign> {
+    if (speed != 0.5) return std::nullopt;
+    pb::GaitDesign g = control::DefaultDesign(0.5);
+    g.set_pitch(-0.2);
+    g.set_swing_knee_lift(5.0);  // outside the box: clamped to its bound
+    return g;
+  };
+  return d;
+}
+
+TEST(JobConfigTest, GaitDesignResolvesItsBoxScoringAndLibraryStarts) {
+  const pb::JobConfig r =
+      ResolveJobConfig(ParseJobConfig(R"pb(
+                                        objective: OBJECTIVE_GAIT_DESIGN
+                                        speeds: [ 0.4, 0.5 ]
+                                        gait_design { start_from_library: true }
+                                        speed_overrides {
+                                          speed: 0.4
+                                          gait_design { gains: [ 0.1, 0.4, 120, 120 ] }
+                                        })pb",
+                                      "job"),
+                       DesignDefaults());
+  ASSERT_EQ(r.search().initial_size(), control::kDesignDim);
+  EXPECT_EQ(r.search().transform(), pb::TRANSFORM_LINEAR);
+  EXPECT_EQ(r.search().bound_handling(), pb::BOUND_PENALTY);
+  EXPECT_DOUBLE_EQ(r.search().bound_penalty(), 100.0);
+  EXPECT_DOUBLE_EQ(r.cmaes().sigma0(), 0.15);
+  EXPECT_FALSE(r.has_gait_library());
+  ASSERT_TRUE(r.has_model());
+  // The job's scoring: the defaults; start_from_library resolved away into starts.
+  EXPECT_EQ(r.gait_design().gains_size(), 4);
+  EXPECT_DOUBLE_EQ(r.gait_design().not_walking_penalty(), 50.0);
+  EXPECT_DOUBLE_EQ(r.gait_design().min_clearance_m(), 0.025);
+  EXPECT_DOUBLE_EQ(r.gait_design().clearance_penalty(), 1000.0);
+  EXPECT_FALSE(r.gait_design().has_start_from_library());
+  // 0.4 has no library design: the neighbour rule; its override's gains are the stage's.
+  const StageSettings s04 = StageFor(r, 0);
+  EXPECT_TRUE(s04.start.empty());
+  EXPECT_DOUBLE_EQ(s04.gait_design.gains(1), 0.4);
+  EXPECT_DOUBLE_EQ(s04.gait_design.not_walking_penalty(), 50.0);
+  // 0.5 starts at the library's design in unit coordinates, clamped into the box.
+  const StageSettings s05 = StageFor(r, 1);
+  ASSERT_EQ(s05.start.size(), static_cast<std::size_t>(control::kDesignDim));
+  const control::DesignBox box = control::DesignBoxFor(0.5);
+  EXPECT_NEAR(s05.start[0], (-0.2 - box.lower[0]) / (box.upper[0] - box.lower[0]), 1e-12);
+  EXPECT_DOUBLE_EQ(s05.start[4], 1.0);
+  EXPECT_DOUBLE_EQ(s05.gait_design.gains(1), 0.1);
+  // Resolving the resolved config again changes nothing (a resume's check).
+  EXPECT_EQ(ResolveJobConfig(r, DesignDefaults()).SerializeAsString(), r.SerializeAsString());
+}
+
+TEST(JobConfigTest, GaitDesignRefusesWhatItCannotRun) {
+  const JobDefaults d = DesignDefaults();
+  ExpectError(
+      "objective: OBJECTIVE_GAIT_DESIGN search { initial: [ 0.5 ] lower: [ 0 ] upper: "
+      "[ 1 ] }",
+      "search.initial: a gait design has 10 parameters", d);
+  ExpectError("objective: OBJECTIVE_GAIT_DESIGN gait_design { gains: [ 1, 2 ] }",
+              "gait_design.gains", d);
+  ExpectError(
+      "objective: OBJECTIVE_GAIT_DESIGN speeds: [ 0.4 ] speed_overrides { speed: 0.4 "
+      "gait_design { not_walking_penalty: -1 } }",
+      "speed_overrides[0].gait_design.not_walking_penalty", d);
+  ExpectError("objective: OBJECTIVE_GAIT_DESIGN gait_library: \"fnv1a64:00000000000000aa\"",
+              "gait_library: only the episode objective", d);
+  ExpectError("objective: OBJECTIVE_GAIT_DESIGN robustness { scenarios: 2 }",
+              "robustness: only the episode objective", d);
+  ExpectError("gait_design { not_walking_penalty: 1 }",
+              "gait_design: only the gait design objective", d);
+  ExpectError("speeds: [ 0.4 ] speed_overrides { speed: 0.4 start: [ 0.1, 0.1, 120 ] }",
+              "speed_overrides[0].start has 3 values", d);
+  ExpectError("speeds: [ 0.4 ] speed_overrides { speed: 0.4 start: [ 0.1, 0.1, 120, 1e5 ] }",
+              "speed_overrides[0].start[3]", d);
 }
 
 }  // namespace

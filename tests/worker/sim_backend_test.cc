@@ -6,7 +6,9 @@
 #include <thread>
 #include <vector>
 
+#include "control/design_objective.h"
 #include "control/episode_params.h"
+#include "control/gains.h"
 #include "control/gait_design.h"
 #include "control/hzd_controller.h"
 
@@ -169,6 +171,62 @@ TEST(SimBackendTest, RunsTheTasksModelAndBuildsEachModelOnce) {
   EXPECT_EQ(backend.builds(), 3);
   EXPECT_EQ(backend.Evaluate(heavy).cost(), h.cost());  // heavy was evicted: rebuilt, same result
   EXPECT_EQ(backend.builds(), 4);
+}
+
+pb::Task DesignTask(const pb::GaitDesign& d, double speed) {
+  pb::Task t = EpisodeTask(control::HandTunedGains(), speed);
+  t.set_objective(pb::OBJECTIVE_GAIT_DESIGN);
+  t.clear_x();
+  for (double u : control::DesignToUnit(d, speed)) t.add_x(u);
+  pb::GaitDesignConfig* g = t.mutable_gait_design();
+  for (double v : control::GainValues(control::HandTunedGains())) g->add_gains(v);
+  g->set_not_walking_penalty(50);
+  g->set_min_clearance_m(0.025);
+  g->set_clearance_penalty(1000);
+  return t;
+}
+
+// A gait design task runs the designed gait, not the library's: its cost is the design score
+// of the same gait run directly, and the library is never consulted (another library's hash in
+// the task does not matter).
+TEST(SimBackendTest, GaitDesignTasksScoreTheDesignedGait) {
+  const sim::ModelParams model;
+  SimBackend backend(Library(model));
+  const pb::GaitDesign d = control::DefaultDesign(0.5);
+  pb::Task t = DesignTask(d, 0.5);
+  t.set_gait_library("fnv1a64:0000000000000001");
+  const pb::Result r = backend.Evaluate(t);
+  ASSERT_TRUE(r.error().empty()) << r.error();
+  ASSERT_TRUE(r.has_episode());
+  EXPECT_TRUE(r.infeasible().empty());
+  sim::Simulation sim(model);
+  const pb::GaitDesign sent =
+      control::DesignFromUnit(std::vector<double>(t.x().begin(), t.x().end()), 0.5);
+  const control::DesignScore direct =
+      control::ScoreGait(&sim, control::GaitFromProto(control::DesignGait(model, sent, 0.5)), 0.5,
+                         control::FromTaskProto(t.episode()), control::Disturbance{},
+                         control::ScoringFromProto(t.gait_design()));
+  EXPECT_EQ(r.cost(), direct.score);
+  EXPECT_EQ(r.clearance_m(), direct.clearance);
+  EXPECT_EQ(r.episode().steps(), direct.episode.steps());
+
+  // A design that cannot be built is a result: the infeasible cost and why, no episode.
+  pb::GaitDesign unreachable = d;
+  unreachable.set_step_length(0.9);  // beyond the legs' reach
+  pb::Task far = DesignTask(unreachable, 0.5);
+  const pb::Result bad = backend.Evaluate(far);
+  EXPECT_TRUE(bad.error().empty()) << bad.error();
+  EXPECT_FALSE(bad.has_episode());
+  EXPECT_EQ(bad.cost(), 1e6);
+  EXPECT_NE(bad.infeasible().find("step_length"), std::string::npos) << bad.infeasible();
+
+  // What the backend cannot run at all is an error.
+  pb::Task short_x = t;
+  short_x.mutable_x()->RemoveLast();
+  EXPECT_NE(backend.Evaluate(short_x).error().find("10 gait design parameters"), std::string::npos);
+  pb::Task no_scoring = t;
+  no_scoring.clear_gait_design();
+  EXPECT_NE(backend.Evaluate(no_scoring).error().find("task.gait_design"), std::string::npos);
 }
 
 }  // namespace

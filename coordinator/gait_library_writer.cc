@@ -1,0 +1,97 @@
+#include "coordinator/gait_library_writer.h"
+
+#include <google/protobuf/text_format.h>
+#include <spdlog/spdlog.h>
+
+#include <cmath>
+#include <map>
+#include <span>
+#include <stdexcept>
+
+#include "control/design_objective.h"
+#include "control/episode_params.h"
+#include "control/gait_design.h"
+#include "control/gait_library.h"
+#include "coordinator/job_config.h"
+#include "sim/model_params.h"
+#include "sim/simulation.h"
+#include "spdlog/fmt/fmt.h"
+
+namespace ramone::coordinator {
+namespace {
+
+long SpeedKey(double v) { return std::lround(v * 1000.0); }
+
+void SetFigures(pb::Gait* g, const pb::EpisodeResult& e) {
+  g->set_design_cost(e.cost());
+  g->set_design_cot(e.cot());
+  g->set_design_mean_speed(e.mean_speed());
+}
+
+}  // namespace
+
+pb::GaitLibrary LibraryFromRun(const pb::SweepCheckpoint& run, const pb::GaitLibrary* keep) {
+  const pb::JobConfig& c = run.config();
+  if (c.objective() != pb::OBJECTIVE_GAIT_DESIGN) {
+    throw std::invalid_argument("the run's objective is " + pb::Objective_Name(c.objective()) +
+                                ", not OBJECTIVE_GAIT_DESIGN");
+  }
+  if (run.done_size() == 0) throw std::invalid_argument("the run has no finished speed");
+  const sim::ModelParams model = sim::FromProto(c.model());
+  const control::EpisodeParams params = control::ResolveEpisodeParams(c.episode());
+  sim::Simulation sim(model);
+
+  std::map<long, pb::Gait> gaits;
+  if (keep) {
+    for (const pb::Gait& g : keep->gaits()) gaits[SpeedKey(g.speed())] = g;
+  }
+  std::int64_t evaluations = 0;
+  for (const pb::StageResult& d : run.done()) {
+    evaluations += d.evaluations();
+    const double v = d.speed();
+    int stage = 0;
+    while (stage < c.speeds_size() && c.speeds(stage) != v) ++stage;
+    if (stage == c.speeds_size()) {
+      throw std::invalid_argument(fmt::format("finished speed {} is not in the config", v));
+    }
+    const control::DesignScoring scoring =
+        control::ScoringFromProto(StageFor(c, stage).gait_design);
+    const pb::GaitDesign design =
+        control::DesignFromUnit(std::span<const double>(d.best_x().data(), d.best_x().size()), v);
+    pb::Gait best = control::DesignGait(model, design, v);
+    const control::DesignScore designed = control::ScoreGait(
+        &sim, control::GaitFromProto(best), v, params, control::Disturbance{}, scoring, true);
+    SetFigures(&best, designed.episode);
+    if (designed.periodic) {
+      pb::Gait periodic = best;
+      *periodic.mutable_initial() =
+          control::ToGaitInitialState(*designed.periodic, designed.periodic_leg);
+      const control::DesignScore p = control::ScoreGait(&sim, control::GaitFromProto(periodic), v,
+                                                        params, control::Disturbance{}, scoring);
+      spdlog::info("{:.2f} m/s: designed initial state score {:.4f}, periodic {:.4f} ({})", v,
+                   designed.score, p.score, p.score <= designed.score ? "taken" : "not taken");
+      if (p.score <= designed.score) {
+        SetFigures(&periodic, p.episode);
+        best = periodic;
+      }
+    }
+    spdlog::info("{:.2f} m/s: cost {:.4f}, CoT {:.4f}, speed {:.4f} m/s", v, best.design_cost(),
+                 best.design_cot(), best.design_mean_speed());
+    gaits[SpeedKey(v)] = best;
+  }
+  pb::GaitLibrary lib;
+  for (const auto& [key, g] : gaits) *lib.add_gaits() = g;
+  lib.set_generated_by(fmt::format(
+      "gait design job {} (OBJECTIVE_GAIT_DESIGN), seed {}, {} episodes, {} of {} speeds; "
+      "written by ramone-gait-library",
+      c.job_id(), c.seed(), evaluations, run.done_size(), c.speeds_size()));
+  return lib;
+}
+
+std::string GaitLibraryText(const pb::GaitLibrary& library) {
+  std::string text;
+  google::protobuf::TextFormat::PrintToString(library, &text);
+  return "# Written by ramone-gait-library from a gait design run; do not edit by hand.\n" + text;
+}
+
+}  // namespace ramone::coordinator

@@ -1,0 +1,24 @@
+#pragma once
+
+#include <string>
+
+#include "proto/ramone.pb.h"
+
+namespace ramone::coordinator {
+
+// The gait library a finished gait design run (OBJECTIVE_GAIT_DESIGN) stands for. For each
+// finished speed of `run`: its best design (control::DesignFromUnit of best_x) built by
+// control::DesignGait on the run's model, scored again (control::ScoreGait with the run's
+// episode and the stage's scoring; deterministic, so it is the score the worker reported), and
+// given the periodic initial state of its own walking (the state at the touchdown that begins
+// step 5) when that scores at least as well; design_cost, design_cot and design_mean_speed are
+// the chosen gait's episode's. Gaits of `keep` (may be null) at speeds the run did not finish
+// are kept. Gaits are sorted by speed; generated_by says which job made them.
+// Throws std::invalid_argument when the run is not a gait design run, has no finished speed,
+// or a best design cannot be built.
+pb::GaitLibrary LibraryFromRun(const pb::SweepCheckpoint& run, const pb::GaitLibrary* keep);
+
+// The library as the file control/gaits/gaits.textproto holds it: a comment line, then text.
+std::string GaitLibraryText(const pb::GaitLibrary& library);
+
+}  // namespace ramone::coordinator
