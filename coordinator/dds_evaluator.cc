@@ -225,8 +225,8 @@ std::vector<pb::Result> DdsEvaluator::EvaluateBatch(const std::vector<pb::Task>&
   auto served_at = Clock::now();  // the last time a serving worker was live
   auto robot_at = Clock::now();   // ... a robot worker, for a batch of robot tasks
   const auto no_server_limit = std::chrono::duration<double>(options_.startup_timeout_s);
-  const bool robot_batch =
-      std::any_of(tasks.begin(), tasks.end(), [](const pb::Task& t) { return t.has_sim_gate(); });
+  const bool robot_batch = std::any_of(tasks.begin(), tasks.end(),
+                                       [](const pb::Task& t) { return t.has_sim_gate(); });
   while (batch.done < tasks.size()) {
     if (waitset_.shutdown_requested()) throw std::runtime_error("dds: stopped");
     if (serving_workers() > 0) {
@@ -344,10 +344,9 @@ size_t DdsEvaluator::HandleStatus(Batch* batch) {
       uint32_t& from_joins = joins_by_participant_[from];
       if (joins_this_wake_ >= kJoinsPerWake || from_joins >= kJoinsPerParticipantPerWake) {
         if (stats_.deferred++ % 100000 == 0) {
-          spdlog::warn(
-              "dds: new worker '{}' deferred: more new ids than are admitted per wake-up "
-              "(deferred {})",
-              r.worker_id, stats_.deferred);
+          spdlog::warn("dds: new worker '{}' deferred: more new ids than are admitted per wake-up "
+                       "(deferred {})",
+                       r.worker_id, stats_.deferred);
         }
         continue;
       }
@@ -584,7 +583,8 @@ void DdsEvaluator::ConfirmReaders() {
 
 int64_t DdsEvaluator::FreeCapacity(const std::string& id, const Worker& w, const pb::Task& task,
                                    Clock::time_point now) const {
-  if (!w.alive || !TaskServedBy(w.status.backend(), task) || !w.tasks || !bindings_.confirmed(id)) {
+  if (!w.alive || !TaskServedBy(w.status.backend(), task) || !w.tasks ||
+      !bindings_.confirmed(id)) {
     return 0;
   }
   int64_t capacity =
