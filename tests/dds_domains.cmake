@@ -17,6 +17,7 @@ set(RAMONE_DDS_DOMAINS
   worker.worker_service_test 15
   coordinator.dds_evaluator_test 16
   coordinator.worker_spawner_test 17
+  coordinator.gait_library_main_test 18
   integration.worker_count_test 20
   integration.worker_failure_test 21
   integration.coordinator_resume_test 22

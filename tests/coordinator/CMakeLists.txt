@@ -25,4 +25,4 @@ ramone_test(worker_binding_test SOURCES worker_binding_test.cc LIBRARIES ramone_
 # A gait design job and the library writer, as a user runs them.
 ramone_test(gait_library_main_test SOURCES gait_library_main_test.cc LIBRARIES ramone_gaits
             NEEDS RAMONE_COORDINATOR_BIN=ramone-coordinator
-                  RAMONE_GAIT_LIBRARY_BIN=ramone-gait-library)
+                  RAMONE_GAIT_LIBRARY_BIN=ramone-gait-library DDS_DOMAIN)

@@ -1,6 +1,7 @@
 // The gait design job end to end: ramone-coordinator runs a short OBJECTIVE_GAIT_DESIGN job and
 // ramone-gait-library writes the library it stands for; the library loads, is the same when
-// written again, keeps --keep's other speeds; bad input exits 2.
+// written again, keeps --keep's other speeds; over DDS workers the run is the same; bad input
+// exits 2.
 #include <gtest/gtest.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -12,6 +13,7 @@
 
 #include "control/gait_library.h"
 #include "proto/textproto.h"
+#include "tests/proto/test_domain.h"
 
 namespace {
 
@@ -72,6 +74,17 @@ TEST_F(GaitLibraryMainTest, AShortDesignJobWritesALoadableDeterministicLibrary) 
   EXPECT_NE(results.find("\"design\""), std::string::npos);
   EXPECT_NE(results.find("\"step_length\""), std::string::npos);
   EXPECT_NE(Slurp(run / "evaluations.csv").find(",pitch,stance_knee_start,"), std::string::npos);
+
+  // The same job on two ramone-worker processes over loopback DDS: the same results, byte for
+  // byte (generations are told in index order whoever evaluates them).
+  const fs::path over_dds = dir_ / "dds";
+  ASSERT_EQ(Coordinator("--config " + (dir_ / "job.textproto").string() + " --out " +
+                        over_dds.string() + " --spawn-workers 2 --domain " +
+                        std::to_string(ramone::wire::testing::TestDomain())),
+            0)
+      << Slurp(dir_ / "coordinator.log");
+  EXPECT_EQ(Slurp(over_dds / "results.json"), results);
+  EXPECT_EQ(Slurp(over_dds / "evaluations.csv"), Slurp(run / "evaluations.csv"));
 
   const fs::path a = dir_ / "a.textproto", b = dir_ / "b.textproto";
   ASSERT_EQ(Writer("--run " + run.string() + " --out " + a.string()), 0)
