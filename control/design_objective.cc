@@ -60,12 +60,27 @@ DesignScoring ScoringFromProto(const pb::GaitDesignConfig& config) {
   s.not_walking_penalty = config.not_walking_penalty();
   s.min_clearance = config.min_clearance_m();
   s.clearance_penalty = config.clearance_penalty();
+  s.from_standing = config.from_standing();
   return s;
+}
+
+GaitLibrary WithGait(const GaitLibrary& library, const Gait& gait) {
+  pb::GaitLibrary p = library.proto();
+  bool replaced = false;
+  for (pb::Gait& g : *p.mutable_gaits()) {
+    if (std::abs(g.speed() - gait.speed) < 1e-9) {
+      g = gait.proto;
+      replaced = true;
+    }
+  }
+  if (!replaced) *p.add_gaits() = gait.proto;
+  return GaitLibrary(p);
 }
 
 DesignScore ScoreGait(sim::Simulation* sim, const Gait& gait, double speed,
                       const EpisodeParams& params, const Disturbance& disturbance,
-                      const DesignScoring& scoring, bool want_periodic) {
+                      const DesignScoring& scoring, bool want_periodic,
+                      const GaitLibrary* library) {
   Capture capture{sim, want_periodic, sim->params().foot_radius, 0.0, 1.0, std::nullopt, -1};
   EpisodeHooks hooks;
   hooks.user = &capture;
@@ -78,6 +93,18 @@ DesignScore ScoreGait(sim::Simulation* sim, const Gait& gait, double speed,
               scoring.clearance_penalty * std::max(0.0, scoring.min_clearance - out.clearance);
   out.periodic = capture.periodic;
   out.periodic_leg = capture.periodic_leg;
+  if (scoring.from_standing) {
+    EpisodeParams standing = params;
+    standing.start = EpisodeStart::kStanding;
+    standing.control_period_s = 0.001;
+    if (library) {
+      out.standing = RunEpisode(sim, WithGait(*library, gait), scoring.gains, speed, standing,
+                                disturbance);
+    } else {
+      out.standing = RunEpisode(sim, gait, scoring.gains, speed, standing, disturbance);
+    }
+    out.score += out.standing->cost() + (out.standing->walking() ? 0.0 : scoring.not_walking_penalty);
+  }
   return out;
 }
 

@@ -28,11 +28,11 @@ ramone_warnings(ramone-coordinator)
 
 # The gait library writer: a gait design run's results to control/gaits/gaits.textproto.
 add_library(ramone_gait_writer STATIC gait_library_writer.cc)
-target_link_libraries(ramone_gait_writer PUBLIC ramone_cmaes PRIVATE ramone_control)
+target_link_libraries(ramone_gait_writer PUBLIC ramone_cmaes ramone_control)
 ramone_layer(ramone_gait_writer coordinator)
 ramone_warnings(ramone_gait_writer)
 add_executable(ramone-gait-library gait_library_main.cc)
-target_link_libraries(ramone-gait-library PRIVATE ramone_gait_writer ramone_control CLI11::CLI11
+target_link_libraries(ramone-gait-library PRIVATE ramone_gait_writer ramone_gaits CLI11::CLI11
                                                   spdlog::spdlog)
 ramone_warnings(ramone-gait-library)
 

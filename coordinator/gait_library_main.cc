@@ -54,7 +54,8 @@ int main(int argc, char** argv) {
     return 2;
   }
   try {
-    const pb::GaitLibrary lib = ramone::coordinator::LibraryFromRun(run, keep ? &*keep : nullptr);
+    const pb::GaitLibrary lib = ramone::coordinator::LibraryFromRun(
+        run, keep ? &*keep : nullptr, ramone::control::DefaultGaitLibrary());
     ramone::coordinator::WriteFileDurably(out_path, ramone::coordinator::GaitLibraryText(lib));
     spdlog::info("wrote {} gaits to {} (content hash {})", lib.gaits_size(), out_path,
                  ramone::control::GaitLibraryHash(lib));

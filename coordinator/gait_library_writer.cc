@@ -30,13 +30,18 @@ void SetFigures(pb::Gait* g, const pb::EpisodeResult& e) {
 
 }  // namespace
 
-pb::GaitLibrary LibraryFromRun(const pb::SweepCheckpoint& run, const pb::GaitLibrary* keep) {
+pb::GaitLibrary LibraryFromRun(const pb::SweepCheckpoint& run, const pb::GaitLibrary* keep,
+                               const control::GaitLibrary& built_in) {
   const pb::JobConfig& c = run.config();
   if (c.objective() != pb::OBJECTIVE_GAIT_DESIGN) {
     throw std::invalid_argument("the run's objective is " + pb::Objective_Name(c.objective()) +
                                 ", not OBJECTIVE_GAIT_DESIGN");
   }
   if (run.done_size() == 0) throw std::invalid_argument("the run has no finished speed");
+  if (c.has_gait_library() && c.gait_library() != built_in.content_hash()) {
+    throw std::invalid_argument("the run used gait library " + c.gait_library() +
+                                ", this build's is " + built_in.content_hash());
+  }
   const sim::ModelParams model = sim::FromProto(c.model());
   const control::EpisodeParams params = control::ResolveEpisodeParams(c.episode());
   sim::Simulation sim(model);
@@ -59,15 +64,17 @@ pb::GaitLibrary LibraryFromRun(const pb::SweepCheckpoint& run, const pb::GaitLib
     const pb::GaitDesign design =
         control::DesignFromUnit(std::span<const double>(d.best_x().data(), d.best_x().size()), v);
     pb::Gait best = control::DesignGait(model, design, v);
-    const control::DesignScore designed = control::ScoreGait(
-        &sim, control::GaitFromProto(best), v, params, control::Disturbance{}, scoring, true);
+    const control::DesignScore designed =
+        control::ScoreGait(&sim, control::GaitFromProto(best), v, params, control::Disturbance{},
+                           scoring, true, &built_in);
     SetFigures(&best, designed.episode);
     if (designed.periodic) {
       pb::Gait periodic = best;
       *periodic.mutable_initial() =
           control::ToGaitInitialState(*designed.periodic, designed.periodic_leg);
-      const control::DesignScore p = control::ScoreGait(&sim, control::GaitFromProto(periodic), v,
-                                                        params, control::Disturbance{}, scoring);
+      const control::DesignScore p =
+          control::ScoreGait(&sim, control::GaitFromProto(periodic), v, params,
+                             control::Disturbance{}, scoring, false, &built_in);
       spdlog::info("{:.2f} m/s: designed initial state score {:.4f}, periodic {:.4f} ({})", v,
                    designed.score, p.score, p.score <= designed.score ? "taken" : "not taken");
       if (p.score <= designed.score) {

@@ -2,6 +2,7 @@
 
 #include <string>
 
+#include "control/gait_library.h"
 #include "proto/ramone.pb.h"
 
 namespace ramone::coordinator {
@@ -13,10 +14,12 @@ namespace ramone::coordinator {
 // given the periodic initial state of its own walking (the state at the touchdown that begins
 // step 5) when that scores at least as well; design_cost, design_cot and design_mean_speed are
 // the chosen gait's episode's. Gaits of `keep` (may be null) at speeds the run did not finish
-// are kept. Gaits are sorted by speed; generated_by says which job made them.
+// are kept. Gaits are sorted by speed; generated_by says which job made them. `built_in` is the
+// library the run's workers had (the standing episode of gait_design.from_standing uses it).
 // Throws std::invalid_argument when the run is not a gait design run, has no finished speed,
-// or a best design cannot be built.
-pb::GaitLibrary LibraryFromRun(const pb::SweepCheckpoint& run, const pb::GaitLibrary* keep);
+// names another library than built_in, or a best design cannot be built.
+pb::GaitLibrary LibraryFromRun(const pb::SweepCheckpoint& run, const pb::GaitLibrary* keep,
+                               const control::GaitLibrary& built_in);
 
 // The library as the file control/gaits/gaits.textproto holds it: a comment line, then text.
 std::string GaitLibraryText(const pb::GaitLibrary& library);

@@ -187,6 +187,7 @@ pb::GaitDesignConfig ResolvedGaitDesign(const pb::GaitDesignConfig& given,
   if (!g.has_not_walking_penalty()) g.set_not_walking_penalty(50.0);
   if (!g.has_min_clearance_m()) g.set_min_clearance_m(0.025);
   if (!g.has_clearance_penalty()) g.set_clearance_penalty(1000.0);
+  if (!g.has_from_standing()) g.set_from_standing(false);
   g.clear_start_from_library();
   return g;
 }
@@ -499,10 +500,7 @@ pb::JobConfig ResolveJobConfig(const pb::JobConfig& config, const JobDefaults& d
     }
     *r.mutable_model() = m;
   }
-  if (design && r.has_gait_library()) {
-    throw ConfigError("gait_library: only the episode objective uses a gait library");
-  }
-  if (episode) {
+  if (episode || design) {
     if (!r.has_gait_library() && !defaults.gait_library.empty()) {
       r.set_gait_library(defaults.gait_library);
     }
@@ -512,7 +510,8 @@ pb::JobConfig ResolveJobConfig(const pb::JobConfig& config, const JobDefaults& d
   } else if (!design && r.has_model()) {
     throw ConfigError("model: only the episode objective and gait design simulate a model");
   } else if (r.has_gait_library()) {
-    throw ConfigError("gait_library: only the episode objective uses a gait library");
+    throw ConfigError(
+        "gait_library: only the episode objective and gait design use a gait library");
   }
   if (!r.has_evaluate_initial()) r.set_evaluate_initial(true);
   if (r.stage_start() == pb::STAGE_START_UNSPECIFIED) r.set_stage_start(pb::STAGE_START_NEIGHBOUR);
@@ -537,7 +536,8 @@ pb::JobConfig ResolveJobConfig(const pb::JobConfig& config, const JobDefaults& d
 }
 
 void CheckGaitLibrary(const pb::JobConfig& r, const std::string& built_in) {
-  if (r.objective() != pb::OBJECTIVE_EPISODE || !r.has_gait_library()) return;
+  if (r.objective() != pb::OBJECTIVE_EPISODE && r.objective() != pb::OBJECTIVE_GAIT_DESIGN) return;
+  if (!r.has_gait_library()) return;
   if (r.gait_library() != built_in) {
     throw ConfigError("gait_library: the run uses gait library " + r.gait_library() +
                       ", this build's built-in library is " +

@@ -106,6 +106,7 @@ pb::Task Sweep::MakeTask(const std::vector<double>& x, const pb::Scenario* scena
     if (duration_s > 0) t.mutable_episode()->set_duration_s(duration_s);
     *t.mutable_model() = state_.config().model();
     *t.mutable_gait_design() = StageFor(state_.config(), state_.stage()).gait_design;
+    t.set_gait_library(state_.config().gait_library());
   }
   if (scenario) *t.mutable_scenario() = *scenario;
   return t;

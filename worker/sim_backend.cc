@@ -67,6 +67,10 @@ pb::Result SimBackend::Evaluate(const pb::Task& task) {
     if (!std::isfinite(task.speed()) || !(task.speed() > 0)) {
       throw std::invalid_argument("task.speed must be finite and > 0");
     }
+    if (!task.gait_library().empty() && task.gait_library() != gaits_->content_hash()) {
+      throw std::invalid_argument("task.gait_library " + task.gait_library() +
+                                  " is not this worker's gait library " + gaits_->content_hash());
+    }
     control::Gains gains;
     control::DesignScoring scoring;
     if (design) {
@@ -77,10 +81,6 @@ pb::Result SimBackend::Evaluate(const pb::Task& task) {
       if (!task.has_gait_design()) throw std::invalid_argument("task.gait_design is not set");
       scoring = control::ScoringFromProto(task.gait_design());
     } else {
-      if (!task.gait_library().empty() && task.gait_library() != gaits_->content_hash()) {
-        throw std::invalid_argument("task.gait_library " + task.gait_library() +
-                                    " is not this worker's gait library " + gaits_->content_hash());
-      }
       if (task.x_size() != 4) throw std::invalid_argument("task.x must hold the four gains");
       gains = control::GainsFromValues(std::span<const double>(task.x().data(), task.x().size()));
       control::ValidateGains(gains);
@@ -113,7 +113,8 @@ pb::Result SimBackend::Evaluate(const pb::Task& task) {
       }
       if (result.infeasible().empty()) {
         const control::DesignScore s =
-            control::ScoreGait(sim, gait, task.speed(), params, disturbance, scoring);
+            control::ScoreGait(sim, gait, task.speed(), params, disturbance, scoring, false,
+                               gaits_.get());
         *result.mutable_episode() = s.episode;
         result.set_clearance_m(s.clearance);
         result.set_cost(s.score);

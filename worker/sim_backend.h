@@ -32,7 +32,9 @@ namespace ramone::worker {
 // task.x = a pb::GaitDesign in the unit box of control::DesignBoxFor(task.speed), built by
 // control::DesignGait on the task's model and run with task.gait_design's gains; cost = the
 // design score, clearance_m set. A design that cannot be built is a result too: cost 1e6,
-// `infeasible` saying why, no episode. The library is not used.
+// `infeasible` saying why, no episode. The library serves only the standing episode of
+// gait_design.from_standing (the candidate in place of its gait at the speed); a task naming
+// another library is refused here too.
 //
 // Result: cost = episode.cost, episode filled, wall_time. A fall is a result. A task it cannot
 // run (another objective, no model or a bad one, not four gains, a negative or non-finite gain,

@@ -5,6 +5,7 @@
 #include <stdexcept>
 
 #include "control/gait_design.h"
+#include "control/episode.h"
 #include "control/gait_library.h"
 #include "sim/model_params.h"
 
@@ -70,6 +71,37 @@ TEST(DesignObjective, NotWalkingIsPenalised) {
       ScoreGait(&sim, gait, 0.4, EpisodeParams{}, Disturbance{}, ScoringFromProto(c));
   ASSERT_FALSE(s.episode.walking());
   EXPECT_GE(s.score, s.episode.cost() + 50.0);
+}
+
+}  // namespace
+}  // namespace ramone::control
+
+namespace ramone::control {
+namespace {
+
+// From standing: the second episode is the library's standing start with the candidate in
+// place of the library's gait, and its cost (+ the penalty when it does not walk) is added.
+TEST(DesignObjective, FromStandingAddsTheLibrarysStandingEpisode) {
+  const sim::ModelParams model;
+  sim::Simulation sim(model);
+  const GaitLibrary& lib = DefaultGaitLibrary();
+  const Gait& gait = lib.ForSpeed(0.4);
+  DesignScoring scoring = ScoringFromProto(Config());
+  const DesignScore orbit = ScoreGait(&sim, gait, 0.4, EpisodeParams{}, Disturbance{}, scoring);
+  scoring.from_standing = true;
+  const DesignScore both =
+      ScoreGait(&sim, gait, 0.4, EpisodeParams{}, Disturbance{}, scoring, false, &lib);
+  ASSERT_TRUE(both.standing.has_value());
+  EXPECT_EQ(both.episode.cost(), orbit.episode.cost());
+  EXPECT_DOUBLE_EQ(both.score, orbit.score + both.standing->cost() +
+                                   (both.standing->walking() ? 0.0 : 50.0));
+  // The library's gait at 0.4 m/s replaced by itself is the library: the same standing episode.
+  EpisodeParams standing;
+  standing.start = EpisodeStart::kStanding;
+  standing.control_period_s = 0.001;
+  const pb::EpisodeResult direct = RunEpisode(&sim, lib, scoring.gains, 0.4, standing);
+  EXPECT_EQ(both.standing->cost(), direct.cost());
+  EXPECT_EQ(WithGait(lib, gait).content_hash(), lib.content_hash());
 }
 
 }  // namespace

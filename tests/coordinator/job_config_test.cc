@@ -304,7 +304,8 @@ TEST(JobConfigTest, GaitDesignResolvesItsBoxScoringAndLibraryStarts) {
   EXPECT_EQ(r.search().bound_handling(), pb::BOUND_PENALTY);
   EXPECT_DOUBLE_EQ(r.search().bound_penalty(), 100.0);
   EXPECT_DOUBLE_EQ(r.cmaes().sigma0(), 0.15);
-  EXPECT_FALSE(r.has_gait_library());
+  EXPECT_EQ(r.gait_library(), "fnv1a64:00000000000000aa");  // recorded, as for episodes
+  EXPECT_FALSE(r.gait_design().from_standing());
   ASSERT_TRUE(r.has_model());
   // The job's scoring: the defaults; start_from_library resolved away into starts.
   EXPECT_EQ(r.gait_design().gains_size(), 4);
@@ -340,8 +341,8 @@ TEST(JobConfigTest, GaitDesignRefusesWhatItCannotRun) {
       "objective: OBJECTIVE_GAIT_DESIGN speeds: [ 0.4 ] speed_overrides { speed: 0.4 "
       "gait_design { not_walking_penalty: -1 } }",
       "speed_overrides[0].gait_design.not_walking_penalty", d);
-  ExpectError("objective: OBJECTIVE_GAIT_DESIGN gait_library: \"fnv1a64:00000000000000aa\"",
-              "gait_library: only the episode objective", d);
+  ExpectError("objective: OBJECTIVE_GAIT_DESIGN gait_library: \"fnv1a64:00000000000000bb\"",
+              "gait_library: the run uses gait library fnv1a64:00000000000000bb", d);
   ExpectError("objective: OBJECTIVE_GAIT_DESIGN robustness { scenarios: 2 }",
               "robustness: only the episode objective", d);
   ExpectError("gait_design { not_walking_penalty: 1 }",

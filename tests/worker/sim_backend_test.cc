@@ -187,14 +187,15 @@ pb::Task DesignTask(const pb::GaitDesign& d, double speed) {
 }
 
 // A gait design task runs the designed gait, not the library's: its cost is the design score
-// of the same gait run directly, and the library is never consulted (another library's hash in
-// the task does not matter).
+// of the same gait run directly. A task naming another library is refused.
 TEST(SimBackendTest, GaitDesignTasksScoreTheDesignedGait) {
   const sim::ModelParams model;
   SimBackend backend(Library(model));
   const pb::GaitDesign d = control::DefaultDesign(0.5);
   pb::Task t = DesignTask(d, 0.5);
-  t.set_gait_library("fnv1a64:0000000000000001");
+  pb::Task other_library = t;
+  other_library.set_gait_library("fnv1a64:0000000000000001");
+  EXPECT_NE(backend.Evaluate(other_library).error().find("task.gait_library"), std::string::npos);
   const pb::Result r = backend.Evaluate(t);
   ASSERT_TRUE(r.error().empty()) << r.error();
   ASSERT_TRUE(r.has_episode());
