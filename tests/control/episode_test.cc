@@ -246,7 +246,8 @@ TEST_F(EpisodeTest, PushesNoiseAndDelayChangeTheEpisodeDeterministically) {
   EXPECT_NE(RunEpisode(&sim, Gait04(), g, 0.4, params, noisy).energy_j(), a.energy_j());
 }
 
-// A start 15 % slower than the gait's orbit at 0.4 m/s: the hand-tuned gains alone stall
+// A start 35 % slower than the gait's orbit at 0.4 m/s (the library's gait walks on from
+// starts down to 30 % slower): the hand-tuned gains alone stall
 // before the first step's vault (the hip rolls back, no touchdown for 3 s); with the start
 // push the trailing knee extends early in the first step, the robot completes it and walks
 // (at least six alternating steps at the desired speed). On the orbit's own start there is
@@ -255,7 +256,7 @@ TEST_F(EpisodeTest, PushesNoiseAndDelayChangeTheEpisodeDeterministically) {
 TEST_F(EpisodeTest, StartPushRescuesASlowStartAndLeavesTheOrbitAlone) {
   const Gains g = HandTunedGains();
   Disturbance slow;
-  slow.initial_speed_scale = 0.85;
+  slow.initial_speed_scale = 0.65;
   const pb::EpisodeResult stalled = RunEpisode(&sim, Gait04(), g, 0.4, params, slow);
   EXPECT_TRUE(stalled.fell());
   EXPECT_EQ(stalled.steps(), 0);
