@@ -15,7 +15,11 @@ namespace {
 
 constexpr dds_attach_t kStatusTag = 1;
 constexpr dds_attach_t kResultsTag = 2;
-constexpr auto kPollPeriod = std::chrono::milliseconds(100);
+constexpr dds_attach_t kWakeTag = 3;
+constexpr dds_attach_t kFirstWriterTag = 16;  // task writers' matched conditions: 16, 17, ...
+// A timed wait lasts this much past the pending time, so that the strict comparisons against
+// it (now - last_seen > timeout, ...) hold when it ends.
+constexpr auto kWakeMargin = std::chrono::milliseconds(1);
 constexpr auto kWaitLogPeriod = std::chrono::seconds(5);
 constexpr uint32_t kTakeMax = 256;  // samples per take
 // Per wake-up: status takes at most (a flood is drained, parsing is cheap), and ids admitted to
@@ -25,6 +29,34 @@ constexpr uint32_t kTakeMax = 256;  // samples per take
 constexpr int kStatusTakesPerWake = 256;
 constexpr uint32_t kJoinsPerWake = 32;
 constexpr uint32_t kJoinsPerParticipantPerWake = 8;
+
+// Seconds as a steady-clock duration, capped at about 30 years (no overflow in time_point sums).
+std::chrono::steady_clock::duration Seconds(double s) {
+  return std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+      std::chrono::duration<double>(std::min(s, 1e9)));
+}
+
+// Attaches a condition to a waitset for a scope.
+class ScopedAttach {
+ public:
+  ScopedAttach(wire::Waitset* waitset, dds_entity_t condition, dds_attach_t tag)
+      : waitset_(waitset), condition_(condition) {
+    waitset_->Attach(condition_, tag);
+  }
+  ~ScopedAttach() {
+    try {
+      waitset_->Detach(condition_);
+    } catch (const std::exception& e) {
+      spdlog::warn("dds: {}", e.what());
+    }
+  }
+  ScopedAttach(const ScopedAttach&) = delete;
+  ScopedAttach& operator=(const ScopedAttach&) = delete;
+
+ private:
+  wire::Waitset* waitset_;
+  dds_entity_t condition_;
+};
 
 // Wire ids carry a per-process tag in the top 24 bits, so that a result meant
 // for an earlier coordinator process is never taken for one of ours.
@@ -66,6 +98,9 @@ DdsEvaluator::DdsEvaluator(const DdsEvaluatorOptions& options)
       status_(participant_, wire::Channel::kWorkerStatus, wire::JobPartition(options.job_id)),
       results_(participant_, wire::Channel::kResult, wire::JobPartition(options.job_id)),
       waitset_(participant_),
+      wake_(participant_),
+      wake_target_(std::make_shared<WakeTarget>()),
+      next_writer_tag_(kFirstWriterTag),
       session_base_(SessionBase()),
       next_wire_id_(session_base_ + 1),
       batch_first_wire_id_(next_wire_id_) {
@@ -77,13 +112,36 @@ DdsEvaluator::DdsEvaluator(const DdsEvaluatorOptions& options)
   if (options_.tasks_per_slot < 1) throw std::invalid_argument("tasks_per_slot: must be >= 1");
   if (options_.max_attempts < 1) throw std::invalid_argument("max_attempts: must be >= 1");
   if (options_.max_workers < 1) throw std::invalid_argument("max_workers: must be >= 1");
+  // Results are attached during a batch only: between batches they wait in the reader.
   waitset_.Attach(status_.condition(), kStatusTag);
-  waitset_.Attach(results_.condition(), kResultsTag);
+  waitset_.Attach(wake_.handle(), kWakeTag);
+  wake_target_->guard = &wake_;
   spdlog::info("dds: job {} on domain {}, waiting for workers", options_.job_id,
                options_.domain_id);
 }
 
-DdsEvaluator::~DdsEvaluator() { spdlog::info("dds: final counts: {}", Summary()); }
+DdsEvaluator::~DdsEvaluator() {
+  {
+    std::lock_guard<std::mutex> lock(wake_target_->mutex);
+    wake_target_->guard = nullptr;
+  }
+  for (auto& [id, w] : workers_) {
+    if (w.tag == 0) continue;
+    try {
+      waitset_.Detach(w.tasks->matched_condition());
+    } catch (const std::exception& e) {
+      spdlog::warn("dds: {}", e.what());
+    }
+  }
+  spdlog::info("dds: final counts: {}", Summary());
+}
+
+std::function<void()> DdsEvaluator::Waker() {
+  return [target = wake_target_] {
+    std::lock_guard<std::mutex> lock(target->mutex);
+    if (target->guard != nullptr) target->guard->Trigger();
+  };
+}
 
 uint32_t DdsEvaluator::live_workers() const {
   uint32_t n = 0;
@@ -151,7 +209,14 @@ bool DdsEvaluator::MakeRoom(const std::string& id) {
 
 void DdsEvaluator::Forget(const std::string& id) {
   bindings_.Forget(id);
-  if (workers_.erase(id) > 0) ++stats_.forgotten;  // frees its task writer
+  auto it = workers_.find(id);
+  if (it == workers_.end()) return;
+  if (it->second.tag != 0) {
+    waitset_.Detach(it->second.tasks->matched_condition());
+    writer_tags_.erase(it->second.tag);
+  }
+  workers_.erase(it);  // frees its task writer
+  ++stats_.forgotten;
 }
 
 void DdsEvaluator::ForgetGone() {
@@ -181,6 +246,7 @@ std::string DdsEvaluator::Summary() const {
 
 void DdsEvaluator::WaitForWorkers(uint32_t n, double timeout_s) {
   const auto start = Clock::now();
+  const auto give_up = start + Seconds(timeout_s);
   auto next_log = start + kWaitLogPeriod;
   const std::string serving = options_.objective == pb::OBJECTIVE_UNSPECIFIED
                                   ? std::string()
@@ -198,7 +264,7 @@ void DdsEvaluator::WaitForWorkers(uint32_t n, double timeout_s) {
                    serving_workers(), n, LiveBackends());
       next_log += kWaitLogPeriod;
     }
-    Poll(nullptr);
+    Poll(nullptr, std::min(give_up, next_log));
   }
   spdlog::info("dds: {} worker(s) live", live_workers());
 }
@@ -218,13 +284,14 @@ std::vector<pb::Result> DdsEvaluator::EvaluateBatch(const std::vector<pb::Task>&
   for (size_t i = 0; i < tasks.size(); ++i) batch.pending.push_back(i);
   attempts_.clear();
   batch_first_wire_id_ = next_wire_id_;
+  const ScopedAttach results_attached(&waitset_, results_.condition(), kResultsTag);
 
   auto next_log = Clock::now() + kWaitLogPeriod;
   auto served_at = Clock::now();  // the last time a serving worker was live
   auto robot_at = Clock::now();   // ... a robot worker, for a batch of robot tasks
   const auto no_server_limit = std::chrono::duration<double>(options_.startup_timeout_s);
-  const bool robot_batch = std::any_of(tasks.begin(), tasks.end(),
-                                       [](const pb::Task& t) { return t.has_sim_gate(); });
+  const bool robot_batch =
+      std::any_of(tasks.begin(), tasks.end(), [](const pb::Task& t) { return t.has_sim_gate(); });
   while (batch.done < tasks.size()) {
     if (waitset_.shutdown_requested()) throw std::runtime_error("dds: stopped");
     if (serving_workers() > 0) {
@@ -242,7 +309,14 @@ std::vector<pb::Result> DdsEvaluator::EvaluateBatch(const std::vector<pb::Task>&
           options_.job_id, options_.startup_timeout_s, tasks.size() - batch.done, LiveBackends()));
     }
     Dispatch(&batch);
-    Poll(&batch);
+    // Wake for the next log line, and for the no-worker limits while they run.
+    auto until = next_log;
+    if (serving_workers() == 0)
+      until = std::min(until, served_at + Seconds(options_.startup_timeout_s));
+    if (robot_batch && robot_workers() == 0) {
+      until = std::min(until, robot_at + Seconds(options_.startup_timeout_s));
+    }
+    Poll(&batch, until);
     if (Clock::now() >= next_log) {
       spdlog::info("dds: batch {}/{} done, {} waiting for a worker; {}", batch.done, tasks.size(),
                    batch.pending.size(), Summary());
@@ -268,14 +342,48 @@ std::vector<pb::Result> DdsEvaluator::EvaluateBatch(const std::vector<pb::Task>&
   return out;
 }
 
-void DdsEvaluator::Poll(Batch* batch) {
-  // Sleep until a sample arrives, the next deadline passes, or a poll period ends.
-  auto wake = Clock::now() + kPollPeriod;
-  for (const auto& [id, a] : attempts_) {
-    if (a.live) wake = std::min(wake, a.deadline);
+DdsEvaluator::Clock::time_point DdsEvaluator::NextEvent(const Batch* batch) const {
+  auto next = Clock::time_point::max();
+  for (const auto& [wire_id, a] : attempts_) {
+    if (a.live) next = std::min(next, a.deadline);
   }
-  const auto wait = std::max(wake - Clock::now(), Clock::duration::zero());
-  waitset_.Wait(std::chrono::duration_cast<std::chrono::nanoseconds>(wait).count());
+  const auto now = Clock::now();
+  const bool waiting = batch != nullptr && !batch->pending.empty();
+  const auto silent = Seconds(options_.worker_timeout_s);
+  const auto forget = Seconds(options_.forget_after_s);
+  for (const auto& [id, w] : workers_) {
+    if (!w.alive) {
+      next = std::min(next, w.gone_since + forget);
+      continue;
+    }
+    next = std::min(next, w.last_seen + silent);
+    if (waiting && w.misses > 0 && w.backoff_until > now) next = std::min(next, w.backoff_until);
+  }
+  return next;
+}
+
+void DdsEvaluator::Poll(Batch* batch, Clock::time_point until) {
+  // Wait for a condition, or until the earliest pending time; with none, without a timeout.
+  const auto wake = std::min(until, NextEvent(batch));
+  dds_duration_t timeout = DDS_INFINITY;
+  if (wake != Clock::time_point::max()) {
+    const auto left = std::max(wake - Clock::now(), Clock::duration::zero()) + kWakeMargin;
+    timeout = std::chrono::duration_cast<std::chrono::nanoseconds>(left).count();
+  }
+  const std::vector<dds_attach_t> triggered = waitset_.Wait(timeout);
+  ++wakeups_;
+  for (dds_attach_t tag : triggered) {
+    if (tag == kWakeTag) {
+      wake_.Take();
+    } else if (tag >= kFirstWriterTag) {
+      // A reader of a worker's task partition matched or unmatched: reset the trigger;
+      // ConfirmReaders and Dispatch below read the matches themselves.
+      auto id = writer_tags_.find(tag);
+      if (id == writer_tags_.end()) continue;
+      auto w = workers_.find(id->second);
+      if (w != workers_.end() && w->second.tasks) w->second.tasks->TakeMatchedChange();
+    }
+  }
   if (options_.watchdog) options_.watchdog();
   // Drain a flood of statuses, so that real workers' heartbeats are not starved.
   joins_this_wake_ = 0;
@@ -342,9 +450,10 @@ size_t DdsEvaluator::HandleStatus(Batch* batch) {
       uint32_t& from_joins = joins_by_participant_[from];
       if (joins_this_wake_ >= kJoinsPerWake || from_joins >= kJoinsPerParticipantPerWake) {
         if (stats_.deferred++ % 100000 == 0) {
-          spdlog::warn("dds: new worker '{}' deferred: more new ids than are admitted per wake-up "
-                       "(deferred {})",
-                       r.worker_id, stats_.deferred);
+          spdlog::warn(
+              "dds: new worker '{}' deferred: more new ids than are admitted per wake-up "
+              "(deferred {})",
+              r.worker_id, stats_.deferred);
         }
         continue;
       }
@@ -379,6 +488,10 @@ size_t DdsEvaluator::HandleStatus(Batch* batch) {
           w.tasks = std::make_unique<wire::EnvelopeWriter>(
               participant_, wire::Channel::kTask,
               wire::WorkerPartition(options_.job_id, r.worker_id));
+          // Its reader's match wakes the waitset.
+          waitset_.Attach(w.tasks->matched_condition(), next_writer_tag_);
+          w.tag = next_writer_tag_++;
+          writer_tags_[w.tag] = r.worker_id;
         }
       } catch (const std::exception& e) {
         // DDS out of resources for yet another writer: drop the status, never die.
@@ -581,8 +694,7 @@ void DdsEvaluator::ConfirmReaders() {
 
 int64_t DdsEvaluator::FreeCapacity(const std::string& id, const Worker& w, const pb::Task& task,
                                    Clock::time_point now) const {
-  if (!w.alive || !TaskServedBy(w.status.backend(), task) || !w.tasks ||
-      !bindings_.confirmed(id)) {
+  if (!w.alive || !TaskServedBy(w.status.backend(), task) || !w.tasks || !bindings_.confirmed(id)) {
     return 0;
   }
   int64_t capacity =

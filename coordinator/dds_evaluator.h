@@ -1,10 +1,12 @@
 #pragma once
 
+#include <atomic>
 #include <chrono>
 #include <cstdint>
 #include <functional>
 #include <map>
 #include <memory>
+#include <mutex>
 #include <optional>
 #include <string>
 #include <unordered_map>
@@ -28,8 +30,8 @@ struct DdsEvaluatorOptions {
   // The same for a robot task (one carrying Task.sim_gate): a trial with the operator's
   // confirmation and the robot's reset takes minutes, not the seconds of a simulated episode.
   double robot_task_timeout_s = 900;
-  double worker_timeout_s = 2;     // a worker silent (no heartbeat) this long is dead
-  uint32_t tasks_per_slot = 2;     // in flight per worker: slots * this (queued at the worker)
+  double worker_timeout_s = 2;  // a worker silent (no heartbeat) this long is dead
+  uint32_t tasks_per_slot = 2;  // in flight per worker: slots * this (queued at the worker)
   // A task held by this many distinct workers without an answer throws (the same worker holding
   // it again does not count); so does one assigned 4 * max_attempts times in all.
   uint32_t max_attempts = 8;
@@ -44,8 +46,9 @@ struct DdsEvaluatorOptions {
   // After a missed deadline a worker gets no task for task_timeout_s * 2^(misses - 1), at most
   // this, then one probe task at a time until it answers.
   double max_backoff_s = 600;
-  // Called at every poll (about every 100 ms while waiting); may throw to end the run
-  // (the coordinator uses it to notice that all of its spawned workers exited).
+  // Called at every wake-up (there is no periodic one: call Waker() to wake the evaluator for
+  // it); may throw to end the run (the coordinator uses it, woken by WorkerSpawner::OnExit, to
+  // notice that all of its spawned workers exited).
   std::function<void()> watchdog;
 };
 
@@ -74,22 +77,20 @@ struct DdsEvaluatorStats {
 // usable when it is live, its heartbeats are fresh (worker_timeout_s),
 // its backend can evaluate the task (TaskServedBy: a robot task, one carrying a sim-gate
 // record, only on a robot worker, one at a time and under robot_task_timeout_s; any other
-// episode only on a sim worker; analytic for test functions) and the worker's task reader is matched to the
-// writer of its partition (so nothing is sent before it can be received). Each
-// task goes to the usable worker with the most free capacity (slots *
-// tasks_per_slot minus tasks in flight) under a fresh wire task id and a
-// deadline of task_timeout_s. Workers that have answered come first: a worker that
-// has not answered yet (or is probed after a backoff) holds one task at a time, and
-// while a worker that answered is live such a task is only a speculative copy: it
-// stays pending for the answered workers and the first result wins, so a worker that
-// never answers delays nothing. A task that already missed a deadline or lost its
-// worker goes only to workers that have answered while any is live. An assignment is made again
-// when its worker dies (disposed status, or no heartbeat for worker_timeout_s: killed or stopped
-// processes) or its deadline passes; a worker that missed a deadline is backed off (max_backoff_s)
-// and then probed with one task until it answers again. The first result for a task wins; every
-// later one is a duplicate and dropped. Results are returned in task order with
-// the caller's task ids, so the outcome is independent of how many workers took
-// part and of the order results arrived in.
+// episode only on a sim worker; analytic for test functions) and the worker's task reader is
+// matched to the writer of its partition (so nothing is sent before it can be received). Each task
+// goes to the usable worker with the most free capacity (slots * tasks_per_slot minus tasks in
+// flight) under a fresh wire task id and a deadline of task_timeout_s. Workers that have answered
+// come first: a worker that has not answered yet (or is probed after a backoff) holds one task at a
+// time, and while a worker that answered is live such a task is only a speculative copy: it stays
+// pending for the answered workers and the first result wins, so a worker that never answers delays
+// nothing. A task that already missed a deadline or lost its worker goes only to workers that have
+// answered while any is live. An assignment is made again when its worker dies (disposed status, or
+// no heartbeat for worker_timeout_s: killed or stopped processes) or its deadline passes; a worker
+// that missed a deadline is backed off (max_backoff_s) and then probed with one task until it
+// answers again. The first result for a task wins; every later one is a duplicate and dropped.
+// Results are returned in task order with the caller's task ids, so the outcome is independent of
+// how many workers took part and of the order results arrived in.
 //
 // Who speaks for a worker id: each id is bound to the DDS participant whose status
 // announced it (WorkerBindings: rebinding, confirmation); statuses, departures and
@@ -113,6 +114,14 @@ struct DdsEvaluatorStats {
 // Progress: a line "dds: progress: <Summary()>" at most once a second after a batch,
 // and at once when the number of live workers changes.
 //
+// Waiting: event driven, no polling period. Each wait on the waitset ends at the earliest
+// pending time computed from the state (a task deadline, a worker's liveness expiry, a gone
+// worker's forget time, a backoff end while tasks wait, the next progress line, the startup or
+// no-worker limit), or without a timeout when nothing is pending, or earlier when a condition
+// triggers: worker statuses (data, disposal, lost liveliness), results (during a batch), a
+// reader matching or unmatching a worker's task writer (publication-matched status), Waker()
+// and RequestStop(). wakeups() counts the returns from the waitset.
+//
 // Never fatal: malformed bodies, unknown tasks, duplicates, other jobs' samples and a
 // flood of worker ids are counted (stats()) and logged (rate-limited). Throws
 // std::runtime_error when min_workers serving workers do not come within
@@ -133,6 +142,13 @@ class DdsEvaluator final : public Evaluator {
   void WaitForWorkers(uint32_t n, double timeout_s);
   // Makes a running or later EvaluateBatch throw. Thread-safe.
   void RequestStop() { waitset_.Shutdown(); }
+  // A callable that wakes a waiting evaluator at once, so that it calls options.watchdog
+  // (e.g. from WorkerSpawner::OnExit when a spawned worker exits). Thread-safe; it may outlive
+  // the evaluator, and then does nothing.
+  std::function<void()> Waker();
+  // Returns from the waitset so far (each wait that ended, by a condition or a timeout).
+  // Thread-safe.
+  uint64_t wakeups() const { return wakeups_.load(); }
 
   uint32_t live_workers() const;
   // Live workers whose backend serves options.objective.
@@ -157,12 +173,18 @@ class DdsEvaluator final : public Evaluator {
     Clock::time_point backoff_until{};            // after a miss: no new task before this
     Clock::time_point gone_since{};               // when it died or left (alive == false)
     std::unique_ptr<wire::EnvelopeWriter> tasks;  // freed when the entry is forgotten
+    dds_attach_t tag = 0;  // of tasks' matched condition in the waitset; 0: not attached
+  };
+  // Shared with the Waker()s: the wake guard, or null once the evaluator is gone.
+  struct WakeTarget {
+    std::mutex mutex;
+    wire::GuardCondition* guard = nullptr;
   };
   struct Attempt {
     size_t index = 0;
     std::string worker_id;
     Clock::time_point deadline;
-    bool live = true;  // false once answered, given up (re-assigned) or its worker died
+    bool live = true;      // false once answered, given up (re-assigned) or its worker died
     double timeout_s = 0;  // the deadline's length: task_timeout_s, or robot_task_timeout_s
     uint32_t attempt = 0;  // Task.attempt as sent
   };
@@ -177,7 +199,12 @@ class DdsEvaluator final : public Evaluator {
     size_t done = 0;
   };
 
-  void Poll(Batch* batch);
+  // Waits until a condition triggers, the earliest pending time or `until` (whichever comes
+  // first), then takes what arrived and expires what is due.
+  void Poll(Batch* batch, Clock::time_point until);
+  // The earliest time at which the state changes by itself: a live attempt's deadline, a
+  // worker's liveness expiry or forget time, a backoff end (while tasks wait); max() if none.
+  Clock::time_point NextEvent(const Batch* batch) const;
   size_t HandleStatus(Batch* batch);  // returns the samples taken
   void HandleResults(Batch* batch);
   void ExpireWorkers(Batch* batch);
@@ -203,6 +230,11 @@ class DdsEvaluator final : public Evaluator {
   wire::EnvelopeReader status_;
   wire::EnvelopeReader results_;
   wire::Waitset waitset_;
+  wire::GuardCondition wake_;  // Waker()
+  std::shared_ptr<WakeTarget> wake_target_;
+  std::atomic<uint64_t> wakeups_{0};
+  std::unordered_map<dds_attach_t, std::string> writer_tags_;  // waitset tag -> worker id
+  dds_attach_t next_writer_tag_;
   std::map<std::string, Worker> workers_;
   // worker id -> the participant that speaks for it; an id erased from workers_ is Forget()-ten
   // here too, so that the bindings stay as bounded as the table.

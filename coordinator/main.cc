@@ -103,6 +103,8 @@ std::unique_ptr<coordinator::Evaluator> MakeDdsEvaluator(const Options& o, const
   auto eval = std::make_unique<coordinator::DdsEvaluator>(d);
   g_dds = eval.get();
   if (o.spawn_workers > 0) {
+    // A spawned worker's exit wakes the evaluator, whose watchdog reaps it at once.
+    spawner->OnExit(eval->Waker());
     const char* backend = job.objective() == pb::OBJECTIVE_EPISODE ? "sim" : "analytic";
     spawner->Spawn(o.spawn_workers, coordinator::WorkerBinaryNextToThisExecutable(),
                    {"--backend", backend, "--domain", std::to_string(o.domain), "--job", d.job_id},

@@ -87,6 +87,17 @@ bool EnvelopeWriter::HasMatchedReaderOf(const ParticipantKey& participant) const
   return false;
 }
 
+dds_entity_t EnvelopeWriter::matched_condition() {
+  Check(dds_set_status_mask(writer_, DDS_PUBLICATION_MATCHED_STATUS), "dds_set_status_mask");
+  return writer_;
+}
+
+bool EnvelopeWriter::TakeMatchedChange() {
+  uint32_t status = 0;
+  Check(dds_take_status(writer_, &status, DDS_PUBLICATION_MATCHED_STATUS), "dds_take_status");
+  return (status & DDS_PUBLICATION_MATCHED_STATUS) != 0;
+}
+
 EnvelopeReader::EnvelopeReader(const Participant& participant, Channel channel,
                                const std::string& partition)
     : reader_(participant.CreateReader(channel, partition)),

@@ -67,6 +67,12 @@ class EnvelopeWriter {
   uint32_t MatchedReaders() const;
   // Whether one of the matched readers belongs to `participant`.
   bool HasMatchedReaderOf(const ParticipantKey& participant) const;
+  // The writer as a condition for a Waitset: its status mask is set to publication-matched (and
+  // nothing else), so it is triggered from the moment a reader matches or unmatches until
+  // TakeMatchedChange(). Detach it from the waitset before deleting the writer.
+  dds_entity_t matched_condition();
+  // Whether the matched readers changed since the last call; resets the trigger.
+  bool TakeMatchedChange();
 
  private:
   dds_entity_t writer_;
