@@ -20,7 +20,6 @@ constexpr dds_attach_t kFirstWriterTag = 16;  // task writers' matched condition
 // A timed wait lasts this much past the pending time, so that the strict comparisons against
 // it (now - last_seen > timeout, ...) hold when it ends.
 constexpr auto kWakeMargin = std::chrono::milliseconds(1);
-constexpr auto kWaitLogPeriod = std::chrono::seconds(5);
 constexpr uint32_t kTakeMax = 256;  // samples per take
 // Per wake-up: status takes at most (a flood is drained, parsing is cheap), and ids admitted to
 // the table at most, in all and from any one participant (each needs a task writer, about a
@@ -112,6 +111,7 @@ DdsEvaluator::DdsEvaluator(const DdsEvaluatorOptions& options)
   if (options_.tasks_per_slot < 1) throw std::invalid_argument("tasks_per_slot: must be >= 1");
   if (options_.max_attempts < 1) throw std::invalid_argument("max_attempts: must be >= 1");
   if (options_.max_workers < 1) throw std::invalid_argument("max_workers: must be >= 1");
+  if (options_.wait_log_s <= 0) throw std::invalid_argument("wait_log_s: must be > 0");
   // Results are attached during a batch only: between batches they wait in the reader.
   waitset_.Attach(status_.condition(), kStatusTag);
   waitset_.Attach(wake_.handle(), kWakeTag);
@@ -133,7 +133,7 @@ DdsEvaluator::~DdsEvaluator() {
       spdlog::warn("dds: {}", e.what());
     }
   }
-  spdlog::info("dds: final counts: {}", Summary());
+  spdlog::info("dds: final counts: {}, wakeups {}", Summary(), wakeups());
 }
 
 std::function<void()> DdsEvaluator::Waker() {
@@ -247,7 +247,7 @@ std::string DdsEvaluator::Summary() const {
 void DdsEvaluator::WaitForWorkers(uint32_t n, double timeout_s) {
   const auto start = Clock::now();
   const auto give_up = start + Seconds(timeout_s);
-  auto next_log = start + kWaitLogPeriod;
+  auto next_log = start + Seconds(options_.wait_log_s);
   const std::string serving = options_.objective == pb::OBJECTIVE_UNSPECIFIED
                                   ? std::string()
                                   : " serving " + pb::Objective_Name(options_.objective);
@@ -262,7 +262,7 @@ void DdsEvaluator::WaitForWorkers(uint32_t n, double timeout_s) {
     if (Clock::now() >= next_log) {
       spdlog::info("dds: waiting for workers{}: {} of {} live (live: {})", serving,
                    serving_workers(), n, LiveBackends());
-      next_log += kWaitLogPeriod;
+      next_log += Seconds(options_.wait_log_s);
     }
     Poll(nullptr, std::min(give_up, next_log));
   }
@@ -286,7 +286,7 @@ std::vector<pb::Result> DdsEvaluator::EvaluateBatch(const std::vector<pb::Task>&
   batch_first_wire_id_ = next_wire_id_;
   const ScopedAttach results_attached(&waitset_, results_.condition(), kResultsTag);
 
-  auto next_log = Clock::now() + kWaitLogPeriod;
+  auto next_log = Clock::now() + Seconds(options_.wait_log_s);
   auto served_at = Clock::now();  // the last time a serving worker was live
   auto robot_at = Clock::now();   // ... a robot worker, for a batch of robot tasks
   const auto no_server_limit = std::chrono::duration<double>(options_.startup_timeout_s);
@@ -320,7 +320,7 @@ std::vector<pb::Result> DdsEvaluator::EvaluateBatch(const std::vector<pb::Task>&
     if (Clock::now() >= next_log) {
       spdlog::info("dds: batch {}/{} done, {} waiting for a worker; {}", batch.done, tasks.size(),
                    batch.pending.size(), Summary());
-      next_log = Clock::now() + kWaitLogPeriod;
+      next_log = Clock::now() + Seconds(options_.wait_log_s);
     }
   }
   // Whatever is still assigned is no longer needed: free the workers' capacity.

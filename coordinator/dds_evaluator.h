@@ -46,6 +46,9 @@ struct DdsEvaluatorOptions {
   // After a missed deadline a worker gets no task for task_timeout_s * 2^(misses - 1), at most
   // this, then one probe task at a time until it answers.
   double max_backoff_s = 600;
+  // While workers are awaited or a batch waits: a "dds: waiting ..." / "dds: batch ..." line
+  // this often.
+  double wait_log_s = 5;
   // Called at every wake-up (there is no periodic one: call Waker() to wake the evaluator for
   // it); may throw to end the run (the coordinator uses it, woken by WorkerSpawner::OnExit, to
   // notice that all of its spawned workers exited).
@@ -146,8 +149,8 @@ class DdsEvaluator final : public Evaluator {
   // (e.g. from WorkerSpawner::OnExit when a spawned worker exits). Thread-safe; it may outlive
   // the evaluator, and then does nothing.
   std::function<void()> Waker();
-  // Returns from the waitset so far (each wait that ended, by a condition or a timeout).
-  // Thread-safe.
+  // Returns from the waitset so far (each wait that ended, by a condition or a timeout); the
+  // final counts line ends with it. Thread-safe.
   uint64_t wakeups() const { return wakeups_.load(); }
 
   uint32_t live_workers() const;

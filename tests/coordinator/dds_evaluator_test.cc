@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <atomic>
 #include <chrono>
+#include <iostream>
 #include <memory>
 #include <string>
 #include <thread>
@@ -78,8 +79,8 @@ class BlackHole {
         status_(participant_, wire::Channel::kWorkerStatus, wire::JobPartition(job)),
         ids_(std::move(ids)) {
     for (const std::string& id : ids_) {
-      readers_.push_back(std::make_unique<wire::EnvelopeReader>(
-          participant_, wire::Channel::kTask, wire::WorkerPartition(job, id)));
+      readers_.push_back(std::make_unique<wire::EnvelopeReader>(participant_, wire::Channel::kTask,
+                                                                wire::WorkerPartition(job, id)));
     }
     thread_ = std::thread([this, job, backend] {
       while (!stop_) {
@@ -351,6 +352,105 @@ TEST(DdsEvaluator, RequestStopEndsAWaitingBatch) {
   });
   EXPECT_THROW(eval.EvaluateBatch(SphereTasks(3)), std::runtime_error);
   stopper.join();
+}
+
+// A worker that announces itself once, opens its task reader only some time later, never sends
+// another heartbeat and never answers: nothing it does after the first status is a sample the
+// evaluator could poll for, only the match of its task reader.
+class OneShotWorker {
+ public:
+  OneShotWorker(const std::string& job, const std::string& id)
+      : participant_(wire::testing::TestDomain()),
+        status_(participant_, wire::Channel::kWorkerStatus, wire::JobPartition(job)),
+        waitset_(participant_) {
+    // Statuses are not kept for late readers: send once the evaluator's reader is matched.
+    while (status_.MatchedReaders() == 0) std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    pb::WorkerStatus s;
+    s.set_worker_id(id);
+    s.set_job_id(job);
+    s.set_backend(pb::BACKEND_ANALYTIC);
+    s.set_slots(1);
+    s.set_free_slots(1);
+    status_.Send(id, 0, job, s);
+    // Let the evaluator admit the id and create its task writer before the reader exists, so
+    // that the match comes after its last look at the writer.
+    std::this_thread::sleep_for(std::chrono::milliseconds(300));
+    tasks_ = std::make_unique<wire::EnvelopeReader>(participant_, wire::Channel::kTask,
+                                                    wire::WorkerPartition(job, id));
+    waitset_.Attach(tasks_->condition(), 1);
+  }
+  // Whether a task arrived within `timeout_s`.
+  bool WaitForTask(double timeout_s) {
+    waitset_.Wait(static_cast<dds_duration_t>(timeout_s * 1e9));
+    return !tasks_->TakeRaw().empty();
+  }
+
+ private:
+  wire::Participant participant_;
+  wire::EnvelopeWriter status_;
+  wire::Waitset waitset_;
+  std::unique_ptr<wire::EnvelopeReader> tasks_;
+};
+
+// Options under which nothing is due for minutes: no deadline, expiry or log line comes due
+// while a test looks.
+DdsEvaluatorOptions QuietOptions(const std::string& job, uint32_t min_workers) {
+  DdsEvaluatorOptions o = Options(job, min_workers);
+  o.startup_timeout_s = 600;
+  o.task_timeout_s = 600;
+  o.worker_timeout_s = 600;
+  o.wait_log_s = 600;
+  return o;
+}
+
+// Waiting without workers and with nothing due, the evaluator sleeps on its waitset until it is
+// stopped: no periodic wake-ups (a 100 ms tick would show about 10 per second).
+TEST(DdsEvaluator, AnIdleEvaluatorWaitingForWorkersDoesNotWakeUp) {
+  DdsEvaluator eval(QuietOptions("idle-wait", 1));
+  std::string error;
+  std::thread waiter([&] {
+    try {
+      eval.WaitForWorkers(1, 600);
+    } catch (const std::runtime_error& e) {
+      error = e.what();
+    }
+  });
+  std::this_thread::sleep_for(std::chrono::milliseconds(1500));
+  const uint64_t idle = eval.wakeups();
+  eval.RequestStop();
+  waiter.join();
+  std::cout << "wake-ups in 1.5 s waiting for workers: " << idle << "\n";
+  EXPECT_LE(idle, 1u);
+  EXPECT_EQ(error, "dds: stopped");
+  EXPECT_LE(eval.wakeups(), idle + 1);  // the stop's
+}
+
+// A worker that announced itself once is confirmed by its task reader's match (the writer's
+// publication-matched status wakes the evaluator), gets its task, and then, with the task out
+// and nothing due, the evaluator sleeps until it is stopped.
+TEST(DdsEvaluator, AReadersMatchWakesItAndATaskOutWithNothingDueDoesNot) {
+  DdsEvaluator eval(QuietOptions("idle-batch", 1));
+  std::string error;
+  std::thread batch([&] {
+    try {
+      eval.EvaluateBatch(SphereTasks(1));
+    } catch (const std::runtime_error& e) {
+      error = e.what();
+    }
+  });
+  OneShotWorker worker("idle-batch", "one");
+  const bool got = worker.WaitForTask(60);
+  std::this_thread::sleep_for(std::chrono::milliseconds(200));  // the send's own wake-ups end
+  const uint64_t before = eval.wakeups();
+  std::this_thread::sleep_for(std::chrono::milliseconds(1500));
+  const uint64_t idle = eval.wakeups() - before;
+  eval.RequestStop();
+  batch.join();
+  ASSERT_TRUE(got) << "the task never came: " << error;
+  std::cout << "wake-ups in 1.5 s with a task out: " << idle << " (" << before
+            << " before, from start to the task sent)\n";
+  EXPECT_LE(idle, 1u);
+  EXPECT_EQ(error, "dds: stopped");
 }
 
 // `n` workers on one participant that heartbeat and read their task partitions, never answering.

@@ -4,9 +4,14 @@
 #include <signal.h>
 
 #include <chrono>
+#include <condition_variable>
+#include <future>
+#include <iostream>
+#include <mutex>
 #include <thread>
 
 #include "coordinator/dds_evaluator.h"
+#include "proto/dds_channel.h"
 #include "tests/proto/test_domain.h"
 
 namespace ramone::coordinator {
@@ -67,6 +72,134 @@ TEST(WorkerSpawner, AMissingBinaryShowsAsExit127) {
   }
   ASSERT_EQ(gone.size(), 1u);
   EXPECT_EQ(gone[0].second, 127);
+}
+
+TEST(WorkerSpawner, EveryExitIsReportedOnceByTheWatcher) {
+  WorkerSpawner spawner;
+  std::mutex m;
+  std::condition_variable cv;
+  int calls = 0;
+  spawner.OnExit([&] {
+    std::lock_guard<std::mutex> lock(m);
+    ++calls;
+    cv.notify_all();
+  });
+  spawner.Spawn(2, "/nonexistent/ramone-worker", {}, "x");
+  {
+    std::unique_lock<std::mutex> lock(m);
+    ASSERT_TRUE(cv.wait_for(lock, std::chrono::seconds(30), [&] { return calls == 2; }));
+  }
+  EXPECT_EQ(spawner.exits_seen(), 2u);
+  // Reported, not reaped: Reap() finds both.
+  const auto gone = spawner.Reap();
+  ASSERT_EQ(gone.size(), 2u);
+  EXPECT_EQ(gone[0].second, 127);
+  EXPECT_EQ(gone[1].second, 127);
+  // Cleared: later exits are counted but call nothing.
+  spawner.OnExit(nullptr);
+  spawner.Spawn(1, "/nonexistent/ramone-worker", {}, "y");
+  const auto until = std::chrono::steady_clock::now() + std::chrono::seconds(30);
+  while (spawner.exits_seen() < 3 && std::chrono::steady_clock::now() < until) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
+  EXPECT_EQ(spawner.exits_seen(), 3u);
+  std::lock_guard<std::mutex> lock(m);
+  EXPECT_EQ(calls, 2);
+}
+
+// A spawned worker that dies before it joins DDS (here: a bad command line) makes no DDS event at
+// all; with nothing else due, only the spawner's exit callback can wake the evaluator, whose
+// watchdog then ends the wait. Without it this would wait for the 600 s timeout.
+TEST(WorkerSpawner, AWorkerThatDiesBeforeJoiningWakesAnEvaluatorWithNothingDue) {
+  WorkerSpawner spawner;
+  DdsEvaluatorOptions o = Options("die-early", 1);
+  o.startup_timeout_s = 600;
+  o.wait_log_s = 600;
+  o.watchdog = [&spawner] {
+    spawner.Reap();
+    if (spawner.pids().empty()) throw std::runtime_error("all spawned workers exited");
+  };
+  DdsEvaluator eval(o);
+  spawner.OnExit(eval.Waker());
+  const auto killed = std::chrono::steady_clock::now();
+  spawner.Spawn(1, RAMONE_WORKER_BINARY, {"--backend", "bogus"}, "bad");
+  auto waiting = std::async(std::launch::async, [&]() -> std::string {
+    try {
+      eval.WaitForWorkers(1, 600);
+    } catch (const std::runtime_error& e) {
+      return e.what();
+    }
+    return "";
+  });
+  // A bound on a hang (a test must end), not a claim on speed.
+  if (waiting.wait_for(std::chrono::seconds(60)) != std::future_status::ready) {
+    eval.RequestStop();
+    waiting.wait();
+    FAIL() << "the worker's exit never woke the evaluator";
+  }
+  const double ms =
+      std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - killed).count();
+  EXPECT_EQ(waiting.get(), "all spawned workers exited");
+  EXPECT_EQ(spawner.exits_seen(), 1u);
+  EXPECT_LE(eval.wakeups(), 2u);
+  std::cout << "spawn to exit noticed: " << ms << " ms, " << eval.wakeups() << " wake-up(s)\n";
+}
+
+// A spawned worker killed after it joined is reaped at the wake-up its exit causes, while DDS
+// still counts it: its task reader stays matched until its lease (LeaseDuration 2 s in the test
+// config) runs out, which an observer's writer on the same partition shows. Without the exit
+// callback nothing would wake the evaluator before that unmatch (heartbeat silence takes minutes
+// here).
+TEST(WorkerSpawner, AKilledWorkerIsReapedWhileDdsStillCountsIt) {
+  WorkerSpawner spawner;
+  wire::Participant observer_participant(wire::testing::TestDomain());
+  wire::EnvelopeWriter observer(observer_participant, wire::Channel::kTask,
+                                wire::WorkerPartition("die-late", "late-0"));
+  DdsEvaluatorOptions o = Options("die-late", 1);
+  o.worker_timeout_s = 600;
+  o.wait_log_s = 600;
+  DdsEvaluator* evaluator = nullptr;
+  uint64_t reaped_at = 0;
+  uint32_t matched_when_reaped = 0;
+  int code = 0;
+  std::chrono::steady_clock::time_point reaped_time;
+  o.watchdog = [&] {
+    for (const auto& [pid, c] : spawner.Reap()) {
+      reaped_at = evaluator->wakeups();
+      reaped_time = std::chrono::steady_clock::now();
+      matched_when_reaped = observer.MatchedReaders();
+      code = c;
+      throw std::runtime_error("reaped");
+    }
+  };
+  DdsEvaluator eval(o);
+  evaluator = &eval;
+  spawner.OnExit(eval.Waker());
+  spawner.Spawn(1, RAMONE_WORKER_BINARY, WorkerArgs("die-late"), "late");
+  eval.WaitForWorkers(1, 20);
+  ASSERT_EQ(spawner.pids().size(), 1u);
+  const auto until = std::chrono::steady_clock::now() + std::chrono::seconds(20);
+  while (observer.MatchedReaders() == 0 && std::chrono::steady_clock::now() < until) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
+  ASSERT_EQ(observer.MatchedReaders(), 1u);
+  const uint64_t joined_at = eval.wakeups();
+  const auto killed = std::chrono::steady_clock::now();
+  kill(spawner.pids()[0], SIGKILL);
+  try {
+    eval.WaitForWorkers(2, 60);
+    FAIL() << "the killed worker was never reaped";
+  } catch (const std::runtime_error& e) {
+    EXPECT_STREQ(e.what(), "reaped");
+  }
+  EXPECT_EQ(code, 128 + SIGKILL);
+  EXPECT_GT(reaped_at, joined_at);
+  EXPECT_EQ(matched_when_reaped, 1u);
+  EXPECT_EQ(eval.stats().workers_lost, 0u);
+  std::cout << "kill to reaped: "
+            << std::chrono::duration<double, std::milli>(reaped_time - killed).count()
+            << " ms, at wake-up " << reaped_at << " (" << reaped_at - joined_at
+            << " after the kill)\n";
 }
 
 TEST(WorkerSpawner, WorkerBinaryIsNextToTheExecutable) {

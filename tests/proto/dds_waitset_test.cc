@@ -3,9 +3,11 @@
 #include <gtest/gtest.h>
 
 #include <chrono>
+#include <memory>
 #include <thread>
 
 #include "proto/dds_channel.h"
+#include "proto/dds_check.h"
 #include "proto/ramone.pb.h"
 #include "tests/proto/test_domain.h"
 
@@ -56,6 +58,77 @@ TEST(Waitset, ReportsTheReaderThatHasData) {
   EXPECT_EQ(results.Take<pb::Result>().size(), 1u);
   // Taken: the condition is no longer triggered.
   EXPECT_TRUE(ws.Wait(DDS_MSECS(20)).empty());
+}
+
+TEST(Waitset, AGuardConditionWakesItUntilTaken) {
+  Participant p(testing::TestDomain());
+  GuardCondition guard(p);
+  Waitset ws(p);
+  ws.Attach(guard.handle(), 7);
+  EXPECT_EQ(ws.attached(), 2u);
+  EXPECT_TRUE(ws.Wait(DDS_MSECS(20)).empty());
+  std::thread t([&] {
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    guard.Trigger();
+  });
+  const auto tags = ws.Wait(DDS_INFINITY);
+  t.join();
+  ASSERT_EQ(tags.size(), 1u);
+  EXPECT_EQ(tags[0], 7);
+  // It stays triggered until taken; taking lowers it.
+  EXPECT_TRUE(guard.triggered());
+  EXPECT_EQ(ws.Wait(DDS_SECS(5)).size(), 1u);
+  EXPECT_TRUE(guard.Take());
+  EXPECT_FALSE(guard.triggered());
+  EXPECT_FALSE(guard.Take());
+  EXPECT_TRUE(ws.Wait(DDS_MSECS(20)).empty());
+  EXPECT_FALSE(ws.shutdown_requested());
+}
+
+TEST(Waitset, ADetachedConditionNoLongerWakesIt) {
+  Participant p(testing::TestDomain());
+  GuardCondition guard(p);
+  Waitset ws(p);
+  ws.Attach(guard.handle(), 3);
+  ws.Detach(guard.handle());
+  EXPECT_EQ(ws.attached(), 1u);
+  guard.Trigger();
+  EXPECT_TRUE(ws.Wait(DDS_MSECS(20)).empty());
+  EXPECT_THROW(ws.Detach(guard.handle()), DdsError);
+}
+
+TEST(Waitset, AWritersMatchedConditionWakesItWhenAReaderComesAndGoes) {
+  Participant p(testing::TestDomain());
+  Participant other(testing::TestDomain());
+  EnvelopeWriter writer(p, Channel::kTask, "ramone/ws/matched");
+  Waitset ws(p);
+  ws.Attach(writer.matched_condition(), 4);
+  writer.TakeMatchedChange();
+  EXPECT_TRUE(ws.Wait(DDS_MSECS(20)).empty());
+  auto reader = std::make_unique<EnvelopeReader>(other, Channel::kTask, "ramone/ws/matched");
+  // The match wakes it (discovery over loopback: allow it time, but no polling).
+  auto tags = ws.Wait(DDS_SECS(10));
+  ASSERT_EQ(tags.size(), 1u);
+  EXPECT_EQ(tags[0], 4);
+  EXPECT_TRUE(writer.TakeMatchedChange());
+  EXPECT_EQ(writer.MatchedReaders(), 1u);
+  // Taken: no longer triggered, although the reader is still matched.
+  EXPECT_TRUE(ws.Wait(DDS_MSECS(20)).empty());
+  EXPECT_FALSE(writer.TakeMatchedChange());
+  // The reader going away wakes it too.
+  reader.reset();
+  tags = ws.Wait(DDS_SECS(10));
+  ASSERT_EQ(tags.size(), 1u);
+  EXPECT_EQ(tags[0], 4);
+  EXPECT_TRUE(writer.TakeMatchedChange());
+  EXPECT_EQ(writer.MatchedReaders(), 0u);
+  // Data written does not trigger it: only the matched status is in its mask.
+  EnvelopeReader same(p, Channel::kTask, "ramone/ws/matched");
+  ASSERT_EQ(ws.Wait(DDS_SECS(10)).size(), 1u);
+  writer.TakeMatchedChange();
+  writer.SendBytes("w1", 1, "job", "x");
+  EXPECT_TRUE(ws.Wait(DDS_MSECS(50)).empty());
+  ws.Detach(writer.matched_condition());
 }
 
 TEST(Waitset, RejectsNegativeTags) {
