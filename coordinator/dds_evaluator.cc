@@ -344,8 +344,9 @@ std::vector<pb::Result> DdsEvaluator::EvaluateBatch(const std::vector<pb::Task>&
 
 DdsEvaluator::Clock::time_point DdsEvaluator::NextEvent(const Batch* batch) const {
   auto next = Clock::time_point::max();
+  // Deadlines are expired during a batch only (a batch that threw may leave some live).
   for (const auto& [wire_id, a] : attempts_) {
-    if (a.live) next = std::min(next, a.deadline);
+    if (batch != nullptr && a.live) next = std::min(next, a.deadline);
   }
   const auto now = Clock::now();
   const bool waiting = batch != nullptr && !batch->pending.empty();

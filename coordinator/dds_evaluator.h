@@ -205,8 +205,9 @@ class DdsEvaluator final : public Evaluator {
   // Waits until a condition triggers, the earliest pending time or `until` (whichever comes
   // first), then takes what arrived and expires what is due.
   void Poll(Batch* batch, Clock::time_point until);
-  // The earliest time at which the state changes by itself: a live attempt's deadline, a
-  // worker's liveness expiry or forget time, a backoff end (while tasks wait); max() if none.
+  // The earliest time at which the state changes by itself: a live attempt's deadline (in a
+  // batch), a worker's liveness expiry or forget time, a backoff end (while tasks wait); max()
+  // if none.
   Clock::time_point NextEvent(const Batch* batch) const;
   size_t HandleStatus(Batch* batch);  // returns the samples taken
   void HandleResults(Batch* batch);
