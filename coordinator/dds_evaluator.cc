@@ -544,11 +544,12 @@ void DdsEvaluator::ExpireDeadlines(Batch* batch) {
     if (wit != workers_.end()) {
       Worker& w = wit->second;
       if (w.in_flight > 0) --w.in_flight;
-      // Back off: task_timeout * 2^(misses - 1), capped; one probe task after it.
+      // Back off: the missed deadline's length (the sim or the robot timeout) * 2^(misses - 1),
+      // capped; one probe task after it.
       ++w.misses;
-      backoff = std::min(
-          options_.max_backoff_s,
-          options_.task_timeout_s * std::ldexp(1.0, static_cast<int>(std::min(w.misses - 1, 30u))));
+      backoff =
+          std::min(options_.max_backoff_s,
+                   a.timeout_s * std::ldexp(1.0, static_cast<int>(std::min(w.misses - 1, 30u))));
       w.backoff_until =
           now + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(backoff));
     }

@@ -41,8 +41,9 @@ struct DdsEvaluatorOptions {
   // of live workers, statuses of new ids are dropped and counted (refused).
   uint32_t max_workers = 2048;
   double forget_after_s = 10;
-  // After a missed deadline a worker gets no task for task_timeout_s * 2^(misses - 1), at most
-  // this, then one probe task at a time until it answers.
+  // After a missed deadline a worker gets no task for the missed deadline's length
+  // (task_timeout_s, or robot_task_timeout_s for a robot task) * 2^(misses - 1), at most this,
+  // then one probe task at a time until it answers.
   double max_backoff_s = 600;
   // Called at every poll (about every 100 ms while waiting); may throw to end the run
   // (the coordinator uses it to notice that all of its spawned workers exited).

@@ -487,5 +487,41 @@ TEST(DdsEvaluator, AMissedRobotDeadlineIsLoggedWithTheRobotTimeout) {
   EXPECT_GE(robot.received(), 1u);
 }
 
+// After a missed robot deadline the robot worker is backed off by the robot deadline's length
+// (robot_task_timeout_s, 0.25 s here), not by the sim tasks' task_timeout_s (30 s here): it is
+// probed again within a second, and the warning names the backoff.
+TEST(DdsEvaluator, AMissedRobotDeadlineBacksOffByTheRobotTimeout) {
+  auto sink = std::make_shared<spdlog::sinks::ringbuffer_sink_mt>(256);
+  spdlog::default_logger()->sinks().push_back(sink);
+  BlackHole robot("robot-backoff", "robot", pb::BACKEND_ROBOT);
+  DdsEvaluatorOptions o = Options("robot-backoff", 1);
+  o.task_timeout_s = 30;
+  o.robot_task_timeout_s = 0.25;
+  DdsEvaluator eval(o);
+  pb::Task task;
+  task.set_task_id(8);
+  task.set_objective(pb::OBJECTIVE_EPISODE);
+  task.mutable_sim_gate()->set_passed(true);
+  std::string missed;
+  std::thread stopper([&] {
+    // First miss at 0.25 s, backed off 0.25 s, the probe sent about 0.5 s after the start.
+    const auto give_up = Clock::now() + std::chrono::seconds(8);
+    while (robot.received() < 2 && Clock::now() < give_up) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    }
+    for (const std::string& line : sink->last_formatted()) {
+      if (missed.empty() && line.find("not answered by robot") != std::string::npos) missed = line;
+    }
+    eval.RequestStop();
+  });
+  EXPECT_THROW(eval.EvaluateBatch({task}), std::runtime_error);
+  stopper.join();
+  auto& sinks = spdlog::default_logger()->sinks();
+  sinks.erase(std::find(sinks.begin(), sinks.end(), sink));
+  EXPECT_GE(robot.received(), 2u) << "the robot worker was not given the task again";
+  ASSERT_FALSE(missed.empty()) << "no missed-deadline warning";
+  EXPECT_NE(missed.find("backed off 0.25 s"), std::string::npos) << missed;
+}
+
 }  // namespace
 }  // namespace ramone::coordinator
