@@ -43,8 +43,9 @@ struct DdsEvaluatorOptions {
   // of live workers, statuses of new ids are dropped and counted (refused).
   uint32_t max_workers = 2048;
   double forget_after_s = 10;
-  // After a missed deadline a worker gets no task for task_timeout_s * 2^(misses - 1), at most
-  // this, then one probe task at a time until it answers.
+  // After a missed deadline a worker gets no task for the missed deadline's length
+  // (task_timeout_s, or robot_task_timeout_s for a robot task) * 2^(misses - 1), at most this,
+  // then one probe task at a time until it answers.
   double max_backoff_s = 600;
   // While workers are awaited or a batch waits: a "dds: waiting ..." / "dds: batch ..." line
   // this often.
