@@ -311,8 +311,9 @@ std::vector<pb::Result> DdsEvaluator::EvaluateBatch(const std::vector<pb::Task>&
     Dispatch(&batch);
     // Wake for the next log line, and for the no-worker limits while they run.
     auto until = next_log;
-    if (serving_workers() == 0)
+    if (serving_workers() == 0) {
       until = std::min(until, served_at + Seconds(options_.startup_timeout_s));
+    }
     if (robot_batch && robot_workers() == 0) {
       until = std::min(until, robot_at + Seconds(options_.startup_timeout_s));
     }
