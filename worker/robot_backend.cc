@@ -170,9 +170,10 @@ pb::Result RobotBackend::Evaluate(const pb::Task& task) {
   const control::Gait& gait = options_.gaits->ForSpeed(task.speed());
   sim::RobotState start;
   try {
-    start = standing ? control::StandingStartState(control::PlanStandingStart(
-                           options_.model, control::StandingStartGait(*options_.gaits, task.speed())))
-                     : control::InitialRobotState(options_.model, gait, 0);
+    start = standing
+                ? control::StandingStartState(control::PlanStandingStart(
+                      options_.model, control::StandingStartGait(*options_.gaits, task.speed())))
+                : control::InitialRobotState(options_.model, gait, 0);
   } catch (const std::invalid_argument& e) {
     result.set_error(std::string("refused: ") + e.what());
     return finish();
@@ -218,18 +219,18 @@ pb::Result RobotBackend::Evaluate(const pb::Task& task) {
   struct Recorder {
     robot::TrialTrace* trace;
     const robot::SafetySupervisor* supervisor;
+    const robot::PacedRobot* paced;
     static void AfterStep(void* self, const control::Sensors& s, long, bool) {
       auto* r = static_cast<Recorder*>(self);
-      r->trace->Add(s, r->supervisor->last_sent());
+      r->trace->Add(s, r->supervisor->last_sent(), r->paced->last_start_error_s());
     }
-  } recorder{&trace_, &supervisor_};
+  } recorder{&trace_, &supervisor_, &paced_};
   control::EpisodeHooks hooks;
   hooks.user = &recorder;
   hooks.after_step = &Recorder::AfterStep;
   if (trial_running_) trial_running_(true);
-  const pb::EpisodeResult episode =
-      control::RunEpisode(&supervisor_, options_.model, *options_.gaits, gains, task.speed(), params,
-                          hooks);
+  const pb::EpisodeResult episode = control::RunEpisode(
+      &supervisor_, options_.model, *options_.gaits, gains, task.speed(), params, hooks);
   if (trial_running_) trial_running_(false);
   *result.mutable_episode() = episode;
   const robot::CycleTiming& t = paced_.timing();
@@ -245,7 +246,8 @@ pb::Result RobotBackend::Evaluate(const pb::Task& task) {
                                  : episode.fell()  ? "fell: " + episode.fall_reason()
                                                    : "completed";
   if (options_.max_trace_bytes > 0) {
-    *result.mutable_trace() = trace_.Pack(supervisor_.events(), end_reason, options_.max_trace_bytes);
+    *result.mutable_trace() =
+        trace_.Pack(supervisor_.events(), end_reason, options_.max_trace_bytes);
     const pb::RobotTrace& tr = result.trace();
     if (tr.row_stride() > 1) {
       spdlog::warn(

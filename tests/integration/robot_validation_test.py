@@ -102,6 +102,9 @@ def test(env):
         times = [float(row["t"]) for row in samples]
         check(all(b >= a for a, b in zip(times, times[1:])), f"{t['trace']}: time goes back")
         check(all(float(row["bus_voltage"]) > 40 for row in samples), f"{t['trace']}: voltage")
+        # The control loop's timing per cycle: measured (not nan) and never early.
+        late = [float(row["cycle_late_s"]) for row in samples]
+        check(all(x >= 0 for x in late), f"{t['trace']}: cycle_late_s missing or negative")
         check(events and events[-1]["event"] == "end", f"{t['events']}: no end row: {events}")
         check(all(t["trace_rows"] == 0 or len(row) == len(samples[0]) for row in samples),
               f"{t['trace']}: rows of different lengths")

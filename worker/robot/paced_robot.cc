@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include "worker/robot/clock.h"
 
@@ -31,6 +32,7 @@ control::Status PacedRobot::Enable() {
   const control::Status s = inner_->Enable();
   wall_period_ns_ = static_cast<std::int64_t>(std::llround(inner_->period() / time_scale_ * 1e9));
   started_ = false;
+  last_start_error_s_ = std::numeric_limits<double>::quiet_NaN();
   timing_.start_error_s.clear();
   timing_.overruns = 0;
   return s;
@@ -48,6 +50,7 @@ control::Status PacedRobot::Read(control::Sensors* sensors) {
     SleepUntilNs(deadline_ns_);
     const std::int64_t now = MonotonicNs();
     const std::int64_t late = now - deadline_ns_;
+    last_start_error_s_ = static_cast<double>(late) * 1e-9;
     if (timing_.start_error_s.size() < max_cycles_) {
       timing_.start_error_s.push_back(static_cast<double>(late) * 1e-9);
     }

@@ -1,6 +1,7 @@
 #pragma once
 
 #include <cstdint>
+#include <limits>
 #include <vector>
 
 #include "control/robot_interface.h"
@@ -39,6 +40,9 @@ class PacedRobot : public control::RobotInterface {
   bool free_running() const override { return inner_->free_running(); }
 
   const CycleTiming& timing() const { return timing_; }
+  // How late the last Read's cycle started, s; NaN for the first cycle after Enable (its
+  // deadline starts the clock) and before any Read.
+  double last_start_error_s() const { return last_start_error_s_; }
   std::int64_t wall_period_ns() const { return wall_period_ns_; }
 
  private:
@@ -48,6 +52,7 @@ class PacedRobot : public control::RobotInterface {
   std::int64_t wall_period_ns_ = 0;
   std::int64_t deadline_ns_ = 0;
   bool started_ = false;
+  double last_start_error_s_ = std::numeric_limits<double>::quiet_NaN();
   CycleTiming timing_;
 };
 

@@ -31,8 +31,8 @@ TrialTrace::TrialTrace(const sim::ModelParams& model, std::size_t max_rows)
 
 void TrialTrace::Clear() { rows_.clear(); }
 
-void TrialTrace::Add(const control::Sensors& s, const control::Commands& u) {
-  if (rows_.size() < max_rows_) rows_.push_back({s, u});
+void TrialTrace::Add(const control::Sensors& s, const control::Commands& u, double cycle_late_s) {
+  if (rows_.size() < max_rows_) rows_.push_back({s, u, cycle_late_s});
 }
 
 std::string TrialTrace::SamplesCsv(std::size_t stride) const {
@@ -46,13 +46,13 @@ std::string TrialTrace::SamplesCsv(std::size_t stride) const {
   for (int l = 0; l < 2; ++l) {
     fmt::format_to(it, ",knee{0}_x,knee{0}_y,foot{0}_x,foot{0}_y,contact{0}", l);
   }
-  out += ",bus_voltage,bus_current,p_el\n";
+  out += ",bus_voltage,bus_current,p_el,cycle_late_s\n";
   out.reserve(out.size() + (rows_.size() / stride + 1) * 400);
   for (std::size_t k = 0; k < rows_.size(); k += stride) {
     const Row& r = rows_[k];
     const control::Sensors& s = r.s;
-    fmt::format_to(it, "{:.6f},{:.6g},{:.6g},{:.6g},{:.6g},{:.6g}", s.time, s.q.x, s.q.y,
-                   s.q.pitch, s.q_dot.x, s.q_dot.pitch);
+    fmt::format_to(it, "{:.6f},{:.6g},{:.6g},{:.6g},{:.6g},{:.6g}", s.time, s.q.x, s.q.y, s.q.pitch,
+                   s.q_dot.x, s.q_dot.pitch);
     for (int i = 0; i < 4; ++i) fmt::format_to(it, ",{:.6g}", s.q.joint[i]);
     for (int i = 0; i < 4; ++i) fmt::format_to(it, ",{:.6g}", s.motor[i]);
     for (int i = 0; i < 4; ++i) fmt::format_to(it, ",{:.6g}", r.u.torque[i]);
@@ -62,8 +62,8 @@ std::string TrialTrace::SamplesCsv(std::size_t stride) const {
       fmt::format_to(it, ",{:.6g},{:.6g},{:.6g},{:.6g},{}", p.knee.x, p.knee.y, p.foot.x, p.foot.y,
                      s.contact[l] ? 1 : 0);
     }
-    fmt::format_to(it, ",{:.6g},{:.6g},{:.6g}\n", s.bus_voltage, s.bus_current,
-                   s.electrical_power);
+    fmt::format_to(it, ",{:.6g},{:.6g},{:.6g},{:.6g}\n", s.bus_voltage, s.bus_current,
+                   s.electrical_power, r.cycle_late_s);
   }
   return out;
 }
@@ -73,8 +73,8 @@ std::string TrialTrace::EventsCsv(const std::vector<SafetyEvent>& events,
   std::string out = "time_s,wall_s,event,actuator,value,detail\n";
   auto it = std::back_inserter(out);
   for (const SafetyEvent& e : events) {
-    fmt::format_to(it, "{:.6f},{:.6f},{},{},{:.6g},\n", e.time_s, e.wall_s,
-                   SafetyEventName(e.kind), e.actuator, e.value);
+    fmt::format_to(it, "{:.6f},{:.6f},{},{},{:.6g},\n", e.time_s, e.wall_s, SafetyEventName(e.kind),
+                   e.actuator, e.value);
   }
   const double t_end = rows_.empty() ? 0.0 : rows_.back().s.time;
   std::string reason = end_reason;

@@ -1,6 +1,7 @@
 #pragma once
 
 #include <cstddef>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -20,14 +21,17 @@ namespace ramone::robot {
 //   alpha_<i>, phi_<i>, u_<i>, current_<i>      (i = l0_hip, l0_knee, l1_hip, l1_knee)
 //   knee<l>_x, knee<l>_y, foot<l>_x, foot<l>_y, contact<l>   (l = 0, 1; forward kinematics)
 //   bus_voltage, bus_current, p_el
-// (the columns scripts/plot_trace draws), and the events file <stem>_events.csv: time_s,
-// wall_s, event, actuator, value, detail, one row per supervisor event, then a last row "end"
-// with the reason the trial ended as its detail.
+//   cycle_late_s   how late the control cycle of this row started against its deadline (wall
+//                  clock, s; nan when not measured: the first cycle, an unpaced robot)
+// (the columns scripts/plot_trace draws, and the control loop's timing: scripts/robot-timing), and
+// the events file <stem>_events.csv: time_s, wall_s, event, actuator, value, detail, one row per
+// supervisor event, then a last row "end" with the reason the trial ended as its detail.
 class TrialTrace {
  public:
   TrialTrace(const sim::ModelParams& model, std::size_t max_rows);
   void Clear();
-  void Add(const control::Sensors& sensors, const control::Commands& sent);
+  void Add(const control::Sensors& sensors, const control::Commands& sent,
+           double cycle_late_s = std::numeric_limits<double>::quiet_NaN());
   std::size_t rows() const { return rows_.size(); }
 
   // The samples file's text with every stride-th row (rows 0, stride, 2 stride, ...; stride >= 1).
@@ -52,6 +56,7 @@ class TrialTrace {
   struct Row {
     control::Sensors s;
     control::Commands u;
+    double cycle_late_s;
   };
   sim::ModelParams model_;
   std::size_t max_rows_;

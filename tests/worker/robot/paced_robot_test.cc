@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <cstdio>
 
 #include "control/mock_robot.h"
@@ -22,9 +23,16 @@ TEST(PacedRobotTest, CyclesStartAtAbsoluteDeadlines) {
   EXPECT_EQ(paced.wall_period_ns(), 1000000);
   control::Sensors s;
   const std::int64_t start = MonotonicNs();
+  EXPECT_TRUE(std::isnan(paced.last_start_error_s()));
   for (int i = 0; i < 300; ++i) {
     ASSERT_TRUE(paced.Read(&s).ok());
     ASSERT_TRUE(paced.Write({}).ok());
+    // The first cycle starts the clock; every later one's error is the one recorded.
+    if (i == 0) {
+      EXPECT_TRUE(std::isnan(paced.last_start_error_s()));
+    } else {
+      ASSERT_EQ(paced.last_start_error_s(), paced.timing().start_error_s.back()) << i;
+    }
   }
   const double elapsed = static_cast<double>(MonotonicNs() - start) * 1e-9;
   EXPECT_GE(elapsed, 0.299);

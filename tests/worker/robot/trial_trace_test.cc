@@ -8,6 +8,7 @@
 #include <fstream>
 #include <sstream>
 #include <string>
+#include <vector>
 
 #include "proto/zlib_codec.h"
 #include "sim/standing.h"
@@ -30,9 +31,9 @@ TEST(TrialTraceTest, WritesRowsWithTheStickFigureColumnsAndTheEvents) {
   s.contact = {true, false};
   control::Commands u;
   u.torque = {1.5, 0, 0, 0};
-  trace.Add(s, u);
+  trace.Add(s, u);  // the first cycle: no start error measured
   s.time = 0.001;
-  trace.Add(s, u);
+  trace.Add(s, u, 37.5e-6);
   trace.Add(s, u);  // beyond the reserved rows: dropped
   EXPECT_EQ(trace.rows(), 2u);
   const std::string dir = ::testing::TempDir() + "/trial_trace_test";
@@ -45,6 +46,12 @@ TEST(TrialTraceTest, WritesRowsWithTheStickFigureColumnsAndTheEvents) {
     EXPECT_NE(header.find(col), std::string::npos) << col;
   }
   EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'), 3);
+  // The last column: each row's cycle start error, nan where none was measured.
+  std::istringstream lines(csv);
+  std::vector<std::string> last;
+  for (std::string line; std::getline(lines, line);)
+    last.push_back(line.substr(line.rfind(',') + 1));
+  EXPECT_EQ(last, (std::vector<std::string>{"cycle_late_s", "nan", "3.75e-05"}));
   const std::string ev = Read(dir + "/trial_1_events.csv");
   EXPECT_NE(ev.find("joint limit,1,-2.5"), std::string::npos);
   EXPECT_NE(ev.find("end,-1,0,Read: fault: joint limit; motors off"), std::string::npos);
