@@ -236,11 +236,11 @@ pb::Result RobotBackend::Evaluate(const pb::Task& task) {
   const robot::CycleTiming& t = paced_.timing();
   spdlog::info(
       "robot backend: trial {} {}: cost {:.4g}, {} steps, speed {:.3f} m/s; cycle start "
-      "error median {:.1f} us p99 {:.1f} us, {} overruns; link: {} states, {} missed, "
-      "{} malformed",
+      "error median {:.1f} us p99 {:.1f} us max {:.1f} us, {} overruns; link: {} states, {} "
+      "missed, {} malformed",
       task.task_id(), episode.aborted() ? "ABORTED (" + episode.abort_reason() + ")" : "done",
       episode.cost(), episode.steps(), episode.mean_speed(), t.Median() * 1e6,
-      t.Percentile(99) * 1e6, t.overruns, link_.stats().states, link_.stats().missed,
+      t.Percentile(99) * 1e6, t.Max() * 1e6, t.overruns, link_.stats().states, link_.stats().missed,
       link_.stats().malformed);
   const std::string end_reason = episode.aborted() ? "aborted: " + episode.abort_reason()
                                  : episode.fell()  ? "fell: " + episode.fall_reason()
