@@ -126,6 +126,17 @@ def test(env):
                           timeout=120)
     check(plot.returncode == 0, f"plot_trace failed: {plot.stderr}")
 
+    # The loop's timing from the traces: one row per trial listed, and the pooled figures.
+    timing = subprocess.run([os.path.join(HERE, "..", "..", "scripts", "robot-timing"), out,
+                             "--out", env.path("timing.md")], capture_output=True, text=True,
+                            timeout=60)
+    check(timing.returncode == 0, f"robot-timing failed: {timing.stderr}")
+    table = open(env.path("timing.md")).read().splitlines()
+    check(len(table) == 2 + len(listed) + 2, f"robot-timing table:\n{timing.stdout}")
+    check("all trials that counted" in table[-2] and "aborted ones included" in table[-1],
+          f"robot-timing table:\n{timing.stdout}")
+    print(table[-2])
+
     report = subprocess.run([os.path.join(HERE, "..", "..", "scripts", "report"), out,
                              "--episode", os.path.join(os.path.dirname(env.worker),
                                                        "ramone-episode"),
