@@ -102,6 +102,9 @@ def test(env):
         times = [float(row["t"]) for row in samples]
         check(all(b >= a for a, b in zip(times, times[1:])), f"{t['trace']}: time goes back")
         check(all(float(row["bus_voltage"]) > 40 for row in samples), f"{t['trace']}: voltage")
+        # The control loop's timing per cycle: measured (not nan) and never early.
+        late = [float(row["cycle_late_s"]) for row in samples]
+        check(all(x >= 0 for x in late), f"{t['trace']}: cycle_late_s missing or negative")
         check(events and events[-1]["event"] == "end", f"{t['events']}: no end row: {events}")
         check(all(t["trace_rows"] == 0 or len(row) == len(samples[0]) for row in samples),
               f"{t['trace']}: rows of different lengths")
@@ -122,6 +125,17 @@ def test(env):
                            "--out", env.path("trial")], capture_output=True, text=True,
                           timeout=120)
     check(plot.returncode == 0, f"plot_trace failed: {plot.stderr}")
+
+    # The loop's timing from the traces: one row per trial listed, and the pooled figures.
+    timing = subprocess.run([os.path.join(HERE, "..", "..", "scripts", "robot-timing"), out,
+                             "--out", env.path("timing.md")], capture_output=True, text=True,
+                            timeout=60)
+    check(timing.returncode == 0, f"robot-timing failed: {timing.stderr}")
+    table = open(env.path("timing.md")).read().splitlines()
+    check(len(table) == 2 + len(listed) + 2, f"robot-timing table:\n{timing.stdout}")
+    check("all trials that counted" in table[-2] and "aborted ones included" in table[-1],
+          f"robot-timing table:\n{timing.stdout}")
+    print(table[-2])
 
     report = subprocess.run([os.path.join(HERE, "..", "..", "scripts", "report"), out,
                              "--episode", os.path.join(os.path.dirname(env.worker),
