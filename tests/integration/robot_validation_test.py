@@ -136,6 +136,13 @@ def test(env):
     check("all trials that counted" in table[-2] and "aborted ones included" in table[-1],
           f"robot-timing table:\n{timing.stdout}")
     print(table[-2])
+    # What each trial did, from its trace: a row per counted trial and per aborted attempt.
+    trials = subprocess.run([os.path.join(HERE, "..", "..", "scripts", "robot-trials"), out],
+                            capture_output=True, text=True, timeout=60)
+    check(trials.returncode == 0, f"robot-trials failed: {trials.stderr}")
+    rows = [l for l in trials.stdout.splitlines() if l.startswith("| 0.4 |")]
+    check(len(rows) == len(listed) and sum("| walking |" in l for l in rows) == 2,
+          f"robot-trials:\n{trials.stdout}")
 
     report = subprocess.run([os.path.join(HERE, "..", "..", "scripts", "report"), out,
                              "--episode", os.path.join(os.path.dirname(env.worker),
