@@ -234,8 +234,8 @@ class DdsEvaluator final : public Evaluator {
   wire::Participant participant_;
   wire::EnvelopeReader status_;
   wire::EnvelopeReader results_;
+  wire::GuardCondition wake_;  // Waker(); outlives the waitset it is attached to
   wire::Waitset waitset_;
-  wire::GuardCondition wake_;  // Waker()
   std::shared_ptr<WakeTarget> wake_target_;
   std::atomic<uint64_t> wakeups_{0};
   std::unordered_map<dds_attach_t, std::string> writer_tags_;  // waitset tag -> worker id
