@@ -98,12 +98,13 @@ DesignScore ScoreGait(sim::Simulation* sim, const Gait& gait, double speed,
     standing.start = EpisodeStart::kStanding;
     standing.control_period_s = 0.001;
     if (library) {
-      out.standing = RunEpisode(sim, WithGait(*library, gait), scoring.gains, speed, standing,
-                                disturbance);
+      out.standing =
+          RunEpisode(sim, WithGait(*library, gait), scoring.gains, speed, standing, disturbance);
     } else {
       out.standing = RunEpisode(sim, gait, scoring.gains, speed, standing, disturbance);
     }
-    out.score += out.standing->cost() + (out.standing->walking() ? 0.0 : scoring.not_walking_penalty);
+    out.score +=
+        out.standing->cost() + (out.standing->walking() ? 0.0 : scoring.not_walking_penalty);
   }
   return out;
 }

@@ -112,9 +112,8 @@ pb::Result SimBackend::Evaluate(const pb::Task& task) {
         result.set_cost(kInfeasibleDesignCost);
       }
       if (result.infeasible().empty()) {
-        const control::DesignScore s =
-            control::ScoreGait(sim, gait, task.speed(), params, disturbance, scoring, false,
-                               gaits_.get());
+        const control::DesignScore s = control::ScoreGait(
+            sim, gait, task.speed(), params, disturbance, scoring, false, gaits_.get());
         *result.mutable_episode() = s.episode;
         result.set_clearance_m(s.clearance);
         result.set_cost(s.score);

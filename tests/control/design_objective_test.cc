@@ -4,8 +4,8 @@
 
 #include <stdexcept>
 
-#include "control/gait_design.h"
 #include "control/episode.h"
+#include "control/gait_design.h"
 #include "control/gait_library.h"
 #include "sim/model_params.h"
 
@@ -93,8 +93,8 @@ TEST(DesignObjective, FromStandingAddsTheLibrarysStandingEpisode) {
       ScoreGait(&sim, gait, 0.4, EpisodeParams{}, Disturbance{}, scoring, false, &lib);
   ASSERT_TRUE(both.standing.has_value());
   EXPECT_EQ(both.episode.cost(), orbit.episode.cost());
-  EXPECT_DOUBLE_EQ(both.score, orbit.score + both.standing->cost() +
-                                   (both.standing->walking() ? 0.0 : 50.0));
+  EXPECT_DOUBLE_EQ(both.score,
+                   orbit.score + both.standing->cost() + (both.standing->walking() ? 0.0 : 50.0));
   // The library's gait at 0.4 m/s replaced by itself is the library: the same standing episode.
   EpisodeParams standing;
   standing.start = EpisodeStart::kStanding;

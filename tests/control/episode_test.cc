@@ -365,10 +365,10 @@ TEST(EpisodeFrictionTest, CoulombHoldsPerFootAtEveryStepOfWalkingEpisodes) {
   };
   const Gains fast{0.21538666835110262, 0.05974036995251001, 32.148252650578954,
                    33.263035477777166};
-  const Case cases[] = {
-      {0.2, HandTunedGains(), 1.0}, {0.4, HandTunedGains(), 1.0}, {0.6, HandTunedGains(), 1.0},
-      {0.8, HandTunedGains(), 1.0}, {1.0, HandTunedGains(), 1.0}, {0.9, fast, 1.0},
-      {0.4, HandTunedGains(), 0.3}, {0.9, fast, 0.5}};
+  const Case cases[] = {{0.2, HandTunedGains(), 1.0}, {0.4, HandTunedGains(), 1.0},
+                        {0.6, HandTunedGains(), 1.0}, {0.8, HandTunedGains(), 1.0},
+                        {1.0, HandTunedGains(), 1.0}, {0.9, fast, 1.0},
+                        {0.4, HandTunedGains(), 0.3}, {0.9, fast, 0.5}};
   long grazes = 0;
   long contacts = 0;
   for (const Case& c : cases) {
@@ -376,10 +376,11 @@ TEST(EpisodeFrictionTest, CoulombHoldsPerFootAtEveryStepOfWalkingEpisodes) {
     m.friction = c.mu;
     sim::Simulation sim(m);
     const FrictionWatch w = WalkAndWatch(&sim, c.speed, c.gains);
-    std::printf("v %.1f mu %.1f: %ld steps, %ld foot contacts, %ld grazes (< 3 N), %ld steps "
-                "re-solved, %ld frictionless, worst |Fx| - mu Fy %.3g N\n",
-                c.speed, c.mu, w.steps, w.contacts, w.grazes, sim.friction_resolves(),
-                sim.friction_removed(), w.worst);
+    std::printf(
+        "v %.1f mu %.1f: %ld steps, %ld foot contacts, %ld grazes (< 3 N), %ld steps "
+        "re-solved, %ld frictionless, worst |Fx| - mu Fy %.3g N\n",
+        c.speed, c.mu, w.steps, w.contacts, w.grazes, sim.friction_resolves(),
+        sim.friction_removed(), w.worst);
     EXPECT_EQ(w.violations, 0) << "v = " << c.speed << " mu = " << c.mu << ": worst excess "
                                << w.worst << " N";
     EXPECT_GT(w.steps, 1000);
