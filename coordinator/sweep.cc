@@ -629,6 +629,7 @@ void Sweep::ValidateOnRobot() {
   // 2. The robot's trials, only for gains that passed.
   if (!out.gate().passed()) {
     out.set_skipped("the sim-gate was not passed: " + out.gate().evidence());
+    SummarizeTrials({}, &out);  // no trial: no measured means
   } else {
     tasks.clear();
     for (int i = 0; i < rv.trials(); ++i) {

@@ -690,6 +690,9 @@ TEST(SweepTest, OnlyGainsThatPassedTheSimGateFromStandingReachTheRobot) {
       EXPECT_FALSE(r.gate().passed());
       EXPECT_FALSE(r.skipped().empty());
       EXPECT_EQ(r.trials_size(), 0);
+      // No trial, no measured mean (results.json leaves them out rather than print 0).
+      EXPECT_TRUE(std::isnan(r.robot_cot_mean()));
+      EXPECT_TRUE(std::isnan(r.robot_speed_error_mean()));
     } else {
       EXPECT_TRUE(r.gate().passed()) << r.gate().evidence();
       EXPECT_EQ(r.gate_scenarios().scenarios(), 3);
