@@ -96,8 +96,8 @@ DdsEvaluator::DdsEvaluator(const DdsEvaluatorOptions& options)
       participant_(options.domain_id),
       status_(participant_, wire::Channel::kWorkerStatus, wire::JobPartition(options.job_id)),
       results_(participant_, wire::Channel::kResult, wire::JobPartition(options.job_id)),
-      waitset_(participant_),
       wake_(participant_),
+      waitset_(participant_),
       wake_target_(std::make_shared<WakeTarget>()),
       next_writer_tag_(kFirstWriterTag),
       session_base_(SessionBase()),
@@ -311,8 +311,9 @@ std::vector<pb::Result> DdsEvaluator::EvaluateBatch(const std::vector<pb::Task>&
     Dispatch(&batch);
     // Wake for the next log line, and for the no-worker limits while they run.
     auto until = next_log;
-    if (serving_workers() == 0)
+    if (serving_workers() == 0) {
       until = std::min(until, served_at + Seconds(options_.startup_timeout_s));
+    }
     if (robot_batch && robot_workers() == 0) {
       until = std::min(until, robot_at + Seconds(options_.startup_timeout_s));
     }
