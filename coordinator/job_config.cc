@@ -177,6 +177,17 @@ void Merged(const pb::JobConfig& job, double speed, pb::CmaesConfig* cmaes,
   }
 }
 
+// An override's gait design scoring over the job's: set fields win, and its gains replace the
+// job's whole (a repeated field would append); start_from_library is the job's alone.
+pb::GaitDesignConfig OverGaitDesign(const pb::GaitDesignConfig& job,
+                                    const pb::GaitDesignConfig& override) {
+  pb::GaitDesignConfig merged = job;
+  merged.MergeFrom(override);
+  if (override.gains_size() > 0) *merged.mutable_gains() = override.gains();
+  merged.clear_start_from_library();
+  return merged;
+}
+
 // Gait design's scoring defaults (the values the former design tool used).
 pb::GaitDesignConfig ResolvedGaitDesign(const pb::GaitDesignConfig& given,
                                         const JobDefaults& defaults) {
@@ -214,14 +225,8 @@ void ResolveGaitDesignJob(pb::JobConfig* r, const JobDefaults& defaults) {
   for (int i = 0; i < r->speed_overrides_size(); ++i) {
     const auto& o = r->speed_overrides(i);
     if (o.has_gait_design()) {
-      pb::GaitDesignConfig merged = r->gait_design();
-      merged.MergeFrom(o.gait_design());
-      if (o.gait_design().gains_size() > 0) {
-        merged.clear_gains();
-        for (double v : o.gait_design().gains()) merged.add_gains(v);
-      }
-      merged.clear_start_from_library();
-      check(merged, fmt::format("speed_overrides[{}].", i));
+      check(OverGaitDesign(r->gait_design(), o.gait_design()),
+            fmt::format("speed_overrides[{}].", i));
     }
   }
   if (!from_library) return;
@@ -560,12 +565,7 @@ StageSettings StageFor(const pb::JobConfig& r, int k) {
     s.gait_design = r.gait_design();
     for (const auto& o : r.speed_overrides()) {
       if (o.speed() != speed || !o.has_gait_design()) continue;
-      s.gait_design.MergeFrom(o.gait_design());
-      if (o.gait_design().gains_size() > 0) {
-        s.gait_design.clear_gains();
-        for (double v : o.gait_design().gains()) s.gait_design.add_gains(v);
-      }
-      s.gait_design.clear_start_from_library();
+      s.gait_design = OverGaitDesign(s.gait_design, o.gait_design());
     }
   }
   // Stage seeds: the first xoshiro output of seed + golden ratio * (k + 1).
