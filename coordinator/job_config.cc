@@ -550,6 +550,14 @@ void CheckGaitLibrary(const pb::JobConfig& r, const std::string& built_in) {
   }
 }
 
+pb::GaitDesignConfig StageGaitDesign(const pb::JobConfig& r, double speed) {
+  pb::GaitDesignConfig g = r.gait_design();
+  for (const auto& o : r.speed_overrides()) {
+    if (o.speed() == speed && o.has_gait_design()) g = OverGaitDesign(g, o.gait_design());
+  }
+  return g;
+}
+
 StageSettings StageFor(const pb::JobConfig& r, int k) {
   const double speed = r.speeds(k);
   pb::CmaesConfig c;
@@ -561,13 +569,7 @@ StageSettings StageFor(const pb::JobConfig& r, int k) {
     if (o.speed() == speed && o.start_size() > 0)
       s.start.assign(o.start().begin(), o.start().end());
   }
-  if (r.objective() == pb::OBJECTIVE_GAIT_DESIGN) {
-    s.gait_design = r.gait_design();
-    for (const auto& o : r.speed_overrides()) {
-      if (o.speed() != speed || !o.has_gait_design()) continue;
-      s.gait_design = OverGaitDesign(s.gait_design, o.gait_design());
-    }
-  }
+  if (r.objective() == pb::OBJECTIVE_GAIT_DESIGN) s.gait_design = StageGaitDesign(r, speed);
   // Stage seeds: the first xoshiro output of seed + golden ratio * (k + 1).
   Rng rng(r.seed() + 0x9e3779b97f4a7c15ULL * static_cast<std::uint64_t>(k + 1));
   s.seed = rng.Next();

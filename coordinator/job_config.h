@@ -94,11 +94,14 @@ struct StageSettings {
   CmaesParams params;
   double sigma0 = 0;
   StopSettings stop;
-  std::uint64_t seed = 0;  // this stage's CMA-ES seed, derived from the job seed and k
-  std::vector<double> start;       // speed_overrides[].start; empty: the nearest speed's best
+  std::uint64_t seed = 0;            // this stage's CMA-ES seed, derived from the job seed and k
+  std::vector<double> start;         // speed_overrides[].start; empty: the nearest speed's best
   pb::GaitDesignConfig gait_design;  // gait design jobs: the job's scoring, the override's merged
 };
 StageSettings StageFor(const pb::JobConfig& resolved, int k);
+// A gait design job's scoring at `speed`: the job's with that speed's override merged over it
+// (StageSettings::gait_design, without the rest of StageFor's work; each task carries it).
+pb::GaitDesignConfig StageGaitDesign(const pb::JobConfig& resolved, double speed);
 
 // Text form of a config (for config.textproto).
 std::string ToTextproto(const pb::JobConfig& config);

@@ -96,17 +96,15 @@ pb::Task Sweep::MakeTask(const std::vector<double>& x, const pb::Scenario* scena
   t.set_objective(state_.config().objective());
   for (double v : x) t.add_x(v);
   t.set_speed(state_.current().speed());
-  if (state_.config().objective() == pb::OBJECTIVE_EPISODE) {
+  const pb::Objective objective = state_.config().objective();
+  if (objective == pb::OBJECTIVE_EPISODE || objective == pb::OBJECTIVE_GAIT_DESIGN) {
     *t.mutable_episode() = task_episode_;
     if (duration_s > 0) t.mutable_episode()->set_duration_s(duration_s);
     *t.mutable_model() = state_.config().model();
     t.set_gait_library(state_.config().gait_library());
-  } else if (state_.config().objective() == pb::OBJECTIVE_GAIT_DESIGN) {
-    *t.mutable_episode() = task_episode_;
-    if (duration_s > 0) t.mutable_episode()->set_duration_s(duration_s);
-    *t.mutable_model() = state_.config().model();
-    *t.mutable_gait_design() = StageFor(state_.config(), state_.stage()).gait_design;
-    t.set_gait_library(state_.config().gait_library());
+  }
+  if (objective == pb::OBJECTIVE_GAIT_DESIGN) {
+    *t.mutable_gait_design() = StageGaitDesign(state_.config(), state_.current().speed());
   }
   if (scenario) *t.mutable_scenario() = *scenario;
   return t;
