@@ -2,7 +2,9 @@
 
 #include <spdlog/spdlog.h>
 
+#include <algorithm>
 #include <cmath>
+#include <limits>
 #include <stdexcept>
 #include <string>
 
@@ -115,100 +117,146 @@ void Emulator::Run(const std::atomic<bool>& stop) {
   }
 }
 
+void Emulator::Count(std::uint64_t EmulatorStats::*counter, const char* what) {
+  std::uint64_t n;
+  {
+    std::lock_guard<std::mutex> lock(stats_mutex_);
+    n = ++(stats_.*counter);
+  }
+  // The first and then every 1000th: a flood must not become a flood of log lines.
+  if (n == 1 || n % 1000 == 0) spdlog::warn("emulator: {} ({} so far)", what, n);
+}
+
+void Emulator::TripWatchdog() {
+  if (fault_flags_ & kFlagWatchdog) return;
+  fault_flags_ |= kFlagWatchdog;  // latched until a RESET
+  command_ = {};
+  std::lock_guard<std::mutex> lock(stats_mutex_);
+  ++stats_.watchdog_trips;
+}
+
 void Emulator::Tick(std::int64_t wall_ns) {
   std::array<std::uint8_t, kMaxPacketSize + 1> buf;
   sockaddr_in from{};
-  for (;;) {
-    const std::size_t n = socket_.Receive(buf.data(), buf.size(), &from);
-    if (n == 0) break;
+  for (int i = 0; i < kMaxDatagramsPerPeriod; ++i) {
+    const UdpSocket::Received r = socket_.Receive(buf.data(), buf.size(), &from);
+    if (r.kind == UdpSocket::Received::Kind::kNone) break;
+    if (r.kind == UdpSocket::Received::Kind::kError) {
+      Count(&EmulatorStats::receive_errors, "receive failed");
+      break;
+    }
     if (Lost()) {
       std::lock_guard<std::mutex> lock(stats_mutex_);
       ++stats_.packets_lost;
       continue;
     }
-    Handle(buf.data(), n > buf.size() ? buf.size() : n, from, wall_ns);
+    Handle(buf.data(), std::min(r.size, buf.size()), from, wall_ns);
   }
 
-  if (enabled_ && !moving_) {
-    // Frozen until the first command: a trial placed in motion (an orbit start) must not coast
-    // unpowered while that command is on its way. The robot's watchdog still counts.
+  if (enabled_) {
+    // The robot's own watchdog counts from ENABLE, frozen or not; once tripped the motors stay
+    // off until a RESET.
     ++periods_since_command_;
     if (static_cast<double>(periods_since_command_) * robot_.period() >
-            config_.command_timeout_s + 1e-12 &&
-        !(fault_flags_ & kFlagWatchdog)) {
-      fault_flags_ |= kFlagWatchdog;
-      std::lock_guard<std::mutex> lock(stats_mutex_);
-      ++stats_.watchdog_trips;
+        config_.command_timeout_s + 1e-12) {
+      TripWatchdog();
     }
-  } else if (enabled_) {
-    // The robot's own watchdog: without a fresh command the motors are off.
-    ++periods_since_command_;
-    const double since = static_cast<double>(periods_since_command_) * robot_.period();
-    control::Commands u;
-    if (since <= config_.command_timeout_s + 1e-12) {
-      u = command_;
-      fault_flags_ &= ~kFlagWatchdog;
-    } else if (!(fault_flags_ & kFlagWatchdog)) {
-      fault_flags_ |= kFlagWatchdog;
-      std::lock_guard<std::mutex> lock(stats_mutex_);
-      ++stats_.watchdog_trips;
-    }
-    robot_.Write(u);
+  }
+  if (enabled_ && moving_) {
+    const bool latched = (fault_flags_ & kFlagWatchdog) != 0;
+    robot_.Write(latched ? control::Commands{} : command_);
     bool any = false;
     for (double t : sim_.sensors().motor_torque) any = any || t != 0.0;
     std::lock_guard<std::mutex> lock(stats_mutex_);
     ++stats_.periods;
     if (any) stats_.last_torque_time_s = static_cast<double>(stats_.periods) * robot_.period();
   }
-  if (has_client_) SendState(wall_ns);
+  if (session_.open()) SendState(wall_ns);
   Flush(wall_ns);
+}
+
+// A HELLO opens a session unless the motors are on.
+void Emulator::Hello(const Header& h, const sockaddr_in& from, std::int64_t wall_ns) {
+  if (enabled_) return Count(&EmulatorStats::hellos_refused, "HELLO refused: the motors are on");
+  const PeerAddress addr{from.sin_addr.s_addr, from.sin_port};
+  if (h.session == 0 || h.sequence == 0) {
+    return Count(&EmulatorStats::malformed, "HELLO without a session id or sequence");
+  }
+  const Admission a = session_.Check(addr, h);
+  if (a == Admission::kNotNewer) return Count(&EmulatorStats::replayed, "replayed HELLO dropped");
+  if (a != Admission::kAccept) {
+    // A new session: its sequences from 1, nothing of the last one's queued.
+    session_.Open(addr, h.session);
+    client_ = from;
+    sequence_ = 0;
+    ack_ = 0;
+    queue_.clear();
+    std::lock_guard<std::mutex> lock(stats_mutex_);
+    ++stats_.sessions;
+  }
+  session_.Accept(h);
+  ack_ = h.sequence;
+  RobotInfo info;
+  info.flags = kFlagEmulator;
+  info.period_ns = static_cast<std::uint64_t>(std::llround(robot_.period() * 1e9));
+  info.time_scale = config_.time_scale;
+  for (int i = 0; i < 4; ++i) {
+    info.torque_constant[i] =
+        control::TorqueConstant(control::ActuatorOf(sim_.params(), i), config_.bus_voltage);
+  }
+  std::array<std::uint8_t, kMaxPacketSize> out;
+  const std::size_t size = Encode({kProtocolVersion, MessageType::kHelloReply, ++sequence_, ack_,
+                                   static_cast<std::uint64_t>(wall_ns), session_.id()},
+                                  info, out.data());
+  socket_.SendTo(client_, out.data(), size);
 }
 
 void Emulator::Handle(const std::uint8_t* data, std::size_t n, const sockaddr_in& from,
                       std::int64_t wall_ns) {
+  if (n == 0) return Count(&EmulatorStats::empty, "empty datagram dropped");
+  const PeerAddress addr{from.sin_addr.s_addr, from.sin_port};
+  const bool from_client = session_.open() && addr == session_.peer();
   Header h;
   DecodeError e = DecodeHeader(data, n, &h);
-  auto malformed = [&](DecodeError err) {
-    std::lock_guard<std::mutex> lock(stats_mutex_);
-    ++stats_.malformed;
-    spdlog::warn("emulator: malformed packet ({} bytes): {}", n, DecodeErrorName(err));
-  };
-  if (e != DecodeError::kNone) return malformed(e);
-  if (h.sequence > ack_) ack_ = h.sequence;
+  if (e != DecodeError::kNone) {
+    if (!from_client) return Count(&EmulatorStats::foreign, "packet from an unknown sender dropped");
+    return Count(&EmulatorStats::malformed, "malformed packet dropped");
+  }
+  if (h.type == MessageType::kHello) return Hello(h, from, wall_ns);
+  // Everything else only from the session's client, in order.
+  switch (session_.Check(addr, h)) {
+    case Admission::kAccept:
+      break;
+    case Admission::kNotNewer:
+    case Admission::kBadSequence:
+      return Count(&EmulatorStats::replayed, "replayed or reordered packet dropped");
+    case Admission::kNoSession:
+    case Admission::kForeignSender:
+    case Admission::kOtherSession:
+      return Count(&EmulatorStats::foreign, "packet from outside the session dropped");
+  }
   switch (h.type) {
-    case MessageType::kHello: {
-      client_ = from;
-      has_client_ = true;
-      RobotInfo info;
-      info.flags = kFlagEmulator;
-      info.period_ns = static_cast<std::uint64_t>(std::llround(robot_.period() * 1e9));
-      info.time_scale = config_.time_scale;
-      for (int i = 0; i < 4; ++i) {
-        info.torque_constant[i] =
-            control::TorqueConstant(control::ActuatorOf(sim_.params(), i), config_.bus_voltage);
-      }
-      std::array<std::uint8_t, kMaxPacketSize> out;
-      const std::size_t size = Encode({kProtocolVersion, MessageType::kHelloReply, ++sequence_,
-                                       ack_, static_cast<std::uint64_t>(wall_ns)},
-                                      info, out.data());
-      socket_.SendTo(client_, out.data(), size);
-      return;
-    }
+    case MessageType::kHello:
+      return;  // handled above
     case MessageType::kEnable:
+      session_.Accept(h);
+      if (fault_flags_ & kFlagWatchdog) {
+        return Count(&EmulatorStats::enables_refused, "ENABLE refused: watchdog latched (RESET)");
+      }
       if (!enabled_) {
         enabled_ = true;
         robot_.Enable();
         command_ = {};
         periods_since_command_ = 0;
-        fault_flags_ = 0;
         moving_ = false;
         std::lock_guard<std::mutex> lock(stats_mutex_);
         ++stats_.enables;
         stats_.periods = 0;
         stats_.last_torque_time_s = -1.0;
       }
-      return;
+      break;
     case MessageType::kDisable:
+      session_.Accept(h);
       if (enabled_) {
         enabled_ = false;
         robot_.Disable();
@@ -216,11 +264,17 @@ void Emulator::Handle(const std::uint8_t* data, std::size_t n, const sockaddr_in
         std::lock_guard<std::mutex> lock(stats_mutex_);
         ++stats_.disables;
       }
-      return;
+      break;
     case MessageType::kCommand: {
       Command c;
-      if ((e = Decode(data, n, &c)) != DecodeError::kNone) return malformed(e);
-      if (!enabled_) return;
+      if ((e = Decode(data, n, &c)) != DecodeError::kNone) {
+        return Count(&EmulatorStats::malformed, "malformed COMMAND dropped");
+      }
+      session_.Accept(h);
+      if (!enabled_ || (fault_flags_ & kFlagWatchdog)) {
+        Count(&EmulatorStats::commands_ignored, "COMMAND ignored: disabled or watchdog latched");
+        break;
+      }
       for (int i = 0; i < 4; ++i) {
         command_.torque[i] = control::MotorTorque(control::ActuatorOf(sim_.params(), i),
                                                   config_.bus_voltage, c.current[i]);
@@ -229,29 +283,34 @@ void Emulator::Handle(const std::uint8_t* data, std::size_t n, const sockaddr_in
       moving_ = true;
       std::lock_guard<std::mutex> lock(stats_mutex_);
       ++stats_.commands;
-      return;
+      break;
     }
     case MessageType::kReset: {
       Reset r;
-      if ((e = Decode(data, n, &r)) != DecodeError::kNone) return malformed(e);
+      if ((e = Decode(data, n, &r)) != DecodeError::kNone) {
+        return Count(&EmulatorStats::malformed, "malformed RESET dropped");
+      }
+      session_.Accept(h);
       if (enabled_) {
         spdlog::warn("emulator: reset refused while the motors are on");
-        return;
+        break;
       }
       try {
         sim_.Reset(FromReset(r));
       } catch (const std::invalid_argument& ex) {
         spdlog::warn("emulator: reset refused: {}", ex.what());
-        return;
+        break;
       }
+      fault_flags_ &= ~kFlagWatchdog;  // the latch's only way out
       std::lock_guard<std::mutex> lock(stats_mutex_);
       ++stats_.resets;
-      return;
+      break;
     }
     case MessageType::kHelloReply:
     case MessageType::kState:
-      return malformed(DecodeError::kBadType);  // robot-to-client types
+      return Count(&EmulatorStats::malformed, "robot-to-client packet type dropped");
   }
+  if (h.sequence > ack_) ack_ = h.sequence;
 }
 
 void Emulator::SendState(std::int64_t wall_ns) {
@@ -305,8 +364,9 @@ void Emulator::SendState(std::int64_t wall_ns) {
                         robot_time < config_.blackout_at_s + config_.blackout_for_s;
   Pending p;
   p.due_ns = wall_ns + RobotToWallNs(config_.latency_s);
+  if (sequence_ == std::numeric_limits<std::uint32_t>::max()) return;  // the session is used up
   p.size = Encode({kProtocolVersion, MessageType::kState, ++sequence_, ack_,
-                   static_cast<std::uint64_t>(wall_ns)},
+                   static_cast<std::uint64_t>(wall_ns), session_.id()},
                   st, p.bytes.data());
   std::lock_guard<std::mutex> lock(stats_mutex_);
   if (blackout || Lost()) {

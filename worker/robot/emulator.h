@@ -25,6 +25,7 @@ struct EmulatorConfig {
   int steps_per_period = 2;          // physics steps per control period (2 x 0.5 ms = 1 ms)
   double bus_voltage = 48.0;         // V, nominal (control/drive_electrics.h)
   double command_timeout_s = 0.010;  // the robot's own watchdog: motors off without commands
+                                     // (latched until a RESET)
   // Sensor noise, standard deviations of independent Gaussian noise per reading.
   double angle_noise = 0.0;     // rad: joint and motor encoders, planarizer pitch
   double rate_noise = 0.0;      // rad/s: their rates
@@ -53,7 +54,15 @@ struct EmulatorStats {
   std::uint64_t states_lost = 0;   // by `loss` or the blackout
   std::uint64_t commands = 0;      // commands applied
   std::uint64_t packets_lost = 0;  // incoming packets dropped by `loss`
-  std::uint64_t malformed = 0;     // incoming packets that failed to decode
+  std::uint64_t malformed = 0;     // incoming packets of the session that failed to decode
+  std::uint64_t foreign = 0;       // packets from another address or of another session
+  std::uint64_t empty = 0;         // zero-length datagrams (from anyone; otherwise ignored)
+  std::uint64_t replayed = 0;      // session packets not newer than the last accepted
+  std::uint64_t sessions = 0;      // sessions opened by a HELLO
+  std::uint64_t hellos_refused = 0;    // HELLO while enabled (the current client keeps it)
+  std::uint64_t enables_refused = 0;   // ENABLE while the watchdog is latched
+  std::uint64_t commands_ignored = 0;  // COMMAND while disabled or latched
+  std::uint64_t receive_errors = 0;
   std::uint64_t watchdog_trips = 0;
   std::uint64_t enables = 0;
   std::uint64_t disables = 0;
@@ -64,17 +73,26 @@ struct EmulatorStats {
 };
 
 // The emulator: a real-time loop of control periods at absolute deadlines
-// (clock_nanosleep, wall period = period / time_scale). Each period it reads every waiting
-// packet (HELLO is answered with RobotInfo; ENABLE, DISABLE, RESET, COMMAND as in the
-// protocol), then, while enabled, holds the latest command's currents as torques u = k_t I
-// (zero once no command arrived for command_timeout_s) for steps_per_period physics steps and
-// sends a State: the model's readings (control::SimRobot) with noise, currents of the torques
-// applied after the motor limits, the bus current of the model's electrical power. While
-// disabled, and after ENABLE until the first command arrives, the model is frozen (the robot
-// on its stand; a trial placed in motion does not coast unpowered); states are still sent.
+// (clock_nanosleep, wall period = period / time_scale). Each period it reads the waiting
+// datagrams (at most kMaxDatagramsPerPeriod) with the robot's rules of
+// docs/robot-protocol.md: a HELLO opens a session (its id and sender) and is answered with
+// RobotInfo, unless the motors are on (then it is refused and the current client keeps the
+// stream); ENABLE, DISABLE, RESET and COMMAND count only from the session's sender, with its
+// id and a sequence newer than the last accepted (SessionFilter); anything else is counted
+// and dropped, empty datagrams included. Then, while enabled, it holds the latest command's
+// currents as torques u = k_t I for steps_per_period physics steps and sends a State: the
+// model's readings (control::SimRobot) with noise, currents of the torques applied after the
+// motor limits, the bus current of the model's electrical power. Its own watchdog: once no
+// command arrived for command_timeout_s the motors are off and kFlagWatchdog is set, latched
+// (commands and ENABLE are refused) until a RESET. While disabled, and after ENABLE until the
+// first command arrives, the model is frozen (the robot on its stand; a trial placed in
+// motion does not coast unpowered); states are still sent to the session's client.
 class Emulator {
  public:
   explicit Emulator(const EmulatorConfig& config);
+
+  // Datagrams read per period at most: a flood delays the next packets, never the period.
+  static constexpr int kMaxDatagramsPerPeriod = 1024;
 
   std::uint16_t port() const { return socket_.port(); }
   double period() const { return robot_.period(); }
@@ -89,6 +107,9 @@ class Emulator {
  private:
   void Handle(const std::uint8_t* data, std::size_t n, const sockaddr_in& from,
               std::int64_t wall_ns);
+  void Hello(const Header& h, const sockaddr_in& from, std::int64_t wall_ns);
+  void TripWatchdog();
+  void Count(std::uint64_t EmulatorStats::*counter, const char* what);
   void SendState(std::int64_t wall_ns);
   void Flush(std::int64_t wall_ns);
   std::int64_t RobotToWallNs(double robot_s) const;
@@ -100,7 +121,7 @@ class Emulator {
   control::SimRobot robot_;
   UdpSocket socket_;
   std::mt19937_64 rng_;
-  bool has_client_ = false;
+  SessionFilter session_;  // the client's packets
   sockaddr_in client_{};
   bool enabled_ = false;
   bool moving_ = false;  // the model runs from the first command after ENABLE

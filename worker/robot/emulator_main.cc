@@ -56,7 +56,8 @@ int main(int argc, char** argv) {
   app.add_option("--blackout-trials", c.blackout_trials,
                  "the blackout happens in the first N trials only (0: every trial)");
   app.add_option("--command-timeout", c.command_timeout_s,
-                 "the robot's own watchdog: motors off after this long without a command, s");
+                 "the robot's own watchdog: motors off after this long without a command, s "
+                 "(latched until a RESET)");
   app.add_option("--bus-voltage", c.bus_voltage, "bus voltage, V, default 48");
   app.add_option("--model", model_path, "pb.ModelParams textproto (default: the built-in model)");
   app.add_option("--seed", c.seed, "noise and loss seed, default 1");
@@ -92,9 +93,11 @@ int main(int argc, char** argv) {
     const ramone::robot::EmulatorStats s = emulator.stats();
     spdlog::info(
         "stopped: {} states sent, {} lost, {} commands, {} packets lost, {} malformed, "
-        "{} watchdog trips, {} enables, {} resets",
+        "{} watchdog trips, {} enables, {} resets; {} sessions, {} foreign, {} replayed, "
+        "{} empty, {} HELLOs refused, {} ENABLEs refused, {} commands ignored",
         s.states_sent, s.states_lost, s.commands, s.packets_lost, s.malformed, s.watchdog_trips,
-        s.enables, s.resets);
+        s.enables, s.resets, s.sessions, s.foreign, s.replayed, s.empty, s.hellos_refused,
+        s.enables_refused, s.commands_ignored);
   } catch (const std::exception& e) {
     spdlog::error("{}", e.what());
     return 1;

@@ -141,6 +141,7 @@ void WriteHeader(MessageType type, const Header& h, std::uint8_t* out) {
   w.U16(static_cast<std::uint16_t>(type));
   w.U32(h.sequence);
   w.U32(h.ack);
+  w.U64(h.session);
   w.U64(h.timestamp_ns);
   w.U32(static_cast<std::uint32_t>(PayloadSize(type)));
   w.U32(0);
@@ -173,9 +174,13 @@ std::size_t EncodePayload(const Header& h, const M& message, std::uint8_t* out) 
 template <typename M>
 DecodeError DecodePayload(const std::uint8_t* data, std::size_t n, M* message) {
   if (DecodeError e = Expect(data, n, TypeOf(*message)); e != DecodeError::kNone) return e;
+  // Into a temporary: *message is written only when the whole packet is valid.
+  M decoded;
   Reader r(data + kHeaderSize);
-  Fields(r, *message);
-  return r.error();
+  Fields(r, decoded);
+  if (const DecodeError e = r.error(); e != DecodeError::kNone) return e;
+  *message = decoded;
+  return DecodeError::kNone;
 }
 
 }  // namespace
@@ -264,6 +269,7 @@ DecodeError DecodeHeader(const std::uint8_t* data, std::size_t n, Header* h) {
   h->type = static_cast<MessageType>(type);
   h->sequence = r.U32();
   h->ack = r.U32();
+  h->session = r.U64();
   h->timestamp_ns = r.U64();
   const std::uint32_t length = r.U32();
   if (length != PayloadSize(h->type) || n != kHeaderSize + length + kCrcSize) {
@@ -272,6 +278,40 @@ DecodeError DecodeHeader(const std::uint8_t* data, std::size_t n, Header* h) {
   Reader crc(data + kHeaderSize + length);
   if (crc.U32() != Crc32(data, kHeaderSize + length)) return DecodeError::kBadChecksum;
   return DecodeError::kNone;
+}
+
+std::string_view AdmissionName(Admission a) {
+  switch (a) {
+    case Admission::kAccept:
+      return "accepted";
+    case Admission::kNoSession:
+      return "no session open";
+    case Admission::kForeignSender:
+      return "unknown sender";
+    case Admission::kOtherSession:
+      return "another session";
+    case Admission::kBadSequence:
+      return "sequence 0";
+    case Admission::kNotNewer:
+      return "not newer than the last accepted (replayed or reordered)";
+  }
+  return "unknown";
+}
+
+void SessionFilter::Open(const PeerAddress& peer, std::uint64_t id) {
+  open_ = id != 0;
+  peer_ = peer;
+  id_ = id;
+  last_ = 0;
+}
+
+Admission SessionFilter::Check(const PeerAddress& from, const Header& h) const {
+  if (!open_) return Admission::kNoSession;
+  if (!(from == peer_)) return Admission::kForeignSender;
+  if (h.session != id_) return Admission::kOtherSession;
+  if (h.sequence == 0) return Admission::kBadSequence;
+  if (h.sequence <= last_) return Admission::kNotNewer;
+  return Admission::kAccept;
 }
 
 DecodeError Decode(const std::uint8_t* data, std::size_t n, RobotInfo* info) {

@@ -93,11 +93,17 @@ bool UdpSocket::SendTo(const sockaddr_in& to, const std::uint8_t* data, std::siz
   return sent == static_cast<ssize_t>(n);
 }
 
-std::size_t UdpSocket::Receive(std::uint8_t* data, std::size_t capacity, sockaddr_in* from) {
-  socklen_t len = sizeof(*from);
-  const ssize_t n =
-      ::recvfrom(fd_, data, capacity, MSG_TRUNC, reinterpret_cast<sockaddr*>(from), &len);
-  return n > 0 ? static_cast<std::size_t>(n) : 0;
+UdpSocket::Received UdpSocket::Receive(std::uint8_t* data, std::size_t capacity,
+                                       sockaddr_in* from) {
+  for (;;) {
+    socklen_t len = sizeof(*from);
+    const ssize_t n =
+        ::recvfrom(fd_, data, capacity, MSG_TRUNC, reinterpret_cast<sockaddr*>(from), &len);
+    if (n >= 0) return {Received::Kind::kDatagram, static_cast<std::size_t>(n), 0};
+    if (errno == EINTR) continue;
+    if (errno == EAGAIN || errno == EWOULDBLOCK) return {};
+    return {Received::Kind::kError, 0, errno};
+  }
 }
 
 bool UdpSocket::Wait(std::int64_t timeout_ns) {

@@ -33,9 +33,22 @@ class UdpSocket {
 
   // Sends one datagram; false (and errno kept) when the kernel refused it.
   bool SendTo(const sockaddr_in& to, const std::uint8_t* data, std::size_t n);
-  // Receives one datagram if any is waiting: its size (larger than capacity when it was
-  // truncated), 0 when none is waiting (or on error); the sender in *from.
-  std::size_t Receive(std::uint8_t* data, std::size_t capacity, sockaddr_in* from);
+  // Receives one datagram if any is waiting. A zero-length datagram is a datagram (kind
+  // kDatagram, size 0), not "nothing waiting": whoever reads a link must check its sender and
+  // count it like any other packet.
+  struct Received {
+    enum class Kind : std::uint8_t {
+      kNone,      // nothing waiting (EAGAIN)
+      kDatagram,  // one datagram: `size` bytes (larger than capacity when it was truncated),
+                  // the sender in *from
+      kError,     // recvfrom failed otherwise; `error` is its errno
+    };
+    Kind kind = Kind::kNone;
+    std::size_t size = 0;
+    int error = 0;
+    bool datagram() const { return kind == Kind::kDatagram; }
+  };
+  Received Receive(std::uint8_t* data, std::size_t capacity, sockaddr_in* from);
   // Waits up to timeout_ns for a datagram to arrive (poll); true when one is waiting.
   bool Wait(std::int64_t timeout_ns);
 

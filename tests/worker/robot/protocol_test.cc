@@ -10,7 +10,7 @@ namespace ramone::robot {
 namespace {
 
 Header H(MessageType type, std::uint32_t seq) {
-  return {kProtocolVersion, type, seq, 7, 123456789};
+  return {kProtocolVersion, type, seq, 7, 123456789, 0x1122334455667788u};
 }
 
 double F64At(const std::uint8_t* p) {
@@ -46,15 +46,19 @@ TEST(ProtocolTest, StatePacketLayoutMatchesTheSpecification) {
   s.bus_current = 2.5;
   std::uint8_t out[kMaxPacketSize];
   const std::size_t n = Encode(H(MessageType::kState, 9), s, out);
-  EXPECT_EQ(n, 32u + 272u + 4u);
+  EXPECT_EQ(n, 40u + 272u + 4u);
   EXPECT_EQ(U32At(out), kMagic);
   EXPECT_EQ(out[0], 0x31);  // "1MAR" on the wire
-  EXPECT_EQ(out[4] | (out[5] << 8), 1);
+  EXPECT_EQ(out[4] | (out[5] << 8), 2);
   EXPECT_EQ(out[6] | (out[7] << 8), 6);
   EXPECT_EQ(U32At(out + 8), 9u);
   EXPECT_EQ(U32At(out + 12), 7u);
-  EXPECT_EQ(U32At(out + 24), 272u);
-  const std::uint8_t* p = out + 32;
+  EXPECT_EQ(U32At(out + 16), 0x55667788u);  // the session id, little-endian
+  EXPECT_EQ(U32At(out + 20), 0x11223344u);
+  EXPECT_EQ(U32At(out + 24), 123456789u);  // the time stamp
+  EXPECT_EQ(U32At(out + 32), 272u);
+  EXPECT_EQ(U32At(out + 36), 0u);
+  const std::uint8_t* p = out + 40;
   EXPECT_EQ(U32At(p + 8), s.flags);
   EXPECT_EQ(U32At(p + 12), 3u);
   EXPECT_EQ(F64At(p + 16), 1.25);
@@ -64,7 +68,7 @@ TEST(ProtocolTest, StatePacketLayoutMatchesTheSpecification) {
   EXPECT_EQ(F64At(p + 192 + 8), -0.5);
   EXPECT_EQ(F64At(p + 224), 48.0);
   EXPECT_EQ(F64At(p + 232), 2.5);
-  EXPECT_EQ(U32At(out + 32 + 272), Crc32(out, 32 + 272));
+  EXPECT_EQ(U32At(out + 40 + 272), Crc32(out, 40 + 272));
 }
 
 TEST(ProtocolTest, EveryMessageRoundTrips) {
@@ -80,6 +84,7 @@ TEST(ProtocolTest, EveryMessageRoundTrips) {
     ASSERT_EQ(DecodeHeader(out, n, &h), DecodeError::kNone);
     EXPECT_EQ(h.type, MessageType::kHelloReply);
     EXPECT_EQ(h.timestamp_ns, 123456789u);
+    EXPECT_EQ(h.session, 0x1122334455667788u);
     RobotInfo back;
     ASSERT_EQ(Decode(out, n, &back), DecodeError::kNone);
     EXPECT_EQ(back.flags, kFlagEmulator);
@@ -91,7 +96,7 @@ TEST(ProtocolTest, EveryMessageRoundTrips) {
     c.state_sequence = 77;
     c.current = {1, -2, 3, -4};
     const std::size_t n = Encode(H(MessageType::kCommand, 2), c, out);
-    EXPECT_EQ(n, 32u + 40u + 4u);
+    EXPECT_EQ(n, 40u + 40u + 4u);
     Command back;
     ASSERT_EQ(Decode(out, n, &back), DecodeError::kNone);
     EXPECT_EQ(back.state_sequence, 77u);
@@ -102,7 +107,7 @@ TEST(ProtocolTest, EveryMessageRoundTrips) {
     r.mode = ResetMode::kState;
     r.state[17] = 0.5;
     const std::size_t n = Encode(H(MessageType::kReset, 3), r, out);
-    EXPECT_EQ(n, 32u + 152u + 4u);
+    EXPECT_EQ(n, 40u + 152u + 4u);
     Reset back;
     ASSERT_EQ(Decode(out, n, &back), DecodeError::kNone);
     EXPECT_EQ(back.mode, ResetMode::kState);
@@ -110,7 +115,7 @@ TEST(ProtocolTest, EveryMessageRoundTrips) {
   }
   for (MessageType t : {MessageType::kHello, MessageType::kEnable, MessageType::kDisable}) {
     const std::size_t n = EncodeEmpty(t, H(t, 4), out);
-    EXPECT_EQ(n, 36u);
+    EXPECT_EQ(n, 44u);
     ASSERT_EQ(DecodeHeader(out, n, &h), DecodeError::kNone);
     EXPECT_EQ(h.type, t);
     EXPECT_EQ(h.sequence, 4u);
@@ -127,14 +132,14 @@ TEST(ProtocolTest, MalformedPacketsAreRejectedWithTheReason) {
   EXPECT_EQ(DecodeHeader(out, n - 1, &h), DecodeError::kBadLength);
   std::uint8_t bad[kMaxPacketSize];
   std::memcpy(bad, out, n);
-  bad[40] ^= 0x01;  // a payload bit
+  bad[48] ^= 0x01;  // a payload bit
   EXPECT_EQ(DecodeHeader(bad, n, &h), DecodeError::kBadChecksum);
   std::memcpy(bad, out, n);
   bad[0] = 0;
   EXPECT_EQ(DecodeHeader(bad, n, &h), DecodeError::kBadMagic);
-  // Another protocol version, with a valid checksum: refused as a version.
+  // Another protocol version (1, the former one), with a valid checksum: refused as a version.
   std::memcpy(bad, out, n);
-  bad[4] = 2;
+  bad[4] = 1;
   const std::uint32_t crc = Crc32(bad, n - 4);
   for (int i = 0; i < 4; ++i) bad[n - 4 + i] = static_cast<std::uint8_t>(crc >> (8 * i));
   EXPECT_EQ(DecodeHeader(bad, n, &h), DecodeError::kBadVersion);
@@ -146,6 +151,71 @@ TEST(ProtocolTest, MalformedPacketsAreRejectedWithTheReason) {
   const std::size_t m = Encode(H(MessageType::kCommand, 2), c, out);
   EXPECT_EQ(Decode(out, m, &back), DecodeError::kNonFinite);
   EXPECT_EQ(DecodeErrorName(DecodeError::kBadChecksum), "bad checksum");
+}
+
+// A payload that fails to decode leaves the message it was decoded into untouched: nothing of
+// a bad packet takes effect (the torque constants of a HELLO_REPLY with a NaN time scale).
+TEST(ProtocolTest, AFailedDecodeLeavesTheMessageAsItWas) {
+  RobotInfo bad;
+  bad.time_scale = std::numeric_limits<double>::quiet_NaN();
+  bad.torque_constant = {1e-3, 1e-3, 1e-3, 1e-3};
+  std::uint8_t out[kMaxPacketSize];
+  const std::size_t n = Encode(H(MessageType::kHelloReply, 1), bad, out);
+  RobotInfo kept;
+  kept.torque_constant = {6.1, 6.8, 6.1, 6.8};
+  EXPECT_EQ(Decode(out, n, &kept), DecodeError::kNonFinite);
+  EXPECT_EQ(kept.time_scale, 1.0);
+  EXPECT_EQ(kept.torque_constant[0], 6.1);
+  Reset r;
+  r.state[3] = 2.0;
+  std::size_t m = Encode(H(MessageType::kReset, 2), r, out);
+  out[40] = 9;  // mode 9, checksum made valid again
+  const std::uint32_t crc = Crc32(out, m - 4);
+  for (int i = 0; i < 4; ++i) out[m - 4 + i] = static_cast<std::uint8_t>(crc >> (8 * i));
+  Reset back;
+  EXPECT_EQ(Decode(out, m, &back), DecodeError::kBadType);
+  EXPECT_EQ(back.state[3], 0.0);
+}
+
+// The session rule both sides apply: the peer's address and port, the session id, a newer
+// sequence; 0xFFFFFFFF ends a session and a new one starts again from 1.
+TEST(SessionFilterTest, TakesOnlyTheSessionsPeerInOrder) {
+  SessionFilter f;
+  const PeerAddress peer{0x0100007f, 4000};
+  Header h = H(MessageType::kCommand, 1);
+  EXPECT_EQ(f.Check(peer, h), Admission::kNoSession);
+  f.Open(peer, 42);
+  EXPECT_EQ(f.id(), 42u);
+  h.session = 42;
+  EXPECT_EQ(f.Check(peer, h), Admission::kAccept);
+  EXPECT_EQ(f.Check({0x0100007f, 4001}, h), Admission::kForeignSender);
+  EXPECT_EQ(f.Check({0x0200007f, 4000}, h), Admission::kForeignSender);
+  h.session = 43;
+  EXPECT_EQ(f.Check(peer, h), Admission::kOtherSession);
+  h.session = 42;
+  h.sequence = 0;
+  EXPECT_EQ(f.Check(peer, h), Admission::kBadSequence);
+  h.sequence = 5000;
+  f.Accept(h);
+  h.sequence = 10;  // a replay
+  EXPECT_EQ(f.Check(peer, h), Admission::kNotNewer);
+  h.sequence = 5000;  // a duplicate
+  EXPECT_EQ(f.Check(peer, h), Admission::kNotNewer);
+  h.sequence = 5001;
+  EXPECT_EQ(f.Check(peer, h), Admission::kAccept);
+  h.sequence = 0xFFFFFFFFu;
+  f.Accept(h);
+  h.sequence = 1;
+  EXPECT_EQ(f.Check(peer, h), Admission::kNotNewer);  // nothing after the last sequence ...
+  f.Open(peer, 44);                                   // ... until a new session
+  h.session = 44;
+  EXPECT_EQ(f.Check(peer, h), Admission::kAccept);
+  f.Close();
+  EXPECT_EQ(f.Check(peer, h), Admission::kNoSession);
+  EXPECT_EQ(f.id(), 0u);
+  f.Open(peer, 0);  // 0 is no session
+  EXPECT_FALSE(f.open());
+  EXPECT_EQ(AdmissionName(Admission::kForeignSender), "unknown sender");
 }
 
 }  // namespace

@@ -149,5 +149,77 @@ TEST(UdpRobotTest, ReadTimesOutWhenStatesStop) {
   robot.Disable();
 }
 
+// The handshake's check, field by field (the link attack tests run it through a fake robot).
+TEST(CheckRobotInfoTest, AcceptsTheModelsRobotAndNothingFarFromIt) {
+  UdpRobotConfig c;
+  RobotInfo info;
+  info.torque_constant = NominalTorqueConstants(c.model, control::kNominalBusVoltage);
+  EXPECT_EQ(CheckRobotInfo(info, c), nullptr);
+  RobotInfo bad = info;
+  bad.torque_constant[0] = info.torque_constant[0] / 1.26;
+  EXPECT_NE(CheckRobotInfo(bad, c), nullptr);
+  bad.torque_constant[0] = info.torque_constant[0] / 1.24;
+  EXPECT_EQ(CheckRobotInfo(bad, c), nullptr);
+  bad = info;
+  bad.time_scale = 2.0;
+  bad.flags = kFlagEmulator;
+  EXPECT_NE(CheckRobotInfo(bad, c), nullptr);  // the worker was not told of an emulator
+  c.emulator_allowed = true;
+  EXPECT_EQ(CheckRobotInfo(bad, c), nullptr);
+  bad.time_scale = 101.0;
+  EXPECT_NE(CheckRobotInfo(bad, c), nullptr);
+  bad = info;
+  bad.period_ns = 1000001;
+  EXPECT_NE(CheckRobotInfo(bad, c), nullptr);
+  bad = info;
+  bad.flags = kFlagEnabled;  // a state flag, not one of RobotInfo's
+  EXPECT_NE(CheckRobotInfo(bad, c), nullptr);
+  // The command current limit against the torque of the motor's limit.
+  const std::array<double, 4> limit = DefaultMaxCurrents(c.model, control::kNominalBusVoltage);
+  EXPECT_NEAR(limit[1] * info.torque_constant[1], 1.25 * c.model.knee.torque_limit(), 1e-9);
+}
+
+// Every trial after the first is a session of its own, against the real emulator; a second
+// client cannot take the stream while the first has the motors on.
+TEST(UdpRobotTest, ASessionPerTrialAndNoSecondClientWhileEnabled) {
+  EmulatorConfig ec;
+  LiveEmulator emu(ec);
+  UdpRobotConfig c;
+  c.robot = {"127.0.0.1", emu->port()};
+  c.watchdog_s = 1.0;  // this test is about sessions, not timing
+  UdpRobot robot(c);
+  ASSERT_TRUE(robot.Init().ok());
+  const std::uint64_t first = robot.session();
+  ASSERT_TRUE(robot.Enable().ok());
+  EXPECT_EQ(robot.session(), first);
+
+  UdpRobotConfig c2 = c;
+  c2.connect_timeout_s = 0.3;
+  UdpRobot intruder(c2);
+  EXPECT_EQ(intruder.Init().code, control::StatusCode::kLink);
+  EXPECT_GE(emu->stats().hellos_refused, 1u);
+  const std::uint64_t states = robot.stats().states;
+  control::Sensors s;
+  for (int i = 0; i < 2000 && robot.stats().states == states; ++i) {
+    SleepUntilNs(MonotonicNs() + 1000000);
+    robot.Read(&s);
+  }
+  EXPECT_GT(robot.stats().states, states);  // the stream is still the first client's
+  EXPECT_EQ(robot.stats().foreign, 0u);
+
+  // No commands were sent: the emulator's watchdog has latched, and only a reset clears it.
+  ASSERT_TRUE(robot.Disable().ok());
+  for (int i = 0; i < 2000 && emu->stats().disables == 0; ++i) {
+    SleepUntilNs(MonotonicNs() + 1000000);
+  }
+  ASSERT_TRUE(robot.RequestReset(StandingReset(sim::StandingPose(ec.model, 0.22, -0.35))).ok());
+  for (int i = 0; i < 2000 && emu->stats().resets == 0; ++i) SleepUntilNs(MonotonicNs() + 1000000);
+  ASSERT_TRUE(robot.Enable().ok());
+  EXPECT_NE(robot.session(), first);
+  EXPECT_EQ(robot.stats().sessions, 2u);
+  EXPECT_EQ(emu->stats().sessions, 2u);
+  robot.Disable();
+}
+
 }  // namespace
 }  // namespace ramone::robot
