@@ -139,7 +139,10 @@ TEST(UdpRobotTest, ReadTimesOutWhenStatesStop) {
     SleepUntilNs(MonotonicNs() + 500000);
     st = robot.Read(&s);
     if (st.code == control::StatusCode::kTimeout) {
-      EXPECT_GT(robot.newest_state_age_wall_s(), c.watchdog_s);
+      // Old by its arrival or by its own time stamp, whichever is older.
+      EXPECT_GT(std::max(robot.newest_state_age_wall_s(), robot.newest_state_stamp_age_wall_s()),
+                c.watchdog_s);
+      EXPECT_GT(robot.last_timeout_age_s(), c.watchdog_s);
       break;
     }
     if (st.ok()) robot.Write({});
