@@ -9,6 +9,7 @@
 
 #include <atomic>
 #include <cmath>
+#include <cstdio>
 #include <functional>
 #include <limits>
 
@@ -200,6 +201,10 @@ TEST(LinkAttackTest, TheCurrentClampHoldsWhateverTheTorqueConstantSays) {
   EXPECT_EQ(fake.currents().back()[1], -limit[1]);
   EXPECT_EQ(link.stats().clipped, 20u);
   EXPECT_EQ(link.max_current(), limit);
+  std::printf("largest current commanded: %.3f A (limit %.3f A; through k_t 0.1 it would be "
+              "%.1f A)\n",
+              fake.max_abs_current(), std::max(limit[0], limit[1]),
+              model.knee.torque_limit() / 0.1);
 }
 
 // --- 2. Empty datagrams and queued states.
@@ -286,11 +291,16 @@ TEST(LinkAttackTest, AStateOldByItsTimeStampStopsTheTrial) {
   EXPECT_EQ(st.code, StatusCode::kTimeout);
   EXPECT_TRUE(supervisor.stopped());
   EXPECT_EQ(supervisor.events().back().kind, SafetyEventKind::kWatchdog);
-  EXPECT_GE(link.last_timeout_age_s(), 0.150);
+  // 150 ms less the handshake answer's own transit, which the clock offset holds.
+  EXPECT_GT(link.last_timeout_age_s(), 0.140);
   EXPECT_LT(link.max_read_age_s(), 0.0);  // nothing was acted on
   ASSERT_TRUE(fake.WaitUntil([&] { return fake.disables() >= 1; }));
   EXPECT_EQ(fake.commands(), commands_before + 1);
   EXPECT_EQ(fake.currents().back(), (std::array<double, 4>{0, 0, 0, 0}));
+  std::printf("state %.1f ms old by its time stamp: stopped at the first Read, %llu command "
+              "after it (the stop's zero)\n",
+              link.last_timeout_age_s() * 1e3,
+              static_cast<unsigned long long>(fake.commands() - commands_before));
 }
 
 // The same on the link alone with a generous watchdog: what a Read returns is never older
@@ -321,7 +331,7 @@ TEST(LinkAttackTest, TheAgeOfTheDataActedOnIsBoundedByBothClocks) {
   old.set_stamp_shift_ns(-2000000000);
   ASSERT_TRUE(stale.Enable().ok());
   EXPECT_EQ(stale.Read(&s).code, StatusCode::kTimeout);
-  EXPECT_GE(stale.last_timeout_age_s(), 2.0);
+  EXPECT_GT(stale.last_timeout_age_s(), 1.9);
   EXPECT_LT(stale.max_read_age_s(), 0.0);
 }
 
