@@ -219,7 +219,9 @@ void Emulator::Handle(const std::uint8_t* data, std::size_t n, const sockaddr_in
   Header h;
   DecodeError e = DecodeHeader(data, n, &h);
   if (e != DecodeError::kNone) {
-    if (!from_client) return Count(&EmulatorStats::foreign, "packet from an unknown sender dropped");
+    if (!from_client) {
+      return Count(&EmulatorStats::foreign, "packet from an unknown sender dropped");
+    }
     return Count(&EmulatorStats::malformed, "malformed packet dropped");
   }
   if (h.type == MessageType::kHello) return Hello(h, from, wall_ns);

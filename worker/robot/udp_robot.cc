@@ -92,9 +92,9 @@ const char* CheckRobotInfo(const RobotInfo& info, const UdpRobotConfig& config) 
 
 UdpRobot::UdpRobot(const UdpRobotConfig& config)
     : config_(config),
-      max_current_(config.max_current ? *config.max_current
-                                      : DefaultMaxCurrents(config.model,
-                                                           config.nominal_bus_voltage)) {}
+      max_current_(config.max_current
+                       ? *config.max_current
+                       : DefaultMaxCurrents(config.model, config.nominal_bus_voltage)) {}
 
 double UdpRobot::newest_state_age_wall_s() const {
   return newest_wall_ns_ == 0 ? 1e9 : static_cast<double>(NowNs() - newest_wall_ns_) * 1e-9;
@@ -114,9 +114,8 @@ double UdpRobot::AgeRobotS(std::int64_t now) const {
 }
 
 Header UdpRobot::NextHeader(MessageType type) {
-  return {kProtocolVersion, type,
-          ++sequence_,      ack_,
-          static_cast<std::uint64_t>(NowNs()), filter_.id()};
+  return {kProtocolVersion, type, ++sequence_, ack_, static_cast<std::uint64_t>(NowNs()),
+          filter_.id()};
 }
 
 bool UdpRobot::Send(MessageType type) {
@@ -148,7 +147,9 @@ void UdpRobot::Take(const std::uint8_t* data, std::size_t n, const PeerAddress& 
                     std::int64_t now) {
   if (n == 0 && Worth(++stats_.empty)) spdlog::warn("robot link: empty datagram dropped");
   if (!(from == filter_.peer())) {
-    if (Worth(++stats_.foreign)) spdlog::warn("robot link: datagram from an unknown sender dropped");
+    if (Worth(++stats_.foreign)) {
+      spdlog::warn("robot link: datagram from an unknown sender dropped");
+    }
     return;
   }
   Header h;
@@ -284,11 +285,12 @@ Status UdpRobot::Init() {
             "UdpRobot: no answer to HELLO (is another client's session enabled?)"};
   }
   if (const char* why = CheckRobotInfo(reply, config_); why != nullptr) {
-    spdlog::error("robot link: HELLO_REPLY refused: {} (flags {:#x}, {} actuators, period {} ns, "
-                  "time scale {}, k_t {} {} {} {})",
-                  why, reply.flags, reply.num_actuators, reply.period_ns, reply.time_scale,
-                  reply.torque_constant[0], reply.torque_constant[1], reply.torque_constant[2],
-                  reply.torque_constant[3]);
+    spdlog::error(
+        "robot link: HELLO_REPLY refused: {} (flags {:#x}, {} actuators, period {} ns, "
+        "time scale {}, k_t {} {} {} {})",
+        why, reply.flags, reply.num_actuators, reply.period_ns, reply.time_scale,
+        reply.torque_constant[0], reply.torque_constant[1], reply.torque_constant[2],
+        reply.torque_constant[3]);
     filter_.Close();
     return {StatusCode::kLink, why};
   }
@@ -298,9 +300,29 @@ Status UdpRobot::Init() {
   return Status::Ok();
 }
 
+// After a trial (or a protocol error) the next one gets a session of its own: sequences from
+// 1, the clock offset fixed afresh, a robot that restarted found again. Its answer must be
+// the committed info, field for field.
+Status UdpRobot::RenewSession() {
+  if (!used_ && !protocol_error_) return Status::Ok();
+  RobotInfo reply;
+  if (!Handshake(&reply)) return {StatusCode::kLink, "UdpRobot: no answer to HELLO"};
+  if (!SameInfo(reply, info_)) {
+    ++stats_.protocol_errors;
+    spdlog::error("robot link: the robot's HELLO_REPLY changed since the first handshake");
+    filter_.Close();
+    return {StatusCode::kLink, "UdpRobot: the robot's info changed"};
+  }
+  used_ = false;
+  return Status::Ok();
+}
+
 Status UdpRobot::RequestReset(const Reset& reset) {
   if (!initialised_) return {StatusCode::kNotReady, "UdpRobot: reset before Init"};
   if (enabled_) return {StatusCode::kNotReady, "UdpRobot: reset with the motors on"};
+  // The reset belongs to the trial's session: a HELLO from elsewhere between it and ENABLE
+  // makes the robot refuse that ENABLE instead of running from a pose nobody asked for.
+  if (const Status st = RenewSession(); !st.ok()) return st;
   std::array<std::uint8_t, kMaxPacketSize> out;
   const std::size_t n = Encode(NextHeader(MessageType::kReset), reset, out.data());
   socket_->SendTo(peer_, out.data(), n);
@@ -309,18 +331,7 @@ Status UdpRobot::RequestReset(const Reset& reset) {
 
 Status UdpRobot::Enable() {
   if (!initialised_) return {StatusCode::kNotReady, "UdpRobot: Enable before Init"};
-  if (used_ || protocol_error_) {
-    // Every trial after the first in a session of its own: sequences from 1, the clock
-    // offset fixed afresh, and a robot that restarted is found again.
-    RobotInfo reply;
-    if (!Handshake(&reply)) return {StatusCode::kLink, "UdpRobot: no answer to HELLO"};
-    if (!SameInfo(reply, info_)) {
-      ++stats_.protocol_errors;
-      spdlog::error("robot link: the robot's HELLO_REPLY changed since the first handshake");
-      filter_.Close();
-      return {StatusCode::kLink, "UdpRobot: the robot's info changed"};
-    }
-  }
+  if (const Status st = RenewSession(); !st.ok()) return st;
   used_ = true;
   max_read_age_s_ = -1.0;
   last_read_age_s_ = -1.0;
@@ -340,7 +351,9 @@ Status UdpRobot::Enable() {
 Status UdpRobot::Read(control::Sensors* out) {
   if (!enabled_) return {StatusCode::kNotReady, "UdpRobot: Read while disabled"};
   Drain();
-  if (protocol_error_) return {StatusCode::kLink, "protocol error: HELLO_REPLY after the handshake"};
+  if (protocol_error_) {
+    return {StatusCode::kLink, "protocol error: HELLO_REPLY after the handshake"};
+  }
   const double age_robot = AgeRobotS(NowNs());
   if (!(age_robot <= config_.watchdog_s)) {
     timeout_age_s_ = age_robot;

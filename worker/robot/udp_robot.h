@@ -56,10 +56,10 @@ struct LinkStats {
   std::uint64_t missed = 0;          // sequence gaps: packets the robot sent that never arrived
   std::uint64_t repeated_reads = 0;  // Reads that found no newer state (the last one reused)
   std::uint64_t commands = 0;
-  std::uint64_t foreign = 0;     // datagrams from another address or of another session
-  std::uint64_t empty = 0;       // zero-length datagrams (from anyone)
-  std::uint64_t bad_stamps = 0;  // states stamped ahead of the clock, or before the newest
-  std::uint64_t protocol_errors = 0;  // a HELLO_REPLY after the handshake
+  std::uint64_t foreign = 0;            // datagrams from another address or of another session
+  std::uint64_t empty = 0;              // zero-length datagrams (from anyone)
+  std::uint64_t bad_stamps = 0;         // states stamped ahead of the clock, or before the newest
+  std::uint64_t protocol_errors = 0;    // a HELLO_REPLY after the handshake
   std::uint64_t duplicate_replies = 0;  // an identical answer to a repeated HELLO
   std::uint64_t clipped = 0;            // current commands clipped to max_current
   std::uint64_t drain_limits = 0;       // Reads that stopped at max_drain with more waiting
@@ -73,9 +73,10 @@ struct LinkStats {
 //            that session arrives (connect_timeout_s), decoded into a temporary, checked
 //            whole (CheckRobotInfo) and only then committed. The clock offset between the
 //            robot's time stamps and the local monotonic clock is fixed there.
-//   Enable   after a trial (Disable), first a new session: the same handshake, whose answer
-//            must equal the committed info field for field. Then ENABLE until a state with
-//            kFlagEnabled arrives.
+//   RequestReset / Enable   after a trial, whichever comes first opens a new session: the
+//            same handshake, whose answer must equal the committed info field for field (so
+//            the reset, the ENABLE and the trial share one session). Enable then sends ENABLE
+//            until a state with kFlagEnabled arrives.
 //   Read     takes every waiting datagram (at most max_drain), the sender and session checked
 //            first (SessionFilter), keeps the newest valid state and returns it converted:
 //            foot centres by forward kinematics of the measured pose, electrical_power =
@@ -130,6 +131,7 @@ class UdpRobot : public control::RobotInterface {
   void Drain();
   void Take(const std::uint8_t* data, std::size_t n, const PeerAddress& from, std::int64_t now);
   bool Handshake(RobotInfo* reply);
+  control::Status RenewSession();
   bool WaitFor(std::uint32_t flag_mask, bool set, double timeout_s);
   bool Send(MessageType type);
   Header NextHeader(MessageType type);
@@ -147,10 +149,12 @@ class UdpRobot : public control::RobotInterface {
   RobotInfo reply_;
   std::int64_t reply_offset_ns_ = 0;
   std::int64_t hello_sent_ns_ = 0;
-  std::int64_t stamp_tolerance_ns_ = 0;  // how far a stamp may lead the offset (the handshake's round trip)
+  // How far a state's stamp may lead the local clock through the offset: the handshake's
+  // round trip, at least 1 ms.
+  std::int64_t stamp_tolerance_ns_ = 0;
   bool initialised_ = false;
   bool enabled_ = false;
-  bool used_ = false;  // the session has been enabled: the next Enable opens a new one
+  bool used_ = false;  // the session has been enabled: the next trial opens a new one
   bool protocol_error_ = false;
   double period_ = 0.001;
   std::uint32_t sequence_ = 0;
@@ -158,7 +162,7 @@ class UdpRobot : public control::RobotInterface {
   std::int64_t offset_ns_ = 0;
   State newest_;
   std::uint32_t newest_sequence_ = 0;
-  std::int64_t newest_wall_ns_ = 0;   // arrival, local monotonic
+  std::int64_t newest_wall_ns_ = 0;    // arrival, local monotonic
   std::uint64_t newest_stamp_ns_ = 0;  // the robot's time stamp
   std::uint32_t last_read_sequence_ = 0;
   LinkStats stats_;

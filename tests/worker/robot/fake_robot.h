@@ -87,16 +87,19 @@ class FakeRobot {
 
   // --- Sending, from the test's thread.
   struct StateOptions {
-    std::int64_t stamp_shift_ns = 0;               // added to the time stamp (and the above)
-    std::optional<std::uint32_t> sequence;         // default: the next one
-    std::optional<std::uint64_t> session;          // default: the session's
+    std::int64_t stamp_shift_ns = 0;        // added to the time stamp (and the above)
+    std::optional<std::uint32_t> sequence;  // default: the next one
+    std::optional<std::uint64_t> session;   // default: the session's
   };
   // One state to the client, now; returns the sequence it carried.
   std::uint32_t SendState(const State& s, const StateOptions& o) {
     std::lock_guard<std::mutex> lock(mutex_);
     const std::uint32_t seq = o.sequence ? *o.sequence : ++sequence_;
     if (o.sequence) sequence_ = std::max(sequence_, seq);
-    const Header h{kProtocolVersion, MessageType::kState, seq, client_sequence_,
+    const Header h{kProtocolVersion,
+                   MessageType::kState,
+                   seq,
+                   client_sequence_,
                    static_cast<std::uint64_t>(MonotonicNs() + stamp_shift_ns_ + o.stamp_shift_ns),
                    o.session ? *o.session : session_};
     std::uint8_t out[kMaxPacketSize];
@@ -110,10 +113,10 @@ class FakeRobot {
   void SendHelloReply(const RobotInfo& info) {
     std::lock_guard<std::mutex> lock(mutex_);
     std::uint8_t out[kMaxPacketSize];
-    const std::size_t n = Encode({kProtocolVersion, MessageType::kHelloReply, ++sequence_,
-                                  client_sequence_, static_cast<std::uint64_t>(MonotonicNs()),
-                                  session_},
-                                 info, out);
+    const std::size_t n =
+        Encode({kProtocolVersion, MessageType::kHelloReply, ++sequence_, client_sequence_,
+                static_cast<std::uint64_t>(MonotonicNs()), session_},
+               info, out);
     socket_.SendTo(client_, out, n);
   }
   // Any bytes, from the robot's own address.
@@ -197,10 +200,10 @@ class FakeRobot {
         has_client_ = true;
         client_sequence_ = h.sequence;
         std::uint8_t out[kMaxPacketSize];
-        const std::size_t m = Encode({kProtocolVersion, MessageType::kHelloReply, ++sequence_,
-                                      h.sequence, static_cast<std::uint64_t>(MonotonicNs()),
-                                      session_},
-                                     info_, out);
+        const std::size_t m =
+            Encode({kProtocolVersion, MessageType::kHelloReply, ++sequence_, h.sequence,
+                    static_cast<std::uint64_t>(MonotonicNs()), session_},
+                   info_, out);
         socket_.SendTo(client_, out, m);
         return;
       }

@@ -149,7 +149,7 @@ TEST(LinkAttackTest, TheHandshakeRefusesBadRobotInfo) {
   EXPECT_TRUE(refused(with([](RobotInfo& i) { i.time_scale = 1e-9; })));
   EXPECT_TRUE(refused(with([](RobotInfo& i) { i.time_scale = -1.0; })));
   EXPECT_TRUE(refused(with([](RobotInfo& i) { i.time_scale = std::nan(""); })));  // malformed
-  EXPECT_TRUE(refused(with([](RobotInfo& i) { i.time_scale = 4.0; })));  // a robot's is 1
+  EXPECT_TRUE(refused(with([](RobotInfo& i) { i.time_scale = 4.0; })));           // a robot's is 1
   // An emulator's scale: only with both the worker's word and the robot's flag.
   EXPECT_TRUE(refused(with([](RobotInfo& i) { i.time_scale = 4.0; }), true));
   EXPECT_FALSE(refused(with([](RobotInfo& i) {
@@ -194,17 +194,16 @@ TEST(LinkAttackTest, TheCurrentClampHoldsWhateverTheTorqueConstantSays) {
   }
   ASSERT_TRUE(fake.WaitUntil([&] { return fake.commands() >= 5; }));
   const std::array<double, 4> limit = DefaultMaxCurrents(model, control::kNominalBusVoltage);
-  EXPECT_NEAR(limit[0], 1.25 * model.hip.torque_limit() / (48.0 / model.hip.no_load_speed),
-              1e-12);
+  EXPECT_NEAR(limit[0], 1.25 * model.hip.torque_limit() / (48.0 / model.hip.no_load_speed), 1e-12);
   EXPECT_LT(limit[0], 3.5);
   EXPECT_LE(fake.max_abs_current(), std::max(limit[0], limit[1]));
   EXPECT_EQ(fake.currents().back()[1], -limit[1]);
   EXPECT_EQ(link.stats().clipped, 20u);
   EXPECT_EQ(link.max_current(), limit);
-  std::printf("largest current commanded: %.3f A (limit %.3f A; through k_t 0.1 it would be "
-              "%.1f A)\n",
-              fake.max_abs_current(), std::max(limit[0], limit[1]),
-              model.knee.torque_limit() / 0.1);
+  std::printf(
+      "largest current commanded: %.3f A (limit %.3f A; through k_t 0.1 it would be "
+      "%.1f A)\n",
+      fake.max_abs_current(), std::max(limit[0], limit[1]), model.knee.torque_limit() / 0.1);
 }
 
 // --- 2. Empty datagrams and queued states.
@@ -224,9 +223,12 @@ TEST(LinkAttackTest, EmptyDatagramsAreCountedAndCannotHideStates) {
   }
   for (int i = 1; i <= 5; ++i) fake.SendState(Marked(i));
   control::Sensors s;
-  ASSERT_TRUE(ReadUntil(&link, &s, [&] {
-                return s.q.x == 5.0 && link.stats().empty == 200 && link.stats().foreign == 100;
-              }).ok())
+  ASSERT_TRUE(ReadUntil(&link, &s,
+                        [&] {
+                          return s.q.x == 5.0 && link.stats().empty == 200 &&
+                                 link.stats().foreign == 100;
+                        })
+                  .ok())
       << link.stats().empty << " empty, " << link.stats().foreign << " foreign, x " << s.q.x;
   EXPECT_EQ(link.stats().empty, 200u);
   EXPECT_EQ(link.stats().foreign, 100u);
@@ -297,10 +299,11 @@ TEST(LinkAttackTest, AStateOldByItsTimeStampStopsTheTrial) {
   ASSERT_TRUE(fake.WaitUntil([&] { return fake.disables() >= 1; }));
   EXPECT_EQ(fake.commands(), commands_before + 1);
   EXPECT_EQ(fake.currents().back(), (std::array<double, 4>{0, 0, 0, 0}));
-  std::printf("state %.1f ms old by its time stamp: stopped at the first Read, %llu command "
-              "after it (the stop's zero)\n",
-              link.last_timeout_age_s() * 1e3,
-              static_cast<unsigned long long>(fake.commands() - commands_before));
+  std::printf(
+      "state %.1f ms old by its time stamp: stopped at the first Read, %llu command "
+      "after it (the stop's zero)\n",
+      link.last_timeout_age_s() * 1e3,
+      static_cast<unsigned long long>(fake.commands() - commands_before));
 }
 
 // The same on the link alone with a generous watchdog: what a Read returns is never older
@@ -419,7 +422,12 @@ TEST(LinkAttackTest, AnAdapterRestartIsANewSession) {
   ASSERT_TRUE(ReadUntil(&link, &s, [&] { return s.q.x == 1.0; }).ok());
   fake.Restart();
   ASSERT_TRUE(link.Disable().ok());
+  // The next trial's reset opens its session; the ENABLE is sent in the same one.
+  ASSERT_TRUE(link.RequestReset(Reset{}).ok());
+  EXPECT_EQ(fake.sessions(), 2);
   ASSERT_TRUE(link.Enable().ok());
+  EXPECT_EQ(fake.sessions(), 2);
+  EXPECT_EQ(fake.session(), link.session());
   for (int i = 1; i <= 3; ++i) fake.SendState(Marked(10.0 + i));
   ASSERT_TRUE(ReadUntil(&link, &s, [&] { return s.q.x == 13.0; }).ok());
   EXPECT_EQ(link.stats().sessions, 2u);
