@@ -175,9 +175,13 @@ void Emulator::Tick(std::int64_t wall_ns) {
   Flush(wall_ns);
 }
 
-// A HELLO opens a session unless the motors are on.
+// A HELLO opens a session unless the motors are on (enabled and the watchdog not tripped: a
+// client that went away mid-trial must not lock the robot until it is restarted).
 void Emulator::Hello(const Header& h, const sockaddr_in& from, std::int64_t wall_ns) {
-  if (enabled_) return Count(&EmulatorStats::hellos_refused, "HELLO refused: the motors are on");
+  const bool latched = (fault_flags_ & kFlagWatchdog) != 0;
+  if (enabled_ && !latched) {
+    return Count(&EmulatorStats::hellos_refused, "HELLO refused: the motors are on");
+  }
   const PeerAddress addr{from.sin_addr.s_addr, from.sin_port};
   if (h.session == 0 || h.sequence == 0) {
     return Count(&EmulatorStats::malformed, "HELLO without a session id or sequence");
@@ -185,7 +189,15 @@ void Emulator::Hello(const Header& h, const sockaddr_in& from, std::int64_t wall
   const Admission a = session_.Check(addr, h);
   if (a == Admission::kNotNewer) return Count(&EmulatorStats::replayed, "replayed HELLO dropped");
   if (a != Admission::kAccept) {
-    // A new session: its sequences from 1, nothing of the last one's queued.
+    // A new session: its sequences from 1, nothing of the last one's queued, the motors off
+    // (they are already, by the latched watchdog, if the last client left them enabled).
+    if (enabled_) {
+      enabled_ = false;
+      robot_.Disable();
+      command_ = {};
+      std::lock_guard<std::mutex> lock(stats_mutex_);
+      ++stats_.disables;
+    }
     session_.Open(addr, h.session);
     client_ = from;
     sequence_ = 0;

@@ -76,8 +76,8 @@ struct EmulatorStats {
 // (clock_nanosleep, wall period = period / time_scale). Each period it reads the waiting
 // datagrams (at most kMaxDatagramsPerPeriod) with the robot's rules of
 // docs/robot-protocol.md: a HELLO opens a session (its id and sender) and is answered with
-// RobotInfo, unless the motors are on (then it is refused and the current client keeps the
-// stream); ENABLE, DISABLE, RESET and COMMAND count only from the session's sender, with its
+// RobotInfo, unless the motors are on (enabled, watchdog not tripped: then it is refused and
+// the current client keeps the stream); ENABLE, DISABLE, RESET and COMMAND count only from the session's sender, with its
 // id and a sequence newer than the last accepted (SessionFilter); anything else is counted
 // and dropped, empty datagrams included. Then, while enabled, it holds the latest command's
 // currents as torques u = k_t I for steps_per_period physics steps and sends a State: the

@@ -224,6 +224,20 @@ TEST_F(EmulatorTest, AReplayedCommandIsNotApplied) {
   EXPECT_NEAR(s.current[0], 1.0, 1e-12);
   EXPECT_EQ(e.stats().commands, 2u);
   EXPECT_EQ(e.stats().replayed, 1u);
+  // A new session of the same client counts from 1 again, and is taken.
+  main.seq = 5000;
+  SendEmpty(e, MessageType::kDisable);
+  ASSERT_TRUE(TickAndReceive(&e, &s));
+  main.session = 0x5E55105;
+  main.seq = 0;
+  SendEmpty(e, MessageType::kHello);
+  SendEmpty(e, MessageType::kEnable);
+  SendCommand(e, {0.25, 0.25, 0.25, 0.25});
+  ASSERT_TRUE(TickAndReceive(&e, &s));
+  EXPECT_TRUE(s.flags & kFlagEnabled);
+  EXPECT_NEAR(s.current[0], 0.25, 1e-12);
+  EXPECT_EQ(e.stats().sessions, 2u);
+  EXPECT_EQ(e.stats().replayed, 1u);
 }
 
 // A second client's HELLO while the motors are on is refused: the first keeps the stream.
@@ -304,6 +318,43 @@ TEST_F(EmulatorTest, TheWatchdogLatchesUntilAReset) {
   ASSERT_TRUE(TickAndReceive(&e, &s));
   EXPECT_TRUE(s.flags & kFlagEnabled);
   EXPECT_NEAR(s.current[0], 0.5, 1e-12);
+  EXPECT_EQ(e.stats().enables, 2u);
+}
+
+// A client that goes away with the motors on: the watchdog switches them off, and then a new
+// client's HELLO is taken (the robot is not locked until it is restarted); its RESET clears
+// the latch and its ENABLE is obeyed.
+TEST_F(EmulatorTest, AClientThatWentAwayDoesNotLockTheRobot) {
+  EmulatorConfig c;
+  Emulator e(c);
+  StartTrial(&e);
+  State s;
+  RawClient next;
+  next.session = 0x3333;
+  next.SendEmpty(e, MessageType::kHello);
+  ASSERT_TRUE(TickAndReceive(&e, &s));
+  EXPECT_EQ(e.stats().hellos_refused, 1u);  // the motors are still on
+  for (int i = 0; i < 12; ++i) ASSERT_TRUE(TickAndReceive(&e, &s));
+  ASSERT_TRUE(s.flags & kFlagWatchdog);
+  next.SendEmpty(e, MessageType::kHello);
+  client.Wait(1000000);
+  e.Tick(MonotonicNs());
+  ASSERT_TRUE(next.Receive(&s, 50000000));
+  EXPECT_EQ(next.replies, 1);
+  EXPECT_FALSE(s.flags & kFlagEnabled);  // a new session starts with the motors off
+  EXPECT_TRUE(s.flags & kFlagWatchdog);
+  const sim::Configuration pose = sim::StandingPose(c.model, 0.25, -0.3);
+  Reset r;
+  r.state[0] = pose.x;
+  r.state[1] = pose.y;
+  for (int i = 0; i < 4; ++i) r.state[6 + i] = r.state[14 + i] = pose.joint[i];
+  next.SendReset(e, r);
+  next.SendEmpty(e, MessageType::kEnable);
+  client.Wait(1000000);
+  e.Tick(MonotonicNs());
+  ASSERT_TRUE(next.Receive(&s, 50000000));
+  EXPECT_TRUE(s.flags & kFlagEnabled);
+  EXPECT_FALSE(s.flags & kFlagWatchdog);
   EXPECT_EQ(e.stats().enables, 2u);
 }
 

@@ -73,6 +73,9 @@ TEST(UdpRobotTest, NobodyListeningIsALinkError) {
 TEST(UdpRobotTest, TalksToTheEmulator) {
   TryRealtimePriority(80);  // when permitted: a loaded machine then delays this loop less
   EmulatorConfig ec;
+  // The robot's own watchdog latches; a loaded machine that delays this loop's first command
+  // past 10 ms would trip it. It is tested Tick by Tick in emulator_test.
+  ec.command_timeout_s = 60.0;
   LiveEmulator emu(ec);
   UdpRobotConfig c;
   c.robot = {"127.0.0.1", emu->port()};
@@ -124,6 +127,7 @@ TEST(UdpRobotTest, TalksToTheEmulator) {
 // state is older than the watchdog.
 TEST(UdpRobotTest, ReadTimesOutWhenStatesStop) {
   EmulatorConfig ec;
+  ec.command_timeout_s = 60.0;  // as above: the link's watchdog is the subject here
   ec.blackout_at_s = 0.02;
   ec.blackout_for_s = 10.0;
   LiveEmulator emu(ec);
@@ -186,6 +190,7 @@ TEST(CheckRobotInfoTest, AcceptsTheModelsRobotAndNothingFarFromIt) {
 // client cannot take the stream while the first has the motors on.
 TEST(UdpRobotTest, ASessionPerTrialAndNoSecondClientWhileEnabled) {
   EmulatorConfig ec;
+  ec.command_timeout_s = 60.0;  // the motors stay on without commands: this is about sessions
   LiveEmulator emu(ec);
   UdpRobotConfig c;
   c.robot = {"127.0.0.1", emu->port()};
@@ -210,7 +215,6 @@ TEST(UdpRobotTest, ASessionPerTrialAndNoSecondClientWhileEnabled) {
   EXPECT_GT(robot.stats().states, states);  // the stream is still the first client's
   EXPECT_EQ(robot.stats().foreign, 0u);
 
-  // No commands were sent: the emulator's watchdog has latched, and only a reset clears it.
   ASSERT_TRUE(robot.Disable().ok());
   for (int i = 0; i < 2000 && emu->stats().disables == 0; ++i) {
     SleepUntilNs(MonotonicNs() + 1000000);
