@@ -160,6 +160,10 @@ void UdpRobot::Take(const std::uint8_t* data, std::size_t n, const PeerAddress& 
   }
   if (e == DecodeError::kNone) {
     const Admission a = filter_.Check(from, h);
+    if (a == Admission::kOtherSession && h.session == retired_session_) {
+      ++stats_.stale;  // still in flight from our previous session: expected, not foreign
+      return;
+    }
     if (a == Admission::kOtherSession || a == Admission::kNoSession) {
       if (Worth(++stats_.foreign)) spdlog::warn("robot link: packet of another session dropped");
       return;
@@ -170,11 +174,17 @@ void UdpRobot::Take(const std::uint8_t* data, std::size_t n, const PeerAddress& 
     }
     if (a != Admission::kAccept) e = DecodeError::kBadType;
   }
+  // An accepted packet: a gap in the robot's sequence is packets that never arrived.
+  auto accept = [&] {
+    const std::uint32_t last = filter_.last_sequence();
+    if (last != 0 && h.sequence > last + 1) stats_.missed += h.sequence - last - 1;
+    filter_.Accept(h);
+  };
   if (e == DecodeError::kNone && h.type == MessageType::kHelloReply) {
     RobotInfo info;
     e = Decode(data, n, &info);
     if (e == DecodeError::kNone) {
-      filter_.Accept(h);
+      accept();
       if (phase_ == Phase::kHandshake && !have_reply_) {
         reply_ = info;
         have_reply_ = true;
@@ -192,7 +202,7 @@ void UdpRobot::Take(const std::uint8_t* data, std::size_t n, const PeerAddress& 
     State s;
     e = Decode(data, n, &s);
     if (e == DecodeError::kNone) {
-      filter_.Accept(h);
+      accept();
       if (phase_ == Phase::kHandshake) {
         ++stats_.stale;  // before the session's answer: nothing to measure it against
         return;
@@ -209,9 +219,6 @@ void UdpRobot::Take(const std::uint8_t* data, std::size_t n, const PeerAddress& 
       // A state that travelled faster than the handshake's answer tightens the offset (ages
       // only grow by it).
       if (lead > 0) offset_ns_ -= lead;
-      if (newest_sequence_ != 0 && h.sequence > newest_sequence_ + 1) {
-        stats_.missed += h.sequence - newest_sequence_ - 1;
-      }
       newest_ = s;
       newest_sequence_ = h.sequence;
       newest_wall_ns_ = now;
@@ -243,7 +250,8 @@ bool UdpRobot::WaitFor(std::uint32_t mask, bool set, double timeout_s) {
 
 // A new session: HELLO (every 100 ms) until its answer arrives; the answer in *reply.
 bool UdpRobot::Handshake(RobotInfo* reply) {
-  filter_.Open(AddressOf(peer_), NewSessionId(filter_.id()));
+  retired_session_ = filter_.id();
+  filter_.Open(AddressOf(peer_), NewSessionId(retired_session_));
   phase_ = Phase::kHandshake;
   have_reply_ = false;
   protocol_error_ = false;

@@ -50,10 +50,10 @@ const char* CheckRobotInfo(const RobotInfo& info, const UdpRobotConfig& config);
 
 // Link counters, for logs, traces and tests.
 struct LinkStats {
-  std::uint64_t states = 0;          // valid states taken
-  std::uint64_t stale = 0;           // states of this session not newer than one taken
-  std::uint64_t malformed = 0;       // packets of the robot that failed to decode
-  std::uint64_t missed = 0;          // sequence gaps: packets the robot sent that never arrived
+  std::uint64_t states = 0;     // valid states taken
+  std::uint64_t stale = 0;      // packets not newer than one taken, or late from our last session
+  std::uint64_t malformed = 0;  // packets of the robot that failed to decode
+  std::uint64_t missed = 0;     // sequence gaps: packets the robot sent that never arrived
   std::uint64_t repeated_reads = 0;  // Reads that found no newer state (the last one reused)
   std::uint64_t commands = 0;
   std::uint64_t foreign = 0;            // datagrams from another address or of another session
@@ -142,6 +142,7 @@ class UdpRobot : public control::RobotInterface {
   std::unique_ptr<UdpSocket> socket_;
   sockaddr_in peer_{};
   SessionFilter filter_;
+  std::uint64_t retired_session_ = 0;  // the session before this one (its late packets are stale)
   Phase phase_ = Phase::kHandshake;
   RobotInfo info_;
   // The handshake's answer, until checked.
