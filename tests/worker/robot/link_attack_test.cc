@@ -12,6 +12,7 @@
 #include <cstdio>
 #include <functional>
 #include <limits>
+#include <thread>
 
 #include "tests/worker/robot/fake_robot.h"
 #include "worker/robot/paced_robot.h"
@@ -234,6 +235,57 @@ TEST(LinkAttackTest, EmptyDatagramsAreCountedAndCannotHideStates) {
   EXPECT_EQ(link.stats().foreign, 100u);
   EXPECT_EQ(link.stats().states, 6u);  // the Enable's and these five
   EXPECT_EQ(link.stats().drain_limits, 0u);
+}
+
+// The attack of the review as it ran: a trial through supervisor, pacing and link while
+// empty datagrams pour in from the robot's address and from a stranger. The data acted on is
+// never older than the 10 ms watchdog (the trial runs its 300 cycles, or a loaded machine
+// makes the watchdog stop it: nothing else), and the flood is counted.
+TEST(LinkAttackTest, AnEmptyDatagramFloodNeverDelaysTheDataActedOn) {
+  FakeRobot fake;
+  fake.set_echo(true);
+  UdpRobot link(Config(fake, 0.010));
+  PacedRobot paced(&link, 1.0, 1000);
+  const sim::ModelParams model;
+  SafetySupervisor supervisor(&paced, model, {.watchdog_s = 0.010}, nullptr,
+                              RobotLikeInfo().torque_constant);
+  ASSERT_TRUE(supervisor.Init().ok());
+  std::atomic<bool> stop{false};
+  std::atomic<long> sent{0};
+  std::thread flood([&] {
+    UdpSocket stranger("127.0.0.1", 0);
+    const sockaddr_in worker = fake.client();
+    while (!stop) {
+      for (int i = 0; i < 10; ++i) {  // 20 a millisecond: 300 in 15 ms
+        fake.SendRaw(nullptr, 0);
+        stranger.SendTo(worker, nullptr, 0);
+      }
+      sent += 20;
+      SleepUntilNs(MonotonicNs() + 1000000);
+    }
+  });
+  while (sent < 100) SleepUntilNs(MonotonicNs() + 1000000);
+  ASSERT_TRUE(supervisor.Enable().ok());
+  control::Sensors s;
+  control::Status st;
+  int cycles = 0;
+  for (; cycles < 300; ++cycles) {
+    st = supervisor.Read(&s);
+    if (!st.ok()) break;
+    ASSERT_TRUE(supervisor.Write({}).ok());
+  }
+  stop = true;
+  flood.join();
+  EXPECT_TRUE(cycles == 300 || st.code == StatusCode::kTimeout) << control::StatusCodeName(st.code);
+  EXPECT_LE(link.max_read_age_s(), 0.010);
+  EXPECT_GT(link.stats().empty, 0u);
+  EXPECT_GT(link.stats().foreign, 0u);
+  EXPECT_EQ(link.stats().malformed, link.stats().empty - link.stats().foreign);
+  std::printf(
+      "%d cycles under a flood of %ld empty datagrams (%llu read): oldest data acted on "
+      "%.2f ms\n",
+      cycles, sent.load(), static_cast<unsigned long long>(link.stats().empty),
+      link.max_read_age_s() * 1e3);
 }
 
 // A full socket buffer is drained, never queued behind: of 400 states sent at once (more
