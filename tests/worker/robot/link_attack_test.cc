@@ -133,7 +133,7 @@ TEST(LinkAttackTest, TheHandshakeRefusesBadRobotInfo) {
   auto refused = [](const RobotInfo& info, bool emulator_allowed = false) {
     FakeRobot fake(info);
     UdpRobotConfig c = Config(fake);
-    c.connect_timeout_s = 0.3;
+    c.connect_timeout_s = 2.0;  // reached only by the NaN answer, which never decodes
     c.emulator_allowed = emulator_allowed;
     UdpRobot link(c);
     const control::Status st = link.Init();
