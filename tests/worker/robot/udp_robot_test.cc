@@ -73,6 +73,9 @@ TEST(UdpRobotTest, NobodyListeningIsALinkError) {
 TEST(UdpRobotTest, TalksToTheEmulator) {
   TryRealtimePriority(80);  // when permitted: a loaded machine then delays this loop less
   EmulatorConfig ec;
+  // The robot's own watchdog latches; a loaded machine that delays this loop's first command
+  // past 10 ms would trip it. It is tested Tick by Tick in emulator_test.
+  ec.command_timeout_s = 60.0;
   LiveEmulator emu(ec);
   UdpRobotConfig c;
   c.robot = {"127.0.0.1", emu->port()};
@@ -124,6 +127,7 @@ TEST(UdpRobotTest, TalksToTheEmulator) {
 // state is older than the watchdog.
 TEST(UdpRobotTest, ReadTimesOutWhenStatesStop) {
   EmulatorConfig ec;
+  ec.command_timeout_s = 60.0;  // as above: the link's watchdog is the subject here
   ec.blackout_at_s = 0.02;
   ec.blackout_for_s = 10.0;
   LiveEmulator emu(ec);
@@ -139,13 +143,88 @@ TEST(UdpRobotTest, ReadTimesOutWhenStatesStop) {
     SleepUntilNs(MonotonicNs() + 500000);
     st = robot.Read(&s);
     if (st.code == control::StatusCode::kTimeout) {
-      EXPECT_GT(robot.newest_state_age_wall_s(), c.watchdog_s);
+      // Old by its arrival or by its own time stamp, whichever is older.
+      EXPECT_GT(std::max(robot.newest_state_age_wall_s(), robot.newest_state_stamp_age_wall_s()),
+                c.watchdog_s);
+      EXPECT_GT(robot.last_timeout_age_s(), c.watchdog_s);
       break;
     }
     if (st.ok()) robot.Write({});
   }
   EXPECT_EQ(st.code, control::StatusCode::kTimeout);
   EXPECT_GT(emu->stats().states_lost, 0u);
+  robot.Disable();
+}
+
+// The handshake's check, field by field (the link attack tests run it through a fake robot).
+TEST(CheckRobotInfoTest, AcceptsTheModelsRobotAndNothingFarFromIt) {
+  UdpRobotConfig c;
+  RobotInfo info;
+  info.torque_constant = NominalTorqueConstants(c.model, control::kNominalBusVoltage);
+  EXPECT_EQ(CheckRobotInfo(info, c), nullptr);
+  RobotInfo bad = info;
+  bad.torque_constant[0] = info.torque_constant[0] / 1.26;
+  EXPECT_NE(CheckRobotInfo(bad, c), nullptr);
+  bad.torque_constant[0] = info.torque_constant[0] / 1.24;
+  EXPECT_EQ(CheckRobotInfo(bad, c), nullptr);
+  bad = info;
+  bad.time_scale = 2.0;
+  bad.flags = kFlagEmulator;
+  EXPECT_NE(CheckRobotInfo(bad, c), nullptr);  // the worker was not told of an emulator
+  c.emulator_allowed = true;
+  EXPECT_EQ(CheckRobotInfo(bad, c), nullptr);
+  bad.time_scale = 101.0;
+  EXPECT_NE(CheckRobotInfo(bad, c), nullptr);
+  bad = info;
+  bad.period_ns = 1000001;
+  EXPECT_NE(CheckRobotInfo(bad, c), nullptr);
+  bad = info;
+  bad.flags = kFlagEnabled;  // a state flag, not one of RobotInfo's
+  EXPECT_NE(CheckRobotInfo(bad, c), nullptr);
+  // The command current limit against the torque of the motor's limit.
+  const std::array<double, 4> limit = DefaultMaxCurrents(c.model, control::kNominalBusVoltage);
+  EXPECT_NEAR(limit[1] * info.torque_constant[1], 1.25 * c.model.knee.torque_limit(), 1e-9);
+}
+
+// Every trial after the first is a session of its own, against the real emulator; a second
+// client cannot take the stream while the first has the motors on.
+TEST(UdpRobotTest, ASessionPerTrialAndNoSecondClientWhileEnabled) {
+  EmulatorConfig ec;
+  ec.command_timeout_s = 60.0;  // the motors stay on without commands: this is about sessions
+  LiveEmulator emu(ec);
+  UdpRobotConfig c;
+  c.robot = {"127.0.0.1", emu->port()};
+  c.watchdog_s = 1.0;  // this test is about sessions, not timing
+  UdpRobot robot(c);
+  ASSERT_TRUE(robot.Init().ok());
+  const std::uint64_t first = robot.session();
+  ASSERT_TRUE(robot.Enable().ok());
+  EXPECT_EQ(robot.session(), first);
+
+  UdpRobotConfig c2 = c;
+  c2.connect_timeout_s = 0.3;
+  UdpRobot intruder(c2);
+  EXPECT_EQ(intruder.Init().code, control::StatusCode::kLink);
+  EXPECT_GE(emu->stats().hellos_refused, 1u);
+  const std::uint64_t states = robot.stats().states;
+  control::Sensors s;
+  for (int i = 0; i < 2000 && robot.stats().states == states; ++i) {
+    SleepUntilNs(MonotonicNs() + 1000000);
+    robot.Read(&s);
+  }
+  EXPECT_GT(robot.stats().states, states);  // the stream is still the first client's
+  EXPECT_EQ(robot.stats().foreign, 0u);
+
+  ASSERT_TRUE(robot.Disable().ok());
+  for (int i = 0; i < 2000 && emu->stats().disables == 0; ++i) {
+    SleepUntilNs(MonotonicNs() + 1000000);
+  }
+  ASSERT_TRUE(robot.RequestReset(StandingReset(sim::StandingPose(ec.model, 0.22, -0.35))).ok());
+  for (int i = 0; i < 2000 && emu->stats().resets == 0; ++i) SleepUntilNs(MonotonicNs() + 1000000);
+  ASSERT_TRUE(robot.Enable().ok());
+  EXPECT_NE(robot.session(), first);
+  EXPECT_EQ(robot.stats().sessions, 2u);
+  EXPECT_EQ(emu->stats().sessions, 2u);
   robot.Disable();
 }
 
