@@ -109,7 +109,7 @@ TEST_F(RobotBackendTest, AutoConfirmOnlyAgainstTheEmulator) {
     sockaddr_in from{};
     while (!stop) {
       if (!fake.Wait(10000000)) continue;
-      const std::size_t n = fake.Receive(buf, sizeof(buf), &from);
+      const std::size_t n = fake.Receive(buf, sizeof(buf), &from).size;
       robot::Header h;
       if (robot::DecodeHeader(buf, n, &h) != robot::DecodeError::kNone ||
           h.type != robot::MessageType::kHello) {
@@ -119,7 +119,9 @@ TEST_F(RobotBackendTest, AutoConfirmOnlyAgainstTheEmulator) {
       info.torque_constant = {6.0, 6.8, 6.0, 6.8};
       std::uint8_t out[robot::kMaxPacketSize];
       const std::size_t m = robot::Encode(
-          {robot::kProtocolVersion, robot::MessageType::kHelloReply, 1, 0, 0}, info, out);
+          {robot::kProtocolVersion, robot::MessageType::kHelloReply, 1, h.sequence,
+           static_cast<std::uint64_t>(robot::MonotonicNs()), h.session},
+          info, out);
       fake.SendTo(from, out, m);
     }
   });
