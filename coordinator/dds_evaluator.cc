@@ -96,8 +96,10 @@ bool TaskServedBy(pb::BackendKind backend, const pb::Task& task) {
 DdsEvaluator::DdsEvaluator(const DdsEvaluatorOptions& options)
     : options_(options),
       participant_(options.domain_id),
-      status_(participant_, wire::Channel::kWorkerStatus, wire::JobPartition(options.job_id)),
-      results_(participant_, wire::Channel::kResult, wire::JobPartition(options.job_id)),
+      status_(participant_, wire::Channel::kWorkerStatus, wire::JobPartition(options.job_id),
+              kIdsPerWriter),
+      results_(participant_, wire::Channel::kResult, wire::JobPartition(options.job_id),
+               kIdsPerWriter),
       wake_(participant_),
       waitset_(participant_),
       wake_target_(std::make_shared<WakeTarget>()),
@@ -112,7 +114,10 @@ DdsEvaluator::DdsEvaluator(const DdsEvaluatorOptions& options)
   if (options_.worker_timeout_s <= 0) throw std::invalid_argument("worker_timeout_s: must be > 0");
   if (options_.tasks_per_slot < 1) throw std::invalid_argument("tasks_per_slot: must be >= 1");
   if (options_.max_attempts < 1) throw std::invalid_argument("max_attempts: must be >= 1");
-  if (options_.max_workers < 1) throw std::invalid_argument("max_workers: must be >= 1");
+  if (options_.max_workers < 1 || options_.max_workers > wire::kMaxReaderInstances / 2) {
+    throw std::invalid_argument("max_workers: must be in [1, " +
+                                std::to_string(wire::kMaxReaderInstances / 2) + "]");
+  }
   if (options_.wait_log_s <= 0) throw std::invalid_argument("wait_log_s: must be > 0");
   // Results are attached during a batch only: between batches they wait in the reader.
   waitset_.Attach(status_.condition(), kStatusTag);
@@ -241,7 +246,7 @@ std::string DdsEvaluator::Summary() const {
       {"aborted", stats_.aborted},           {"missed", stats_.missed},
       {"workers lost", stats_.workers_lost}, {"forgotten", stats_.forgotten},
       {"refused", stats_.refused},           {"deferred", stats_.deferred},
-      {"impostors", stats_.impostors}};
+      {"impostors", stats_.impostors},       {"over quota", stats_.over_quota}};
   for (const auto& [name, n] : counts) s << ", " << name << " " << n;
   return s.str();
 }
@@ -389,6 +394,7 @@ void DdsEvaluator::Poll(Batch* batch, Clock::time_point until) {
     }
   }
   if (options_.watchdog) options_.watchdog();
+  CountOverQuota();
   // Drain a flood of statuses, so that real workers' heartbeats are not starved.
   joins_this_wake_ = 0;
   joins_by_participant_.clear();
@@ -398,6 +404,17 @@ void DdsEvaluator::Poll(Batch* batch, Clock::time_point until) {
   ConfirmReaders();
   ExpireWorkers(batch);
   if (batch != nullptr) ExpireDeadlines(batch);
+}
+
+void DdsEvaluator::CountOverQuota() {
+  const uint64_t before = stats_.over_quota;
+  stats_.over_quota = status_.refused() + results_.refused();
+  // The first one, then one line per 100,000: a flood sends tens of thousands a second.
+  if (stats_.over_quota > before && (before == 0 || before / 100000 != stats_.over_quota / 100000)) {
+    spdlog::warn(
+        "dds: samples under more than {} worker ids from one writer dropped (over quota {})",
+        kIdsPerWriter, stats_.over_quota);
+  }
 }
 
 void DdsEvaluator::CountImpostor(const char* what, const std::string& id) {

@@ -21,6 +21,9 @@
 
 namespace ramone::coordinator {
 
+// Worker ids one DDS writer may speak for in the coordinator's status and result readers.
+inline constexpr uint32_t kIdsPerWriter = 4;
+
 struct DdsEvaluatorOptions {
   uint32_t domain_id = 0;
   std::string job_id = "sweep";    // partitions "ramone/<job>" and "ramone/<job>/<worker>"
@@ -40,7 +43,8 @@ struct DdsEvaluatorOptions {
   pb::Objective objective = pb::OBJECTIVE_UNSPECIFIED;
   // The worker table: live workers and recently gone ones, at most max_workers entries. A gone
   // worker's entry and task writer are freed forget_after_s after it went; when the table is full
-  // of live workers, statuses of new ids are dropped and counted (refused).
+  // of live workers, statuses of new ids are dropped and counted (refused). At most
+  // wire::kMaxReaderInstances / 2.
   uint32_t max_workers = 2048;
   double forget_after_s = 10;
   // After a missed deadline a worker gets no task for the missed deadline's length
@@ -70,6 +74,9 @@ struct DdsEvaluatorStats {
   uint64_t deferred = 0;      // statuses of new ids dropped past a wake-up's admissions
   uint64_t missed = 0;        // deadlines missed
   uint64_t impostors = 0;     // samples under a worker id from a participant not bound to it
+  // Statuses and results of writers that wrote more worker ids than kIdsPerWriter, dropped before
+  // the readers stored them (a flood of fresh ids from one writer; wire::WriterQuota).
+  uint64_t over_quota = 0;
   uint64_t aborted = 0;       // results of aborted robot trials (assigned again, never scored)
 };
 
@@ -109,6 +116,11 @@ struct DdsEvaluatorStats {
 // the place of the worker gone longest, else of the live but unconfirmed one heard from least
 // recently (it holds no task); when every entry is a confirmed live worker the new id's status
 // is dropped and counted (refused). So a flood of fake ids costs bounded memory and writers.
+// Before any of that, the status and result readers let each DDS writer create at most
+// kIdsPerWriter worker ids in them (a worker writes under its one id); a writer's samples under
+// further ids are dropped by Cyclone before it keeps an instance for them, so a flood of fresh
+// ids from one writer costs a constant per sample and never wakes the evaluator (counted:
+// over quota). The readers' instance limits (wire::kMaxReaderInstances) bound the rest.
 // Ids are admitted (given a task writer) at most 32 per wake-up and 8 per sending participant;
 // the statuses of further new ids are dropped and counted (deferred) and their next heartbeat
 // tries again, so that a flood from one process cannot crowd out other workers' admissions and
@@ -229,6 +241,7 @@ class DdsEvaluator final : public Evaluator {
   uint32_t robot_workers() const;
   void ConfirmReaders();
   void CountImpostor(const char* what, const std::string& id);
+  void CountOverQuota();  // stats_.over_quota from the readers, logged as it grows
 
   DdsEvaluatorOptions options_;
   wire::Participant participant_;

@@ -19,7 +19,8 @@ add_library(ramone_dds STATIC
   dds_config.cc
   dds_participant.cc
   dds_channel.cc
-  dds_waitset.cc)
+  dds_waitset.cc
+  writer_quota.cc)
 target_link_libraries(ramone_dds
   PUBLIC ramone_proto CycloneDDS::ddsc spdlog::spdlog
   PRIVATE ramone_envelope)

@@ -35,6 +35,12 @@ ParticipantKey KeyOf(const dds_guid_t& guid) {
 // memory is dropped and rebuilt from the matched publications.
 constexpr size_t kMaxRememberedSenders = 4096;
 
+// The content filter of a reader with a WriterQuota: called by Cyclone, on its receive thread,
+// for every sample with data before it is stored (and before a new instance is created for it).
+bool AdmitByWriter(const dds_sample_info_t* info, void* quota) {
+  return static_cast<WriterQuota*>(quota)->Admit(info->publication_handle, info->instance_handle);
+}
+
 }  // namespace
 
 EnvelopeWriter::EnvelopeWriter(const Participant& participant, Channel channel,
@@ -99,13 +105,53 @@ bool EnvelopeWriter::TakeMatchedChange() {
 }
 
 EnvelopeReader::EnvelopeReader(const Participant& participant, Channel channel,
-                               const std::string& partition)
-    : reader_(participant.CreateReader(channel, partition)),
-      subscriber_(Check(dds_get_parent(reader_), "dds_get_parent")),
-      condition_(
-          Check(dds_create_readcondition(reader_, DDS_ANY_STATE), "dds_create_readcondition")) {}
+                               const std::string& partition, uint32_t ids_per_writer)
+    : quota_(ids_per_writer == 0
+                 ? nullptr
+                 : std::make_unique<WriterQuota>(ids_per_writer, kMaxReaderInstances)),
+      topic_(participant.topic(channel)) {
+  if (quota_) {
+    // Before the reader exists, so that no sample is stored unfiltered.
+    dds_topic_filter filter{};
+    filter.mode = DDS_TOPIC_FILTER_SAMPLEINFO_ARG;
+    filter.f.sampleinfo_arg = &AdmitByWriter;
+    filter.arg = quota_.get();
+    Check(dds_set_topic_filter_extended(topic_, &filter), "dds_set_topic_filter_extended");
+  }
+  try {
+    reader_ = participant.CreateReader(channel, partition);
+    subscriber_ = Check(dds_get_parent(reader_), "dds_get_parent");
+    condition_ =
+        Check(dds_create_readcondition(reader_, DDS_ANY_STATE), "dds_create_readcondition");
+  } catch (...) {
+    if (reader_ > 0) dds_delete(dds_get_parent(reader_));
+    if (quota_) {
+      dds_topic_filter none{};
+      dds_set_topic_filter_extended(topic_, &none);
+    }
+    throw;
+  }
+}
 
-EnvelopeReader::~EnvelopeReader() { dds_delete(subscriber_); }
+EnvelopeReader::~EnvelopeReader() {
+  dds_delete(subscriber_);
+  // The reader is gone, so nothing calls the filter any more: remove it before the quota goes.
+  if (quota_) {
+    dds_topic_filter none{};
+    none.mode = DDS_TOPIC_FILTER_NONE;
+    dds_set_topic_filter_extended(topic_, &none);
+  }
+}
+
+void EnvelopeReader::PruneQuota() {
+  const uint32_t matched = MatchedWriters();
+  if (quota_->writers() <= 2 * static_cast<size_t>(matched) + 64) return;
+  std::vector<dds_instance_handle_t> live(matched + 64);
+  const int32_t n = Check(dds_get_matched_publications(reader_, live.data(), live.size()),
+                          "dds_get_matched_publications");
+  live.resize(std::min<size_t>(static_cast<size_t>(std::max(n, 0)), live.size()));
+  quota_->Retain(std::vector<uint64_t>(live.begin(), live.end()));
+}
 
 uint32_t EnvelopeReader::MatchedWriters() const {
   dds_subscription_matched_status_t status;
@@ -115,6 +161,7 @@ uint32_t EnvelopeReader::MatchedWriters() const {
 }
 
 std::vector<RawSample> EnvelopeReader::TakeRaw(uint32_t max) {
+  if (quota_) PruneQuota();
   constexpr uint32_t kChunk = 64;
   std::vector<RawSample> out;
   void* samples[kChunk];

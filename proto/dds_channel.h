@@ -4,6 +4,7 @@
 
 #include <array>
 #include <cstdint>
+#include <memory>
 #include <optional>
 #include <string>
 #include <unordered_map>
@@ -11,6 +12,7 @@
 
 #include "dds/dds.h"
 #include "proto/dds_participant.h"
+#include "proto/writer_quota.h"
 
 namespace ramone::wire {
 
@@ -81,9 +83,17 @@ class EnvelopeWriter {
 
 // A reader of one channel in one partition, with a read condition that is
 // triggered while anything waits to be taken (attach it to a Waitset).
+//
+// ids_per_writer > 0 bounds what writers can make the reader keep (the coordinator's status and
+// result readers): each writer may create at most that many instances (worker ids) in it, and its
+// samples under any further id are dropped before Cyclone stores them (WriterQuota, installed as
+// the channel topic's content filter: one such reader per channel and participant, since the
+// filter belongs to the participant's topic). refused() counts them. The reader's QoS adds
+// Cyclone's resource limits in any case (Participant::CreateReader).
 class EnvelopeReader {
  public:
-  EnvelopeReader(const Participant& participant, Channel channel, const std::string& partition);
+  EnvelopeReader(const Participant& participant, Channel channel, const std::string& partition,
+                 uint32_t ids_per_writer = 0);
   ~EnvelopeReader();
   EnvelopeReader(const EnvelopeReader&) = delete;
   EnvelopeReader& operator=(const EnvelopeReader&) = delete;
@@ -91,6 +101,8 @@ class EnvelopeReader {
   dds_entity_t condition() const { return condition_; }
   // Writers currently matched (dds_get_subscription_matched_status().current_count).
   uint32_t MatchedWriters() const;
+  // Samples dropped by the writers' id quota so far (0 without one).
+  uint64_t refused() const { return quota_ ? quota_->refused() : 0; }
 
   // Takes up to `max` waiting samples (never blocks).
   std::vector<RawSample> TakeRaw(uint32_t max = 256);
@@ -118,9 +130,14 @@ class EnvelopeReader {
   }
 
  private:
-  dds_entity_t reader_;
-  dds_entity_t subscriber_;
-  dds_entity_t condition_;
+  // Drops the quota of writers no longer matched, when it holds many more than are matched.
+  void PruneQuota();
+
+  std::unique_ptr<WriterQuota> quota_;  // outlives the filter that points to it
+  dds_entity_t topic_;
+  dds_entity_t reader_ = 0;
+  dds_entity_t subscriber_ = 0;
+  dds_entity_t condition_ = 0;
   std::unordered_map<dds_instance_handle_t, ParticipantKey> senders_;  // bounded, see SenderOf
 };
 

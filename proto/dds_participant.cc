@@ -38,6 +38,19 @@ Qos ChannelQos(Channel channel) {
   return qos;
 }
 
+// A reader's QoS: its channel's, with the bounds described in the header.
+Qos ReaderQos(Channel channel) {
+  Qos qos = ChannelQos(channel);
+  if (channel == Channel::kWorkerStatus) {
+    dds_qset_reliability(qos.get(), DDS_RELIABILITY_BEST_EFFORT, 0);
+    dds_qset_resource_limits(qos.get(), kMaxReaderInstances, kMaxReaderInstances, 1);
+  } else if (channel == Channel::kResult) {
+    dds_qset_resource_limits(qos.get(), DDS_LENGTH_UNLIMITED, kMaxReaderInstances,
+                             DDS_LENGTH_UNLIMITED);
+  }
+  return qos;
+}
+
 Qos PartitionQos(const std::string& partition) {
   Qos qos = NewQos();
   dds_qset_partition1(qos.get(), partition.c_str());
@@ -135,7 +148,7 @@ dds_entity_t Participant::CreateReader(Channel channel, const std::string& parti
   const Qos sub_qos = PartitionQos(partition);
   const dds_entity_t subscriber =
       Check(dds_create_subscriber(participant_, sub_qos.get(), nullptr), "dds_create_subscriber");
-  const Qos qos = ChannelQos(channel);
+  const Qos qos = ReaderQos(channel);
   try {
     return Check(dds_create_reader(subscriber, topic(channel), qos.get(), nullptr),
                  "dds_create_reader");

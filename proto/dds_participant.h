@@ -17,12 +17,23 @@ enum class Channel { kWorkerStatus, kTask, kResult };
 const char* TopicName(Channel channel);
 
 // QoS of every channel, in one place (Participant::CreateWriter/CreateReader):
-//   all: reliable (a writer blocks at most kMaxBlockingMs), volatile durability.
+//   all writers: reliable (a writer blocks at most kMaxBlockingMs); all: volatile durability.
 //   kTask, kResult: history keep-all, so no task or result is ever overwritten.
 //   kWorkerStatus: history keep-last 1 per worker, deadline kStatusDeadlineMs
 //     (workers heartbeat every kHeartbeatPeriodMs), automatic liveliness with a
 //     lease of kLivelinessLeaseMs.
+// Readers keep bounded state whatever the writers send (Cyclone's resource limits):
+//   kWorkerStatus readers: best effort (a lost heartbeat is followed by the next one; a reliable
+//     reader that refuses a sample makes Cyclone's receive thread retry it until it is taken,
+//     which a writer holding the instances would make forever), at most kMaxReaderInstances
+//     instances of one sample each; a sample under a new id past that is dropped.
+//   kResult readers: at most kMaxReaderInstances instances (each instance keeps all its samples
+//     until they are taken).
+// Instances created by samples with data are bounded tighter per writer by the readers'
+// WriterQuota (EnvelopeReader); the instance limit bounds the rest (disposals of new ids).
+//   kTask readers: no limits (a worker reads its own partition).
 inline constexpr int64_t kMaxBlockingMs = 1000;
+inline constexpr int32_t kMaxReaderInstances = 8192;
 inline constexpr int64_t kHeartbeatPeriodMs = 250;
 inline constexpr int64_t kStatusDeadlineMs = 1000;
 inline constexpr int64_t kLivelinessLeaseMs = 2000;

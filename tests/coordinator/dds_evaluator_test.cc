@@ -70,15 +70,16 @@ class LocalWorker {
   std::thread thread_;
 };
 
-// Heartbeats as workers `ids` of `job`, all from one participant, reads their tasks and never
-// answers (a hung worker, or fakes that one process speaks for).
+// Heartbeats as workers `ids` of `job`, all from one participant (a status writer per id, as a
+// worker has), reads their tasks and never answers (a hung worker, or fakes that one process
+// speaks for).
 class BlackHole {
  public:
   BlackHole(const std::string& job, std::vector<std::string> ids, pb::BackendKind backend)
-      : participant_(wire::testing::TestDomain()),
-        status_(participant_, wire::Channel::kWorkerStatus, wire::JobPartition(job)),
-        ids_(std::move(ids)) {
+      : participant_(wire::testing::TestDomain()), ids_(std::move(ids)) {
     for (const std::string& id : ids_) {
+      status_.push_back(std::make_unique<wire::EnvelopeWriter>(
+          participant_, wire::Channel::kWorkerStatus, wire::JobPartition(job)));
       readers_.push_back(std::make_unique<wire::EnvelopeReader>(participant_, wire::Channel::kTask,
                                                                 wire::WorkerPartition(job, id)));
     }
@@ -91,7 +92,7 @@ class BlackHole {
           s.set_backend(backend);
           s.set_slots(1);
           s.set_free_slots(1);
-          status_.Send(ids_[i], 0, job, s);
+          status_[i]->Send(ids_[i], 0, job, s);
           received_ += readers_[i]->TakeRaw().size();
         }
         std::this_thread::sleep_for(std::chrono::milliseconds(100));
@@ -108,7 +109,7 @@ class BlackHole {
 
  private:
   wire::Participant participant_;
-  wire::EnvelopeWriter status_;
+  std::vector<std::unique_ptr<wire::EnvelopeWriter>> status_;
   std::vector<std::string> ids_;
   std::vector<std::unique_ptr<wire::EnvelopeReader>> readers_;
   std::atomic<bool> stop_{false};
@@ -493,6 +494,43 @@ TEST(DdsEvaluator, SixtyFourWorkersThatNeverAnswerNeitherAbortNorStallTheRun) {
   EXPECT_GE(eval.live_workers(), 2u);
   EXPECT_GT(fakes.received(), 0u);  // they were tried, speculatively
   EXPECT_GE(eval.stats().missed, 1u) << eval.Summary();
+}
+
+// One writer that announces 20,000 fresh worker ids: only the first kIdsPerWriter reach the
+// table, the rest are dropped before the status reader keeps them, and the run goes on.
+TEST(DdsEvaluator, FreshIdsFromOneWriterNeitherEnterTheTableNorStallTheRun) {
+  LocalWorker real("fresh", "real");
+  DdsEvaluator eval(Options("fresh", 1));
+  eval.WaitForWorkers(1, 10);
+  wire::Participant rogue_p(wire::testing::TestDomain());
+  wire::EnvelopeWriter rogue(rogue_p, wire::Channel::kWorkerStatus, wire::JobPartition("fresh"));
+  while (rogue.MatchedReaders() == 0) std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  constexpr int kFresh = 20000;
+  std::atomic<bool> sent{false};
+  std::thread flood([&] {
+    pb::WorkerStatus s;
+    s.set_job_id("fresh");
+    s.set_backend(pb::BACKEND_ANALYTIC);
+    s.set_slots(1);
+    for (int i = 0; i < kFresh; ++i) {
+      const std::string id = "fresh-" + std::to_string(i);
+      s.set_worker_id(id);
+      rogue.Send(id, 0, "fresh", s);
+      // Paced (the status reader is best effort: a burst past the socket buffer is lost).
+      if (i % 200 == 199) std::this_thread::sleep_for(std::chrono::milliseconds(1));
+    }
+    sent = true;
+  });
+  for (uint64_t round = 0; !sent; ++round) {
+    const auto tasks = SphereTasks(8, 1000 + 100 * round);
+    ExpectSphereResults(tasks, eval.EvaluateBatch(tasks));
+  }
+  flood.join();
+  const auto tasks = SphereTasks(8, 90000);
+  ExpectSphereResults(tasks, eval.EvaluateBatch(tasks));
+  EXPECT_GE(eval.stats().over_quota, static_cast<uint64_t>(kFresh / 2)) << eval.Summary();
+  EXPECT_LE(eval.table_size(), 1 + kIdsPerWriter) << eval.Summary();
+  EXPECT_NE(eval.Summary().find("over quota"), std::string::npos);
 }
 
 TEST(DdsEvaluator, TheAttemptLimitCountsDistinctWorkers) {

@@ -24,10 +24,10 @@ def peak_rss_mb(proc, sample):
 
 
 def flood(env, ref_json, ref_csv):
-    """Statuses under 50,000 distinct ids for 20 s, from one process, while a real worker serves.
-    The coordinator keeps running with bounded memory, forgets the flood's ids, and the run
-    finishes with the undisturbed run's files: ids are admitted a few per sending participant
-    per wake-up, so the flood neither starves the real worker's heartbeats nor takes its place."""
+    """Statuses under 50,000 distinct ids for 20 s, from one writer, while a real worker serves.
+    The coordinator keeps running with bounded memory and the run finishes with the undisturbed
+    run's files: past its first few ids, the writer's statuses are dropped before the status
+    reader keeps them (over quota), so the flood neither grows the reader nor reaches the table."""
     intruder = env.start([env.intruder, "--domain", str(env.domain), "--job", JOB_ID,
                           "--seconds", "20", "--flood-ids", "50000"], "flood-intruder.log")
     time.sleep(1)  # the flood is under way before the real worker announces itself
@@ -42,9 +42,8 @@ def flood(env, ref_json, ref_csv):
     log = env.log("flood.log")
     check(rc == 0, f"coordinator under a flood of ids exited {rc}:\n" + log[-3000:])
     counts = final_counts(log)
-    check(counts.get("deferred", 0) > 1000, f"the flood's ids were not deferred: {counts}")
-    check(counts.get("forgotten", 0) > 1000, f"the flood's ids were not forgotten: {counts}")
-    # The table holds at most 2048 ids; the flood sent far more. (Before the table was bounded,
+    check(counts.get("over quota", 0) > 1000, f"the flood's ids were not dropped: {counts}")
+    # The flood sent far more ids than the reader may keep. (Before the table was bounded,
     # 16,000 ids took the coordinator from 13 to 142 MB and then killed it.)
     check(peak[0] < 120, f"coordinator peak RSS {peak[0]:.0f} MB under a flood of ids")
     check(env.read("flood", "results.json") == ref_json, "results.json differs under a flood")

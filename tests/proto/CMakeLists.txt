@@ -4,6 +4,9 @@ foreach(name dds_check_test dds_config_test dds_participant_test dds_channel_tes
   ramone_test(${name} SOURCES ${name}.cc LIBRARIES ramone_dds DDS_DOMAIN TIMEOUT 60)
 endforeach()
 
+# The readers' per-writer id quota (no DDS).
+ramone_test(writer_quota_test SOURCES writer_quota_test.cc LIBRARIES ramone_dds)
+
 # Serialisation helpers (no DDS).
 ramone_test(deterministic_bytes_test SOURCES deterministic_bytes_test.cc LIBRARIES ramone_proto)
 ramone_test(zlib_codec_test SOURCES zlib_codec_test.cc LIBRARIES ramone_proto)

@@ -3,6 +3,8 @@
 #include <gtest/gtest.h>
 
 #include <chrono>
+#include <set>
+#include <string>
 #include <thread>
 
 #include "proto/dds_waitset.h"
@@ -116,6 +118,36 @@ TEST(Channel, DisposeShowsAsInstanceChangeWithWorkerId) {
   ASSERT_EQ(got.size(), 1u);
   EXPECT_FALSE(got[0].has_data);
   EXPECT_EQ(got[0].worker_id, "w9");
+}
+
+// A reader with an id quota keeps the first ids of each writer and drops its samples under any
+// further id before they are stored; another writer's ids have a quota of their own.
+TEST(Channel, AQuotaReaderKeepsOnlyTheFirstIdsOfEachWriter) {
+  Participant p(testing::TestDomain());
+  EnvelopeReader reader(p, Channel::kWorkerStatus, JobPartition("j5"), 2);
+  EnvelopeWriter flood(p, Channel::kWorkerStatus, JobPartition("j5"));
+  EnvelopeWriter other(p, Channel::kWorkerStatus, JobPartition("j5"));
+  pb::WorkerStatus s;
+  for (int i = 0; i < 50; ++i) {
+    const std::string id = "id-" + std::to_string(i);
+    s.set_worker_id(id);
+    flood.Send(id, 0, "j5", s);
+  }
+  s.set_worker_id("own");
+  other.Send("own", 0, "j5", s);
+  const auto got = TakeN<pb::WorkerStatus>(p, reader, 3);
+  std::set<std::string> ids;
+  for (const auto& r : got) ids.insert(r.worker_id);
+  EXPECT_EQ(ids, (std::set<std::string>{"id-0", "id-1", "own"}));
+  EXPECT_EQ(reader.refused(), 48u);
+  // The admitted ids keep coming through.
+  s.set_worker_id("id-1");
+  s.set_free_slots(5);
+  flood.Send("id-1", 0, "j5", s);
+  const auto again = TakeN<pb::WorkerStatus>(p, reader, 1);
+  ASSERT_EQ(again.size(), 1u);
+  EXPECT_EQ(again[0].worker_id, "id-1");
+  EXPECT_EQ(again[0].body.free_slots(), 5u);
 }
 
 }  // namespace
