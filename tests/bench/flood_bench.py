@@ -161,16 +161,18 @@ def main():
     if series:
         print(f"  {series[-1][0]:5.1f}   {series[-1][1]:7.1f}  (last sample)")
     peak = lambda runs: max(r for _, s, _ in runs for _, r in s.series)
-    wall0 = statistics.median(w for w, _, _ in calm)
-    wall1 = statistics.median(w for w, _, _ in flooded)
-    cpu0 = statistics.median(s.cpu for _, s, _ in calm)
-    cpu1 = statistics.median(s.cpu for _, s, _ in flooded[1:] or flooded)
+    walls0 = [w for w, _, _ in calm]
+    walls1 = [w for w, _, _ in flooded]
+    wall0 = statistics.median(walls0)
     same = all(files == reference for _, _, files in calm + flooded)
-    print(f"\njob wall time from the workers' start, median of {args.rounds}: undisturbed "
-          f"{wall0:.2f} s, flooded {wall1:.2f} s, ratio {wall1 / wall0:.2f}")
-    print(f"coordinator CPU per run, median: undisturbed {cpu0:.2f} s, flooded (short-wait "
-          f"runs) {cpu1:.2f} s; the long flooded run {flooded[0][1].cpu:.1f} s in "
-          f"{series[-1][0] if series else 0:.0f} s")
+    fmt = lambda xs: ", ".join(f"{x:.2f}" for x in xs)
+    print(f"\njob wall time from the workers' start [s]: undisturbed {fmt(walls0)} (median "
+          f"{wall0:.2f}); flooded {fmt(walls1)} (the first after {args.hold:.0f} s of flood)")
+    print(f"ratio to the undisturbed median: first flooded run {walls1[0] / wall0:.2f}, median "
+          f"of the flooded runs {statistics.median(walls1) / wall0:.2f}")
+    print(f"coordinator CPU per run [s]: undisturbed {fmt(s.cpu for _, s, _ in calm)}; flooded "
+          f"{fmt(s.cpu for _, s, _ in flooded)} (the first over "
+          f"{series[-1][0] if series else 0:.0f} s)")
     print(f"peak RSS: undisturbed {peak(calm):.1f} MB, flooded {peak(flooded):.1f} MB")
     print(f"files identical to the first undisturbed run's: {same}")
     print(f"flood: {flood_s:.0f} s; {open(flood_log.name).read().strip().splitlines()[-1:]}")
