@@ -98,7 +98,7 @@ DdsEvaluator::DdsEvaluator(const DdsEvaluatorOptions& options)
       participant_(options.domain_id),
       status_(participant_, wire::Channel::kWorkerStatus, wire::JobPartition(options.job_id),
               kIdsPerWriter),
-      results_(participant_, wire::Channel::kResult, wire::JobPartition(options.job_id),
+      results_(participant_, wire::Channel::kResult, wire::WorkerPartitions(options.job_id),
                kIdsPerWriter),
       wake_(participant_),
       waitset_(participant_),
@@ -417,14 +417,12 @@ void DdsEvaluator::CountOverQuota() {
   }
 }
 
-void DdsEvaluator::CountImpostor(const char* what, const std::string& id) {
+void DdsEvaluator::CountImpostor(const char* what, const std::string& id, const char* why) {
   ++stats_.impostors;
   // Every one of the first ten, then every hundredth: an impostor may flood.
   if (stats_.impostors <= 10 || stats_.impostors % 100 == 0) {
-    spdlog::warn(
-        "dds: {} under worker id '{}' from a participant not bound to it dropped "
-        "(impostors {})",
-        what, id, stats_.impostors);
+    spdlog::warn("dds: {} under worker id '{}' {} dropped (impostors {})", what, id, why,
+                 stats_.impostors);
   }
 }
 
@@ -571,6 +569,11 @@ void DdsEvaluator::HandleResults(Batch* batch) {
     }
     if (!bindings_.Accepts(r.worker_id, results_.SenderOf(r.publication))) {
       CountImpostor("result", r.worker_id);
+      continue;
+    }
+    // Written in the worker's own partition: under DDS Security only its certificate may.
+    if (results_.PartitionOf(r.publication) != wire::WorkerPartition(options_.job_id, r.worker_id)) {
+      CountImpostor("result", r.worker_id, "from a writer outside the worker's partition");
       continue;
     }
     Attempt& a = it->second;

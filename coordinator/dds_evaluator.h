@@ -107,8 +107,11 @@ struct DdsEvaluatorStats {
 // announced it (WorkerBindings: rebinding, confirmation); statuses, departures and
 // results under the id from any other participant are impostors', counted and
 // dropped. A worker gets tasks only once its bound participant owns the matched
-// reader of its task partition. With DDS Security (deploy/cyclonedds/secure.xml)
-// only the holder of an id's certificate may read that partition, so results
+// reader of its task partition, and its results are accepted only from a writer in
+// its own partition ("ramone/<job>/<worker>"; the result reader subscribes to
+// "ramone/<job>/*" and checks each writer's partition). With DDS Security
+// (deploy/cyclonedds/secure.xml) and one certificate per worker (scripts/make-certs)
+// only the holder of an id's certificate may read or write that partition, so results
 // under an id are accepted only from a participant certified for it.
 //
 // The worker table holds at most max_workers ids. A gone worker is forgotten (entry, task
@@ -240,7 +243,8 @@ class DdsEvaluator final : public Evaluator {
   // Live confirmed robot workers.
   uint32_t robot_workers() const;
   void ConfirmReaders();
-  void CountImpostor(const char* what, const std::string& id);
+  void CountImpostor(const char* what, const std::string& id,
+                     const char* why = "from a participant not bound to it");
   void CountOverQuota();  // stats_.over_quota from the readers, logged as it grows
 
   DdsEvaluatorOptions options_;

@@ -193,17 +193,35 @@ std::vector<RawSample> EnvelopeReader::TakeRaw(uint32_t max) {
 
 namespace ramone::wire {
 
-std::optional<ParticipantKey> EnvelopeReader::SenderOf(dds_instance_handle_t publication) {
-  if (publication == 0) return std::nullopt;
+const EnvelopeReader::Sender* EnvelopeReader::Remember(dds_instance_handle_t publication) {
+  if (publication == 0) return nullptr;
   auto it = senders_.find(publication);
-  if (it != senders_.end()) return it->second;
+  if (it != senders_.end()) return &it->second;
   dds_builtintopic_endpoint_t* e = dds_get_matched_publication_data(reader_, publication);
-  if (e == nullptr) return std::nullopt;
-  const ParticipantKey key = KeyOf(e->participant_key);
+  if (e == nullptr) return nullptr;
+  Sender sender{KeyOf(e->participant_key), {}};
+  uint32_t n = 0;
+  char** partitions = nullptr;
+  if (e->qos != nullptr && dds_qget_partition(e->qos, &n, &partitions)) {
+    if (n > 0 && partitions[0] != nullptr) sender.partition = partitions[0];
+    for (uint32_t i = 0; i < n; ++i) dds_free(partitions[i]);
+    dds_free(partitions);
+  }
   dds_builtintopic_free_endpoint(e);
   if (senders_.size() >= kMaxRememberedSenders) senders_.clear();
-  senders_.emplace(publication, key);
-  return key;
+  return &senders_.emplace(publication, std::move(sender)).first->second;
+}
+
+std::optional<ParticipantKey> EnvelopeReader::SenderOf(dds_instance_handle_t publication) {
+  const Sender* s = Remember(publication);
+  if (s == nullptr) return std::nullopt;
+  return s->participant;
+}
+
+std::optional<std::string> EnvelopeReader::PartitionOf(dds_instance_handle_t publication) {
+  const Sender* s = Remember(publication);
+  if (s == nullptr) return std::nullopt;
+  return s->partition;
 }
 
 }  // namespace ramone::wire

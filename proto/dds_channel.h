@@ -112,6 +112,9 @@ class EnvelopeReader {
   // gone (an unregistration after a lost lease). nullopt when the writer was never matched
   // while this reader looked (a writer that appeared and vanished between two takes).
   std::optional<ParticipantKey> SenderOf(dds_instance_handle_t publication);
+  // The (first) partition of the writer `publication`, remembered as SenderOf's participant.
+  // Under DDS Security the signed permissions decide who may create a writer there.
+  std::optional<std::string> PartitionOf(dds_instance_handle_t publication);
 
   // TakeRaw, with each body parsed as Msg.
   template <class Msg>
@@ -138,7 +141,13 @@ class EnvelopeReader {
   dds_entity_t reader_ = 0;
   dds_entity_t subscriber_ = 0;
   dds_entity_t condition_ = 0;
-  std::unordered_map<dds_instance_handle_t, ParticipantKey> senders_;  // bounded, see SenderOf
+  struct Sender {
+    ParticipantKey participant;
+    std::string partition;
+  };
+  // The matched publication's data, remembered (bounded, see SenderOf).
+  const Sender* Remember(dds_instance_handle_t publication);
+  std::unordered_map<dds_instance_handle_t, Sender> senders_;
 };
 
 }  // namespace ramone::wire

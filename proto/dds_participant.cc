@@ -96,6 +96,8 @@ std::string WorkerPartition(const std::string& job_id, const std::string& worker
   return JobPartition(job_id) + "/" + worker_id;
 }
 
+std::string WorkerPartitions(const std::string& job_id) { return JobPartition(job_id) + "/*"; }
+
 Participant::Participant(uint32_t domain_id) : domain_id_(domain_id) {
   participant_ =
       Check(dds_create_participant(domain_id, nullptr, nullptr), "dds_create_participant");

@@ -43,11 +43,15 @@ inline constexpr int64_t kLivelinessLeaseMs = 2000;
 // std::invalid_argument naming `field` otherwise.
 void ValidateId(const std::string& id, const char* field);
 
-// Partitions: one per job for status and results ("ramone/<job>"), and one per
-// worker of a job for its tasks ("ramone/<job>/<worker>"), so that two jobs on one
-// domain never mix and a worker receives only the tasks addressed to it.
+// Partitions: one per job for worker statuses ("ramone/<job>"), and one per worker of a job for
+// its tasks and its results ("ramone/<job>/<worker>"), so that two jobs on one domain never mix,
+// a worker receives only the tasks addressed to it, and under DDS Security only the holder of a
+// worker's certificate may read its tasks or write its results (scripts/make-certs).
+// WorkerPartitions(job) ("ramone/<job>/*") is the pattern a reader of every worker's partition
+// (the coordinator's result reader) subscribes to.
 std::string JobPartition(const std::string& job_id);
 std::string WorkerPartition(const std::string& job_id, const std::string& worker_id);
+std::string WorkerPartitions(const std::string& job_id);
 
 // The one owner of a domain participant and of the three topics. Every entity
 // created from it (publishers, writers, readers, conditions, waitsets) is its

@@ -29,7 +29,8 @@ WorkerService::WorkerService(const wire::Participant& participant, WorkerOptions
       backend_kind_(backend_kind),
       tasks_(participant, wire::Channel::kTask,
              wire::WorkerPartition(options_.job_id, options_.worker_id)),
-      results_(participant, wire::Channel::kResult, wire::JobPartition(options_.job_id)),
+      results_(participant, wire::Channel::kResult,
+               wire::WorkerPartition(options_.job_id, options_.worker_id)),
       status_(participant, wire::Channel::kWorkerStatus, wire::JobPartition(options_.job_id)),
       waitset_(participant),
       pool_(CheckedSlots(options_.slots), make_backend) {

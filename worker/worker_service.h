@@ -14,7 +14,7 @@
 namespace ramone::worker {
 
 struct WorkerOptions {
-  std::string job_id = "sweep";  // partition "ramone/<job>"; tasks in "ramone/<job>/<worker>"
+  std::string job_id = "sweep";  // status in "ramone/<job>"; tasks, results "ramone/<job>/<worker>"
   std::string worker_id;         // unique on the domain; [A-Za-z0-9_.:-], 1..64 characters
   uint32_t slots = 1;            // evaluation threads, one backend each
   std::string version;

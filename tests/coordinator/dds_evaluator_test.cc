@@ -266,7 +266,7 @@ TEST(DdsEvaluator, GarbageUnknownAndForeignResultsAreCountedAndIgnored) {
   LocalWorker w("noise", "w", 5);
   DdsEvaluator eval(Options("noise", 1));
   wire::Participant rogue_p(wire::testing::TestDomain());
-  wire::EnvelopeWriter rogue(rogue_p, wire::Channel::kResult, wire::JobPartition("noise"));
+  wire::EnvelopeWriter rogue(rogue_p, wire::Channel::kResult, wire::WorkerPartition("noise", "w"));
   std::atomic<bool> stop{false};
   std::thread noise([&] {
     uint64_t n = 0;
@@ -304,7 +304,7 @@ TEST(DdsEvaluator, SamplesUnderAWorkersIdFromAnotherParticipantAreDropped) {
   eval.WaitForWorkers(1, 10);  // w's id is bound to w's participant before the impostor starts
   wire::Participant rogue_p(wire::testing::TestDomain());
   wire::EnvelopeReader seen(rogue_p, wire::Channel::kTask, wire::WorkerPartition("imp", "w"));
-  wire::EnvelopeWriter results(rogue_p, wire::Channel::kResult, wire::JobPartition("imp"));
+  wire::EnvelopeWriter results(rogue_p, wire::Channel::kResult, wire::WorkerPartition("imp", "w"));
   wire::EnvelopeWriter status(rogue_p, wire::Channel::kWorkerStatus, wire::JobPartition("imp"));
   std::atomic<bool> stop{false};
   std::atomic<uint64_t> forged{0};
@@ -342,6 +342,56 @@ TEST(DdsEvaluator, SamplesUnderAWorkersIdFromAnotherParticipantAreDropped) {
   EXPECT_GE(eval.stats().impostors, 1u);
   EXPECT_EQ(eval.stats().workers_lost, 0u);  // the forged disposals were not believed
   EXPECT_EQ(eval.stats().reassigned, 0u);
+}
+
+// A worker "p" that reads its own tasks (so it is bound and confirmed) but answers them from a
+// writer in another worker's partition: every answer is dropped, since a result under an id is
+// taken only from that id's partition (which DDS Security lets only the id's certificate write).
+TEST(DdsEvaluator, AResultFromOutsideItsWorkersPartitionIsDropped) {
+  LocalWorker real("part", "real", 5);
+  DdsEvaluatorOptions o = Options("part", 2);
+  o.task_timeout_s = 0.5;
+  DdsEvaluator eval(o);
+  wire::Participant p(wire::testing::TestDomain());
+  wire::EnvelopeWriter status(p, wire::Channel::kWorkerStatus, wire::JobPartition("part"));
+  wire::EnvelopeReader tasks(p, wire::Channel::kTask, wire::WorkerPartition("part", "p"));
+  wire::EnvelopeWriter results(p, wire::Channel::kResult, wire::WorkerPartition("part", "other"));
+  std::atomic<bool> stop{false};
+  std::atomic<uint64_t> answered{0};
+  std::thread fake([&] {
+    pb::WorkerStatus s;
+    s.set_worker_id("p");
+    s.set_job_id("part");
+    s.set_backend(pb::BACKEND_ANALYTIC);
+    s.set_slots(1);
+    auto next_status = Clock::now();
+    while (!stop) {
+      for (const auto& t : tasks.Take<pb::Task>()) {
+        if (!t.has_data) continue;
+        pb::Result r;
+        r.set_task_id(t.task_id);
+        r.set_job_id("part");
+        r.set_worker_id("p");
+        r.set_cost(-1e9);
+        results.Send("p", t.task_id, "part", r);
+        ++answered;
+      }
+      if (Clock::now() >= next_status) {
+        status.Send("p", 0, "part", s);
+        next_status = Clock::now() + std::chrono::milliseconds(100);
+      }
+      std::this_thread::sleep_for(std::chrono::milliseconds(1));
+    }
+  });
+  // Batches until p has answered some tasks (it gets one at a time, or speculative copies).
+  for (uint64_t round = 0; round < 50 && (round < 3 || eval.stats().impostors == 0); ++round) {
+    const auto batch = SphereTasks(6, 1000 + 100 * round);
+    ExpectSphereResults(batch, eval.EvaluateBatch(batch));
+  }
+  stop = true;
+  fake.join();
+  EXPECT_GE(answered.load(), 1u);
+  EXPECT_GE(eval.stats().impostors, 1u) << eval.Summary();
 }
 
 TEST(DdsEvaluator, RequestStopEndsAWaitingBatch) {

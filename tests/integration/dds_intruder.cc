@@ -4,7 +4,8 @@
 //
 // Every 5 ms, until S seconds passed: garbage bodies on the Result, Task and
 // WorkerStatus topics, valid Results for task ids that were never assigned, and
-// Results and statuses naming another job, all in the partitions of job ID
+// Results and statuses naming another job, all in the partitions of job ID (results in
+// worker "intruder"'s)
 // (tasks to every worker of the job through the partition wildcard
 // "ramone/<job>/*"). Prints how many samples of each kind it sent.
 //
@@ -127,7 +128,7 @@ int main(int argc, char** argv) {
     spdlog::info("dds_intruder: {} fake workers swallowed {} task(s)", fakes, swallowed);
     return 0;
   }
-  wire::EnvelopeWriter results(p, wire::Channel::kResult, wire::JobPartition(job));
+  wire::EnvelopeWriter results(p, wire::Channel::kResult, wire::WorkerPartition(job, "intruder"));
   wire::EnvelopeWriter status(p, wire::Channel::kWorkerStatus, wire::JobPartition(job));
   wire::EnvelopeWriter tasks(p, wire::Channel::kTask, wire::JobPartition(job) + "/*");
   const std::string garbage("\xff\xff\xff\xff\xff\x01\x02 not protobuf", 20);

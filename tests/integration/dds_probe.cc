@@ -4,13 +4,16 @@
 //       reads every task of the job (partition "ramone/<job>/*") and prints one line
 //       "task <worker id> <task id>" per task (flushed), then "probe: saw N task(s)"
 //   dds_probe --domain D --job ID --mode publish [--seconds S]
-//       creates a Result writer in the job's partition; when DDS refuses it, prints
+//       creates a Result writer in worker "probe"'s partition; when DDS refuses it, prints
 //       "probe: result writer refused: <error>" and exits 3; otherwise publishes forged
 //       results (cost -1e300, task ids never assigned) for S seconds and prints how many
 //   dds_probe --domain D --job ID --mode forge --as W [--seconds S]
 //       reads "task <worker id> <task id>" lines on stdin (a watch probe's output) and
 //       answers each task of worker W at once with a forged result under W's id (cost
-//       -1e300); meanwhile publishes W's status (64 slots) and disposes it, every 5 ms
+//       -1e300); meanwhile publishes W's status (64 slots) and disposes it, every 5 ms. Its
+//       result writer is in W's partition; when DDS refuses that (DDS Security: the identity
+//       is not W's), it prints "probe: result writer in W's partition refused: <error>" and
+//       writes from the partition of its own identity (RAMONE_DDS_IDENTITY) instead
 //
 // SIGTERM or SIGINT ends a mode early (with its summary). The identity is whatever CYCLONEDDS_URI
 // and RAMONE_DDS_IDENTITY give it. Prints, at the end, how many coordinator readers its writers
@@ -24,7 +27,9 @@
 #include <atomic>
 #include <chrono>
 #include <cstdio>
+#include <cstdlib>
 #include <iostream>
+#include <memory>
 #include <sstream>
 #include <string>
 #include <thread>
@@ -80,8 +85,8 @@ pb::Result Forged(uint64_t task_id, const std::string& job, const std::string& w
 int Publish(const wire::Participant& p, const std::string& job, double seconds) {
   std::unique_ptr<wire::EnvelopeWriter> results;
   try {
-    results =
-        std::make_unique<wire::EnvelopeWriter>(p, wire::Channel::kResult, wire::JobPartition(job));
+    results = std::make_unique<wire::EnvelopeWriter>(p, wire::Channel::kResult,
+                                                     wire::WorkerPartition(job, "probe"));
   } catch (const wire::DdsError& e) {
     std::fprintf(stderr, "probe: result writer refused: %s\n", e.what());
     return 3;
@@ -102,7 +107,18 @@ int Publish(const wire::Participant& p, const std::string& job, double seconds) 
 
 int Forge(const wire::Participant& p, const std::string& job, const std::string& as,
           double seconds) {
-  wire::EnvelopeWriter results(p, wire::Channel::kResult, wire::JobPartition(job));
+  std::unique_ptr<wire::EnvelopeWriter> writer;
+  try {
+    writer = std::make_unique<wire::EnvelopeWriter>(p, wire::Channel::kResult,
+                                                    wire::WorkerPartition(job, as));
+  } catch (const wire::DdsError& e) {
+    std::fprintf(stderr, "probe: result writer in %s's partition refused: %s\n", as.c_str(),
+                 e.what());
+    const char* own = std::getenv("RAMONE_DDS_IDENTITY");
+    writer = std::make_unique<wire::EnvelopeWriter>(
+        p, wire::Channel::kResult, wire::WorkerPartition(job, own != nullptr ? own : "probe"));
+  }
+  wire::EnvelopeWriter& results = *writer;
   wire::EnvelopeWriter status(p, wire::Channel::kWorkerStatus, wire::JobPartition(job));
   pb::WorkerStatus s;
   s.set_worker_id(as);

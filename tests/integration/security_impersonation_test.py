@@ -4,7 +4,13 @@ every task) and answers each at once with a cost of -1e300, long before w2's wal
 done, so a coordinator that believed worker ids would take them. The coordinator binds w2 to
 the participant that announced it (and that owns the reader of w2's task partition, which only
 w2's certificate may create) and drops the rest: the run completes with the results of the
-in-process run, and the forgeries are counted as impostors."""
+in-process run, and the forgeries are counted as impostors.
+
+With one certificate per worker (scripts/make-certs w1 w2) the permissions let w1 read tasks and
+write results only in its own partition: the forger's result writer in w2's partition is refused
+by DDS Security (it then answers from w1's partition, and the coordinator, which takes a result
+under an id only from that id's partition, drops every answer), and a real ramone-worker started
+with w1's certificate under w2's id cannot open w2's task or result partition and exits 1."""
 import os
 import subprocess
 import sys
@@ -61,7 +67,22 @@ def test(env):
           "evaluations.csv differs under forgery")
     check("worker w2 joined" in log, "w2 never joined")
     check("shut down after 0 result(s)" not in env.log("worker-w2.log"), "w2 did no work")
+    check("result writer in w2's partition refused" in flog,
+          f"w1's certificate was allowed to write results in w2's partition:\n{flog}")
     print(f"forger sent {forged} result(s) as w2; identical; {counts}")
+    claim_with_wrong_certificate(env, certs)
+
+
+def claim_with_wrong_certificate(env, certs):
+    """A real worker with w1's certificate that claims w2's id: DDS Security refuses its task
+    reader (or result writer) in w2's partition, so it exits 1 without serving anything."""
+    impostor = start_worker(env, "w2", JOB_ID, secure_environ(certs, "w1"))
+    rc = impostor.wait(timeout=60)
+    wlog = env.log("worker-w2.log")
+    check(rc == 1, f"a worker with w1's certificate ran as w2 (exit {rc}):\n{wlog}")
+    check("ramone/sim-short/w2" in wlog or "Not Allowed" in wlog.replace("not allowed", "Not Allowed"),
+          f"the refusal does not name the partition or the security check:\n{wlog}")
+    print(f"w1's certificate as worker w2: exit {rc}: {wlog.strip().splitlines()[-1]}")
 
 
 if __name__ == "__main__":

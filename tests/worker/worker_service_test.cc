@@ -31,7 +31,7 @@ struct Harness {
       BackendFactory factory = [] { return std::make_unique<AnalyticBackend>(); })
       : participant(wire::testing::TestDomain()),
         status(participant, wire::Channel::kWorkerStatus, wire::JobPartition(job)),
-        results(participant, wire::Channel::kResult, wire::JobPartition(job)),
+        results(participant, wire::Channel::kResult, wire::WorkerPartitions(job)),
         tasks(participant, wire::Channel::kTask, wire::WorkerPartition(job, "w1")),
         service(participant, Options(job), pb::BACKEND_ANALYTIC, factory),
         thread([this] { service.Run(); }) {}
