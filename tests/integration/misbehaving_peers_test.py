@@ -45,7 +45,7 @@ def flood(env, ref_json, ref_csv):
     check(counts.get("over quota", 0) > 1000, f"the flood's ids were not dropped: {counts}")
     # The flood sent far more ids than the reader may keep. (Before the table was bounded,
     # 16,000 ids took the coordinator from 13 to 142 MB and then killed it.)
-    check(peak[0] < 120, f"coordinator peak RSS {peak[0]:.0f} MB under a flood of ids")
+    check(peak[0] < 60, f"coordinator peak RSS {peak[0]:.0f} MB under a flood of ids")
     check(env.read("flood", "results.json") == ref_json, "results.json differs under a flood")
     check(env.read("flood", "evaluations.csv") == ref_csv, "evaluations.csv differs under a flood")
     print(f"flood of ids: identical results, peak RSS {peak[0]:.0f} MB; {counts}")
