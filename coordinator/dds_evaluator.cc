@@ -410,7 +410,8 @@ void DdsEvaluator::CountOverQuota() {
   const uint64_t before = stats_.over_quota;
   stats_.over_quota = status_.refused() + results_.refused();
   // The first one, then one line per 100,000: a flood sends tens of thousands a second.
-  if (stats_.over_quota > before && (before == 0 || before / 100000 != stats_.over_quota / 100000)) {
+  const bool log = before == 0 || before / 100000 != stats_.over_quota / 100000;
+  if (stats_.over_quota > before && log) {
     spdlog::warn(
         "dds: samples under more than {} worker ids from one writer dropped (over quota {})",
         kIdsPerWriter, stats_.over_quota);
@@ -572,7 +573,8 @@ void DdsEvaluator::HandleResults(Batch* batch) {
       continue;
     }
     // Written in the worker's own partition: under DDS Security only its certificate may.
-    if (results_.PartitionOf(r.publication) != wire::WorkerPartition(options_.job_id, r.worker_id)) {
+    const std::string own = wire::WorkerPartition(options_.job_id, r.worker_id);
+    if (results_.PartitionOf(r.publication) != own) {
       CountImpostor("result", r.worker_id, "from a writer outside the worker's partition");
       continue;
     }

@@ -74,10 +74,10 @@ struct DdsEvaluatorStats {
   uint64_t deferred = 0;      // statuses of new ids dropped past a wake-up's admissions
   uint64_t missed = 0;        // deadlines missed
   uint64_t impostors = 0;     // samples under a worker id from a participant not bound to it
+  uint64_t aborted = 0;       // results of aborted robot trials (assigned again, never scored)
   // Statuses and results of writers that wrote more worker ids than kIdsPerWriter, dropped before
   // the readers stored them (a flood of fresh ids from one writer; wire::WriterQuota).
   uint64_t over_quota = 0;
-  uint64_t aborted = 0;       // results of aborted robot trials (assigned again, never scored)
 };
 
 // Evaluator over DDS: farms tasks out to ramone-worker processes of the same job

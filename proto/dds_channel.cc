@@ -203,7 +203,8 @@ const EnvelopeReader::Sender* EnvelopeReader::Remember(dds_instance_handle_t pub
   uint32_t n = 0;
   char** partitions = nullptr;
   if (e->qos != nullptr && dds_qget_partition(e->qos, &n, &partitions)) {
-    if (n > 0 && partitions[0] != nullptr) sender.partition = partitions[0];
+    // One partition only: a writer in several would be taken for the first one's owner.
+    if (n == 1 && partitions[0] != nullptr) sender.partition = partitions[0];
     for (uint32_t i = 0; i < n; ++i) dds_free(partitions[i]);
     dds_free(partitions);
   }

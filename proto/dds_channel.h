@@ -112,7 +112,8 @@ class EnvelopeReader {
   // gone (an unregistration after a lost lease). nullopt when the writer was never matched
   // while this reader looked (a writer that appeared and vanished between two takes).
   std::optional<ParticipantKey> SenderOf(dds_instance_handle_t publication);
-  // The (first) partition of the writer `publication`, remembered as SenderOf's participant.
+  // The partition of the writer `publication` ("" when it is in none or in several),
+  // remembered as SenderOf's participant.
   // Under DDS Security the signed permissions decide who may create a writer there.
   std::optional<std::string> PartitionOf(dds_instance_handle_t publication);
 

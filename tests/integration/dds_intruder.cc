@@ -20,11 +20,10 @@
 // analytic slot and read their task partitions, but never answer a task; each has a status
 // writer of its own (a real worker's writer speaks for one id), all in one participant.
 #include <spdlog/spdlog.h>
+#include <unistd.h>
 
 #include <CLI/CLI.hpp>
 #include <algorithm>
-#include <unistd.h>
-
 #include <atomic>
 #include <chrono>
 #include <csignal>
