@@ -93,12 +93,14 @@ data:
       liveliness and every sample of the ramone_* topics are encrypted (AES-GCM,
       keys exchanged per participant pair after the handshake); and every reader
       and writer on them is checked against the signed permissions
-      (permissions.p7s): workers read only their own tasks and publish results and
+      (permissions.p7s): workers read their own tasks and write their own results
+      (partition ramone/<job>/<id>, only with the certificate CN=<id>) and publish
       status, the coordinator the reverse, the monitor only reads.
 
-      Within those rules a worker could still publish results or status naming
-      another worker id: the coordinator binds each worker id to the participant
-      that announced it and drops what any other participant sends under that id.
+      Within those rules a worker could still publish status naming another worker
+      id: the coordinator binds each worker id to the participant that announced it
+      and drops what any other participant sends under that id, and takes a result
+      under an id only from a writer in that id's partition.
     -->
     <CycloneDDS xmlns="https://cdds.io/config">
       <Domain Id="any">
