@@ -21,6 +21,9 @@
 
 namespace ramone::coordinator {
 
+// Worker ids one DDS writer may speak for in the coordinator's status and result readers.
+inline constexpr uint32_t kIdsPerWriter = 4;
+
 struct DdsEvaluatorOptions {
   uint32_t domain_id = 0;
   std::string job_id = "sweep";    // partitions "ramone/<job>" and "ramone/<job>/<worker>"
@@ -40,7 +43,8 @@ struct DdsEvaluatorOptions {
   pb::Objective objective = pb::OBJECTIVE_UNSPECIFIED;
   // The worker table: live workers and recently gone ones, at most max_workers entries. A gone
   // worker's entry and task writer are freed forget_after_s after it went; when the table is full
-  // of live workers, statuses of new ids are dropped and counted (refused).
+  // of live workers, statuses of new ids are dropped and counted (refused). At most
+  // wire::kMaxReaderInstances / 2.
   uint32_t max_workers = 2048;
   double forget_after_s = 10;
   // After a missed deadline a worker gets no task for the missed deadline's length
@@ -71,6 +75,9 @@ struct DdsEvaluatorStats {
   uint64_t missed = 0;        // deadlines missed
   uint64_t impostors = 0;     // samples under a worker id from a participant not bound to it
   uint64_t aborted = 0;       // results of aborted robot trials (assigned again, never scored)
+  // Statuses and results of writers that wrote more worker ids than kIdsPerWriter, dropped before
+  // the readers stored them (a flood of fresh ids from one writer; wire::WriterQuota).
+  uint64_t over_quota = 0;
 };
 
 // Evaluator over DDS: farms tasks out to ramone-worker processes of the same job
@@ -100,8 +107,11 @@ struct DdsEvaluatorStats {
 // announced it (WorkerBindings: rebinding, confirmation); statuses, departures and
 // results under the id from any other participant are impostors', counted and
 // dropped. A worker gets tasks only once its bound participant owns the matched
-// reader of its task partition. With DDS Security (deploy/cyclonedds/secure.xml)
-// only the holder of an id's certificate may read that partition, so results
+// reader of its task partition, and its results are accepted only from a writer in
+// its own partition ("ramone/<job>/<worker>"; the result reader subscribes to
+// "ramone/<job>/*" and checks each writer's partition). With DDS Security
+// (deploy/cyclonedds/secure.xml) and one certificate per worker (scripts/make-certs)
+// only the holder of an id's certificate may read or write that partition, so results
 // under an id are accepted only from a participant certified for it.
 //
 // The worker table holds at most max_workers ids. A gone worker is forgotten (entry, task
@@ -109,6 +119,11 @@ struct DdsEvaluatorStats {
 // the place of the worker gone longest, else of the live but unconfirmed one heard from least
 // recently (it holds no task); when every entry is a confirmed live worker the new id's status
 // is dropped and counted (refused). So a flood of fake ids costs bounded memory and writers.
+// Before any of that, the status and result readers let each DDS writer create at most
+// kIdsPerWriter worker ids in them (a worker writes under its one id); a writer's samples under
+// further ids are dropped by Cyclone before it keeps an instance for them, so a flood of fresh
+// ids from one writer costs a constant per sample and never wakes the evaluator (counted:
+// over quota). The readers' instance limits (wire::kMaxReaderInstances) bound the rest.
 // Ids are admitted (given a task writer) at most 32 per wake-up and 8 per sending participant;
 // the statuses of further new ids are dropped and counted (deferred) and their next heartbeat
 // tries again, so that a flood from one process cannot crowd out other workers' admissions and
@@ -228,7 +243,9 @@ class DdsEvaluator final : public Evaluator {
   // Live confirmed robot workers.
   uint32_t robot_workers() const;
   void ConfirmReaders();
-  void CountImpostor(const char* what, const std::string& id);
+  void CountImpostor(const char* what, const std::string& id,
+                     const char* why = "from a participant not bound to it");
+  void CountOverQuota();  // stats_.over_quota from the readers, logged as it grows
 
   DdsEvaluatorOptions options_;
   wire::Participant participant_;
