@@ -617,11 +617,8 @@ void Sweep::ValidateOnRobot() {
   };
 
   // 1. The sim-gate: exactly the robot's episode, in simulation.
-  std::vector<pb::Scenario> scenarios;
-  if (rv.gate_scenarios() > 0) {
-    scenarios = DrawScenarios(c.robustness(), c.seed(), speed, 0, rv.gate_scenarios(),
-                              ScenarioStream::kValidation);
-  }
+  const pb::SimGate settings = SimGateSettings(c, speed, gains);
+  const std::vector<pb::Scenario> scenarios = SimGateScenarios(settings);
   std::vector<pb::Task> tasks{RobotStageTask(c, next_id(), speed, gains, nullptr, nullptr)};
   for (const pb::Scenario& sc : scenarios) {
     tasks.push_back(RobotStageTask(c, next_id(), speed, gains, &sc, nullptr));
@@ -632,7 +629,7 @@ void Sweep::ValidateOnRobot() {
   record("gate", tasks, results);
   *out.mutable_sim_nominal() = results[0].episode();
   *out.mutable_gate_scenarios() = Summarize({results.begin() + 1, results.end()});
-  *out.mutable_gate() = DecideSimGate(rv, speed, gains, out.sim_nominal(), out.gate_scenarios());
+  *out.mutable_gate() = DecideSimGate(settings, out.sim_nominal(), out.gate_scenarios());
   spdlog::info("robot stage, speed {:.3g}: sim-gate {}: {}", speed,
                out.gate().passed() ? "passed" : "not passed", out.gate().evidence());
 

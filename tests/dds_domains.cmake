@@ -31,6 +31,7 @@ set(RAMONE_DDS_DOMAINS
   integration.fuzz_config_test 57
   integration.robot_cli_test 65
   integration.robot_validation_test 66
+  integration.robot_forged_task_test 67
   integration.security_test 75
   integration.security_impersonation_test 76
   integration.netns_test 80

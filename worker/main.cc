@@ -1,12 +1,16 @@
 // ramone-worker: evaluates the tasks a coordinator assigns to it over DDS.
 //
 //   ramone-worker --backend analytic|sim [--slots N] [--domain D] [--job ID] [--id ID]
-//   ramone-worker --backend robot --robot udp://HOST:PORT [--auto-confirm]
-//       [--max-trials-per-hour N] [--trace-dir DIR] [--max-trace-mib M] ...
+//   ramone-worker --backend robot --robot udp://HOST:PORT [--emulator [--auto-confirm]]
+//       [--max-trials-per-hour N] [--trace-dir DIR] [--max-trace-mib M]
+//       [trial limits: --min-speed --max-speed --min-gains --max-gains --max-duration
+//        --max-stall-time --min-hip-height --max-pitch --min-steps --max-speed-tolerance
+//        --min-gate-scenarios --gate-min-walking] ...
 //
 // The robot backend (docs/hardware.md) has one slot; the operator confirms every trial on
 // this terminal (Enter during a trial is the emergency stop; so is SIGUSR1); --auto-confirm
-// is refused unless the robot is the emulator. SIGINT/SIGTERM also stop the motors.
+// needs --emulator, a loopback robot address and the emulator's handshake (exit 2 otherwise).
+// A task outside the trial limits is refused. SIGINT/SIGTERM also stop the motors.
 //
 // Uses deploy/cyclonedds/loopback.xml when CYCLONEDDS_URI is unset. Ends cleanly
 // on SIGINT/SIGTERM. Exit codes: 0 clean shutdown, 1 runtime failure, 2 bad
@@ -21,13 +25,15 @@
 #include <memory>
 #include <string>
 #include <thread>
+#include <vector>
 
+#include "control/gait_library.h"
 #include "proto/dds_config.h"
 #include "proto/dds_participant.h"
-#include "worker/robot/operator_console.h"
-#include "worker/robot/udp_socket.h"
-#include "control/gait_library.h"
 #include "worker/backend_factory.h"
+#include "worker/robot/operator_console.h"
+#include "worker/robot/trial_limits.h"
+#include "worker/robot/udp_socket.h"
 #include "worker/robot_backend.h"
 #include "worker/worker_service.h"
 
@@ -73,8 +79,45 @@ int main(int argc, char** argv) {
       ->required()
       ->check(CLI::IsMember({"sim", "analytic", "robot"}));
   app.add_option("--robot", robot_url, "robot backend: the robot's address, udp://HOST:PORT");
+  bool emulator = false;
+  app.add_flag("--emulator", emulator,
+               "robot backend: the robot is ramone-robot-emulator (needs a loopback address and "
+               "the emulator's handshake; allows --auto-confirm and orbit starts)");
   app.add_flag("--auto-confirm", auto_confirm,
-               "robot backend: start trials without asking (the emulator only)");
+               "robot backend: start trials without asking (needs --emulator)");
+  // The trial limits: the worker's own, never the task's (worker/robot/trial_limits.h).
+  ramone::robot::TrialLimits limits;
+  std::vector<double> min_gains(limits.min_gains.begin(), limits.min_gains.end());
+  std::vector<double> max_gains(limits.max_gains.begin(), limits.max_gains.end());
+  app.add_option("--min-speed", limits.min_speed, "robot trials: lowest speed, m/s (default 0.1)");
+  app.add_option("--max-speed", limits.max_speed, "robot trials: highest speed, m/s (default 1)");
+  app.add_option("--min-gains", min_gains,
+                 "robot trials: lowest gains k_fc,k_fp,k_hip,k_knee (default 0,0,0,0)")
+      ->delimiter(',')
+      ->expected(4);
+  app.add_option("--max-gains", max_gains,
+                 "robot trials: highest gains k_fc,k_fp,k_hip,k_knee (default 1,2,2000,2000)")
+      ->delimiter(',')
+      ->expected(4);
+  app.add_option("--max-duration", limits.max_duration_s,
+                 "robot trials: longest episode, s (default 30)");
+  app.add_option("--max-stall-time", limits.max_stall_time_s,
+                 "robot trials: longest stall rule (no step for this long is a fall), s "
+                 "(default 3)");
+  app.add_option("--min-hip-height", limits.min_hip_height_m,
+                 "robot trials: lowest fall height a task may set, m (default 0.2)");
+  app.add_option("--max-pitch", limits.max_pitch_rad,
+                 "robot trials: largest fall pitch a task may set, rad (default 0.9)");
+  app.add_option("--min-steps", limits.min_steps,
+                 "robot trials: fewest steps the gate's walking verdict may ask for (default 6)");
+  app.add_option("--max-speed-tolerance", limits.max_speed_tolerance,
+                 "robot trials: widest speed tolerance of the walking verdict (default 0.25)");
+  app.add_option("--min-gate-scenarios", limits.min_gate_scenarios,
+                 "robot trials: fewest held-out scenarios the sim-gate must have run "
+                 "(default 0)");
+  app.add_option("--gate-min-walking", limits.min_gate_walking,
+                 "robot trials: lowest share of the gate's scenarios that must walk "
+                 "(default 0.875)");
   app.add_option("--max-trials-per-hour", max_trials_per_hour, "robot backend: cap, default 20")
       ->check(CLI::Range(1, 3600));
   app.add_option("--trace-dir", trace_dir,
@@ -130,7 +173,25 @@ int main(int argc, char** argv) {
       spdlog::error("--robot: {}", e.what());
       return 2;
     }
+    o.emulator = emulator;
     o.auto_confirm = auto_confirm;
+    if (auto_confirm && !emulator) {
+      spdlog::error(
+          "--auto-confirm needs --emulator (and a loopback robot address and the emulator's "
+          "handshake): trials on a robot are confirmed by the operator");
+      return 2;
+    }
+    for (int i = 0; i < 4; ++i) {
+      limits.min_gains[i] = min_gains[i];
+      limits.max_gains[i] = max_gains[i];
+    }
+    try {
+      ramone::robot::Validate(limits);
+    } catch (const std::invalid_argument& e) {
+      spdlog::error("{}", e.what());
+      return 2;
+    }
+    o.trial_limits = limits;
     o.max_trials_per_hour = max_trials_per_hour;
     o.trace_dir = trace_dir;
     if (!(max_trace_mib >= 0.0 && max_trace_mib <= 256.0)) {  // NaN passes CLI::Range

@@ -1,5 +1,6 @@
 #include "worker/robot_backend.h"
 
+#include <arpa/inet.h>
 #include <spdlog/spdlog.h>
 
 #include <chrono>
@@ -15,6 +16,7 @@
 #include "control/gains.h"
 #include "control/hzd_controller.h"
 #include "control/standing_start.h"
+#include "spdlog/fmt/fmt.h"
 #include "worker/robot/clock.h"
 
 namespace ramone::worker {
@@ -54,40 +56,51 @@ robot::Reset ResetFor(const sim::RobotState& s, robot::ResetMode mode) {
   return r;
 }
 
-// What the operator reads before a trial.
-std::string Instructions(const pb::Task& task, const sim::RobotState& start, bool standing) {
-  char buf[1024];
-  std::snprintf(
-      buf, sizeof(buf),
-      "Trial: task %llu attempt %u, speed %.2f m/s, gains k_fc %.4g k_fp %.4g k_hip %.4g "
-      "k_knee %.4g.\n"
-      "Reset: motors are off. %s\n"
-      "  main body pitch %.3f rad (negative leans forward), hip height %.3f m\n"
-      "  leg 0 (front): hip %.3f rad, knee %.3f rad;  leg 1 (rear): hip %.3f rad, knee %.3f rad\n"
-      "  both feet on the ground, the robot at rest, the planarizer's track clear ahead for "
-      "at least %.1f m.\n",
-      static_cast<unsigned long long>(task.task_id()), task.attempt(), task.speed(), task.x(0),
-      task.x(1), task.x(2), task.x(3),
-      standing ? "Place the robot standing in this pose on the planarizer:"
-               : "(emulator) the model is placed on the gait's orbit:",
-      start.q.pitch, start.q.y, start.q.joint[0], start.q.joint[1], start.q.joint[2],
-      start.q.joint[3], 1.5 * task.speed() * 7.0 + 0.5);
-  return buf;
+std::shared_ptr<const control::GaitLibrary> RequireGaits(const RobotBackendOptions& o) {
+  if (!o.gaits) throw std::invalid_argument("robot backend: no gait library");
+  return o.gaits;
 }
 
 }  // namespace
 
-std::string SimGateRefusal(const pb::Task& task) {
-  if (!task.has_sim_gate()) return "the task carries no sim-gate";
-  const pb::SimGate& g = task.sim_gate();
-  if (!g.passed()) return "the gains did not pass robust validation in simulation";
-  if (g.start() != pb::START_STANDING) return "the sim-gate was not passed from standing";
-  if (g.speed() != task.speed()) return "the sim-gate is for another speed";
-  if (g.gains_size() != task.x_size()) return "the sim-gate is for other gains";
-  for (int i = 0; i < task.x_size(); ++i) {
-    if (g.gains(i) != task.x(i)) return "the sim-gate is for other gains";
-  }
-  return "";
+bool IsLoopbackAddress(const std::string& host) {
+  in_addr a{};
+  if (inet_pton(AF_INET, host.c_str(), &a) != 1) return false;
+  return (ntohl(a.s_addr) >> 24) == 127;
+}
+
+std::string TrialPrompt(const pb::Task& task, const robot::GateVerdict& gate,
+                        const sim::RobotState& start, bool standing) {
+  const pb::EpisodeConfig& e = task.episode();
+  const pb::EpisodeResult& n = gate.nominal;
+  const int scen = gate.scenarios.scenarios();
+  const std::string walked =
+      scen > 0
+          ? fmt::format("{}/{} held-out scenarios, the nominal episode {}",
+                        gate.scenarios.walking(), scen, n.walking() ? "walks" : "does not walk")
+          : std::string(n.walking() ? "the nominal episode walks"
+                                    : "the nominal episode does not walk");
+  return fmt::format(
+      "Trial: task {} attempt {}, speed {:.2f} m/s, gains k_fc {:.4g} k_fp {:.4g} k_hip {:.4g} "
+      "k_knee {:.4g}.\n"
+      "Episode: {:g} s; it ends as a fall below {:.3f} m hip height, beyond {:.3f} rad pitch or "
+      "after {:g} s without a step.\n"
+      "Sim-gate (simulated on this worker{}): {:.0f} % walking ({}); simulated CoT {:.4g}, "
+      "speed {:.3f} m/s, {} steps.\n"
+      "Reset: motors are off. {}\n"
+      "  main body pitch {:.3f} rad (negative leans forward), hip height {:.3f} m\n"
+      "  leg 0 (front): hip {:.3f} rad, knee {:.3f} rad;  leg 1 (rear): hip {:.3f} rad, knee "
+      "{:.3f} rad\n"
+      "  both feet on the ground, the robot at rest, the planarizer's track clear ahead for at "
+      "least {:.1f} m.\n",
+      task.task_id(), task.attempt(), task.speed(), task.x(0), task.x(1), task.x(2), task.x(3),
+      e.duration_s(), e.min_hip_height_m(), e.max_pitch_rad(), e.stall_time_s(),
+      gate.cached ? ", remembered from an earlier task" : "", 100.0 * gate.walking_share(), walked,
+      n.cot(), n.mean_speed(), n.steps(),
+      standing ? "Place the robot standing in this pose on the planarizer:"
+               : "(emulator) the model is placed on the gait's orbit:",
+      start.q.pitch, start.q.y, start.q.joint[0], start.q.joint[1], start.q.joint[2],
+      start.q.joint[3], 1.5 * task.speed() * e.duration_s() + 0.5);
 }
 
 RobotBackend::RobotBackend(const RobotBackendOptions& options)
@@ -96,32 +109,52 @@ RobotBackend::RobotBackend(const RobotBackendOptions& options)
       paced_(&link_, 1.0, 20000),
       supervisor_(&paced_, options.model, options.limits, options.estop, {1, 1, 1, 1}),
       limiter_(options.max_trials_per_hour),
+      gate_(options.model, RequireGaits(options), options.trial_limits),
       trace_(options.model, 20000) {
-  if (!options_.gaits) throw std::invalid_argument("robot backend: no gait library");
-  const control::Status st = link_.Init();
-  if (!st.ok()) {
-    throw std::runtime_error(std::string("robot backend: cannot reach the robot at ") +
-                             options_.robot.host + ":" + std::to_string(options_.robot.port) +
-                             ": " + st.message);
-  }
-  if (options_.auto_confirm && !link_.is_emulator()) {
+  const std::string where = options_.robot.host + ":" + std::to_string(options_.robot.port);
+  // What the command line says is checked before the robot is contacted.
+  if (options_.auto_confirm && !options_.emulator) {
     throw std::invalid_argument(
-        "--auto-confirm is only allowed against the emulator; this robot is not one");
+        "--auto-confirm needs --emulator (and a loopback robot address and an emulator's "
+        "handshake): trials on a robot are confirmed by the operator");
+  }
+  if (options_.emulator && !IsLoopbackAddress(options_.robot.host)) {
+    throw std::invalid_argument("--emulator: the robot address " + options_.robot.host +
+                                " is not a loopback address (127.0.0.0/8)");
   }
   if (!options_.auto_confirm && !options_.confirm) {
     throw std::invalid_argument("robot backend: no operator confirmation and no --auto-confirm");
   }
-  // The pacing and the supervisor need what the robot told us.
+  const control::Status st = link_.Init();
+  if (!st.ok()) {
+    throw std::runtime_error("robot backend: cannot reach the robot at " + where + ": " +
+                             st.message);
+  }
+  if (options_.emulator && !link_.is_emulator()) {
+    throw std::invalid_argument("--emulator: the robot at " + where +
+                                " does not say it is an emulator in its handshake");
+  }
+  if (!options_.emulator && link_.is_emulator()) {
+    spdlog::warn(
+        "robot backend: the robot at {} says it is an emulator, but --emulator was not given: "
+        "treated as a robot",
+        where);
+  }
+  // The pacing and the supervisor need what the robot told us; the records are sized for the
+  // longest trial the limits allow.
   const double period_us = link_.period() * 1e6;
-  paced_ = robot::PacedRobot(&link_, link_.info().time_scale,
-                             static_cast<std::size_t>(std::lround(20.0 / link_.period())));
+  const auto cycles = static_cast<std::size_t>(
+      std::lround((options_.trial_limits.max_duration_s + 1.0) / link_.period()));
+  paced_ = robot::PacedRobot(&link_, link_.info().time_scale, cycles);
   supervisor_ = robot::SafetySupervisor(&paced_, options_.model, options_.limits, options_.estop,
                                         link_.info().torque_constant);
-  trace_ = robot::TrialTrace(options_.model,
-                             static_cast<std::size_t>(std::lround(20.0 / link_.period())));
-  spdlog::info("robot backend: connected to {}:{} ({}), period {:.0f} us, time scale {}",
-               options_.robot.host, options_.robot.port, link_.is_emulator() ? "emulator" : "robot",
-               period_us, link_.info().time_scale);
+  trace_ = robot::TrialTrace(options_.model, cycles);
+  spdlog::info("robot backend: connected to {} ({}), period {:.0f} us, time scale {}", where,
+               emulator_confirmed() ? "emulator" : "robot", period_us, link_.info().time_scale);
+}
+
+bool RobotBackend::emulator_confirmed() const {
+  return options_.emulator && IsLoopbackAddress(options_.robot.host) && link_.is_emulator();
 }
 
 pb::Result RobotBackend::Evaluate(const pb::Task& task) {
@@ -147,25 +180,32 @@ pb::Result RobotBackend::Evaluate(const pb::Task& task) {
     }
     params = control::FromTaskProto(task.episode());
   } catch (const std::exception& e) {
+    spdlog::warn("robot backend: task {} refused: {}", task.task_id(), e.what());
     result.set_error(e.what());
     return finish();
   }
-  if (const std::string why = SimGateRefusal(task); !why.empty()) {
+  auto refuse = [&](const std::string& why) {
     spdlog::warn("robot backend: task {} refused: {}", task.task_id(), why);
     result.set_error("refused: " + why);
     return finish();
+  };
+  if (const std::string why = robot::TrialLimitsRefusal(options_.trial_limits, task);
+      !why.empty()) {
+    return refuse(why);
   }
   const bool standing = params.start == control::EpisodeStart::kStanding;
-  if (!standing && !link_.is_emulator()) {
-    result.set_error("refused: on the robot an episode must start standing (episode.start)");
-    return finish();
+  if (!standing && !emulator_confirmed()) {
+    return refuse(
+        "on the robot an episode must start standing (episode.start; an orbit start needs "
+        "--emulator, a loopback robot address and an emulator's handshake)");
   }
   if (std::abs(params.control_period_s - link_.period()) > 1e-9) {
-    result.set_error("refused: episode.control_period_s " +
-                     std::to_string(params.control_period_s) + " is not the robot's period " +
-                     std::to_string(link_.period()));
-    return finish();
+    return refuse("episode.control_period_s " + std::to_string(params.control_period_s) +
+                  " is not the robot's period " + std::to_string(link_.period()));
   }
+  // The gate, run here: nothing the task says about it is taken on trust.
+  const robot::GateVerdict verdict = gate_.Check(task);
+  if (!verdict.passed) return refuse(verdict.refusal);
 
   const control::Gait& gait = options_.gaits->ForSpeed(task.speed());
   sim::RobotState start;
@@ -175,8 +215,7 @@ pb::Result RobotBackend::Evaluate(const pb::Task& task) {
                       options_.model, control::StandingStartGait(*options_.gaits, task.speed())))
                 : control::InitialRobotState(options_.model, gait, 0);
   } catch (const std::invalid_argument& e) {
-    result.set_error(std::string("refused: ") + e.what());
-    return finish();
+    return refuse(e.what());
   }
 
   // The cap on trials per hour.
@@ -202,7 +241,7 @@ pb::Result RobotBackend::Evaluate(const pb::Task& task) {
   const control::Status rs = link_.RequestReset(
       ResetFor(start, standing ? robot::ResetMode::kStanding : robot::ResetMode::kState));
   if (!rs.ok()) return aborted(std::string("reset: ") + rs.message);
-  const std::string text = Instructions(task, start, standing);
+  const std::string text = TrialPrompt(task, verdict, start, standing);
   if (options_.auto_confirm) {
     spdlog::info("robot backend (auto-confirm, emulator): {}", text);
     robot::SleepUntilNs(robot::MonotonicNs() + 20000000);  // let the reset arrive

@@ -7,23 +7,32 @@
 
 #include "control/gait_library.h"
 #include "proto/ramone.pb.h"
-#include "worker/robot/paced_robot.h"
-#include "worker/robot/supervisor.h"
-#include "worker/robot/trial_limiter.h"
-#include "worker/robot/trial_trace.h"
-#include "worker/robot/udp_robot.h"
 #include "sim/model_params.h"
 #include "worker/backend.h"
+#include "worker/robot/paced_robot.h"
+#include "worker/robot/supervisor.h"
+#include "worker/robot/trial_gate.h"
+#include "worker/robot/trial_limiter.h"
+#include "worker/robot/trial_limits.h"
+#include "worker/robot/trial_trace.h"
+#include "worker/robot/udp_robot.h"
 
 namespace ramone::worker {
 
 struct RobotBackendOptions {
   robot::Endpoint robot;
+  // The worker was told (--emulator) that it talks to the emulator. Its word alone is not
+  // enough: the emulator's privileges (auto_confirm, an orbit start) need this, a loopback robot
+  // address and the robot's handshake saying it is an emulator, all three (EmulatorConfirmed).
+  bool emulator = false;
   // Trials start without asking the operator. Refused (std::invalid_argument at construction)
-  // unless the robot says it is an emulator.
+  // unless the emulator is confirmed.
   bool auto_confirm = false;
   int max_trials_per_hour = 20;
   robot::SafetyLimits limits;
+  // What a trial may be (speed, gains, duration, fall, stall and walking rules, the gate's
+  // scenarios): the worker's own configuration; a task outside is refused, never clipped.
+  robot::TrialLimits trial_limits;
   std::string trace_dir;  // a local copy of every trial's trace goes here (empty: none)
   // Every trial's trace goes back with its result (Result.trace), compressed to at most this
   // many bytes (robot::TrialTrace::Pack: every k-th row above it); 0: no trace in the result.
@@ -42,17 +51,24 @@ struct RobotBackendOptions {
 // supervisor (worker/robot/supervisor.h). Energy from the measured bus voltage and current,
 // speed and distance from the planarizer.
 //
-// Per task, in order:
-//   1. the task is checked like the simulation backend's, and its sim-gate: task.sim_gate must
-//      say the gains passed robust validation in simulation at this speed from standing
-//      (passed, start = START_STANDING, the same speed and the same four gains exactly);
-//      anything else is refused (Result.error "refused: ...", never run);
-//   2. the episode must start standing (EpisodeConfig.start = START_STANDING), except against
-//      an emulator, which may be placed on the gait's orbit (used by tests);
-//   3. the trials-per-hour cap (waits until a trial may start, logging why);
-//   4. the robot is asked to reset to the start pose and the operator to confirm with the
-//      reset instructions (auto_confirm: against an emulator only);
-//   5. the episode runs; a supervisor stop, a link loss, an e-stop or the operator declining
+// Every task is hostile until checked. Per task, in order (a refusal is logged and comes back
+// as Result.error "refused: ...", cost +inf; the robot is not touched):
+//   1. the task is checked like the simulation backend's (objective, four finite non-negative
+//      gains, a finite speed > 0, a resolved episode);
+//   2. the worker's own trial limits (robot/trial_limits.h, options.trial_limits): speed,
+//      gains, duration, stall time, fall rules (min hip height, max pitch) and walking rules;
+//   3. the episode must start standing (EpisodeConfig.start = START_STANDING), except against a
+//      confirmed emulator, which may be placed on the gait's orbit (used by tests); its control
+//      period must be the robot's;
+//   4. the sim-gate, run again here (robot/trial_gate.h): the task's gate record must be passed
+//      and for exactly this trial's speed, gains, start, episode, this worker's gait library and
+//      model, and the worker's own simulation of it (nominal and held-out scenarios, the
+//      coordinator's code) must pass; verdicts are cached per settings;
+//   5. the trials-per-hour cap (waits until a trial may start, logging why);
+//   6. the robot is asked to reset to the start pose and the operator to confirm with the
+//      prompt (TrialPrompt: the trial, its limits and the gate's evidence; auto_confirm: a
+//      confirmed emulator only);
+//   7. the episode runs; a supervisor stop, a link loss, an e-stop or the operator declining
 //      makes the result aborted (Result.aborted, episode.aborted and abort_reason; cost
 //      +infinity, never a score) for the coordinator to assign again.
 // Each trial's trace and events (aborted trials included) travel back in Result.trace for the
@@ -61,14 +77,19 @@ struct RobotBackendOptions {
 class RobotBackend final : public Backend {
  public:
   // Connects to the robot (Init). Throws std::runtime_error when it does not answer,
-  // std::invalid_argument for bad options (auto_confirm against a robot, no gait library,
-  // max_trials_per_hour < 1).
+  // std::invalid_argument for bad options: auto_confirm without emulator; emulator with a robot
+  // address that is not loopback or a robot whose handshake does not say it is an emulator; no
+  // gait library; max_trials_per_hour < 1; bad trial or safety limits.
   explicit RobotBackend(const RobotBackendOptions& options);
 
   pb::BackendKind kind() const override { return pb::BACKEND_ROBOT; }
   pb::Result Evaluate(const pb::Task& task) override;
 
+  // The robot's handshake says it is an emulator (its word only).
   bool is_emulator() const { return link_.is_emulator(); }
+  // options.emulator, a loopback robot address and the handshake's emulator flag.
+  bool emulator_confirmed() const;
+  const robot::TrialGate& gate() const { return gate_; }
   // Timing of the last trial's control loop.
   const robot::CycleTiming& last_timing() const { return paced_.timing(); }
   const robot::SafetySupervisor& supervisor() const { return supervisor_; }
@@ -84,12 +105,19 @@ class RobotBackend final : public Backend {
   robot::PacedRobot paced_;
   robot::SafetySupervisor supervisor_;
   robot::TrialLimiter limiter_;
+  robot::TrialGate gate_;
   robot::TrialTrace trace_;
   int trials_ = 0;
   std::function<void(bool)> trial_running_;
 };
 
-// "" when the task's sim-gate allows it on the robot, else why not.
-std::string SimGateRefusal(const pb::Task& task);
+// Whether host is a dotted IPv4 loopback address (127.0.0.0/8).
+bool IsLoopbackAddress(const std::string& host);
+
+// What the operator reads before a trial: the task, its speed, gains, duration, fall and stall
+// rules, the gate's evidence from the worker's own simulation (walking share, simulated CoT and
+// speed) and how to place the robot in the start pose.
+std::string TrialPrompt(const pb::Task& task, const robot::GateVerdict& gate,
+                        const sim::RobotState& start, bool standing);
 
 }  // namespace ramone::worker

@@ -10,6 +10,12 @@ add_executable(dds_probe dds_probe.cc)
 target_link_libraries(dds_probe PRIVATE ramone_dds CLI11::CLI11)
 ramone_warnings(dds_probe)
 
+# A foreign participant that sends forged robot trials to a robot worker.
+add_executable(robot_task_forger robot_task_forger.cc)
+target_link_libraries(robot_task_forger PRIVATE ramone_dds ramone_control ramone_sim ramone_gaits
+                                                CLI11::CLI11)
+ramone_warnings(robot_task_forger)
+
 # What every script gets (tests/integration/harness.py): coordinator, worker, intruder, job, domain.
 set(RAMONE_INTEGRATION_ARGS $<TARGET_FILE:ramone-coordinator> $<TARGET_FILE:ramone-worker>
     $<TARGET_FILE:dds_intruder> ${PROJECT_SOURCE_DIR}/deploy/jobs/analytic-rosenbrock.textproto
@@ -21,7 +27,7 @@ set(RAMONE_INTEGRATION_ARGS $<TARGET_FILE:ramone-coordinator> $<TARGET_FILE:ramo
 # for two instances); DDS Security (scripts/make-certs makes the certificates).
 foreach(name worker_count_test worker_failure_test coordinator_resume_test noise_test
     sim_workers_test command_line_test many_workers_test misbehaving_peers_test signals_test
-    robust_workers_test robot_cli_test security_test security_impersonation_test
+    robust_workers_test robot_cli_test robot_forged_task_test security_test security_impersonation_test
     systemd_unit_test)
   ramone_test(${name} COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/${name}.py
               ${RAMONE_INTEGRATION_ARGS} DDS_DOMAIN)

@@ -1,6 +1,7 @@
 """The robot worker's and the emulator's command lines: bad ones exit 2 naming the option, a
-robot that does not answer exits 1, and a robot worker connected to the emulator (loopback,
---auto-confirm) runs and ends cleanly on SIGTERM with the motors never enabled."""
+robot that does not answer exits 1, --auto-confirm without --emulator (or --emulator with an
+address that is not loopback) exits 2, and a robot worker connected to the emulator (loopback,
+--emulator --auto-confirm) runs and ends cleanly on SIGTERM with the motors never enabled."""
 import os
 import signal
 import subprocess
@@ -29,9 +30,22 @@ def test(env):
     expect([w, "--backend", "robot", "--robot", "udp://127.0.0.1:0"], 2, "port")
     expect([w, "--backend", "robot", "--robot", "udp://127.0.0.1:9", "--slots", "2"], 2,
            "--slots")
+    # The emulator's privileges are not the robot's word: --auto-confirm needs --emulator, and
+    # --emulator a loopback address (both refused before any packet is sent).
+    expect([w, "--backend", "robot", "--robot", "udp://127.0.0.1:9", "--auto-confirm"], 2,
+           "--auto-confirm needs --emulator")
+    expect([w, "--backend", "robot", "--robot", "udp://192.0.2.7:9", "--emulator",
+            "--auto-confirm"], 2, "not a loopback address")
+    # The trial limits are the worker's own; bad ones are a bad command line.
+    expect([w, "--backend", "robot", "--robot", "udp://127.0.0.1:9", "--max-duration", "1e9"], 2,
+           "--max-duration")
+    expect([w, "--backend", "robot", "--robot", "udp://127.0.0.1:9", "--min-speed", "2"], 2,
+           "--min-speed")
+    expect([w, "--backend", "robot", "--robot", "udp://127.0.0.1:9", "--max-gains", "1,2,-5,4"],
+           2, "--min-gains/--max-gains")
     # Nobody listens on this port: the worker cannot reach the robot.
-    expect([w, "--backend", "robot", "--robot", "udp://127.0.0.1:9", "--auto-confirm"], 1,
-           "cannot reach the robot")
+    expect([w, "--backend", "robot", "--robot", "udp://127.0.0.1:9", "--emulator",
+            "--auto-confirm"], 1, "cannot reach the robot")
 
     e = subprocess.Popen([emu, "--port", "0", "--time-scale", "2"], stdout=subprocess.PIPE,
                          stderr=open(env.path("emulator.log"), "w"), text=True)
@@ -40,7 +54,8 @@ def test(env):
         check(line.startswith("listening on 127.0.0.1:"), f"emulator said {line!r}")
         port = line.strip().rsplit(":", 1)[1]
         p = env.start([w, "--backend", "robot", "--robot", f"udp://127.0.0.1:{port}",
-                       "--auto-confirm", "--domain", str(env.domain), "--job", "robot-cli"],
+                       "--emulator", "--auto-confirm", "--domain", str(env.domain), "--job",
+                       "robot-cli"],
                       "worker-robot.log")
         time.sleep(1.5)
         check(p.poll() is None, "robot worker exited:\n" + env.log("worker-robot.log"))

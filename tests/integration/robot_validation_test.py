@@ -39,7 +39,7 @@ def test(env):
     port = line.strip().rsplit(":", 1)[1]
     sim = env.start_worker("sim-0", "robot-short", backend="sim")
     robot = subprocess.Popen([env.worker, "--backend", "robot", "--robot",
-                              f"udp://127.0.0.1:{port}", "--auto-confirm", "--domain",
+                              f"udp://127.0.0.1:{port}", "--emulator", "--auto-confirm", "--domain",
                               str(env.domain), "--job", "robot-short", "--id", "robot-0"],
                              cwd=robot_pc, stdout=open(env.path("worker-robot-0.log"), "wb"),
                              stderr=subprocess.STDOUT)

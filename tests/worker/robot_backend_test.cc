@@ -6,8 +6,12 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <fstream>
+#include <sstream>
 #include <stdexcept>
+#include <string>
 #include <thread>
+#include <vector>
 
 #include "control/episode.h"
 #include "control/episode_params.h"
@@ -19,6 +23,13 @@
 
 namespace ramone::worker {
 namespace {
+
+// Robot time and the loaded machine: every assertion below is on recorded events and counts
+// (the supervisor's events, the link's and the emulator's counters, the trial's trace rows),
+// never on how long something took. A process that stalls (no real-time priority, other
+// builds on two cores) must not abort a trial that is not about the watchdog, so those tests
+// run with 250 ms watchdogs on both sides; the watchdog's own test counts control cycles.
+constexpr double kLenientWatchdog = 0.25;
 
 // An emulator on its own thread, loopback only, in real time.
 class LiveEmulator {
@@ -37,6 +48,29 @@ class LiveEmulator {
   std::thread thread_;
 };
 
+robot::EmulatorConfig Lenient() {
+  robot::EmulatorConfig c;
+  c.command_timeout_s = kLenientWatchdog;
+  return c;
+}
+
+// Waits (bounded) until the emulator has seen `n` DISABLEs; DISABLE is sent after the stop.
+void AwaitDisables(LiveEmulator& emu, std::uint64_t n) {
+  for (int i = 0; i < 2000 && emu->stats().disables < n; ++i) {
+    robot::SleepUntilNs(robot::MonotonicNs() + 1000000);
+  }
+}
+
+// The "t" column (robot time of each reading) of a trial's trace file.
+std::vector<double> TraceTimes(const std::string& path) {
+  std::ifstream in(path);
+  std::string line;
+  std::getline(in, line);  // header: t is the first column
+  std::vector<double> t;
+  while (std::getline(in, line)) t.push_back(std::stod(line.substr(0, line.find(','))));
+  return t;
+}
+
 class RobotBackendTest : public ::testing::Test {
  protected:
   std::shared_ptr<const control::GaitLibrary> gaits =
@@ -46,13 +80,19 @@ class RobotBackendTest : public ::testing::Test {
   RobotBackendOptions Options(std::uint16_t port) {
     RobotBackendOptions o;
     o.robot = {"127.0.0.1", port};
+    o.emulator = true;
     o.auto_confirm = true;
     o.gaits = gaits;
     o.estop = &estop;
+    o.limits.watchdog_s = kLenientWatchdog;
+    // Short trials on the emulator: their walking verdict (and so their gate's) asks for one
+    // step, which the worker's limits must allow.
+    o.trial_limits.min_steps = 1;
     return o;
   }
-  // A gated task for the hand-tuned gains at 0.4 m/s, 1 ms control period.
-  static pb::Task GatedTask(double duration, pb::EpisodeStart start) {
+  // A trial of the hand-tuned gains at 0.4 m/s, 1 ms control period, with a gate record for
+  // exactly its settings (what the coordinator would send; the worker runs it again).
+  pb::Task GatedTask(double duration, pb::EpisodeStart start) const {
     pb::Task t;
     t.set_task_id(7);
     t.set_job_id("robot");
@@ -63,45 +103,146 @@ class RobotBackendTest : public ::testing::Test {
     control::EpisodeParams episode;
     episode.duration_s = duration;
     episode.control_period_s = 0.001;
+    episode.min_steps = 1;
     episode.start = start == pb::START_STANDING ? control::EpisodeStart::kStanding
                                                 : control::EpisodeStart::kOrbit;
     *t.mutable_episode() = control::ToTaskProto(episode);
+    *t.mutable_model() = sim::ToProto(sim::ModelParams{});
+    t.set_gait_library(gaits->content_hash());
     pb::SimGate* gate = t.mutable_sim_gate();
     gate->set_passed(true);
     gate->set_speed(0.4);
     for (double v : t.x()) gate->add_gains(v);
-    gate->set_start(pb::START_STANDING);
+    gate->set_start(start);
+    *gate->mutable_episode() = t.episode();
+    gate->set_gait_library(gaits->content_hash());
+    *gate->mutable_model() = t.model();
+    gate->set_min_walking(1.0);
     return t;
   }
 };
 
-// Only gains that passed in simulation at this speed from standing reach the robot.
-TEST_F(RobotBackendTest, UnscreenedCandidatesAndGatelessTasksAreRefused) {
-  LiveEmulator emu(robot::EmulatorConfig{});
+// Forged tasks, as any participant on the DDS domain could send them: each is refused before
+// the robot is touched (no ENABLE reaches the emulator, no command is sent, no trial counted),
+// with the reason logged and in Result.error.
+TEST_F(RobotBackendTest, ForgedTasksAreRefusedAndNoTrialStarts) {
+  LiveEmulator emu(Lenient());
   RobotBackend backend(Options(emu->port()));
-  EXPECT_TRUE(backend.is_emulator());
-  pb::Task gateless = GatedTask(0.5, pb::START_ORBIT);
-  gateless.clear_sim_gate();
-  pb::Task failed = GatedTask(0.5, pb::START_ORBIT);
-  failed.mutable_sim_gate()->set_passed(false);
-  pb::Task other_gains = GatedTask(0.5, pb::START_ORBIT);
-  other_gains.mutable_sim_gate()->set_gains(2, 121.0);
-  pb::Task other_speed = GatedTask(0.5, pb::START_ORBIT);
-  other_speed.mutable_sim_gate()->set_speed(0.5);
-  pb::Task not_standing = GatedTask(0.5, pb::START_ORBIT);
-  not_standing.mutable_sim_gate()->set_start(pb::START_ORBIT);
-  for (const pb::Task* t : {&gateless, &failed, &other_gains, &other_speed, &not_standing}) {
-    const pb::Result r = backend.Evaluate(*t);
+  ASSERT_TRUE(backend.emulator_confirmed());
+  struct Case {
+    const char* name;
+    void (*forge)(pb::Task*);
+    const char* says;
+  };
+  const Case cases[] = {
+      {"no gate", [](pb::Task* t) { t->clear_sim_gate(); }, "no sim-gate"},
+      {"gate not passed", [](pb::Task* t) { t->mutable_sim_gate()->set_passed(false); },
+       "did not pass"},
+      {"gate for other gains", [](pb::Task* t) { t->mutable_sim_gate()->set_gains(2, 121.0); },
+       "other gains"},
+      {"gate for another speed", [](pb::Task* t) { t->mutable_sim_gate()->set_speed(0.5); },
+       "another speed"},
+      {"ungated gains (a gate record claiming they passed)",
+       [](pb::Task* t) {
+         for (int i : {2, 3}) {
+           t->set_x(i, 2.0);
+           t->mutable_sim_gate()->set_gains(i, 2.0);
+         }
+       },
+       "do not pass the sim-gate on this worker"},
+      {"gains 1e300",
+       [](pb::Task* t) {
+         t->set_x(2, 1e300);
+         t->mutable_sim_gate()->set_gains(2, 1e300);
+       },
+       "task.x k_hip"},
+      {"speed 50 m/s",
+       [](pb::Task* t) {
+         t->set_speed(50);
+         t->mutable_sim_gate()->set_speed(50);
+       },
+       "task.speed"},
+      {"duration 1e6 s",
+       [](pb::Task* t) {
+         t->mutable_episode()->set_duration_s(1e6);
+         t->mutable_sim_gate()->mutable_episode()->set_duration_s(1e6);
+       },
+       "episode.duration_s"},
+      {"stall 1e6 s", [](pb::Task* t) { t->mutable_episode()->set_stall_time_s(1e6); },
+       "episode.stall_time_s"},
+      {"min hip height 1e-6 m",
+       [](pb::Task* t) { t->mutable_episode()->set_min_hip_height_m(1e-6); },
+       "episode.min_hip_height_m"},
+      {"a gate for a shorter episode",
+       [](pb::Task* t) { t->mutable_sim_gate()->mutable_episode()->set_duration_s(0.5); },
+       "episode.duration_s differs"},
+      {"a gate for another model",
+       [](pb::Task* t) { t->mutable_sim_gate()->mutable_model()->set_thigh_mass(1.0); },
+       "another model"},
+      {"a gate for another gait library",
+       [](pb::Task* t) { t->mutable_sim_gate()->set_gait_library("ffff"); }, "gait library"},
+  };
+  for (const Case& c : cases) {
+    SCOPED_TRACE(c.name);
+    pb::Task t = GatedTask(1.0, pb::START_ORBIT);
+    c.forge(&t);
+    const pb::Result r = backend.Evaluate(t);
     EXPECT_EQ(r.error().rfind("refused: ", 0), 0u) << r.error();
+    EXPECT_NE(r.error().find(c.says), std::string::npos) << r.error();
     EXPECT_TRUE(std::isinf(r.cost()));
     EXPECT_FALSE(r.aborted());
   }
   EXPECT_EQ(backend.trials(), 0);
+  EXPECT_EQ(backend.gate().gates_simulated(), 1);  // only the ungated gains were simulated
+  EXPECT_EQ(backend.link().stats().commands, 0u);
   EXPECT_EQ(emu->stats().enables, 0u);  // the robot never moved
+  EXPECT_EQ(emu->stats().commands, 0u);
 }
 
-// A robot that is not the emulator: --auto-confirm is refused.
-TEST_F(RobotBackendTest, AutoConfirmOnlyAgainstTheEmulator) {
+// Emulator identity is not the robot's word: --auto-confirm and orbit starts need --emulator,
+// a loopback address and the emulator's handshake, all three.
+TEST_F(RobotBackendTest, EmulatorPrivilegesNeedTheCommandLineTheAddressAndTheHandshake) {
+  LiveEmulator emu(Lenient());
+  {
+    RobotBackendOptions o = Options(emu->port());
+    o.emulator = false;  // --auto-confirm alone
+    EXPECT_THROW(RobotBackend{o}, std::invalid_argument);
+    o = Options(emu->port());
+    o.robot.host = "10.1.2.3";  // not loopback: refused before any packet is sent
+    EXPECT_THROW(RobotBackend{o}, std::invalid_argument);
+  }
+  // The emulator's handshake without --emulator: a robot, so the operator is asked and the
+  // episode must start standing. The prompt shows the trial, its rules and the gate's evidence.
+  RobotBackendOptions o = Options(emu->port());
+  o.emulator = false;
+  o.auto_confirm = false;
+  std::vector<std::string> asked;
+  o.confirm = [&](const std::string& text) {
+    asked.push_back(text);
+    return false;
+  };
+  RobotBackend robot(o);
+  EXPECT_TRUE(robot.is_emulator());
+  EXPECT_FALSE(robot.emulator_confirmed());
+  const pb::Result orbit = robot.Evaluate(GatedTask(1.0, pb::START_ORBIT));
+  EXPECT_NE(orbit.error().find("must start standing"), std::string::npos) << orbit.error();
+  const pb::Result r = robot.Evaluate(GatedTask(7.0, pb::START_STANDING));
+  ASSERT_TRUE(r.error().empty()) << r.error();
+  EXPECT_TRUE(r.aborted());
+  EXPECT_EQ(r.episode().abort_reason(), "the operator declined the trial");
+  ASSERT_EQ(asked.size(), 1u);
+  const std::string& text = asked[0];
+  for (const char* part :
+       {"speed 0.40 m/s", "k_hip 120", "Episode: 7 s", "below 0.250 m hip height",
+        "beyond 0.900 rad pitch", "after 3 s without a step",
+        "100 % walking (the nominal episode walks)", "simulated CoT", "Place the robot standing"}) {
+    EXPECT_NE(text.find(part), std::string::npos) << part << " not in:\n" << text;
+  }
+  EXPECT_EQ(emu->stats().enables, 0u);
+}
+
+// --emulator against a robot whose handshake does not say it is an emulator: refused.
+TEST_F(RobotBackendTest, EmulatorOnTheCommandLineNeedsTheHandshakesFlag) {
   robot::UdpSocket fake("127.0.0.1", 0);
   std::atomic<bool> stop{false};
   std::thread server([&] {
@@ -124,22 +265,6 @@ TEST_F(RobotBackendTest, AutoConfirmOnlyAgainstTheEmulator) {
     }
   });
   EXPECT_THROW(RobotBackend(Options(fake.port())), std::invalid_argument);
-  RobotBackendOptions o = Options(fake.port());
-  o.auto_confirm = false;
-  int asked = 0;
-  o.confirm = [&](const std::string&) {
-    ++asked;
-    return false;
-  };
-  RobotBackend declined(o);
-  EXPECT_FALSE(declined.is_emulator());
-  // On a robot an orbit start is refused; a standing one is offered to the operator, who
-  // declines: aborted, never run.
-  EXPECT_EQ(declined.Evaluate(GatedTask(0.5, pb::START_ORBIT)).error().rfind("refused", 0), 0u);
-  const pb::Result r = declined.Evaluate(GatedTask(0.5, pb::START_STANDING));
-  EXPECT_TRUE(r.aborted());
-  EXPECT_EQ(r.episode().abort_reason(), "the operator declined the trial");
-  EXPECT_EQ(asked, 1);
   stop = true;
   server.join();
 }
@@ -150,7 +275,7 @@ TEST_F(RobotBackendTest, AutoConfirmOnlyAgainstTheEmulator) {
 // and speed within 2 % (docs/hardware.md: measured 3 % and 0.1 % here; the link's timing,
 // late cycles holding the previous command, is most of the CoT's difference).
 TEST_F(RobotBackendTest, EmulatorTrialMatchesTheSimulation) {
-  robot::EmulatorConfig ec;
+  robot::EmulatorConfig ec = Lenient();
   ec.angle_noise = 2e-4;     // rad
   ec.rate_noise = 0.01;      // rad/s
   ec.position_noise = 2e-4;  // m
@@ -160,13 +285,10 @@ TEST_F(RobotBackendTest, EmulatorTrialMatchesTheSimulation) {
   LiveEmulator emu(ec);
   RobotBackend backend(Options(emu->port()));
   const pb::Task task = GatedTask(2.0, pb::START_ORBIT);
-  pb::Result r;
-  for (int attempt = 0; attempt < 3; ++attempt) {  // a loaded machine may trip the watchdog
-    r = backend.Evaluate(task);
-    if (!r.aborted()) break;
-  }
-  ASSERT_FALSE(r.aborted()) << r.episode().abort_reason();
+  const pb::Result r = backend.Evaluate(task);
   ASSERT_TRUE(r.error().empty()) << r.error();
+  ASSERT_FALSE(r.aborted()) << r.episode().abort_reason();
+  EXPECT_EQ(backend.gate().gates_simulated(), 1);
   sim::Simulation sim{sim::ModelParams{}};
   const pb::EpisodeResult s =
       control::RunEpisode(&sim, gaits->ForSpeed(0.4), control::HandTunedGains(), 0.4,
@@ -190,109 +312,103 @@ TEST_F(RobotBackendTest, EmulatorTrialMatchesTheSimulation) {
   EXPECT_NEAR(e.steps(), s.steps(), 1);
 }
 
-// States lost past the watchdog (a 60 ms blackout 0.3 s into the first trials): the
-// supervisor switches the motors off in the first control cycle after the 10 ms timeout, the
-// trial is reported aborted (never a cost), and the same task run again completes.
-// "Within one cycle" is checked against the measured lateness of that cycle, so a loaded
-// machine cannot make it pass or fail by itself.
-TEST_F(RobotBackendTest, WatchdogStopsTheMotorsWithinOneCycleAndTheTrialIsRunAgain) {
-  robot::EmulatorConfig ec;
+// States lost past the watchdog (a 200 ms blackout 0.3 s into the first trial): the supervisor
+// switches the motors off, the trial is reported aborted (never a cost), and the same task run
+// again completes without its gate being simulated again. "In time" is counted, not timed: the
+// trailing rows of the trace that acted on the last state before the loss are at most the
+// control cycles whose deadlines fit in the watchdog's window (watchdog / period + 2), however
+// late the loaded machine ran them; without the watchdog they would be the whole blackout's.
+TEST_F(RobotBackendTest, WatchdogStopsTheMotorsWithinItsWindowAndTheTrialIsRunAgain) {
+  robot::EmulatorConfig ec = Lenient();
   ec.blackout_at_s = 0.3;
-  ec.blackout_for_s = 0.06;
-  ec.blackout_trials = 3;
+  ec.blackout_for_s = 0.2;
+  ec.blackout_trials = 1;
   LiveEmulator emu(ec);
-  RobotBackend backend(Options(emu->port()));
-  const pb::Task task = GatedTask(0.8, pb::START_ORBIT);
-  // A stall of this process longer than 10 ms trips the robot's own command watchdog first
-  // (also a safe stop, but not the one under test): try again, up to the three blackouts.
-  pb::Result first;
-  for (int attempt = 0; attempt < 3; ++attempt) {
-    first = backend.Evaluate(task);
-    if (first.episode().abort_reason().find("timeout") != std::string::npos) break;
-  }
-  ASSERT_TRUE(first.aborted());
+  const std::filesystem::path dir =
+      std::filesystem::path(::testing::TempDir()) / "robot_backend_watchdog";
+  std::filesystem::remove_all(dir);
+  RobotBackendOptions o = Options(emu->port());
+  o.limits.watchdog_s = 0.05;  // below the blackout, above a loaded machine's usual stall
+  o.trace_dir = dir.string();
+  RobotBackend backend(o);
+  const pb::Task task = GatedTask(1.0, pb::START_ORBIT);
+  const pb::Result first = backend.Evaluate(task);
+  ASSERT_TRUE(first.aborted()) << "the blackout did not abort the trial";
   EXPECT_TRUE(first.episode().aborted());
   EXPECT_TRUE(std::isinf(first.cost()));
-  EXPECT_NE(first.episode().abort_reason().find("timeout"), std::string::npos)
-      << first.episode().abort_reason();
   ASSERT_FALSE(backend.supervisor().events().empty());
   EXPECT_EQ(backend.supervisor().events().back().kind, robot::SafetyEventKind::kWatchdog);
   EXPECT_EQ(backend.supervisor().last_sent().torque, (sim::ActuatorArray{0, 0, 0, 0}));
-  // The stop came in the first cycle past the timeout: the newest state's age then exceeds
-  // the watchdog by at most one period plus that cycle's own lateness (and the read's time).
+  const std::vector<double> t = TraceTimes((dir / "trial_7_0.csv").string());
+  ASSERT_GE(t.size(), 2u);
+  std::size_t stale = 0;
+  for (auto it = t.rbegin(); it != t.rend() && *it == t.back(); ++it) ++stale;
   const double period = backend.link().period();
-  const double age = backend.link().last_timeout_age_s();
-  const auto& errors = backend.last_timing().start_error_s;
-  ASSERT_FALSE(errors.empty());
-  const double lateness = errors.back() * backend.link().info().time_scale;
-  std::printf(
-      "watchdog: state age at the stop %.3f ms (timeout 10 ms, period %.1f ms, that "
-      "cycle %.3f ms late)\n",
-      age * 1e3, period * 1e3, lateness * 1e3);
-  EXPECT_GT(age, 0.010);
-  EXPECT_LE(age, 0.010 + period + lateness + 0.0005);
-  // The emulator saw the motors go off (DISABLE) and the robot stopped applying torque.
-  for (int i = 0; i < 200 && emu->stats().disables == 0; ++i) {
-    robot::SleepUntilNs(robot::MonotonicNs() + 1000000);
-  }
+  std::printf("watchdog: %zu control cycles acted on the last state before the stop (window %g)\n",
+              stale, o.limits.watchdog_s / period + 2);
+  EXPECT_LE(static_cast<double>(stale), o.limits.watchdog_s / period + 2);
+  // The emulator saw the motors go off (DISABLE).
+  AwaitDisables(emu, 1);
   EXPECT_GE(emu->stats().disables, 1u);
-  // Run again (as the coordinator does with an aborted result) until the blackouts are used
-  // up: the task completes.
+  // Run again, as the coordinator does with an aborted result: the blackout is used up.
   pb::Task again = task;
   again.set_attempt(1);
-  pb::Result second;
-  for (int attempt = 0; attempt < 6; ++attempt) {
-    second = backend.Evaluate(again);
-    if (!second.aborted()) break;
-  }
+  const pb::Result second = backend.Evaluate(again);
   ASSERT_FALSE(second.aborted()) << second.episode().abort_reason();
   EXPECT_TRUE(std::isfinite(second.cost()));
-  EXPECT_GE(backend.trials(), 2);
+  EXPECT_EQ(backend.trials(), 2);
+  EXPECT_EQ(backend.gate().gates_simulated(), 1);  // the verdict was remembered
+  EXPECT_EQ(emu->stats().enables, 2u);
 }
 
 // A limit violation (here a pitch limit tighter than the gait's own pitch) stops the motors
 // in the first cycle: one command at most reached the robot.
 TEST_F(RobotBackendTest, LimitViolationStopsTheMotorsAtOnce) {
-  LiveEmulator emu(robot::EmulatorConfig{});
+  LiveEmulator emu(Lenient());
   RobotBackendOptions o = Options(emu->port());
   o.limits.max_pitch_rad = 0.01;
   RobotBackend backend(o);
-  const pb::Result r = backend.Evaluate(GatedTask(0.5, pb::START_ORBIT));
-  ASSERT_TRUE(r.aborted());
+  const pb::Result r = backend.Evaluate(GatedTask(1.0, pb::START_ORBIT));
+  ASSERT_TRUE(r.aborted()) << r.error();
   EXPECT_NE(r.episode().abort_reason().find("pitch limit"), std::string::npos);
   ASSERT_EQ(backend.supervisor().events().size(), 1u);
   EXPECT_EQ(backend.supervisor().events()[0].kind, robot::SafetyEventKind::kPitchLimit);
   EXPECT_EQ(backend.link().stats().commands, 1u);  // the stop's own zero command
-  for (int i = 0; i < 200 && emu->stats().disables == 0; ++i) {
-    robot::SleepUntilNs(robot::MonotonicNs() + 1000000);
-  }
+  AwaitDisables(emu, 1);
   EXPECT_EQ(emu->stats().disables, 1u);
   EXPECT_LE(emu->stats().commands, 1u);
 }
 
-// The emergency stop (the flag a signal or the key sets) aborts a running trial.
+// The emergency stop (the flag a signal or the key sets), pressed once the emulator has run
+// 200 control periods of the trial, aborts it; while it is engaged no trial starts.
 TEST_F(RobotBackendTest, EmergencyStopAbortsTheTrial) {
-  LiveEmulator emu(robot::EmulatorConfig{});
+  LiveEmulator emu(Lenient());
   RobotBackend backend(Options(emu->port()));
-  // A loaded machine may abort a trial by the watchdog before the stop is pressed: try again.
-  pb::Result r;
-  for (int attempt = 0; attempt < 3; ++attempt) {
-    estop = false;
-    std::thread presser([&] {
-      robot::SleepUntilNs(robot::MonotonicNs() + 200000000);
+  std::thread presser;
+  backend.set_trial_running_hook([&](bool running) {
+    if (!running) return;
+    presser = std::thread([&] {
+      for (int i = 0; i < 20000 && emu->stats().periods < 200; ++i) {
+        robot::SleepUntilNs(robot::MonotonicNs() + 1000000);
+      }
       estop = true;
     });
-    r = backend.Evaluate(GatedTask(2.0, pb::START_ORBIT));
-    presser.join();
-    if (r.episode().abort_reason().find("emergency stop") != std::string::npos) break;
-  }
-  ASSERT_TRUE(r.aborted());
+  });
+  const pb::Result r = backend.Evaluate(GatedTask(2.0, pb::START_ORBIT));
+  if (presser.joinable()) presser.join();
+  ASSERT_TRUE(r.aborted()) << r.error();
   EXPECT_NE(r.episode().abort_reason().find("emergency stop"), std::string::npos)
       << r.episode().abort_reason();
-  // While it is engaged no trial starts.
-  const pb::Result next = backend.Evaluate(GatedTask(0.5, pb::START_ORBIT));
+  ASSERT_FALSE(backend.supervisor().events().empty());
+  EXPECT_EQ(backend.supervisor().events().back().kind, robot::SafetyEventKind::kEmergencyStop);
+  EXPECT_GE(emu->stats().periods, 200u);
+  AwaitDisables(emu, 1);
+  EXPECT_GE(emu->stats().disables, 1u);
+  backend.set_trial_running_hook(nullptr);
+  const pb::Result next = backend.Evaluate(GatedTask(2.0, pb::START_ORBIT));
   EXPECT_TRUE(next.aborted());
   EXPECT_EQ(next.episode().abort_reason(), "emergency stop engaged");
+  EXPECT_EQ(emu->stats().enables, 1u);
 }
 
 }  // namespace

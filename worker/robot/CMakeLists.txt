@@ -7,6 +7,7 @@ add_library(ramone_robot STATIC
   protocol.cc
   supervisor.cc
   trial_limiter.cc
+  trial_limits.cc
   trial_trace.cc
   udp_robot.cc
   udp_socket.cc)

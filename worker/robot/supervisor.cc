@@ -3,7 +3,10 @@
 #include <spdlog/spdlog.h>
 
 #include <cmath>
+#include <stdexcept>
+#include <string>
 
+#include "control/drive_electrics.h"
 #include "worker/robot/clock.h"
 
 namespace ramone::robot {
@@ -29,20 +32,77 @@ const char* SafetyEventName(SafetyEventKind kind) {
       return "link error";
     case SafetyEventKind::kCommandClipped:
       return "command clipped";
+    case SafetyEventKind::kHeightLimit:
+      return "height limit";
+    case SafetyEventKind::kJointRateLimit:
+      return "joint rate limit";
+    case SafetyEventKind::kDeflectionLimit:
+      return "spring deflection limit";
   }
   return "unknown";
+}
+
+SafetyBounds BoundsFor(const sim::ModelParams& model, const SafetyLimits& limits) {
+  auto require = [](bool ok, const char* field) {
+    if (!ok)
+      throw std::invalid_argument(std::string("safety limits: ") + field + " is out of range");
+  };
+  require(std::isfinite(limits.joint_margin_rad) && limits.joint_margin_rad >= 0,
+          "joint_margin_rad");
+  require(std::isfinite(limits.current_factor) && limits.current_factor > 0, "current_factor");
+  require(std::isfinite(limits.max_pitch_rad) && limits.max_pitch_rad > 0, "max_pitch_rad");
+  require(std::isfinite(limits.watchdog_s) && limits.watchdog_s > 0, "watchdog_s");
+  require(limits.min_height_fraction > 0 && limits.min_height_fraction < 1, "min_height_fraction");
+  require(std::isfinite(limits.height_margin_m) && limits.height_margin_m >= 0, "height_margin_m");
+  require(std::isfinite(limits.joint_rate_factor) && limits.joint_rate_factor > 0,
+          "joint_rate_factor");
+  require(std::isfinite(limits.deflection_factor) && limits.deflection_factor > 0,
+          "deflection_factor");
+  SafetyBounds b;
+  for (int i = 0; i < 4; ++i) {
+    const bool hip = i % 2 == sim::kHip;
+    const sim::ActuatorParams& a = hip ? model.hip : model.knee;
+    b.joint_lo[i] = (hip ? model.hip_min : model.knee_min) - limits.joint_margin_rad;
+    b.joint_hi[i] = (hip ? model.hip_max : model.knee_max) + limits.joint_margin_rad;
+    b.max_torque[i] = a.torque_limit();
+    b.max_joint_rate[i] = limits.joint_rate_factor * a.no_load_speed;
+    // The deflection at which the spring's torque equals the torque limit.
+    double held = a.torque_limit() / a.spring_stiffness;
+    if (!hip) {
+      const sim::KneeSpring& k = model.knee_spring;
+      const double small_torque = k.stiffness_small * k.small_deflection;
+      held = a.torque_limit() <= small_torque
+                 ? a.torque_limit() / k.stiffness_small
+                 : k.small_deflection + (a.torque_limit() - small_torque) / a.spring_stiffness;
+    }
+    b.max_deflection[i] = limits.deflection_factor * held;
+  }
+  const double leg = model.thigh_length + model.shank_length + model.foot_radius;
+  b.min_height = limits.min_height_fraction * leg;
+  b.max_height = leg + limits.height_margin_m;
+  return b;
+}
+
+std::array<double, 4> MaxCommandCurrents(const sim::ModelParams& model, const SafetyLimits& limits,
+                                         double bus_voltage) {
+  std::array<double, 4> out{};
+  for (int i = 0; i < 4; ++i) {
+    const sim::ActuatorParams& a = control::ActuatorOf(model, i);
+    out[i] = limits.current_factor * a.torque_limit() / control::TorqueConstant(a, bus_voltage);
+  }
+  return out;
 }
 
 SafetySupervisor::SafetySupervisor(control::RobotInterface* inner, const sim::ModelParams& model,
                                    const SafetyLimits& limits, const std::atomic<bool>* estop,
                                    const std::array<double, 4>& torque_constant)
-    : inner_(inner), limits_(limits), estop_(estop), torque_constant_(torque_constant) {
+    : inner_(inner),
+      limits_(limits),
+      estop_(estop),
+      bounds_(BoundsFor(model, limits)),
+      torque_constant_(torque_constant) {
   for (int i = 0; i < 4; ++i) {
-    const bool hip = i % 2 == sim::kHip;
-    lo_[i] = (hip ? model.hip_min : model.knee_min) - limits.joint_margin_rad;
-    hi_[i] = (hip ? model.hip_max : model.knee_max) + limits.joint_margin_rad;
-    const double torque_limit = hip ? model.hip.torque_limit() : model.knee.torque_limit();
-    max_current_[i] = limits.current_factor * torque_limit / torque_constant[i];
+    max_current_[i] = limits.current_factor * bounds_.max_torque[i] / torque_constant[i];
   }
   events_.reserve(64);
 }
@@ -100,8 +160,21 @@ Status SafetySupervisor::Read(control::Sensors* s) {
   last_time_ = s->time;
   for (int i = 0; i < 4; ++i) {
     const double a = s->q.joint[i];
-    if (!(a >= lo_[i] && a <= hi_[i])) {
+    if (!(a >= bounds_.joint_lo[i] && a <= bounds_.joint_hi[i])) {
       return Stop(SafetyEventKind::kJointLimit, i, a, {StatusCode::kFault, "joint limit"});
+    }
+  }
+  for (int i = 0; i < 4; ++i) {
+    const double w = s->q_dot.joint[i];
+    if (!(std::abs(w) <= bounds_.max_joint_rate[i])) {
+      return Stop(SafetyEventKind::kJointRateLimit, i, w, {StatusCode::kFault, "joint rate limit"});
+    }
+  }
+  for (int i = 0; i < 4; ++i) {
+    const double d = s->motor[i] - s->q.joint[i];
+    if (!(std::abs(d) <= bounds_.max_deflection[i])) {
+      return Stop(SafetyEventKind::kDeflectionLimit, i, d,
+                  {StatusCode::kFault, "spring deflection limit"});
     }
   }
   for (int i = 0; i < 4; ++i) {
@@ -113,6 +186,9 @@ Status SafetySupervisor::Read(control::Sensors* s) {
   if (!(std::abs(s->q.pitch) <= limits_.max_pitch_rad)) {
     return Stop(SafetyEventKind::kPitchLimit, -1, s->q.pitch, {StatusCode::kFault, "pitch limit"});
   }
+  if (!(s->q.y >= bounds_.min_height && s->q.y <= bounds_.max_height)) {
+    return Stop(SafetyEventKind::kHeightLimit, -1, s->q.y, {StatusCode::kFault, "height limit"});
+  }
   return Status::Ok();
 }
 
@@ -120,7 +196,7 @@ Status SafetySupervisor::Write(const control::Commands& commands) {
   if (stopped_) return stop_status_;
   control::Commands c = commands;
   for (int i = 0; i < 4; ++i) {
-    const double max_torque = max_current_[i] / limits_.current_factor * torque_constant_[i];
+    const double max_torque = bounds_.max_torque[i];
     if (!std::isfinite(c.torque[i])) c.torque[i] = 0.0;
     if (std::abs(c.torque[i]) > max_torque) {
       c.torque[i] = std::copysign(max_torque, c.torque[i]);

@@ -1,6 +1,9 @@
 # tests/worker/robot: the protocol, the emulator, the UDP link, pacing and the safety supervisor.
 # Loopback only (127.0.0.1); real-time tests are short.
-foreach(unit protocol emulator udp_robot paced_robot supervisor trial_limiter trial_trace
-    operator_console)
+foreach(unit protocol emulator udp_robot paced_robot supervisor trial_limiter trial_limits
+    trial_trace operator_console)
   ramone_test(${unit}_test SOURCES ${unit}_test.cc LIBRARIES ramone_robot ramone_gaits)
 endforeach()
+
+# The robot worker's own run of the sim-gate (the sim backend and the coordinator's gate code).
+ramone_test(trial_gate_test SOURCES trial_gate_test.cc LIBRARIES ramone_worker_robot ramone_gaits)
