@@ -193,6 +193,7 @@ pb::Result RobotBackend::Evaluate(const pb::Task& task) {
       !why.empty()) {
     return refuse(why);
   }
+  if (task.has_scenario()) return refuse("task.scenario is set: a robot trial has no scenario");
   const bool standing = params.start == control::EpisodeStart::kStanding;
   if (!standing && !emulator_confirmed()) {
     return refuse(

@@ -57,6 +57,7 @@ struct RobotBackendOptions {
 //      gains, a finite speed > 0, a resolved episode);
 //   2. the worker's own trial limits (robot/trial_limits.h, options.trial_limits): speed,
 //      gains, duration, stall time, fall rules (min hip height, max pitch) and walking rules;
+//      and no task.scenario (that is a simulation's);
 //   3. the episode must start standing (EpisodeConfig.start = START_STANDING), except against a
 //      confirmed emulator, which may be placed on the gait's orbit (used by tests); its control
 //      period must be the robot's;

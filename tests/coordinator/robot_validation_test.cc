@@ -5,6 +5,8 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "coordinator/scenario.h"
+
 namespace ramone::coordinator {
 namespace {
 
@@ -91,6 +93,47 @@ TEST(RobotValidationTest, TheGatePassesOnlyWhenTheNominalAndEnoughScenariosWalk)
   EXPECT_NE(g.evidence().find("9/10"), std::string::npos) << g.evidence();
   EXPECT_EQ(g.start(), pb::START_STANDING);
   EXPECT_EQ(g.gains_size(), 4);
+}
+
+// The gate record names what the gate ran, so that a robot worker can run it again: the
+// robot's episode, the job's library and model, and the held-out scenarios it draws.
+TEST(RobotValidationTest, TheGateRecordsItsSettingsAndTheirScenarios) {
+  pb::JobConfig job = EpisodeJob();
+  job.set_seed(9);
+  job.set_gait_library("abc");
+  *job.mutable_robustness() = ResolveRobustness({});
+  *job.mutable_robot_validation() = ResolveRobotValidation({}, job);
+  job.mutable_robot_validation()->set_gate_scenarios(3);
+  job.mutable_robot_validation()->set_gate_min_walking(0.5);
+  const std::vector<double> gains{0.1, 0.1, 120, 120};
+  const pb::SimGate s = SimGateSettings(job, 0.4, gains);
+  EXPECT_FALSE(s.passed());
+  EXPECT_EQ(s.start(), pb::START_STANDING);
+  EXPECT_EQ(s.episode().SerializeAsString(), RobotEpisodeConfig(job).SerializeAsString());
+  EXPECT_EQ(s.gait_library(), "abc");
+  EXPECT_DOUBLE_EQ(s.model().time_step(), 0.0005);
+  EXPECT_EQ(s.scenarios(), 3);
+  EXPECT_DOUBLE_EQ(s.min_walking(), 0.5);
+  EXPECT_EQ(s.seed(), 9u);
+  const std::vector<pb::Scenario> drawn = SimGateScenarios(s);
+  const std::vector<pb::Scenario> expected =
+      DrawScenarios(job.robustness(), 9, 0.4, 0, 3, ScenarioStream::kValidation);
+  ASSERT_EQ(drawn.size(), 3u);
+  for (int i = 0; i < 3; ++i) {
+    EXPECT_EQ(drawn[i].SerializeAsString(), expected[i].SerializeAsString());
+  }
+  pb::ScenarioSummary two;
+  two.set_scenarios(3);
+  two.set_walking(2);
+  const pb::SimGate g = DecideSimGate(s, Episode(true, 0.2, 0), two);
+  EXPECT_TRUE(g.passed());
+  EXPECT_EQ(g.episode().SerializeAsString(), s.episode().SerializeAsString());
+  EXPECT_NE(g.evidence().find("2/3"), std::string::npos) << g.evidence();
+  two.set_walking(1);
+  EXPECT_FALSE(DecideSimGate(s, Episode(true, 0.2, 0), two).passed());
+  // Without scenarios none is drawn.
+  job.mutable_robot_validation()->set_gate_scenarios(0);
+  EXPECT_TRUE(SimGateScenarios(SimGateSettings(job, 0.4, gains)).empty());
 }
 
 TEST(RobotValidationTest, TrialMeansAreOverTheWalkingTrials) {

@@ -179,6 +179,8 @@ TEST_F(RobotBackendTest, ForgedTasksAreRefusedAndNoTrialStarts) {
       {"a gate for another model",
        [](pb::Task* t) { t->mutable_sim_gate()->mutable_model()->set_thigh_mass(1.0); },
        "another model"},
+      {"a scenario on a robot trial", [](pb::Task* t) { t->mutable_scenario()->set_friction(0); },
+       "task.scenario"},
       {"a gate for another gait library",
        [](pb::Task* t) { t->mutable_sim_gate()->set_gait_library("ffff"); }, "gait library"},
   };
