@@ -23,7 +23,7 @@ struct RobotBackendOptions {
   robot::Endpoint robot;
   // The worker was told (--emulator) that it talks to the emulator. Its word alone is not
   // enough: the emulator's privileges (auto_confirm, an orbit start) need this, a loopback robot
-  // address and the robot's handshake saying it is an emulator, all three (EmulatorConfirmed).
+  // address and the robot's handshake saying it is an emulator, all three (emulator_confirmed()).
   bool emulator = false;
   // Trials start without asking the operator. Refused (std::invalid_argument at construction)
   // unless the emulator is confirmed.
