@@ -3,6 +3,8 @@
 // standing-start trials, median, p99 and max, and the overruns. A measurement, not a test:
 // run by hand (docs/hardware.md has the numbers of this machine).
 //   robot_loop_bench [--trials N] [--duration S] [--speed V]
+// The robot backend runs each trial's sim-gate itself first: a trial too short to walk from
+// standing within the speed tolerance (2 s at 0.4 m/s) is refused and measures nothing.
 #include <algorithm>
 #include <atomic>
 #include <cstdio>
@@ -36,7 +38,11 @@ int main(int argc, char** argv) {
 
   worker::RobotBackendOptions o;
   o.robot = {"127.0.0.1", emulator.port()};
+  o.emulator = true;
   o.auto_confirm = true;
+  // Timing, not walking: a short trial's walking verdict (and its gate's) asks for one step.
+  o.trial_limits.min_steps = 1;
+  o.trial_limits.max_duration_s = 60.0;
   o.gaits = std::make_shared<const control::GaitLibrary>(control::DefaultGaitLibrary());
   std::atomic<bool> estop{false};
   o.estop = &estop;
@@ -54,12 +60,20 @@ int main(int argc, char** argv) {
     episode.duration_s = duration;
     episode.control_period_s = 0.001;
     episode.start = control::EpisodeStart::kStanding;
+    episode.min_steps = 1;
     *t.mutable_episode() = control::ToTaskProto(episode);
+    *t.mutable_model() = sim::ToProto(sim::ModelParams{});
+    t.set_gait_library(o.gaits->content_hash());
+    // The gate record for exactly this trial (the backend runs the gate again itself).
     pb::SimGate* gate = t.mutable_sim_gate();
     gate->set_passed(true);
     gate->set_speed(speed);
     for (double v : t.x()) gate->add_gains(v);
     gate->set_start(pb::START_STANDING);
+    *gate->mutable_episode() = t.episode();
+    gate->set_gait_library(t.gait_library());
+    *gate->mutable_model() = t.model();
+    gate->set_min_walking(1.0);
     std::vector<double> all;
     unsigned long long overruns = 0;
     for (int i = 0; i < trials; ++i) {
