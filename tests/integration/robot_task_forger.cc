@@ -85,7 +85,7 @@ int main(int argc, char** argv) {
   try {
     wire::UseLoopbackConfigByDefault();
     wire::Participant p(domain);
-    wire::EnvelopeReader results(p, wire::Channel::kResult, wire::JobPartition(job));
+    wire::EnvelopeReader results(p, wire::Channel::kResult, wire::WorkerPartitions(job));
     wire::EnvelopeWriter tasks(p, wire::Channel::kTask, wire::WorkerPartition(job, worker));
     std::vector<pb::Task> out;
     auto add = [&](std::uint64_t id, void (*forge)(pb::Task*)) {
