@@ -14,6 +14,7 @@ add_library(ramone_control STATIC
   hzd_controller.cc
   mock_robot.cc
   robot_interface.cc
+  run_directory.cc
   score.cc
   sim_robot.cc
   standing_start.cc)

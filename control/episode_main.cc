@@ -16,6 +16,7 @@
 #include "control/episode.h"
 #include "control/gait_library.h"
 #include "control/hzd_controller.h"
+#include "control/run_directory.h"
 #include "proto/textproto.h"
 #include "sim/model_params.h"
 #include "sim/simulation.h"
@@ -55,6 +56,23 @@ ramone::control::Gains ParseGains(const std::string& text) {
   return g;
 }
 
+// The model of --params: its fields over `base` (the model's defaults, or a run's model).
+ramone::sim::ModelParams ModelWithParamsFile(const ramone::pb::ModelParams& base,
+                                             const std::string& path) {
+  std::string text;
+  if (!ramone::wire::ReadTextFile(path, &text)) {
+    throw std::invalid_argument("--params: model params: cannot read " + path);
+  }
+  ramone::pb::ModelParams over;
+  const std::string error = ramone::wire::ParseTextproto(text, &over);
+  if (!error.empty()) {
+    throw std::invalid_argument("--params: model params: cannot parse " + path + ": " + error);
+  }
+  ramone::pb::ModelParams merged = base;
+  merged.MergeFrom(over);
+  return ramone::sim::FromProto(merged);
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -71,7 +89,13 @@ int main(int argc, char** argv) {
   std::string scenario_path;
   std::optional<double> start_push, start_push_phase, start_push_max_speed;
   app.add_option("--speed", speed, "desired speed, m/s (0.05 ... 1.5)")->required();
-  app.add_option("--gains", gains_text, "hand, or k_fc,k_fp,k_hip,k_knee")->required();
+  std::string run_dir;
+  app.add_option("--gains", gains_text,
+                 "hand, or k_fc,k_fp,k_hip,k_knee (required unless --run gives them)");
+  app.add_option("--run", run_dir,
+                 "a finished run's directory: its best gains at --speed, with the run's episode "
+                 "settings (start, start push, duration, control period), model and gait library "
+                 "(its config.textproto and results.json); any other option overrides its part");
   app.add_option("--duration", duration, "episode length t_sim, s (default 7)");
   app.add_option("--trace", trace_path, "write a CSV trace of the episode to this file");
   app.add_option("--start", start, "orbit (on the gait's orbit, default) or standing")
@@ -103,10 +127,27 @@ int main(int argc, char** argv) {
   ramone::sim::ModelParams model;
   ramone::pb::Scenario scenario;
   ramone::control::Disturbance disturbance;
+  std::optional<ramone::control::RunInputs> run;
   try {
+    if (!run_dir.empty()) {
+      run = ramone::control::LoadRunInputs(run_dir, speed);
+      const std::string& built_in = ramone::control::DefaultGaitLibrary().content_hash();
+      if (!run->gait_library.empty() && run->gait_library != built_in) {
+        throw std::invalid_argument("--run: the run used gait library " + run->gait_library +
+                                    ", this build's built-in library is " + built_in);
+      }
+      try {
+        model = ramone::sim::FromProto(run->model);
+      } catch (const std::exception& e) {
+        throw std::invalid_argument("--run: its model: " + std::string(e.what()));
+      }
+    }
     if (!params_path.empty()) {
       try {
-        model = ramone::sim::LoadModelParams(params_path);
+        model = run ? ModelWithParamsFile(run->model, params_path)
+                    : ramone::sim::LoadModelParams(params_path);
+      } catch (const std::invalid_argument&) {
+        throw;
       } catch (const std::exception& e) {
         throw std::invalid_argument(std::string("--params: ") + e.what());
       }
@@ -129,8 +170,12 @@ int main(int argc, char** argv) {
       throw std::invalid_argument("--speed must be within 0.05 ... 1.5 m/s, got " +
                                   std::to_string(speed));
     }
-    gains = ParseGains(gains_text);
-    ramone::pb::EpisodeConfig config;
+    if (gains_text.empty() && !run) {
+      throw std::invalid_argument("--gains is required (hand or k_fc,k_fp,k_hip,k_knee), or --run");
+    }
+    gains = gains_text.empty() ? run->gains : ParseGains(gains_text);
+    // A run's episode section, each option given over it.
+    ramone::pb::EpisodeConfig config = run ? run->episode : ramone::pb::EpisodeConfig{};
     if (duration) {
       if (!std::isfinite(*duration) || *duration <= 0.0 || *duration > 600.0) {
         throw std::invalid_argument("--duration must be within (0, 600] s, got " +
@@ -139,11 +184,21 @@ int main(int argc, char** argv) {
       config.set_duration_s(*duration);
     }
     if (start == "standing") config.set_start(ramone::pb::START_STANDING);
+    if (start == "orbit" && app.count("--start") > 0) config.set_start(ramone::pb::START_ORBIT);
     if (control_period) config.set_control_period_s(*control_period);
     if (start_push) config.set_start_push(*start_push);
     if (start_push_phase) config.set_start_push_phase(*start_push_phase);
     if (start_push_max_speed) config.set_start_push_max_speed(*start_push_max_speed);
     params = ramone::control::ResolveEpisodeParams(config);
+    if (run) {
+      spdlog::info(
+          "{}'s best gains at {:g} m/s: k_fc {:.6g}, k_fp {:.6g}, k_hip {:.6g}, k_knee {:.6g}{}; "
+          "{:g} s from {}, start push {:g}, control period {:g} s",
+          run_dir, run->speed, gains.k_fc, gains.k_fp, gains.k_hip, gains.k_knee,
+          gains_text.empty() ? "" : " (--gains)", params.duration_s,
+          params.start == ramone::control::EpisodeStart::kStanding ? "standing" : "the orbit",
+          params.start_push, params.control_period_s);
+    }
   } catch (const std::invalid_argument& e) {
     std::fprintf(stderr, "ramone-episode: %s\n", e.what());
     return kBadInput;

@@ -7,7 +7,7 @@ ramone_warnings(ramone_coordinator_eval)
 # CMA-ES, stop criteria, search transform, job config and the sweep.
 add_library(ramone_cmaes STATIC rng.cc cmaes.cc stop_criteria.cc search_space.cc job_config.cc
             durable_file.cc median.cc results_writer.cc checkpoint_store.cc scenario.cc
-            robot_validation.cc trace_store.cc sweep.cc)
+            robot_validation.cc trace_store.cc restart_rule.cc sweep.cc)
 target_link_libraries(ramone_cmaes PUBLIC ramone_proto Eigen3::Eigen spdlog::spdlog
                       PRIVATE ramone_control)
 ramone_layer(ramone_cmaes coordinator)

@@ -9,6 +9,7 @@
 
 #include "coordinator/cmaes.h"
 #include "coordinator/job_config.h"
+#include "coordinator/restart_rule.h"
 #include "coordinator/results_writer.h"
 #include "proto/textproto.h"
 #include "spdlog/fmt/fmt.h"
@@ -150,16 +151,25 @@ pb::SweepCheckpoint LoadCheckpoint(const fs::path& dir) {
   }
   if (c.cmaes().dim() != 0) {
     if (!c.has_current()) fail("a CMA-ES state without a running stage");
-    const StageSettings s = StageFor(job, c.stage());
+    // The running search: the stage's first, or its last restart's (coordinator/restart_rule.h).
+    const pb::StageResult& cur = c.current();
+    if (cur.restarts_size() > 0 && (job.restart().rule() != pb::RESTART_IPOP ||
+                                    cur.restarts_size() > job.restart().max_restarts())) {
+      fail(fmt::format("its running stage has {} restarts, which the config's restart rule does "
+                       "not allow",
+                       cur.restarts_size()));
+    }
+    const StageSettings s = RunningSearch(job, c.stage(), cur);
     const pb::CmaesState& es = c.cmaes();
     if (es.dim() != n || es.lambda() != s.params.lambda || es.mu() != s.params.mu ||
         es.active() != s.params.active) {
       fail("its CMA-ES state does not belong to the config's stage");
     }
-    if (es.generation() < 0 || es.generation() != c.current().generations() ||
+    if (es.generation() < 0 ||
+        GenerationsBefore(cur) + es.generation() != cur.generations() ||
         es.evaluations() != es.generation() * es.lambda() ||
-        c.current().evaluations() != es.evaluations() ||
-        es.evaluations() > s.stop.max_evaluations + es.lambda()) {
+        EvaluationsBefore(cur) + es.evaluations() != cur.evaluations() ||
+        cur.evaluations() > StageFor(job, c.stage()).stop.max_evaluations + es.lambda()) {
       fail(fmt::format("generation {} / evaluations {} out of range", es.generation(),
                        es.evaluations()));
     }

@@ -10,6 +10,7 @@
 
 #include "control/design_objective.h"
 #include "control/gait_design.h"
+#include "coordinator/restart_rule.h"
 #include "coordinator/robot_validation.h"
 #include "coordinator/scenario.h"
 #include "proto/textproto.h"
@@ -63,6 +64,9 @@ const FieldRange kFieldRanges[] = {
     {"ramone.pb.EpisodeConfig.start_push", 0, 5, false, 0, "rad"},
     {"ramone.pb.EpisodeConfig.start_push_phase", 0, 1, kOpen},
     {"ramone.pb.EpisodeConfig.start_push_max_speed", 0, 2, false, 0, "m/s"},
+    {"ramone.pb.RestartConfig.generations", 1, 1e6},
+    {"ramone.pb.RestartConfig.population_factor", 1, 100},
+    {"ramone.pb.RestartConfig.max_restarts", 0, 100},
     {"ramone.pb.RobotValidationConfig.trials", 1, 100},
     {"ramone.pb.RobotValidationConfig.duration_s", 0, kMaxEpisode, kOpen, 0, "s"},
     {"ramone.pb.RobotValidationConfig.task_timeout_s", 0, 86400, kOpen, 0, "s"},
@@ -534,6 +538,21 @@ pb::JobConfig ResolveJobConfig(const pb::JobConfig& config, const JobDefaults& d
       *r.mutable_robot_validation() = ResolveRobotValidation(r.robot_validation(), r);
     } catch (const std::invalid_argument& err) {
       throw ConfigError(err.what());
+    }
+  }
+  if (r.has_restart()) {
+    *r.mutable_restart() = ResolveRestart(r.restart());
+    // The largest population a restart would sample must be a valid lambda.
+    for (int k = 0; k < r.speeds_size() && r.restart().rule() == pb::RESTART_IPOP; ++k) {
+      const StageSettings base = StageFor(r, k);
+      const double lambda =
+          base.params.lambda * std::pow(r.restart().population_factor(), r.restart().max_restarts());
+      if (lambda > 10000) {
+        throw ConfigError(fmt::format(
+            "restart.max_restarts = {}: at speed {} the last restart would sample {:.0f} "
+            "candidates a generation, more than 10000",
+            r.restart().max_restarts(), r.speeds(k), std::floor(lambda)));
+      }
     }
   }
   CheckRanges(r);  // the defaults too

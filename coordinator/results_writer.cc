@@ -161,6 +161,7 @@ pb::SpeedResults Speed(const pb::StageResult& d, bool episode) {
   } else if (d.has_initial()) {
     *o.mutable_hand_tuned() = Outcome(d.initial());
   }
+  *o.mutable_restarts() = d.restarts();
   return o;
 }
 

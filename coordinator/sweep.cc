@@ -7,6 +7,7 @@
 #include <cmath>
 #include <fstream>
 #include <limits>
+#include <optional>
 #include <stdexcept>
 #include <vector>
 
@@ -16,6 +17,7 @@
 #include "coordinator/durable_file.h"
 #include "coordinator/job_config.h"
 #include "coordinator/median.h"
+#include "coordinator/restart_rule.h"
 #include "coordinator/robot_validation.h"
 #include "coordinator/scenario.h"
 #include "coordinator/search_space.h"
@@ -53,6 +55,13 @@ bool Better(const pb::Result& r, double cost, const pb::Result& best) {
   const bool best_walks = best.has_episode() && best.episode().walking();
   if (walks != best_walks) return walks;
   return cost < best.cost();
+}
+
+// Whether a finished stage's best walks at its own speed: the job's nominal episode (its
+// validation's) for a robust stage, the best's episode otherwise.
+bool StageWalks(const pb::StageResult& d) {
+  if (d.has_validation()) return d.validation().best_episode().walking();
+  return d.best().has_episode() && d.best().episode().walking();
 }
 
 }  // namespace
@@ -220,6 +229,7 @@ void Sweep::StartRobustStage(const std::vector<std::vector<double>>& points,
   }
   *cur->mutable_best() = aggs[pick];
   *cur->mutable_best_training() = summaries[pick];
+  cur->set_search_walked(summaries[pick].walking() > 0);
   AppendCsv(out_dir_ / kEvaluationsFile, rows);
   state_.set_csv_bytes(fs::file_size(out_dir_ / kEvaluationsFile));
   cur->mutable_best_x()->CopyFrom(cur->start());
@@ -273,6 +283,7 @@ void Sweep::StartNominalStage(const std::vector<std::vector<double>>& points,
     TakeInitialAsStart(results[1].cost(), results[0].cost());
   }
   *cur->mutable_best() = results[pick];
+  cur->set_search_walked(results[pick].has_episode() && results[pick].episode().walking());
   cur->mutable_best_x()->CopyFrom(cur->start());
   if (!cur->best().error().empty() || std::isnan(cur->best().cost())) {
     cur->mutable_best()->set_cost(std::numeric_limits<double>::infinity());
@@ -281,16 +292,19 @@ void Sweep::StartNominalStage(const std::vector<std::vector<double>>& points,
 
 bool Sweep::RunGeneration() {
   const pb::JobConfig& c = state_.config();
-  const StageSettings s = StageFor(c, state_.stage());
+  const StageSettings s = RunningSearch(c, state_.stage(), state_.current());
   const SearchSpace space(c.search());
   Cmaes es(state_.cmaes());
   const auto t0 = std::chrono::steady_clock::now();
+  // Generations of the stage's earlier searches (restarts): the stage's generation numbers the
+  // scenario sets, the CSV rows and the best's generation across all its searches.
+  const std::int64_t before = GenerationsBefore(state_.current());
 
   // Ask, evaluate at the point mapped into the box, tell (with the bound penalty if any). Under
   // robust evaluation each candidate is M tasks, one per scenario of this generation's set,
   // and its result is their aggregate (the mean cost).
   const bool robust = c.has_robustness();
-  const std::int64_t generation = es.generation();
+  const std::int64_t generation = before + es.generation();
   const std::vector<Candidate> candidates = es.Ask();
   const std::vector<pb::Scenario> scenarios =
       robust ? TrainingScenarios(generation) : std::vector<pb::Scenario>{};
@@ -342,9 +356,10 @@ bool Sweep::RunGeneration() {
       const double told = cost + space.Penalty(candidates[i].x);
       costs.push_back(cost);
       for (std::size_t j = 0; j < m; ++j) {
-        rows += CsvRow(s.speed, "cma", candidates[i].generation, candidates[i].index,
-                       tasks[i * m + j], results[i * m + j], told);
+        rows += CsvRow(s.speed, "cma", generation, candidates[i].index, tasks[i * m + j],
+                       results[i * m + j], told);
       }
+      if (summary.walking() > 0) cur->set_search_walked(true);
       if (BetterSummary(summary, cur->best_training())) {
         *cur->mutable_best() = agg;
         *cur->mutable_best_training() = summary;
@@ -365,8 +380,8 @@ bool Sweep::RunGeneration() {
     if (r.has_episode() && r.episode().fell()) ++falls;
     const double told = cost + space.Penalty(candidates[i].x);
     costs.push_back(cost);
-    rows +=
-        CsvRow(s.speed, "cma", candidates[i].generation, candidates[i].index, tasks[i], r, told);
+    rows += CsvRow(s.speed, "cma", generation, candidates[i].index, tasks[i], r, told);
+    if (r.has_episode() && r.episode().walking()) cur->set_search_walked(true);
     if (Better(r, cost, cur->best())) {
       *cur->mutable_best() = r;
       cur->mutable_best_x()->CopyFrom(tasks[i].x());
@@ -383,14 +398,14 @@ bool Sweep::RunGeneration() {
   AppendCsv(out_dir_ / kEvaluationsFile, rows);
   state_.set_csv_bytes(fs::file_size(out_dir_ / kEvaluationsFile));
   cur->set_evaluations(cur->evaluations() + static_cast<std::int64_t>(candidates.size()));
-  cur->set_generations(es.generation());
+  cur->set_generations(before + es.generation());
 
   const double seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   spdlog::info(
       "stage {}/{} speed {:.3g} gen {:4d}: best {:.6g} median {:.6g} (stage best {:.6g}{}) sigma "
       "{:.4g} falls {}/{}{}{} | {:.1f} episodes/s | {}",
-      state_.stage() + 1, c.speeds_size(), s.speed, es.generation() - 1,
+      state_.stage() + 1, c.speeds_size(), s.speed, generation,
       *std::min_element(costs.begin(), costs.end()), Median(costs), cur->best().cost(),
       robust ? fmt::format(", walking {}/{}", cur->best_training().walking(),
                            cur->best_training().scenarios())
@@ -411,13 +426,157 @@ bool Sweep::RunGeneration() {
   }
 
   *state_.mutable_cmaes() = es.State();
-  const auto stop = CheckStop(s.stop, es);
+  std::optional<StopReason> stop = CheckStop(s.stop, es);
+  if (const auto why = RestartReason(c, state_.stage(), *cur, es.generation(), stop)) {
+    Restart(*why);
+    return false;
+  }
   if (!stop) return false;
+  // The budgets count every search of the stage: say so in the stage's own numbers.
+  if (cur->restarts_size() > 0 && stop->name == "max_evaluations") {
+    stop->reason = fmt::format("{} evaluations of the stage's {} searches reached the budget of {}",
+                               cur->evaluations(), cur->restarts_size() + 1,
+                               StageFor(c, state_.stage()).stop.max_evaluations);
+  } else if (cur->restarts_size() > 0 && stop->name == "max_generations") {
+    stop->reason = fmt::format("{} generations of the stage's {} searches reached the limit",
+                               cur->generations(), cur->restarts_size() + 1);
+  }
   cur->set_stop_name(stop->name);
   cur->set_stop_reason(stop->reason);
   spdlog::info("speed {:.3g}: stopped by {} ({}) after {} evaluations, best cost {:.6g}", s.speed,
                stop->name, stop->reason, cur->evaluations(), cur->best().cost());
   return true;
+}
+
+void Sweep::Restart(const std::string& reason) {
+  const pb::JobConfig& c = state_.config();
+  const SearchSpace space(c.search());
+  pb::StageResult* cur = state_.mutable_current();
+  const double speed = cur->speed();
+  const std::int64_t generation = cur->generations();  // the new search's first
+  const int restart = cur->restarts_size() + 1;
+  const StageSettings next = SearchSettings(StageFor(c, state_.stage()), c.restart(), restart);
+
+  // The new search's start: search.initial or the best of the nearest finished speed that walks
+  // there (ties: the one finished first), each evaluated at this speed.
+  std::vector<std::vector<double>> points{
+      std::vector<double>(c.search().initial().begin(), c.search().initial().end())};
+  std::vector<std::string> origins{"search.initial"};
+  const pb::StageResult* from = nullptr;
+  for (const auto& d : state_.done()) {
+    if (!StageWalks(d)) continue;
+    if (!from || std::abs(d.speed() - speed) < std::abs(from->speed() - speed)) from = &d;
+  }
+  if (from) {
+    std::vector<double> x(from->best_x().begin(), from->best_x().end());
+    if (x != points.front()) {
+      points.push_back(std::move(x));
+      origins.push_back(fmt::format("the best of {:.3g} m/s", from->speed()));
+    }
+  }
+  // Under robust evaluation each point meets the new search's first scenario set, and so does
+  // the incumbent best (unless it was measured on that set), so that they compare on equal terms.
+  const bool robust = c.has_robustness();
+  const std::vector<pb::Scenario> scenarios =
+      robust ? TrainingScenarios(generation) : std::vector<pb::Scenario>{};
+  const std::size_t m = robust ? scenarios.size() : 1;
+  std::vector<pb::Task> tasks;
+  for (const auto& x : points) {
+    if (robust) {
+      for (const auto& sc : scenarios) tasks.push_back(MakeTask(x, &sc));
+    } else {
+      tasks.push_back(MakeTask(x));
+    }
+  }
+  const bool incumbent = robust && cur->best_scenario_set() != generation;
+  if (incumbent) {
+    const std::vector<double> x(cur->best_x().begin(), cur->best_x().end());
+    for (const auto& sc : scenarios) tasks.push_back(MakeTask(x, &sc));
+  }
+  spdlog::info("speed {:.3g}: restart {}/{} ({}): {}; evaluating {} at this speed", speed,
+               restart, c.restart().max_restarts(), pb::RestartRule_Name(c.restart().rule()),
+               reason, origins.size() == 2 ? origins[0] + " and " + origins[1] : origins[0]);
+  const std::vector<pb::Result> results = evaluator_->EvaluateBatch(tasks);
+  if (results.size() != tasks.size()) throw std::runtime_error("evaluator returned a short batch");
+
+  std::string rows;
+  std::vector<pb::Result> outcome(points.size());  // robust: the aggregate over the scenarios
+  std::vector<pb::ScenarioSummary> summaries(points.size());
+  std::vector<int> walking(points.size(), 0);
+  if (incumbent) {
+    pb::ScenarioSummary summary;
+    *cur->mutable_best() = Aggregate(results, points.size() * m, m, &summary);
+    *cur->mutable_best_training() = summary;
+    cur->set_best_scenario_set(generation);
+  }
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    if (robust) {
+      outcome[i] = Aggregate(results, i * m, m, &summaries[i]);
+      walking[i] = summaries[i].walking();
+    } else {
+      outcome[i] = results[i];
+      walking[i] = results[i].has_episode() && results[i].episode().walking() ? 1 : 0;
+    }
+    if (!outcome[i].error().empty() || std::isnan(outcome[i].cost())) {
+      outcome[i].set_cost(std::numeric_limits<double>::infinity());
+    }
+    for (std::size_t j = 0; j < m; ++j) {
+      rows += CsvRow(speed, "restart", generation, static_cast<int>(i), tasks[i * m + j],
+                     results[i * m + j], outcome[i].cost());
+    }
+  }
+  for (std::size_t j = 0; incumbent && j < m; ++j) {
+    const std::size_t at = points.size() * m + j;
+    rows += CsvRow(speed, "incumbent", generation, 0, tasks[at], results[at], results[at].cost());
+  }
+  AppendCsv(out_dir_ / kEvaluationsFile, rows);
+  state_.set_csv_bytes(fs::file_size(out_dir_ / kEvaluationsFile));
+
+  // The neighbour's best unless search.initial is strictly better; either may become the
+  // stage's best.
+  const bool initial_better = points.size() == 2 &&
+                              (robust ? BetterSummary(summaries[0], summaries[1])
+                                      : Better(outcome[0], outcome[0].cost(), outcome[1]));
+  const std::size_t pick = points.size() == 2 && !initial_better ? 1 : 0;
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    const bool improves = robust ? BetterSummary(summaries[i], cur->best_training())
+                                 : Better(outcome[i], outcome[i].cost(), cur->best());
+    if (!improves) continue;
+    *cur->mutable_best() = outcome[i];
+    cur->mutable_best_x()->Assign(points[i].begin(), points[i].end());
+    if (robust) {
+      *cur->mutable_best_training() = summaries[i];
+      cur->set_best_generation(generation);
+      cur->set_best_scenario_set(generation);
+    }
+  }
+  cur->set_search_walked(walking[pick] > 0);
+  const Eigen::VectorXd start = Eigen::Map<const Eigen::VectorXd>(
+      points[pick].data(), static_cast<Eigen::Index>(points[pick].size()));
+  const Cmaes es(next.params, space.FromBox(space.ToSearch(start)), next.sigma0, next.seed);
+  *state_.mutable_cmaes() = es.State();
+
+  pb::StageRestart* record = cur->add_restarts();
+  record->set_generation(static_cast<std::int32_t>(generation));
+  record->set_evaluations(static_cast<std::int32_t>(cur->evaluations()));
+  record->set_reason(reason);
+  record->set_origin(origins[pick]);
+  record->mutable_start()->Assign(points[pick].begin(), points[pick].end());
+  if (std::isfinite(outcome[pick].cost())) record->set_start_cost(outcome[pick].cost());
+  record->set_start_walking(walking[pick]);
+  record->set_start_episodes(static_cast<std::int32_t>(m));
+  record->set_lambda(next.params.lambda);
+  record->set_mu(next.params.mu);
+  record->set_sigma0(next.sigma0);
+  spdlog::info(
+      "speed {:.3g}: restart {} from {} (cost {:.6g}, walking {}/{}{}), lambda {} mu {} sigma0 "
+      "{:.3g}, from the stage's generation {} ({} of {} evaluations used)",
+      speed, restart, origins[pick], outcome[pick].cost(), walking[pick], m,
+      points.size() == 2 ? fmt::format("; {}: cost {:.6g}, walking {}/{}", origins[1 - pick],
+                                       outcome[1 - pick].cost(), walking[1 - pick], m)
+                         : std::string(),
+      next.params.lambda, next.params.mu, next.sigma0, generation, cur->evaluations(),
+      StageFor(c, state_.stage()).stop.max_evaluations);
 }
 
 void Sweep::CheckStopFlag() {

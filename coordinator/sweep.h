@@ -106,6 +106,12 @@ class Sweep {
                          const std::vector<const char*>& kinds);
   void StartRobustStage(const std::vector<std::vector<double>>& points,
                         const std::vector<const char*>& kinds);
+  // JobConfig.restart (coordinator/restart_rule.h): a new search of the running stage, with the
+  // next restart's population, from the better of search.initial and the nearest walking
+  // speed's best, both evaluated at this speed (kind "restart" in evaluations.csv, index 0 and
+  // 1, the stage's generation; under robust evaluation on the new search's first scenario set,
+  // with the incumbent); recorded in StageResult.restarts and logged.
+  void Restart(const std::string& reason);
   // STAGE_START_BETTER found search.initial better at this speed: it becomes the start.
   void TakeInitialAsStart(double start_cost, double initial_cost);
   // Robust evaluation: the stage's best and the hand-tuned gains on the held-out scenarios and

@@ -68,4 +68,54 @@ TEST(EpisodeMain, BadInputExitsTwo) {
   }
 }
 
+// The committed robust sweep's run directory (docs/robust-sweep): config.textproto with the
+// start push (2.5 rad per unit deficit, phase 0.5, up to 0.75 m/s) and results.json.
+const std::string kRobustRun = std::string(RAMONE_SOURCE_DIR) + "/docs/robust-sweep";
+// Its 0.7 m/s gains as results.json holds them (17 significant digits).
+const char* const kRobust07 = "0.10086768424239052,0.07931535582276819,85.52503306109264,"
+                              "82.07036301813595";
+
+TEST(EpisodeMain, ARunsBestGainsWalkWithTheRunsOwnEpisodeSettings) {
+  // The run's 0.7 m/s gains from standing for 30 s, with its start push: they walk.
+  const Output run = Episode("--run " + kRobustRun + " --speed 0.7 --start standing --duration 30");
+  ASSERT_EQ(run.exit_code, 0);
+  EXPECT_NE(run.out.find("\"walking\": true"), std::string::npos) << run.out;
+  // Exactly the episode of the gains copied by hand with the run's three start push options.
+  const Output by_hand = Episode(std::string("--speed 0.7 --gains ") + kRobust07 +
+                                 " --start standing --duration 30 --start-push 2.5 "
+                                 "--start-push-phase 0.5 --start-push-max-speed 0.75");
+  ASSERT_EQ(by_hand.exit_code, 0);
+  EXPECT_EQ(WithoutWallTime(run.out), WithoutWallTime(by_hand.out));
+  // Copied without them, the start push is missed and the robot falls.
+  const Output no_push =
+      Episode(std::string("--speed 0.7 --gains ") + kRobust07 + " --start standing --duration 30");
+  ASSERT_EQ(no_push.exit_code, 0);
+  EXPECT_NE(no_push.out.find("\"fell\": true"), std::string::npos) << no_push.out;
+}
+
+TEST(EpisodeMain, AnOptionGivenWithRunOverridesItsPart) {
+  // --gains over the run's gains, --start-push over its push: the run's other settings stay.
+  const Output a = Episode("--run " + kRobustRun + " --speed 0.4 --gains hand --duration 3");
+  const Output b = Episode(
+      "--speed 0.4 --gains hand --duration 3 --start-push 2.5 --start-push-phase 0.5 "
+      "--start-push-max-speed 0.75");
+  ASSERT_EQ(a.exit_code, 0);
+  EXPECT_EQ(WithoutWallTime(a.out), WithoutWallTime(b.out));
+  const Output c =
+      Episode("--run " + kRobustRun + " --speed 0.7 --start standing --duration 30 --start-push 0");
+  const Output d =
+      Episode(std::string("--speed 0.7 --gains ") + kRobust07 + " --start standing --duration 30");
+  ASSERT_EQ(c.exit_code, 0);
+  EXPECT_EQ(WithoutWallTime(c.out), WithoutWallTime(d.out));
+}
+
+TEST(EpisodeMain, ARunWithoutTheSpeedOrAFileExitsTwo) {
+  for (const std::string& args :
+       {"--run " + kRobustRun + " --speed 0.75", "--run /nonexistent-run --speed 0.7",
+        "--run " + std::string(RAMONE_SOURCE_DIR) + "/docs --speed 0.7",
+        "--run " + kRobustRun + " --speed 0.7 --gains 1,2,3"}) {
+    EXPECT_EQ(Episode(args).exit_code, 2) << args;
+  }
+}
+
 }  // namespace

@@ -1,5 +1,5 @@
 foreach(unit local_evaluator rng cmaes median stop_criteria search_space job_config durable_file scenario
-    results_writer checkpoint_store robot_validation trace_store
+    results_writer checkpoint_store robot_validation trace_store restart_rule
     sweep)
   ramone_test(${unit}_test SOURCES ${unit}_test.cc
               LIBRARIES ramone_coordinator_eval ramone_cmaes ramone_worker_analytic ramone_control)

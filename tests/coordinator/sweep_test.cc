@@ -16,7 +16,9 @@
 
 #include "coordinator/job_config.h"
 #include "coordinator/local_evaluator.h"
+#include "coordinator/checkpoint_store.h"
 #include "coordinator/scenario.h"
+#include "spdlog/fmt/fmt.h"
 #include "proto/textproto.h"
 #include "worker/analytic_backend.h"
 
@@ -184,7 +186,8 @@ class FakeEpisodes final : public Evaluator {
       e->set_cot(0.2 + d);
       e->set_speed_error(0.01 * d);
       e->set_scuffs(walks ? 0 : 1);
-      e->set_cost(walks ? 30 * (0.2 + d) + std::abs(t.scenario().push_force()) : 150 + d);
+      e->set_cost(walks ? 30 * (0.2 + d) + std::abs(t.scenario().push_force())
+                        : 150 + (flat_falls ? 0.0 : d));
       e->set_fall_time(t.episode().duration_s());
       r.set_cost(e->cost());
       out.push_back(r);
@@ -193,6 +196,7 @@ class FakeEpisodes final : public Evaluator {
   }
   std::vector<std::vector<pb::Task>> batches;
   std::map<double, double> optimum;  // speed -> the best x(0) there (1 where not listed)
+  bool flat_falls = false;           // every fall costs the same: a plateau
 };
 
 pb::JobConfig RobustJob() {
@@ -705,6 +709,199 @@ TEST(SweepTest, OnlyGainsThatPassedTheSimGateFromStandingReachTheRobot) {
   // The run's files still load as a finished checkpoint (rows and task ids consistent).
   EXPECT_NO_THROW(Sweep::LoadCheckpoint(dir));
   fs::remove_all(dir);
+}
+
+// Two speeds; at 0.7 m/s the stage starts from gains that fall (k_fc = 0.01, far from the
+// fake's optimum), so none of its first generations walks.
+pb::JobConfig RestartJob(bool robust, bool restart) {
+  pb::JobConfig job = ParseJobConfig(R"pb(
+                                       job_id: "restart"
+                                       seed: 7
+                                       speeds: [ 0.4, 0.7 ]
+                                       search { initial: [ 0.5, 0.3, 100, 100 ] }
+                                       cmaes { sigma0: 0.3 lambda: 6 }
+                                       stop { max_evaluations: 60 }
+                                       episode { duration_s: 2 }
+                                       speed_overrides { speed: 0.7 start: [ 0.01, 0.3, 100, 100 ] }
+                                     )pb",
+                                     "restart");
+  if (restart) {
+    job.mutable_restart()->set_rule(pb::RESTART_IPOP);
+    job.mutable_restart()->set_generations(2);
+    job.mutable_restart()->set_max_restarts(2);
+  }
+  if (robust) {
+    pb::RobustnessConfig* r = job.mutable_robustness();
+    r->set_scenarios(3);
+    r->set_validation_scenarios(4);
+    r->set_validation_duration_s(3);
+    r->set_sensitivity(false);
+  }
+  return ResolveJobConfig(job, {});
+}
+
+bool Walks(const pb::StageResult& d) {
+  return d.has_validation() ? d.best_training().walking() > 0
+                            : d.best().has_episode() && d.best().episode().walking();
+}
+
+TEST(SweepTest, RestartsAStageWhoseFirstGenerationsDoNotWalk) {
+  // optimum at 0.7 m/s: search.initial's k_fc (0.5), then 0.6, which the 0.4 m/s stage's best
+  // (optimum 0.6 there) is nearer to.
+  for (const bool robust : {false, true}) {
+    for (const double at07 : {0.5, 0.6}) {
+      SCOPED_TRACE(fmt::format("{} optimum {}", robust ? "robust" : "nominal", at07));
+      const fs::path dir = TempDir("restart");
+      FakeEpisodes eval;
+      eval.optimum[0.4] = 0.6;
+      eval.optimum[0.7] = at07;
+      const pb::SweepCheckpoint done = Sweep(RestartJob(robust, true), dir, &eval).Run();
+      ASSERT_EQ(done.done_size(), 2);
+      // 0.4 m/s walks from its start: no restart there.
+      EXPECT_EQ(done.done(0).restarts_size(), 0);
+      EXPECT_TRUE(Walks(done.done(0)));
+      // 0.7 m/s: one restart after its first two generations, with twice the population, from
+      // the better point; it walks, so no second one.
+      const pb::StageResult& st = done.done(1);
+      ASSERT_EQ(st.restarts_size(), 1);
+      const pb::StageRestart& r = st.restarts(0);
+      EXPECT_EQ(r.generation(), 2);
+      EXPECT_EQ(r.evaluations(), 12);
+      EXPECT_EQ(r.lambda(), 12);
+      EXPECT_EQ(r.mu(), 6);
+      EXPECT_EQ(r.origin(), at07 == 0.5 ? "search.initial" : "the best of 0.4 m/s");
+      EXPECT_EQ(r.start(0), at07 == 0.5 ? 0.5 : done.done(0).best_x(0));
+      EXPECT_GT(r.start_walking(), 0);
+      EXPECT_NE(r.reason().find("first 2 generations"), std::string::npos) << r.reason();
+      EXPECT_TRUE(Walks(st));
+      EXPECT_EQ(st.evaluations(), 60);  // the stage's budget over both searches
+      EXPECT_EQ(st.generations(), 2 + 4);
+      EXPECT_EQ(st.stop_name(), "max_evaluations");
+      EXPECT_NE(st.stop_reason().find("2 searches"), std::string::npos) << st.stop_reason();
+      // The batches at 0.7: start, 2 of 6, the restart points (+ the incumbent), 4 of 12.
+      const std::size_t m = robust ? 3 : 1;
+      std::vector<std::size_t> sizes;
+      std::size_t restart_batch = 0;
+      for (std::size_t b = 0; b < eval.batches.size(); ++b) {
+        if (eval.batches[b][0].speed() != 0.7 || eval.batches[b][0].episode().duration_s() != 2)
+          continue;
+        if (sizes.size() == 3) restart_batch = b;
+        sizes.push_back(eval.batches[b].size());
+      }
+      // The restart points: search.initial and 0.4's best; under robust evaluation the
+      // incumbent meets every generation's set but the restart's (measured in its batch).
+      std::vector<std::size_t> expect{2 * m, 6 * m, 6 * m + (robust ? m : 0),
+                                      2 * m + (robust ? m : 0)};
+      for (std::size_t g = 0; g < 4; ++g) expect.push_back(12 * m + (robust && g > 0 ? m : 0));
+      if (robust) expect.push_back(2 * 4 + 2 + 2);  // the validation
+      EXPECT_EQ(sizes, expect);
+      // The new search's first generation is drawn around the restart's start.
+      double mean = 0.0;
+      const auto& gen0 = eval.batches[restart_batch + 1];
+      for (std::size_t i = 0; i < 12; ++i) mean += std::log(gen0[i * m].x(0)) / 12.0;
+      EXPECT_LT(std::abs(mean - std::log(r.start(0))), 0.5) << mean;
+      // Where it happened, in both files.
+      const std::string csv = Slurp(dir / "evaluations.csv");
+      EXPECT_NE(csv.find("0.69999999999999996,restart,2,0,"), std::string::npos);
+      EXPECT_NE(csv.find("0.69999999999999996,restart,2,1,"), std::string::npos);
+      EXPECT_NE(csv.find("0.69999999999999996,cma,5,"), std::string::npos);  // stage numbering
+      const std::string json = Slurp(dir / "results.json");
+      EXPECT_NE(json.find("\"restarts\""), std::string::npos) << json;
+      EXPECT_NE(json.find("\"origin\": \"" + r.origin() + "\""), std::string::npos) << json;
+      EXPECT_NO_THROW(Sweep::LoadCheckpoint(dir));
+      fs::remove_all(dir);
+    }
+  }
+}
+
+TEST(SweepTest, WithoutTheRestartRuleTheStageKeepsFalling) {
+  for (const bool robust : {false, true}) {
+    const fs::path dir = TempDir("no_restart");
+    FakeEpisodes eval;
+    eval.optimum[0.4] = 0.6;
+    eval.optimum[0.7] = 0.5;
+    eval.flat_falls = true;
+    const pb::JobConfig job = RestartJob(robust, false);
+    EXPECT_FALSE(job.has_restart());
+    const pb::SweepCheckpoint done = Sweep(job, dir, &eval).Run();
+    for (const auto& d : done.done()) EXPECT_EQ(d.restarts_size(), 0);
+    EXPECT_FALSE(Walks(done.done(1)));
+    EXPECT_EQ(Slurp(dir / "evaluations.csv").find(",restart,"), std::string::npos);
+    EXPECT_EQ(Slurp(dir / "results.json").find("\"restarts\""), std::string::npos);
+    fs::remove_all(dir);
+  }
+}
+
+TEST(SweepTest, RestartsGrowThePopulationUntilMaxRestartsWhileNothingWalks) {
+  const fs::path dir = TempDir("restarts_max");
+  FakeEpisodes eval;
+  eval.optimum[0.4] = 0.6;
+  eval.optimum[0.7] = 1e-3;  // below the box: nothing walks at 0.7 m/s
+  const pb::SweepCheckpoint done = Sweep(RestartJob(false, true), dir, &eval).Run();
+  const pb::StageResult& st = done.done(1);
+  ASSERT_EQ(st.restarts_size(), 2);
+  EXPECT_EQ(st.restarts(0).lambda(), 12);
+  EXPECT_EQ(st.restarts(1).lambda(), 24);
+  EXPECT_EQ(st.restarts(0).generation(), 2);
+  EXPECT_EQ(st.restarts(1).generation(), 4);
+  EXPECT_EQ(st.restarts(1).evaluations(), 12 + 24);
+  EXPECT_EQ(st.restarts(0).start_walking(), 0);
+  EXPECT_EQ(st.evaluations(), 60);
+  EXPECT_FALSE(Walks(st));
+  fs::remove_all(dir);
+}
+
+TEST(SweepTest, ARestartedStageResumesToIdenticalFiles) {
+  for (const bool robust : {false, true}) {
+    SCOPED_TRACE(robust ? "robust" : "nominal");
+    const fs::path ref = TempDir("restart_ref");
+    int batches = 0;
+    {
+      FakeEpisodes eval;
+      eval.optimum[0.4] = 0.6;
+      eval.optimum[0.7] = 0.6;
+      Sweep(RestartJob(robust, true), ref, &eval).Run();
+      batches = static_cast<int>(eval.batches.size());
+    }
+    // Killed at every batch: before, at and after the restart's own batch.
+    for (int kill_at = 1; kill_at < batches; ++kill_at) {
+      const fs::path dir = TempDir("restart_resume" + std::to_string(kill_at));
+      {
+        FakeEpisodes eval;
+        eval.optimum[0.4] = 0.6;
+        eval.optimum[0.7] = 0.6;
+        DyingEvaluator dying(&eval, kill_at);
+        Sweep sweep(RestartJob(robust, true), dir, &dying);
+        sweep.SetCheckpointPeriod(std::chrono::milliseconds(0));
+        EXPECT_THROW(sweep.Run(), std::runtime_error);
+      }
+      FakeEpisodes eval;
+      eval.optimum[0.4] = 0.6;
+      eval.optimum[0.7] = 0.6;
+      Sweep(Sweep::LoadCheckpoint(dir), dir, &eval).Run();
+      EXPECT_EQ(Slurp(dir / "evaluations.csv"), Slurp(ref / "evaluations.csv")) << kill_at;
+      EXPECT_EQ(Slurp(dir / "results.json"), Slurp(ref / "results.json")) << kill_at;
+      fs::remove_all(dir);
+    }
+    // A checkpoint whose restarts the config does not allow is refused.
+    pb::SweepCheckpoint c;
+    {
+      const fs::path dir = TempDir("restart_refused");
+      FakeEpisodes eval;
+      eval.optimum[0.4] = 0.6;
+      eval.optimum[0.7] = 0.6;
+      DyingEvaluator dying(&eval, batches - 2);  // in the restarted search
+      Sweep sweep(RestartJob(robust, true), dir, &dying);
+      sweep.SetCheckpointPeriod(std::chrono::milliseconds(0));
+      EXPECT_THROW(sweep.Run(), std::runtime_error);
+      c = Sweep::LoadCheckpoint(dir);
+      ASSERT_EQ(c.current().restarts_size(), 1);
+      c.mutable_current()->mutable_restarts(0)->set_evaluations(13);
+      ExpectRefused(dir, CheckpointBytes(c), "restart evaluations");
+      fs::remove_all(dir);
+    }
+    fs::remove_all(ref);
+  }
 }
 
 }  // namespace
