@@ -4,10 +4,10 @@
 
 #include <algorithm>
 #include <cmath>
+#include <sstream>
 #include <stdexcept>
 
 #include "proto/textproto.h"
-#include "spdlog/fmt/fmt.h"
 
 namespace ramone::control {
 namespace {
@@ -20,6 +20,13 @@ std::string Read(const fs::path& path) {
     throw std::invalid_argument("--run: cannot read " + path.string());
   }
   return text;
+}
+
+// A speed as a person writes it (%g).
+std::string Speed(double v) {
+  std::ostringstream out;
+  out << v;
+  return out.str();
 }
 
 }  // namespace
@@ -60,10 +67,10 @@ RunInputs LoadRunInputs(const fs::path& dir, double speed) {
   std::sort(out.speeds.begin(), out.speeds.end());
   if (at == nullptr) {
     std::string listed;
-    for (double v : out.speeds) listed += fmt::format("{}{:g}", listed.empty() ? "" : ", ", v);
-    throw std::invalid_argument(fmt::format("--run: {} has no finished speed {:g} m/s (it has: {})",
-                                            results_path.string(), speed,
-                                            listed.empty() ? "none" : listed));
+    for (double v : out.speeds) listed += (listed.empty() ? "" : ", ") + Speed(v);
+    throw std::invalid_argument("--run: " + results_path.string() + " has no finished speed " +
+                                Speed(speed) + " m/s (it has: " +
+                                (listed.empty() ? "none" : listed) + ")");
   }
   out.speed = at->speed();
   const auto& fields = at->gains().struct_value().fields();
@@ -71,8 +78,8 @@ RunInputs LoadRunInputs(const fs::path& dir, double speed) {
   for (const GainField& f : kGainFields) {
     const auto it = fields.find(std::string(f.name));
     if (it == fields.end() || !it->second.has_number_value()) {
-      throw std::invalid_argument(fmt::format("--run: {}: speed {:g} has no gain {}",
-                                              results_path.string(), speed, f.name));
+      throw std::invalid_argument("--run: " + results_path.string() + ": speed " + Speed(speed) +
+                                  " has no gain " + std::string(f.name));
     }
     values.push_back(it->second.number_value());
   }
@@ -80,8 +87,8 @@ RunInputs LoadRunInputs(const fs::path& dir, double speed) {
   try {
     ValidateGains(out.gains);
   } catch (const std::invalid_argument& e) {
-    throw std::invalid_argument(fmt::format("--run: {}: the gains at {:g} m/s: {}",
-                                            results_path.string(), speed, e.what()));
+    throw std::invalid_argument("--run: " + results_path.string() + ": the gains at " +
+                                Speed(speed) + " m/s: " + e.what());
   }
   return out;
 }

@@ -25,6 +25,7 @@ set(RAMONE_DDS_DOMAINS
   integration.sim_workers_test 24
   integration.command_line_test 25
   integration.many_workers_test 26
+  integration.restart_workers_test 27
   integration.robust_workers_test 45
   integration.misbehaving_peers_test 55
   integration.signals_test 56

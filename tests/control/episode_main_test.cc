@@ -111,7 +111,7 @@ TEST(EpisodeMain, AnOptionGivenWithRunOverridesItsPart) {
 
 TEST(EpisodeMain, ARunWithoutTheSpeedOrAFileExitsTwo) {
   for (const std::string& args :
-       {"--run " + kRobustRun + " --speed 0.75", "--run /nonexistent-run --speed 0.7",
+       {"--run " + kRobustRun + " --speed 0.75", std::string("--run /nonexistent-run --speed 0.7"),
         "--run " + std::string(RAMONE_SOURCE_DIR) + "/docs --speed 0.7",
         "--run " + kRobustRun + " --speed 0.7 --gains 1,2,3"}) {
     EXPECT_EQ(Episode(args).exit_code, 2) << args;

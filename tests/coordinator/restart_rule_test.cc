@@ -71,7 +71,8 @@ TEST(RestartRuleTest, EachRestartMultipliesThePopulationAndDrawsItsOwnSeed) {
 }
 
 TEST(RestartRuleTest, TheRunningSearchGetsWhatIsLeftOfTheStagesBudget) {
-  const pb::JobConfig job = Job("restart { rule: RESTART_IPOP } stop { max_generations: 30 }");
+  pb::JobConfig job = Job("restart { rule: RESTART_IPOP }");
+  job.mutable_stop()->set_max_generations(30);
   pb::StageResult cur = Stage(5, 40, false);
   EXPECT_EQ(RunningSearch(job, 1, cur).stop.max_evaluations, 200);
   pb::StageRestart* r = cur.add_restarts();
