@@ -22,7 +22,7 @@ def test(env):
     check(speed["walking"], "the restarted stage does not walk")
     rows = ref_csv.decode().splitlines()[1:]
     check(sum(",restart,2,0," in r for r in rows) == 1, "no restart row in evaluations.csv")
-    check(len(rows) == 2 + 16 + 1 + 32, f"{len(rows)} evaluations")
+    check(len(rows) == 2 + 16 + 1 + 96, f"{len(rows)} evaluations")
     for n in (1, 2):
         env.run_coordinator(f"sim{n}", "--spawn-workers", str(n))
         check(env.read(f"sim{n}", "results.json") == ref_json,
@@ -32,10 +32,11 @@ def test(env):
         print(f"{n} sim worker(s): identical")
     # Killed in the restarted search, resumed.
     coord = env.start(env.coordinator_args("run", "--spawn-workers", "2"), "run.log")
-    env.wait_rows("run", 2 + 16 + 1 + 20)
+    env.wait_rows("run", 2 + 16 + 1 + 16)
     os.kill(coord.pid, signal.SIGKILL)
     coord.wait()
     at_kill = env.csv_rows("run")
+    check(at_kill < len(rows), "the run finished before it was killed")
     resumed = env.start([env.coordinator, "--resume", env.path("run"), "--domain",
                          str(env.domain), "--spawn-workers", "2"], "resume.log")
     check(resumed.wait(timeout=120) == 0, "resumed run failed:\n" + env.log("resume.log"))
