@@ -128,6 +128,9 @@ data:
     # The paper's speed sweep on a small budget: 0.4 m/s from the hand-tuned gains, then 0.3, 0.2,
     # 0.1 and 0.5 ... 1.0, each from its nearest finished neighbour's best, 20 generations of 8 per
     # speed. A few minutes on 2 cores (--local-threads 2); it shows the machinery, not converged gains.
+    # With the paper sweep's restart rule (paper-sweep-restart.textproto): a speed whose search has
+    # not walked after 5 generations, or stops before it walks, searches again with twice the
+    # population from the better of the hand-tuned gains and the nearest walking speed's best.
     # proto-file: proto/ramone.proto
     # proto-message: ramone.pb.JobConfig
     job_id: "quick-sweep"
@@ -153,3 +156,10 @@ data:
       duration_s: 7
     }
     evaluate_initial: true
+    restart {
+      rule: RESTART_IPOP
+      generations: 5
+      population_factor: 2
+      max_restarts: 3
+      on_stop: true
+    }
