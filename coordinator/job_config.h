@@ -77,7 +77,8 @@ pb::JobConfig LoadJobConfig(const std::string& path);
 // speed_overrides[].start (the library's design, clamped into the box).
 // Fills every default (seed 1, the paper's speed order 0.4 0.3 0.2 0.1 0.5 ... 1.0, the gain box,
 // sigma0 0.3, lambda and mu from n, the stop criteria's defaults, episode defaults, for the
-// episode objective the model: defaults.model with every field of config.model over it) and checks
+// episode objective the model: defaults.model with every field of config.model over it; a set
+// restart section through ResolveRestart, its last restart's lambda at most 10000) and checks
 // everything a run would otherwise trip on: CheckRanges first (before anything is sized from a
 // field), then the cross-field rules, then CheckRanges again on the result. The result is what the
 // run uses and what it writes as config.textproto. Throws ConfigError naming the field.

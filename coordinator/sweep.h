@@ -28,6 +28,10 @@ namespace ramone::coordinator {
 // (the lowest cost overall while none walks; analytic results never walk), with its full Result.
 // CMA-ES itself sees only the costs.
 //
+// With JobConfig.restart (coordinator/restart_rule.h) a stage's search that has not walked is
+// restarted with a larger population (Restart); the stage's generations, scenario sets, best
+// and budget run on across its searches, and StageResult.restarts records each restart.
+//
 // Files in `out_dir`:
 //   evaluations.csv  one row per evaluation, appended as results arrive
 //   config.textproto the resolved config, written when a new run starts
