@@ -5,6 +5,7 @@ add_library(ramone_control STATIC
   disturbance.cc
   drive_electrics.cc
   episode.cc
+  episode_cli.cc
   episode_log.cc
   episode_params.cc
   fall_reason.cc

@@ -4,24 +4,13 @@
 #include <stdexcept>
 #include <string>
 
+#include "proto/field_ranges.h"
 #include "sim/kinematics.h"
 
 namespace ramone::control {
 namespace {
 
-double Scale(bool has, double v, const char* field) {
-  if (!has) return 1.0;
-  if (!std::isfinite(v) || !(v > 0)) {
-    throw std::invalid_argument(std::string("scenario.") + field + " must be finite and > 0");
-  }
-  return v;
-}
-
-void CheckNonNegative(double v, const char* field) {
-  if (!std::isfinite(v) || v < 0) {
-    throw std::invalid_argument(std::string("scenario.") + field + " must be finite and >= 0");
-  }
-}
+double Scale(bool has, double v) { return has ? v : 1.0; }
 
 std::uint64_t SplitMix(std::uint64_t* x) {
   std::uint64_t z = (*x += 0x9e3779b97f4a7c15ULL);
@@ -33,55 +22,34 @@ std::uint64_t SplitMix(std::uint64_t* x) {
 }  // namespace
 
 sim::ModelParams ModelForScenario(const sim::ModelParams& base, const pb::Scenario& s) {
+  wire::CheckRanges(s, "scenario.");
   sim::ModelParams m = base;
-  const double mass = Scale(s.has_main_body_mass_scale(), s.main_body_mass_scale(),
-                            "main_body_mass_scale");
+  const double mass = Scale(s.has_main_body_mass_scale(), s.main_body_mass_scale());
   m.main_body_mass *= mass;
   m.main_body_inertia *= mass;
-  m.ground_stiffness *= Scale(s.has_ground_stiffness_scale(), s.ground_stiffness_scale(),
-                              "ground_stiffness_scale");
-  m.ground_damping *=
-      Scale(s.has_ground_damping_scale(), s.ground_damping_scale(), "ground_damping_scale");
-  if (s.has_friction()) {
-    CheckNonNegative(s.friction(), "friction");
-    m.friction = s.friction();
+  m.ground_stiffness *= Scale(s.has_ground_stiffness_scale(), s.ground_stiffness_scale());
+  m.ground_damping *= Scale(s.has_ground_damping_scale(), s.ground_damping_scale());
+  if (s.has_friction()) m.friction = s.friction();
+  if (s.has_time_step()) m.time_step = s.time_step();
+  try {
+    sim::Validate(m);
+  } catch (const std::invalid_argument& e) {
+    throw std::invalid_argument(std::string("scenario: the perturbed model: ") + e.what());
   }
-  if (s.has_time_step()) {
-    if (!std::isfinite(s.time_step()) || !(s.time_step() > 0) || s.time_step() > 0.01) {
-      throw std::invalid_argument("scenario.time_step must be in (0, 0.01] s");
-    }
-    m.time_step = s.time_step();
-  }
-  sim::Validate(m);
   return m;
 }
 
 Disturbance DisturbanceFromScenario(const pb::Scenario& s) {
+  wire::CheckRanges(s, "scenario.");
   Disturbance d;
-  d.initial_speed_scale =
-      Scale(s.has_initial_speed_scale(), s.initial_speed_scale(), "initial_speed_scale");
-  if (s.has_initial_pitch_offset()) {
-    if (!std::isfinite(s.initial_pitch_offset()) || std::abs(s.initial_pitch_offset()) > 0.5) {
-      throw std::invalid_argument("scenario.initial_pitch_offset must be within +-0.5 rad");
-    }
-    d.initial_pitch_offset = s.initial_pitch_offset();
-  }
-  CheckNonNegative(s.push_time(), "push_time");
-  CheckNonNegative(s.push_duration(), "push_duration");
-  if (!std::isfinite(s.push_force()) || std::abs(s.push_force()) > 1e4) {
-    throw std::invalid_argument("scenario.push_force must be finite and within +-1e4 N");
-  }
+  d.initial_speed_scale = Scale(s.has_initial_speed_scale(), s.initial_speed_scale());
+  d.initial_pitch_offset = s.initial_pitch_offset();
   d.push_time = s.push_time();
   d.push_duration = s.push_duration();
   d.push_force = s.push_force();
-  CheckNonNegative(s.encoder_noise(), "encoder_noise");
-  CheckNonNegative(s.rate_noise(), "rate_noise");
   d.encoder_noise = s.encoder_noise();
   d.rate_noise = s.rate_noise();
   d.noise_seed = s.noise_seed();
-  if (s.sensor_delay_steps() < 0 || s.sensor_delay_steps() > 1) {
-    throw std::invalid_argument("scenario.sensor_delay_steps must be 0 or 1");
-  }
   d.sensor_delay_steps = s.sensor_delay_steps();
   return d;
 }

@@ -16,7 +16,8 @@ namespace ramone::control {
 // The model of a scenario: `base` with the main body mass and pitch inertia x
 // main_body_mass_scale, ground stiffness and damping x their scales, friction and time step
 // replaced, each only when the scenario sets it. Throws std::invalid_argument (naming the
-// scenario field) for a scale that is not finite and > 0 or a result sim::Validate refuses.
+// scenario field) for a field outside its row of the range table (proto/field_ranges.h) or a
+// result sim::Validate refuses.
 sim::ModelParams ModelForScenario(const sim::ModelParams& base, const pb::Scenario& scenario);
 
 // Episode-level perturbations. The defaults change nothing.
@@ -38,8 +39,9 @@ struct Disturbance {
   }
 };
 
-// Throws std::invalid_argument naming the field for values out of range (non-finite, scale <=
-// 0, |pitch offset| > 0.5 rad, negative times, durations or noise, delay not 0 or 1).
+// Throws std::invalid_argument naming the field for a value outside its row of the range table
+// (proto/field_ranges.h: scales in (0, 10], |pitch offset| <= 0.5 rad, times and noise >= 0,
+// |push force| <= 500 N, delay 0 or 1, ...).
 Disturbance DisturbanceFromScenario(const pb::Scenario& scenario);
 
 // The initial state with the disturbance's initial speed scale and pitch offset applied: rates

@@ -12,6 +12,7 @@
 #include "control/score.h"
 #include "control/sim_robot.h"
 #include "control/standing_start.h"
+#include "proto/field_ranges.h"
 
 namespace ramone::control {
 namespace {
@@ -223,14 +224,9 @@ pb::EpisodeResult RunSimEpisode(sim::Simulation* sim, const Gait& gait, const Ga
                                 const EpisodeHooks& hooks) {
   const sim::ModelParams& model = sim->params();
   int steps_per_period = 1;
+  wire::CheckControlPeriod(params.control_period_s, model.time_step, "episode.control_period_s");
   if (params.control_period_s > 0.0) {
     steps_per_period = static_cast<int>(std::lround(params.control_period_s / model.time_step));
-    if (steps_per_period < 1 ||
-        std::abs(steps_per_period * model.time_step - params.control_period_s) > 1e-12) {
-      throw std::invalid_argument(
-          "EpisodeConfig.control_period_s must be a whole multiple of "
-          "the model's time step");
-    }
   }
   sim->Reset(params.start == EpisodeStart::kStanding
                  ? StandingStartState(

@@ -3,21 +3,15 @@
 #include <spdlog/spdlog.h>
 
 #include <CLI/CLI.hpp>
-#include <cmath>
 #include <cstdio>
 #include <exception>
 #include <memory>
-#include <optional>
-#include <sstream>
+#include <stdexcept>
 #include <string>
-#include <vector>
 
-#include "control/disturbance.h"
 #include "control/episode.h"
+#include "control/episode_cli.h"
 #include "control/gait_library.h"
-#include "control/hzd_controller.h"
-#include "proto/textproto.h"
-#include "sim/model_params.h"
 #include "sim/simulation.h"
 #include "sim/trace_writer.h"
 
@@ -25,69 +19,32 @@ namespace {
 
 constexpr int kBadInput = 2;
 
-// "hand" or four comma-separated numbers k_fc,k_fp,k_hip,k_knee.
-ramone::control::Gains ParseGains(const std::string& text) {
-  if (text == "hand") return ramone::control::HandTunedGains();
-  std::vector<double> v;
-  std::stringstream ss(text);
-  std::string item;
-  while (std::getline(ss, item, ',')) {
-    std::size_t used = 0;
-    double x = 0.0;
-    try {
-      x = std::stod(item, &used);
-    } catch (const std::exception&) {
-      throw std::invalid_argument("--gains: '" + item + "' is not a number");
-    }
-    if (used != item.size()) throw std::invalid_argument("--gains: '" + item + "' is not a number");
-    v.push_back(x);
-  }
-  if (v.size() != 4) {
-    throw std::invalid_argument("--gains: expected hand or KFC,KFP,KHIP,KKNEE (4 numbers), got " +
-                                std::to_string(v.size()));
-  }
-  ramone::control::Gains g = ramone::control::GainsFromValues(v);
-  try {
-    ramone::control::ValidateGains(g);
-  } catch (const std::invalid_argument& e) {
-    throw std::invalid_argument(std::string("--gains: ") + e.what());
-  }
-  return g;
-}
-
 }  // namespace
 
 int main(int argc, char** argv) {
   // stdout carries exactly one JSON object; logs go to stderr.
   spdlog::set_default_logger(spdlog::stderr_color_st("ramone-episode"));
   CLI::App app{"Runs one walking episode of RAMone and prints its result as one JSON object."};
-  double speed = 0.0;
-  std::string gains_text;
-  std::optional<double> duration;
+  ramone::control::EpisodeArgs a;
   std::string trace_path;
-  std::string start = "orbit";
-  std::optional<double> control_period;
-  std::string params_path;
-  std::string scenario_path;
-  std::optional<double> start_push, start_push_phase, start_push_max_speed;
-  app.add_option("--speed", speed, "desired speed, m/s (0.05 ... 1.5)")->required();
-  app.add_option("--gains", gains_text, "hand, or k_fc,k_fp,k_hip,k_knee")->required();
-  app.add_option("--duration", duration, "episode length t_sim, s (default 7)");
+  app.add_option("--speed", a.speed, "desired speed, m/s (0.05 ... 1.5)")->required();
+  app.add_option("--gains", a.gains, "hand, or k_fc,k_fp,k_hip,k_knee")->required();
+  app.add_option("--duration", a.duration, "episode length t_sim, s (default 7)");
   app.add_option("--trace", trace_path, "write a CSV trace of the episode to this file");
-  app.add_option("--start", start, "orbit (on the gait's orbit, default) or standing")
+  app.add_option("--start", a.start, "orbit (on the gait's orbit, default) or standing")
       ->check(CLI::IsMember({"orbit", "standing"}));
-  app.add_option("--control-period", control_period,
+  app.add_option("--control-period", a.control_period,
                  "controller period, s, a multiple of the 0.5 ms step (the robot: 0.001)");
-  app.add_option("--params", params_path,
+  app.add_option("--params", a.params_path,
                  "pb.ModelParams textproto overriding the model's defaults (as ramone-drop)");
-  app.add_option("--scenario", scenario_path,
+  app.add_option("--scenario", a.scenario_path,
                  "pb.Scenario textproto: run the episode under these perturbed conditions (the "
                  "robust evaluation's model and disturbance), e.g. one validation scenario");
-  app.add_option("--start-push", start_push,
+  app.add_option("--start-push", a.start_push,
                  "the controller's start push, rad per unit of relative speed deficit (default 0: "
                  "off; EpisodeConfig.start_push)");
-  app.add_option("--start-push-phase", start_push_phase, "phase by which the push fades (0.5)");
-  app.add_option("--start-push-max-speed", start_push_max_speed,
+  app.add_option("--start-push-phase", a.start_push_phase, "phase by which the push fades (0.5)");
+  app.add_option("--start-push-max-speed", a.start_push_max_speed,
                  "desired speed above which there is no push, m/s (default 0)");
   try {
     app.parse(argc, argv);
@@ -98,68 +55,31 @@ int main(int argc, char** argv) {
     return kBadInput;
   }
 
-  ramone::control::Gains gains;
-  ramone::control::EpisodeParams params;
-  ramone::sim::ModelParams model;
-  ramone::pb::Scenario scenario;
-  ramone::control::Disturbance disturbance;
+  // Everything is checked before anything is written: a refused command line leaves no trace
+  // file behind; an unwritable --trace is bad input too.
+  ramone::control::EpisodeSetup setup;
+  std::unique_ptr<ramone::sim::TraceWriter> trace;
   try {
-    if (!params_path.empty()) {
+    setup = ramone::control::ResolveEpisodeArgs(a);
+    if (!trace_path.empty()) {
       try {
-        model = ramone::sim::LoadModelParams(params_path);
+        trace = std::make_unique<ramone::sim::TraceWriter>(trace_path);
       } catch (const std::exception& e) {
-        throw std::invalid_argument(std::string("--params: ") + e.what());
+        throw std::invalid_argument(std::string("--trace: ") + e.what());
       }
     }
-    if (!scenario_path.empty()) {
-      std::string text;
-      if (!ramone::wire::ReadTextFile(scenario_path, &text)) {
-        throw std::invalid_argument("--scenario: cannot read " + scenario_path);
-      }
-      const std::string error = ramone::wire::ParseTextproto(text, &scenario);
-      if (!error.empty()) throw std::invalid_argument("--scenario: " + error);
-      try {
-        model = ramone::control::ModelForScenario(model, scenario);
-        disturbance = ramone::control::DisturbanceFromScenario(scenario);
-      } catch (const std::exception& e) {
-        throw std::invalid_argument(std::string("--scenario: ") + e.what());
-      }
-    }
-    if (!std::isfinite(speed) || speed < 0.05 || speed > 1.5) {
-      throw std::invalid_argument("--speed must be within 0.05 ... 1.5 m/s, got " +
-                                  std::to_string(speed));
-    }
-    gains = ParseGains(gains_text);
-    ramone::pb::EpisodeConfig config;
-    if (duration) {
-      if (!std::isfinite(*duration) || *duration <= 0.0 || *duration > 600.0) {
-        throw std::invalid_argument("--duration must be within (0, 600] s, got " +
-                                    std::to_string(*duration));
-      }
-      config.set_duration_s(*duration);
-    }
-    if (start == "standing") config.set_start(ramone::pb::START_STANDING);
-    if (control_period) config.set_control_period_s(*control_period);
-    if (start_push) config.set_start_push(*start_push);
-    if (start_push_phase) config.set_start_push_phase(*start_push_phase);
-    if (start_push_max_speed) config.set_start_push_max_speed(*start_push_max_speed);
-    params = ramone::control::ResolveEpisodeParams(config);
   } catch (const std::invalid_argument& e) {
     std::fprintf(stderr, "ramone-episode: %s\n", e.what());
     return kBadInput;
   }
 
   try {
-    ramone::sim::Simulation sim{model};
-    std::unique_ptr<ramone::sim::TraceWriter> trace;
+    ramone::sim::Simulation sim{setup.model};
     ramone::control::EpisodeHooks hooks;
-    if (!trace_path.empty()) {
-      trace = std::make_unique<ramone::sim::TraceWriter>(trace_path);
-      hooks.trace = trace.get();
-    }
+    hooks.trace = trace.get();
     const ramone::pb::EpisodeResult r =
-        ramone::control::RunEpisode(&sim, ramone::control::DefaultGaitLibrary(), gains, speed,
-                                    params, disturbance, hooks);
+        ramone::control::RunEpisode(&sim, ramone::control::DefaultGaitLibrary(), setup.gains,
+                                    setup.speed, setup.params, setup.disturbance, hooks);
     if (trace) trace->Close();
     std::printf(
         "{\"cost\": %.17g, \"fell\": %s, \"fall_time\": %.17g, \"walking\": %s, \"cot\": %.17g, "

@@ -2,19 +2,13 @@
 
 #include <google/protobuf/descriptor.h>
 
-#include <cmath>
 #include <stdexcept>
 #include <string>
 
+#include "proto/field_ranges.h"
+
 namespace ramone::control {
 namespace {
-
-void Positive(double value, const char* field) {
-  if (!std::isfinite(value) || value <= 0.0) {
-    throw std::invalid_argument(std::string("EpisodeConfig.") + field +
-                                " must be finite and > 0, got " + std::to_string(value));
-  }
-}
 
 // The config's set fields over `p`.
 EpisodeParams Overlay(EpisodeParams p, const pb::EpisodeConfig& c) {
@@ -35,44 +29,11 @@ EpisodeParams Overlay(EpisodeParams p, const pb::EpisodeConfig& c) {
   return p;
 }
 
-// Throws std::invalid_argument naming the first field out of range (control_period_s: 0 is one
-// model time step).
-void Check(const EpisodeParams& p) {
-  Positive(p.duration_s, "duration_s");
-  Positive(p.stall_time_s, "stall_time_s");
-  Positive(p.min_distance_m, "min_distance_m");
-  Positive(p.speed_tolerance, "speed_tolerance");
-  Positive(p.min_hip_height_m, "min_hip_height_m");
-  Positive(p.max_pitch_rad, "max_pitch_rad");
-  if (p.control_period_s != 0.0) Positive(p.control_period_s, "control_period_s");
-  if (!std::isfinite(p.start_push) || p.start_push < 0.0 || p.start_push > 5.0) {
-    throw std::invalid_argument("EpisodeConfig.start_push must be within [0, 5] rad, got " +
-                                std::to_string(p.start_push));
-  }
-  if (!std::isfinite(p.start_push_phase) || p.start_push_phase <= 0.0 || p.start_push_phase > 1.0) {
-    throw std::invalid_argument("EpisodeConfig.start_push_phase must be within (0, 1], got " +
-                                std::to_string(p.start_push_phase));
-  }
-  if (!std::isfinite(p.start_push_max_speed) || p.start_push_max_speed < 0.0 ||
-      p.start_push_max_speed > 2.0) {
-    throw std::invalid_argument(
-        "EpisodeConfig.start_push_max_speed must be within [0, 2] m/s, got " +
-        std::to_string(p.start_push_max_speed));
-  }
-  if (p.min_steps < 1) {
-    throw std::invalid_argument("EpisodeConfig.min_steps must be >= 1, got " +
-                                std::to_string(p.min_steps));
-  }
-}
-
 }  // namespace
 
 EpisodeParams ResolveEpisodeParams(const pb::EpisodeConfig& c) {
-  // A config that sets the control period sets a period; unset is one model time step.
-  if (c.has_control_period_s()) Positive(c.control_period_s(), "control_period_s");
-  const EpisodeParams p = Overlay(EpisodeParams{}, c);
-  Check(p);
-  return p;
+  wire::CheckRanges(c, "episode.");
+  return Overlay(EpisodeParams{}, c);
 }
 
 pb::EpisodeConfig ToProto(const EpisodeParams& p) {
@@ -114,9 +75,8 @@ EpisodeParams FromTaskProto(const pb::EpisodeConfig& c) {
                                   " is not set: the coordinator sends the resolved episode");
     }
   }
-  const EpisodeParams p = Overlay(EpisodeParams{}, c);
-  Check(p);
-  return p;
+  wire::CheckRanges(c, "task.episode.");
+  return Overlay(EpisodeParams{}, c);
 }
 
 }  // namespace ramone::control

@@ -27,10 +27,11 @@ struct EpisodeParams {
   double start_push_max_speed = 0.0;
 };
 
-// Fills the defaults of unset fields. Throws std::invalid_argument naming the field when a set
-// value is out of range (non-finite, duration <= 0, stall <= 0, distance <= 0, tolerance <= 0,
-// min_steps < 1, height <= 0, pitch <= 0, control period <= 0, start push outside [0, 5] rad,
-// its phase outside (0, 1], its maximum speed outside [0, 2] m/s).
+// Fills the defaults of unset fields. Throws std::invalid_argument (wire::RangeError) naming the
+// field ("episode.duration_s = -1 is outside (0, 600] s") when a set value is outside its row of
+// the one range table (proto/field_ranges.h). Whether the control period is a whole number of
+// the model's time steps is the cross-field rule wire::CheckControlPeriod, checked where the
+// model is known.
 EpisodeParams ResolveEpisodeParams(const pb::EpisodeConfig& config);
 
 // The episode a Task carries (coordinator -> worker): every field set, `start` and

@@ -1,6 +1,7 @@
 #include "control/gains.h"
 
 #include <cmath>
+#include <cstdio>
 #include <stdexcept>
 #include <string>
 
@@ -27,9 +28,10 @@ Gains HandTunedGains() { return {0.10, 0.10, 120.0, 120.0}; }
 void ValidateGains(const Gains& g) {
   for (const GainField& f : kGainFields) {
     const double v = g.*f.member;
-    if (!std::isfinite(v) || v < 0.0) {
-      throw std::invalid_argument("gain " + std::string(f.name) + " must be finite and >= 0, got " +
-                                  std::to_string(v));
+    if (!(v >= 0.0 && v <= f.max)) {
+      char text[96];
+      std::snprintf(text, sizeof text, " = %.17g is outside [0, %g]", v, f.max);
+      throw std::invalid_argument("gain " + std::string(f.name) + text);
     }
   }
 }

@@ -17,15 +17,18 @@ struct Gains {
 // The one definition of the gains' names and order: a Task's x, the CSV columns of
 // evaluations.csv, the keys of results.json, the sensitivity cases and the command lines'
 // K1,K2,K3,K4 all follow this table.
+// `max` is the gain's upper limit (ValidateGains): far past anything that walks (the default
+// search box ends at 1, 2, 2000, 2000), so that a typo like 1e300 is refused, not run.
 struct GainField {
   std::string_view name;
   double Gains::*member;
+  double max;
 };
 inline constexpr std::array<GainField, 4> kGainFields = {{
-    {"k_fc", &Gains::k_fc},
-    {"k_fp", &Gains::k_fp},
-    {"k_hip", &Gains::k_hip},
-    {"k_knee", &Gains::k_knee},
+    {"k_fc", &Gains::k_fc, 3.0},        // rad
+    {"k_fp", &Gains::k_fp, 10.0},       // rad per m/s
+    {"k_hip", &Gains::k_hip, 1e4},      // N m/rad
+    {"k_knee", &Gains::k_knee, 1e4},    // N m/rad
 }};
 inline constexpr int kGainCount = static_cast<int>(kGainFields.size());
 
@@ -37,7 +40,7 @@ Gains GainsFromValues(std::span<const double> values);
 // The hand-tuned set the sweep starts from (docs/controller.md: how it was chosen).
 Gains HandTunedGains();
 
-// Throws std::invalid_argument naming the gain when one is not finite or negative (the CLI's
+// Throws std::invalid_argument naming the gain when one is outside [0, max] (NaN is; the CLI's
 // and the worker's rule; the controller itself accepts any finite value).
 void ValidateGains(const Gains& gains);
 

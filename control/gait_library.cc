@@ -163,10 +163,7 @@ GaitLibrary ParseGaitLibrary(const std::string& text, const std::string& what) {
 }
 
 GaitLibrary LoadGaitLibrary(const std::string& path) {
-  std::string text;
-  if (!wire::ReadTextFile(path, &text))
-    throw std::runtime_error("cannot read gait library " + path);
-  return ParseGaitLibrary(text, path);
+  return ParseGaitLibrary(wire::ReadInputFile(path), path);
 }
 
 }  // namespace ramone::control

@@ -69,7 +69,8 @@ class GaitLibrary {
 // Parses a pb::GaitLibrary textproto. Throws std::runtime_error naming `what` and the parse
 // error, std::invalid_argument for a bad gait.
 GaitLibrary ParseGaitLibrary(const std::string& text, const std::string& what);
-// Reads and parses a textproto file; throws std::runtime_error when it cannot be read.
+// Reads (wire::ReadInputFile: a regular file of bounded size; wire::InputFileError, an
+// std::invalid_argument, naming the path) and parses a textproto file.
 GaitLibrary LoadGaitLibrary(const std::string& path);
 // The library control/gaits/gaits.textproto, compiled into the binary.
 const GaitLibrary& DefaultGaitLibrary();

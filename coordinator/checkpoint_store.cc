@@ -87,20 +87,21 @@ pb::SweepCheckpoint LoadCheckpoint(const fs::path& dir) {
   const auto fail = [&](const std::string& what) {
     throw ConfigError("--resume: " + path.string() + ": " + what + "; nothing was changed");
   };
-  std::string file;
-  std::error_code ec;
-  if (!fs::is_regular_file(path, ec) || !wire::ReadTextFile(path.string(), &file)) {
-    throw ConfigError("--resume: cannot read " + path.string());
-  }
+  // Each file of the run: a regular file of bounded size (a link to /dev/zero is refused).
+  const auto read = [](const fs::path& file, std::size_t cap) {
+    try {
+      return wire::ReadInputFile(file.string(), cap);
+    } catch (const wire::InputFileError& e) {
+      throw ConfigError(std::string("--resume: ") + e.what() + "; nothing was changed");
+    }
+  };
+  const std::string file = read(path, wire::kMaxRunFileBytes);
   pb::SweepCheckpoint c;
   if (const std::string e = DecodeCheckpoint(file, &c); !e.empty()) fail(e);
 
   // The config: the run's config.textproto, and one that resolves to itself.
   const pb::JobConfig& job = c.config();
-  std::string config_text;
-  if (!wire::ReadTextFile((dir / kConfigFile).string(), &config_text)) {
-    fail("the run's " + std::string(kConfigFile) + " is missing");
-  }
+  const std::string config_text = read(dir / kConfigFile, wire::kMaxInputBytes);
   pb::JobConfig written;
   try {
     written = ParseJobConfig(config_text, (dir / kConfigFile).string());
@@ -172,9 +173,7 @@ pb::SweepCheckpoint LoadCheckpoint(const fs::path& dir) {
 
   // evaluations.csv: the header, then rows with task ids 1, 2, ... up to csv_bytes, which ends
   // where next_task_id - 1's row ends.
-  std::string csv;
-  if (!wire::ReadTextFile((dir / kEvaluationsFile).string(), &csv))
-    fail("the run's evaluations.csv is missing");
+  const std::string csv = read(dir / kEvaluationsFile, wire::kMaxRunFileBytes);
   const std::string header = CsvHeader(job);
   if (c.csv_bytes() < header.size() || c.csv_bytes() > csv.size()) {
     fail(fmt::format("csv_bytes {} is outside [{}, {}] (the header, the file's length)",

@@ -5,10 +5,10 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
-#include <filesystem>
 #include <set>
 
 #include "control/design_objective.h"
+#include "control/gains.h"
 #include "control/gait_design.h"
 #include "coordinator/robot_validation.h"
 #include "coordinator/scenario.h"
@@ -18,139 +18,9 @@
 namespace ramone::coordinator {
 namespace {
 
+constexpr double kRobotControlPeriod = 0.001;  // s, standing episodes (robot_validation.cc)
+
 const std::vector<double> kPaperSpeeds = {0.4, 0.3, 0.2, 0.1, 0.5, 0.6, 0.7, 0.8, 0.9, 1.0};
-
-constexpr bool kOpen = true;
-constexpr double kMaxSpeed = 5.0;      // m/s; RAMone's gaits go to 1 m/s
-constexpr double kMaxEpisode = 600.0;  // s, as ramone-episode --duration
-constexpr int kMaxDim = 100;           // search dimensions (C is n x n)
-constexpr int kMaxSpeeds = 100;
-constexpr double kU64Max = 18446744073709551615.0;
-
-// The range of every numeric field of a JobConfig (see job_config.h). One row per field; a
-// section validated by its own module goes into kValidatedElsewhere instead.
-const FieldRange kFieldRanges[] = {
-    {"ramone.pb.JobConfig.seed", 0, kU64Max},
-    {"ramone.pb.JobConfig.speeds", 0, kMaxSpeed, kOpen, kMaxSpeeds, "m/s"},
-    {"ramone.pb.JobConfig.speed_overrides", 0, 0, false, kMaxSpeeds},  // count only
-    {"ramone.pb.SpeedOverride.speed", 0, kMaxSpeed, kOpen, 0, "m/s"},
-    {"ramone.pb.SpeedOverride.start", -1e12, 1e12, false, kMaxDim},
-    {"ramone.pb.GaitDesignConfig.gains", 0, 1e6, false, 4},
-    {"ramone.pb.GaitDesignConfig.not_walking_penalty", 0, 1e6},
-    {"ramone.pb.GaitDesignConfig.min_clearance_m", 0, 0.5, false, 0, "m"},
-    {"ramone.pb.GaitDesignConfig.clearance_penalty", 0, 1e9, false, 0, "per m"},
-    {"ramone.pb.SearchSpace.initial", -1e12, 1e12, false, kMaxDim},
-    {"ramone.pb.SearchSpace.lower", -1e12, 1e12, false, kMaxDim},
-    {"ramone.pb.SearchSpace.upper", -1e12, 1e12, false, kMaxDim},
-    {"ramone.pb.SearchSpace.bound_penalty", 0, 1e12},
-    {"ramone.pb.CmaesConfig.lambda", 2, 10000},
-    {"ramone.pb.CmaesConfig.mu", 1, 10000},
-    {"ramone.pb.CmaesConfig.sigma0", 0, 1e6, kOpen},
-    {"ramone.pb.StopCriteria.max_evaluations", 1, 1e10},
-    {"ramone.pb.StopCriteria.max_generations", 0, 1e9},
-    {"ramone.pb.StopCriteria.target_cost", -1e300, 1e300},
-    {"ramone.pb.StopCriteria.tol_fun", 0, 1e12},
-    {"ramone.pb.StopCriteria.tol_x", 0, 1e12},
-    {"ramone.pb.StopCriteria.max_condition", 1, 1e300, kOpen},
-    {"ramone.pb.EpisodeConfig.duration_s", 0, kMaxEpisode, kOpen, 0, "s"},
-    {"ramone.pb.EpisodeConfig.stall_time_s", 0, kMaxEpisode, kOpen, 0, "s"},
-    {"ramone.pb.EpisodeConfig.min_distance_m", 0, 100, kOpen, 0, "m"},
-    {"ramone.pb.EpisodeConfig.speed_tolerance", 0, 10, kOpen},
-    {"ramone.pb.EpisodeConfig.min_steps", 1, 10000},
-    {"ramone.pb.EpisodeConfig.min_hip_height_m", 0, 2, kOpen, 0, "m"},
-    {"ramone.pb.EpisodeConfig.max_pitch_rad", 0, 3.14159265358979, kOpen, 0, "rad"},
-    {"ramone.pb.EpisodeConfig.control_period_s", 0, 1, kOpen, 0, "s"},
-    {"ramone.pb.EpisodeConfig.start_push", 0, 5, false, 0, "rad"},
-    {"ramone.pb.EpisodeConfig.start_push_phase", 0, 1, kOpen},
-    {"ramone.pb.EpisodeConfig.start_push_max_speed", 0, 2, false, 0, "m/s"},
-    {"ramone.pb.RobotValidationConfig.trials", 1, 100},
-    {"ramone.pb.RobotValidationConfig.duration_s", 0, kMaxEpisode, kOpen, 0, "s"},
-    {"ramone.pb.RobotValidationConfig.task_timeout_s", 0, 86400, kOpen, 0, "s"},
-    {"ramone.pb.RobotValidationConfig.gate_scenarios", 0, 4096},
-    {"ramone.pb.RobotValidationConfig.gate_min_walking", 0, 1},
-};
-
-// Message types whose own module checks them (by full name); CheckRanges does not descend.
-// The model: sim's own validation, through JobDefaults::check_model, on the resolved model.
-// ModelParams: sim (check_model); RobustnessConfig: coordinator/scenario (ResolveRobustness).
-const char* const kValidatedElsewhere[] = {"ramone.pb.ModelParams", "ramone.pb.RobustnessConfig"};
-
-bool ValidatedElsewhere(const google::protobuf::Descriptor* d) {
-  for (const char* name : kValidatedElsewhere) {
-    if (d->full_name() == name) return true;
-  }
-  return false;
-}
-
-bool IsNumeric(const google::protobuf::FieldDescriptor* f) {
-  using FD = google::protobuf::FieldDescriptor;
-  switch (f->cpp_type()) {
-    case FD::CPPTYPE_INT32:
-    case FD::CPPTYPE_INT64:
-    case FD::CPPTYPE_UINT32:
-    case FD::CPPTYPE_UINT64:
-    case FD::CPPTYPE_DOUBLE:
-    case FD::CPPTYPE_FLOAT:
-      return true;
-    default:
-      return false;
-  }
-}
-
-// The value of a numeric field (element `i` of a repeated one) as a double, and as text.
-double NumberOf(const google::protobuf::Message& m, const google::protobuf::FieldDescriptor* f,
-                int i, std::string* text) {
-  using FD = google::protobuf::FieldDescriptor;
-  const auto* r = m.GetReflection();
-  const bool rep = f->is_repeated();
-  switch (f->cpp_type()) {
-    case FD::CPPTYPE_INT32: {
-      const auto v = rep ? r->GetRepeatedInt32(m, f, i) : r->GetInt32(m, f);
-      *text = std::to_string(v);
-      return v;
-    }
-    case FD::CPPTYPE_INT64: {
-      const auto v = rep ? r->GetRepeatedInt64(m, f, i) : r->GetInt64(m, f);
-      *text = std::to_string(v);
-      return static_cast<double>(v);
-    }
-    case FD::CPPTYPE_UINT32: {
-      const auto v = rep ? r->GetRepeatedUInt32(m, f, i) : r->GetUInt32(m, f);
-      *text = std::to_string(v);
-      return v;
-    }
-    case FD::CPPTYPE_UINT64: {
-      const auto v = rep ? r->GetRepeatedUInt64(m, f, i) : r->GetUInt64(m, f);
-      *text = std::to_string(v);
-      return static_cast<double>(v);
-    }
-    case FD::CPPTYPE_FLOAT: {
-      const double v = rep ? r->GetRepeatedFloat(m, f, i) : r->GetFloat(m, f);
-      *text = fmt::format("{}", v);
-      return v;
-    }
-    default: {
-      const double v = rep ? r->GetRepeatedDouble(m, f, i) : r->GetDouble(m, f);
-      *text = fmt::format("{}", v);
-      return v;
-    }
-  }
-}
-
-std::string Interval(const FieldRange& r) {
-  return fmt::format("{}{:g}, {:g}]{}{}", r.lo_open ? "(" : "[", r.lo, r.hi, *r.unit ? " " : "",
-                     r.unit);
-}
-
-void CheckNumber(const google::protobuf::Message& m, const google::protobuf::FieldDescriptor* f,
-                 int i, const FieldRange& range, const std::string& name) {
-  std::string text;
-  const double v = NumberOf(m, f, i, &text);
-  const bool above_lo = range.lo_open ? v > range.lo : v >= range.lo;
-  if (!(above_lo && v <= range.hi)) {
-    throw ConfigError(fmt::format("{} = {} is outside {}", name, text, Interval(range)));
-  }
-}
 
 pb::StopCriteria ResolvedStop(const StopSettings& s) {
   pb::StopCriteria c;
@@ -254,6 +124,33 @@ void ResolveGaitDesignJob(pb::JobConfig* r, const JobDefaults& defaults) {
   }
 }
 
+// The controller period of a resolved episode or gait design job: a whole number of the model's
+// time step and of every robust time step; where standing episodes run (the robot stage's gate,
+// gait design from standing) the robot's 1 ms period must be one too.
+void CheckControlPeriods(const pb::JobConfig& r) {
+  std::vector<std::pair<double, std::string>> steps;
+  if (r.model().has_time_step()) steps.emplace_back(r.model().time_step(), "model.time_step");
+  for (int i = 0; i < r.robustness().time_steps_size(); ++i) {
+    steps.emplace_back(r.robustness().time_steps(i), fmt::format("robustness.time_steps[{}]", i));
+  }
+  bool standing = r.has_robot_validation() || r.gait_design().from_standing();
+  for (const auto& o : r.speed_overrides()) standing = standing || o.gait_design().from_standing();
+  try {
+    for (const auto& [h, step] : steps) {
+      wire::CheckControlPeriod(r.episode().control_period_s(), h,
+                               "episode.control_period_s (on " + step + ")");
+      if (standing) {
+        wire::CheckControlPeriod(
+            kRobotControlPeriod, h,
+            "the standing episodes' period (robot_validation, gait_design.from_standing; on " +
+                step + ")");
+      }
+    }
+  } catch (const wire::RangeError& e) {
+    throw ConfigError(e.what());
+  }
+}
+
 // Strategy and stop settings from merged messages; errors carry `prefix`.
 StageSettings Settings(const pb::CmaesConfig& cmaes, const pb::StopCriteria& stop, int n,
                        const std::string& prefix) {
@@ -280,67 +177,12 @@ StageSettings Settings(const pb::CmaesConfig& cmaes, const pb::StopCriteria& sto
 
 }  // namespace
 
-const FieldRange* FindFieldRange(const std::string& full_name) {
-  for (const FieldRange& r : kFieldRanges) {
-    if (full_name == r.field) return &r;
-  }
-  return nullptr;
-}
-
 void CheckRanges(const google::protobuf::Message& m, const std::string& path) {
-  using FD = google::protobuf::FieldDescriptor;
-  const auto* reflection = m.GetReflection();
-  std::vector<const FD*> fields;
-  reflection->ListFields(m, &fields);
-  for (const FD* f : fields) {
-    const std::string name = path + f->name();
-    const FieldRange* range = FindFieldRange(f->full_name());
-    const int count = f->is_repeated() ? reflection->FieldSize(m, f) : 1;
-    if (f->is_repeated()) {
-      const int limit = range && range->max_count > 0 ? range->max_count : 1;
-      if (count > limit) {
-        throw ConfigError(fmt::format("{} has {} entries, at most {} allowed", name, count, limit));
-      }
-    }
-    for (int i = 0; i < count; ++i) {
-      const std::string at = f->is_repeated() ? fmt::format("{}[{}]", name, i) : name;
-      if (f->cpp_type() == FD::CPPTYPE_MESSAGE) {
-        const auto& sub = f->is_repeated() ? reflection->GetRepeatedMessage(m, f, i)
-                                           : reflection->GetMessage(m, f);
-        if (!ValidatedElsewhere(f->message_type())) CheckRanges(sub, at + ".");
-      } else if (f->cpp_type() == FD::CPPTYPE_ENUM) {
-        const int v = f->is_repeated() ? reflection->GetRepeatedEnumValue(m, f, i)
-                                       : reflection->GetEnumValue(m, f);
-        if (f->enum_type()->FindValueByNumber(v) == nullptr) {
-          throw ConfigError(
-              fmt::format("{} = {} is not a value of {}", at, v, f->enum_type()->name()));
-        }
-      } else if (IsNumeric(f) && range != nullptr) {
-        // A field without a row is a gap job_config_test reports (FieldsWithoutRange).
-        CheckNumber(m, f, i, *range, at);
-      }
-    }
+  try {
+    wire::CheckRanges(m, path);
+  } catch (const wire::RangeError& e) {
+    throw ConfigError(e.what());
   }
-}
-
-std::vector<std::string> FieldsWithoutRange(const google::protobuf::Descriptor* type) {
-  std::vector<std::string> missing;
-  std::set<const google::protobuf::Descriptor*> seen;
-  std::vector<const google::protobuf::Descriptor*> todo = {type};
-  while (!todo.empty()) {
-    const auto* d = todo.back();
-    todo.pop_back();
-    if (!seen.insert(d).second || ValidatedElsewhere(d)) continue;
-    for (int i = 0; i < d->field_count(); ++i) {
-      const auto* f = d->field(i);
-      if (f->message_type() != nullptr) {
-        todo.push_back(f->message_type());
-      } else if (IsNumeric(f) && FindFieldRange(f->full_name()) == nullptr) {
-        missing.push_back(f->full_name());
-      }
-    }
-  }
-  return missing;
 }
 
 pb::JobConfig ParseJobConfig(const std::string& text, const std::string& what) {
@@ -352,11 +194,11 @@ pb::JobConfig ParseJobConfig(const std::string& text, const std::string& what) {
 
 pb::JobConfig LoadJobConfig(const std::string& path) {
   std::string text;
-  std::error_code ec;
-  if (std::filesystem::is_directory(path, ec)) {
-    throw ConfigError("--config: " + path + " is a directory, not a job config");
+  try {
+    text = wire::ReadInputFile(path);
+  } catch (const wire::InputFileError& e) {
+    throw ConfigError(std::string("--config: ") + e.what());
   }
-  if (!wire::ReadTextFile(path, &text)) throw ConfigError("--config: cannot read " + path);
   // Comments and blank lines only would also run every default; ask for at least one field.
   if (text.find_first_not_of(" \t\r\n") == std::string::npos) {
     throw ConfigError("--config: " + path + " is empty");
@@ -444,6 +286,17 @@ pb::JobConfig ResolveJobConfig(const pb::JobConfig& config, const JobDefaults& d
   } catch (const std::invalid_argument& e) {
     throw ConfigError(e.what());
   }
+  if (episode) {
+    // The gains' own limits (control/gains.h): a box past them would only send tasks that the
+    // workers refuse.
+    for (int j = 0; j < control::kGainCount; ++j) {
+      const control::GainField& g = control::kGainFields[static_cast<std::size_t>(j)];
+      if (!(s->upper(j) <= g.max)) {
+        throw ConfigError(fmt::format("search.upper[{}] = {} is above the limit of {}, {}", j,
+                                      s->upper(j), g.name, g.max));
+      }
+    }
+  }
   if (!pb::Objective_IsValid(r.objective()))
     throw ConfigError("objective is not a known objective");
   if (r.objective() == pb::OBJECTIVE_ROSENBROCK && s->initial_size() < 2) {
@@ -461,6 +314,12 @@ pb::JobConfig ResolveJobConfig(const pb::JobConfig& config, const JobDefaults& d
   r.mutable_cmaes()->set_active(job.params.active);
   *r.mutable_stop() = ResolvedStop(job.stop);
   for (int i = 0; i < r.speed_overrides_size(); ++i) {
+    // An override's lambda without a mu: mu follows that lambda (floor(lambda / 2)) unless the
+    // job set mu itself; written into the override, as the job's resolved mu is into the job.
+    pb::CmaesConfig* oc = r.mutable_speed_overrides(i)->mutable_cmaes();
+    if (oc->has_lambda() && !oc->has_mu() && !config.cmaes().has_mu()) {
+      oc->set_mu(CmaesParams::Make(n, oc->lambda()).mu);
+    }
     pb::CmaesConfig c;
     pb::StopCriteria st;
     Merged(r, r.speed_overrides(i).speed(), &c, &st);
@@ -496,6 +355,11 @@ pb::JobConfig ResolveJobConfig(const pb::JobConfig& config, const JobDefaults& d
     *r.mutable_episode() = e;
     pb::ModelParams m = defaults.model;
     m.MergeFrom(r.model());
+    try {
+      wire::CheckModel(m, "model.");
+    } catch (const wire::RangeError& err) {
+      throw ConfigError(err.what());
+    }
     if (defaults.check_model) {
       try {
         defaults.check_model(m);
@@ -536,6 +400,7 @@ pb::JobConfig ResolveJobConfig(const pb::JobConfig& config, const JobDefaults& d
       throw ConfigError(err.what());
     }
   }
+  if (episode || design) CheckControlPeriods(r);
   CheckRanges(r);  // the defaults too
   return r;
 }

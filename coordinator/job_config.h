@@ -12,6 +12,7 @@
 #include "coordinator/cmaes.h"
 #include "coordinator/search_space.h"
 #include "coordinator/stop_criteria.h"
+#include "proto/field_ranges.h"
 #include "proto/ramone.pb.h"
 
 namespace ramone::coordinator {
@@ -41,28 +42,11 @@ struct JobDefaults {
 inline const std::vector<double> kDefaultGainLower = {0.005, 0.005, 5.0, 5.0};
 inline const std::vector<double> kDefaultGainUpper = {1.0, 2.0, 2000.0, 2000.0};
 
-// Range validation. Every numeric field of JobConfig and of the messages inside it has a range
-// in one table, kFieldRanges in job_config.cc, keyed by the field's full proto name
-// ("ramone.pb.CmaesConfig.lambda"), so a range holds wherever its message appears (cmaes and
-// speed_overrides[i].cmaes alike). CheckRanges walks a message by reflection and checks every set
-// field: a number outside its range (NaN always is) or a repeated field with more entries than
-// its limit throws ConfigError naming the path ("speed_overrides[0].cmaes.lambda = 10000000 is
-// outside [2, 10000]"), and an enum must be one of its named values. A message type listed in
-// kValidatedElsewhere (job_config.cc) is skipped: its own module validates it.
-// To extend: add a row per new numeric field (tests/coordinator/job_config_test.cc fails for any
-// numeric field of a JobConfig without a range), then keep only the cross-field checks (lower <
-// upper, mu <= lambda, ...) in code.
-struct FieldRange {
-  const char* field;      // full proto name
-  double lo, hi;          // the allowed interval
-  bool lo_open = false;   // (lo, ...] instead of [lo, ...]
-  int max_count = 0;      // repeated fields: at most this many entries (0: 1)
-  const char* unit = "";  // shown in the message
-};
-const FieldRange* FindFieldRange(const std::string& full_name);
+// Range validation: every numeric field of a JobConfig has its range in the one table of
+// proto/field_ranges.h (wire::CheckRanges); CheckRanges here is it with a RangeError thrown as
+// ConfigError. Only the cross-field rules (lower < upper, mu <= lambda, the control period a
+// whole number of every time step, ...) are written in ResolveJobConfig.
 void CheckRanges(const google::protobuf::Message& message, const std::string& path = "");
-// Full names of the numeric fields reachable from `type` that have no range (for the test).
-std::vector<std::string> FieldsWithoutRange(const google::protobuf::Descriptor* type);
 
 // Parses a JobConfig textproto; throws ConfigError with `what`, line and column on a syntax error
 // or an unknown field. LoadJobConfig reads a file first: ConfigError when it is unreadable, a

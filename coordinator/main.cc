@@ -83,11 +83,6 @@ std::unique_ptr<coordinator::Evaluator> MakeDdsEvaluator(const Options& o, const
   d.tasks_per_slot = static_cast<uint32_t>(o.tasks_per_slot);
   d.objective = job.objective();
   d.startup_timeout_s = o.worker_wait;
-  try {
-    wire::ValidateId(d.job_id, "job_id");
-  } catch (const std::invalid_argument& e) {
-    throw coordinator::ConfigError(e.what());
-  }
   if (o.spawn_workers > 0) {
     const int spawned = o.spawn_workers;
     d.watchdog = [spawner, spawned] {
@@ -117,22 +112,30 @@ std::unique_ptr<coordinator::Evaluator> MakeDdsEvaluator(const Options& o, const
   return eval;
 }
 
-// The evaluator the options ask for. Throws coordinator::ConfigError for unusable options.
-std::unique_ptr<coordinator::Evaluator> MakeEvaluator(const Options& o, const pb::JobConfig& job,
-                                                      coordinator::WorkerSpawner* spawner) {
+// Throws coordinator::ConfigError for options the evaluator cannot work with; changes nothing.
+void CheckEvaluatorOptions(const Options& o, const pb::JobConfig& job) {
   if (o.UsesDds()) {
     if (o.local_threads != 0) {
       throw coordinator::ConfigError(
           "--local-threads: in-process threads and DDS workers (--spawn-workers, --min-workers) "
           "exclude each other");
     }
-    return MakeDdsEvaluator(o, job, spawner);
-  }
-  if (job.has_robot_validation()) {
+    try {
+      wire::ValidateId(job.job_id(), "job_id");
+    } catch (const std::invalid_argument& e) {
+      throw coordinator::ConfigError(e.what());
+    }
+  } else if (job.has_robot_validation()) {
     throw coordinator::ConfigError(
         "robot_validation: the robot stage needs DDS workers and a robot worker (--min-workers); "
         "in-process threads only simulate");
   }
+}
+
+// The evaluator the options ask for (CheckEvaluatorOptions passed).
+std::unique_ptr<coordinator::Evaluator> MakeEvaluator(const Options& o, const pb::JobConfig& job,
+                                                      coordinator::WorkerSpawner* spawner) {
+  if (o.UsesDds()) return MakeDdsEvaluator(o, job, spawner);
   int threads = o.local_threads;
   if (threads == 0) threads = std::max(1u, std::thread::hardware_concurrency());
   spdlog::info("evaluator: {} local threads", threads);
@@ -162,9 +165,10 @@ coordinator::JobDefaults Defaults() {
   return d;
 }
 
-// A new run's --out: a directory that does not hold a run yet, created when missing and
-// writable. Every problem is bad input (ConfigError, exit 2), named after the option.
-void PrepareOutDir(const fs::path& out) {
+// A new run's --out: a directory that does not hold a run yet, or that can be created (its
+// nearest existing ancestor a writable directory). Checks only: a refused command line leaves
+// --out untouched. Every problem is bad input (ConfigError, exit 2), named after the option.
+void CheckOutDir(const fs::path& out) {
   std::error_code ec;
   if (fs::exists(out / "checkpoint.pb", ec) || fs::exists(out / "config.textproto", ec)) {
     throw coordinator::ConfigError("--out: " + out.string() +
@@ -174,6 +178,19 @@ void PrepareOutDir(const fs::path& out) {
   if (fs::exists(out, ec) && !fs::is_directory(out, ec)) {
     throw coordinator::ConfigError("--out: " + out.string() + " exists and is not a directory");
   }
+  fs::path existing = fs::absolute(out, ec);
+  while (!existing.empty() && !fs::exists(existing, ec) && existing != existing.parent_path()) {
+    existing = existing.parent_path();
+  }
+  if (!fs::is_directory(existing, ec) || ::access(existing.c_str(), W_OK | X_OK) != 0) {
+    throw coordinator::ConfigError("--out: " + out.string() + " cannot be created in " +
+                                   existing.string() + " (not a writable directory)");
+  }
+}
+
+// Creates the checked --out (CheckOutDir) when missing.
+void CreateOutDir(const fs::path& out) {
+  std::error_code ec;
   fs::create_directories(out, ec);
   if (ec) {
     throw coordinator::ConfigError("--out: cannot create " + out.string() + ": " + ec.message());
@@ -235,10 +252,13 @@ int Run(const Options& o) {
     } catch (const std::invalid_argument& e) {
       throw coordinator::ConfigError(e.what());
     }
-    PrepareOutDir(out);  // the Sweep writes config.textproto into it
+    CheckOutDir(out);
   }
+  // Every check before anything is written: a refused command line changes nothing on disk.
+  CheckEvaluatorOptions(o, job);
   coordinator::WorkerSpawner spawner;  // outlives the evaluator: workers stop after it
   auto evaluator = MakeEvaluator(o, job, &spawner);
+  if (o.resume.empty()) CreateOutDir(out);  // the Sweep writes config.textproto into it
   if (g_stop_signal != 0 && g_dds != nullptr) g_dds.load()->RequestStop();
   std::unique_ptr<coordinator::Sweep> sweep =
       o.resume.empty() ? std::make_unique<coordinator::Sweep>(job, out, evaluator.get())

@@ -26,28 +26,6 @@ void SetDefault(pb::UniformRange* r, bool has, double lo, double hi) {
   r->set_max(hi);
 }
 
-void CheckRange(const pb::UniformRange& r, const std::string& field, double lo, double hi,
-                bool open_lo = false) {
-  for (const auto& [v, end] : {std::pair{r.min(), "min"}, std::pair{r.max(), "max"}}) {
-    const bool low_ok = open_lo ? v > lo : v >= lo;
-    if (!std::isfinite(v) || !low_ok || v > hi) {
-      throw ConfigError(fmt::format("robustness.{}.{} = {} must be in {}{}, {}]", field, end, v,
-                                    open_lo ? "(" : "[", lo, hi));
-    }
-  }
-  if (r.min() > r.max()) {
-    throw ConfigError(fmt::format("robustness.{}: min {} exceeds max {}", field, r.min(), r.max()));
-  }
-}
-
-void CheckValue(double v, const std::string& field, double lo, double hi, bool open_lo = false) {
-  const bool low_ok = open_lo ? v > lo : v >= lo;
-  if (!std::isfinite(v) || !low_ok || v > hi) {
-    throw ConfigError(fmt::format("robustness.{} = {} must be in {}{}, {}]", field, v,
-                                  open_lo ? "(" : "[", lo, hi));
-  }
-}
-
 double Draw(Rng* rng, const pb::UniformRange& r) {
   const double u = rng->Uniform();  // always drawn, so the order of draws never changes
   return r.min() + (r.max() - r.min()) * u;
@@ -74,9 +52,6 @@ double Mean(const std::vector<double>& v) {
 pb::RobustnessConfig ResolveRobustness(const pb::RobustnessConfig& config) {
   pb::RobustnessConfig r = config;
   if (!r.has_scenarios()) r.set_scenarios(8);
-  if (r.scenarios() < 1 || r.scenarios() > 256) {
-    throw ConfigError(fmt::format("robustness.scenarios = {} must be in [1, 256]", r.scenarios()));
-  }
   SetDefault(r.mutable_main_body_mass_scale(), config.has_main_body_mass_scale(), 0.95, 1.05);
   SetDefault(r.mutable_ground_stiffness_log_scale(), config.has_ground_stiffness_log_scale(),
              -std::log(3.0), std::log(3.0));
@@ -101,28 +76,8 @@ pb::RobustnessConfig ResolveRobustness(const pb::RobustnessConfig& config) {
   if (!r.has_sensitivity()) r.set_sensitivity(true);
   if (!r.has_sensitivity_step()) r.set_sensitivity_step(0.05);
 
-  CheckRange(r.main_body_mass_scale(), "main_body_mass_scale", 0.0, 10.0, true);
-  CheckRange(r.ground_stiffness_log_scale(), "ground_stiffness_log_scale", -5.0, 5.0);
-  CheckRange(r.ground_damping_log_scale(), "ground_damping_log_scale", -5.0, 5.0);
-  CheckRange(r.friction(), "friction", 0.0, 10.0);
-  for (int i = 0; i < r.time_steps_size(); ++i) {
-    CheckValue(r.time_steps(i), fmt::format("time_steps[{}]", i), 1e-5, 2e-3);
-  }
-  CheckRange(r.initial_speed_scale(), "initial_speed_scale", 0.0, 10.0, true);
-  CheckRange(r.initial_pitch_offset(), "initial_pitch_offset", -0.5, 0.5);
-  CheckRange(r.push_time(), "push_time", 0.0, 600.0);
-  CheckRange(r.push_duration(), "push_duration", 0.0, 5.0, true);
-  CheckRange(r.push_force(), "push_force", 0.0, 500.0);
-  CheckValue(r.push_probability(), "push_probability", 0.0, 1.0);
-  CheckRange(r.encoder_noise(), "encoder_noise", 0.0, 0.1);
-  CheckRange(r.rate_noise(), "rate_noise", 0.0, 10.0);
-  CheckValue(r.sensor_delay_probability(), "sensor_delay_probability", 0.0, 1.0);
-  if (r.validation_scenarios() < 1 || r.validation_scenarios() > 4096) {
-    throw ConfigError(fmt::format("robustness.validation_scenarios = {} must be in [1, 4096]",
-                                  r.validation_scenarios()));
-  }
-  CheckValue(r.validation_duration_s(), "validation_duration_s", 0.0, 600.0, true);
-  CheckValue(r.sensitivity_step(), "sensitivity_step", 0.0, 0.5, true);
+  // Every value, defaults included, against its row of the range table (min <= max too).
+  CheckRanges(r, "robustness.");
   return r;
 }
 

@@ -19,11 +19,8 @@ namespace ramone::coordinator {
 //   [0.01, 0.05] rad/s; a one-step sensor delay in half the scenarios; 64 validation scenarios,
 //   a 30 s nominal validation episode, the +-5 % sensitivity test on. The reasoning is in
 //   deploy/jobs/robust-sweep.textproto.
-// Ranges: scenarios 1..256, validation_scenarios 1..4096, validation_duration_s (0, 600],
-// scale ranges within (0, 10], friction [0, 10], log scales within [-5, 5], time steps in
-// [1e-5, 2e-3] s, pitch within +-0.5 rad, push force within [0, 500] N, push times >= 0 and
-// durations (0, 5] s, probabilities [0, 1], noise std within [0, 0.1] rad and [0, 10] rad/s,
-// sensitivity_step (0, 0.5]; min <= max everywhere.
+// Ranges: the rows of RobustnessConfig in the one range table (proto/field_ranges.h; e.g.
+// scenarios 1..256, time steps within the model's time step range); min <= max everywhere.
 pb::RobustnessConfig ResolveRobustness(const pb::RobustnessConfig& config);
 
 // Which set a scenario belongs to: the training sets (one per generation) or the held-out

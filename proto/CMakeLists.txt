@@ -1,8 +1,9 @@
 # ramone.proto: the one schema for wire messages, configs, checkpoints and results.
-add_library(ramone_proto STATIC ramone.proto deterministic_bytes.cc textproto.cc zlib_codec.cc)
+add_library(ramone_proto STATIC ramone.proto deterministic_bytes.cc field_ranges.cc textproto.cc
+  zlib_codec.cc)
 protobuf_generate(TARGET ramone_proto LANGUAGE cpp)
 target_include_directories(ramone_proto PUBLIC ${CMAKE_CURRENT_BINARY_DIR} ${CMAKE_BINARY_DIR})
-target_link_libraries(ramone_proto PUBLIC protobuf::libprotobuf PRIVATE ZLIB::ZLIB)
+target_link_libraries(ramone_proto PUBLIC protobuf::libprotobuf PRIVATE ZLIB::ZLIB spdlog::spdlog)
 ramone_layer(ramone_proto proto)
 
 # envelope.idl: the DDS envelope around Protobuf bodies, compiled by idlc into

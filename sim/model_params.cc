@@ -1,45 +1,12 @@
 #include "sim/model_params.h"
 
-#include <cmath>
 #include <stdexcept>
 
+#include "proto/field_ranges.h"
 #include "proto/textproto.h"
 
 namespace ramone::sim {
 namespace {
-
-void RequirePositive(double value, const std::string& field) {
-  if (!(std::isfinite(value) && value > 0.0)) {
-    throw std::invalid_argument("model params: " + field + " must be finite and > 0, got " +
-                                std::to_string(value));
-  }
-}
-
-void RequireNonNegative(double value, const std::string& field) {
-  if (!(std::isfinite(value) && value >= 0.0)) {
-    throw std::invalid_argument("model params: " + field + " must be finite and >= 0, got " +
-                                std::to_string(value));
-  }
-}
-
-void ValidateActuator(const ActuatorParams& a, const std::string& name) {
-  RequirePositive(a.spring_stiffness, name + ".spring_stiffness");
-  RequireNonNegative(a.spring_damping, name + ".spring_damping");
-  RequirePositive(a.motor_inertia, name + ".motor_inertia");
-  RequirePositive(a.no_load_speed, name + ".no_load_speed");
-  RequirePositive(a.motor_power, name + ".motor_power");
-  if (!(std::isfinite(a.c_lim) && a.c_lim > 0.0 && a.c_lim < 1.0)) {
-    throw std::invalid_argument("model params: " + name + ".c_lim must be in (0, 1), got " +
-                                std::to_string(a.c_lim));
-  }
-}
-
-void ValidateRange(double lo, double hi, const std::string& name) {
-  if (!(std::isfinite(lo) && std::isfinite(hi) && lo < hi)) {
-    throw std::invalid_argument("model params: " + name + "_min must be < " + name + "_max, got " +
-                                std::to_string(lo) + " and " + std::to_string(hi));
-  }
-}
 
 ActuatorParams ActuatorFromProto(ActuatorParams a, const pb::ActuatorParams& p) {
   if (p.has_spring_stiffness()) a.spring_stiffness = p.spring_stiffness();
@@ -70,38 +37,7 @@ void ActuatorToProto(const ActuatorParams& a, pb::ActuatorParams* p) {
 
 }  // namespace
 
-void Validate(const ModelParams& p) {
-  RequirePositive(p.main_body_mass, "main_body_mass");
-  RequirePositive(p.main_body_inertia, "main_body_inertia");
-  RequireNonNegative(p.main_body_com_above_hip, "main_body_com_above_hip");
-  RequirePositive(p.thigh_length, "thigh_length");
-  RequirePositive(p.thigh_mass, "thigh_mass");
-  RequirePositive(p.thigh_inertia, "thigh_inertia");
-  RequireNonNegative(p.thigh_com_below_hip, "thigh_com_below_hip");
-  RequirePositive(p.shank_length, "shank_length");
-  RequirePositive(p.shank_mass, "shank_mass");
-  RequirePositive(p.shank_inertia, "shank_inertia");
-  RequireNonNegative(p.shank_com_below_knee, "shank_com_below_knee");
-  RequirePositive(p.foot_radius, "foot_radius");
-  if (p.foot_radius >= p.shank_length) {
-    throw std::invalid_argument("model params: foot_radius must be < shank_length");
-  }
-  ValidateRange(p.hip_min, p.hip_max, "hip");
-  ValidateRange(p.knee_min, p.knee_max, "knee");
-  ValidateActuator(p.hip, "hip");
-  ValidateActuator(p.knee, "knee");
-  RequirePositive(p.knee_spring.stiffness_small, "knee_spring.stiffness_small");
-  RequireNonNegative(p.knee_spring.damping_small, "knee_spring.damping_small");
-  if (!std::isfinite(p.knee_spring.small_deflection)) {
-    throw std::invalid_argument("model params: knee_spring.small_deflection must be finite");
-  }
-  RequirePositive(p.knee_spring.sigma, "knee_spring.sigma");
-  RequireNonNegative(p.gravity, "gravity");
-  RequirePositive(p.time_step, "time_step");
-  RequirePositive(p.ground_stiffness, "ground_stiffness");
-  RequireNonNegative(p.ground_damping, "ground_damping");
-  RequireNonNegative(p.friction, "friction");
-}
+void Validate(const ModelParams& p) { wire::CheckModel(ToProto(p)); }
 
 ModelParams FromProto(const pb::ModelParams& m) {
   ModelParams p;
@@ -173,14 +109,15 @@ pb::ModelParams ToProto(const ModelParams& p) {
 }
 
 ModelParams LoadModelParams(const std::string& path) {
-  std::string text;
-  if (!wire::ReadTextFile(path, &text)) {
-    throw std::runtime_error("model params: cannot read " + path);
-  }
+  const std::string text = wire::ReadInputFile(path);
   pb::ModelParams proto;
   const std::string error = wire::ParseTextproto(text, &proto);
   if (!error.empty()) {
-    throw std::runtime_error("model params: cannot parse " + path + ": " + error);
+    throw std::invalid_argument("model params: cannot parse " + path + ": " + error);
+  }
+  // An empty file (or comments only) would silently run the defaults.
+  if (proto.ByteSizeLong() == 0) {
+    throw std::invalid_argument("model params: " + path + " sets no field (empty or comments only)");
   }
   return FromProto(proto);
 }

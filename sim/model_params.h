@@ -82,8 +82,10 @@ struct ModelParams {
   double total_mass() const { return main_body_mass + 2.0 * (thigh_mass + shank_mass); }
 };
 
-// Throws std::invalid_argument naming the first bad field (non-positive mass, length,
-// inertia, stiffness, step; empty joint range; negative damping or friction; ...).
+// Throws std::invalid_argument (wire::RangeError) naming the first bad field: every field
+// against its row of the one range table (proto/field_ranges.h; the time step within the range
+// where tests/sim's physics checks hold), then the cross-field rules (hip_min < hip_max,
+// knee_min < knee_max, foot_radius < shank_length; wire::CheckModel).
 void Validate(const ModelParams& params);
 
 // Defaults overridden by every field set in `proto`; validated. Throws
@@ -93,9 +95,10 @@ ModelParams FromProto(const pb::ModelParams& proto);
 // Every field set, for dumping the resolved config next to a run's results.
 pb::ModelParams ToProto(const ModelParams& params);
 
-// Reads a pb::ModelParams textproto file. Throws std::runtime_error when the file cannot
-// be read or parsed (message names the file and the parse error), std::invalid_argument
-// for a bad value.
+// Reads a pb::ModelParams textproto file (wire::ReadInputFile: a regular file of bounded
+// size). Throws std::invalid_argument naming the file when it cannot be read, is not a regular
+// file, is too big, does not parse (with line and column) or sets no field, and naming the
+// field for a bad value.
 ModelParams LoadModelParams(const std::string& path);
 
 }  // namespace ramone::sim

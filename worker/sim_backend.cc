@@ -17,6 +17,7 @@
 #include "control/gait_design.h"
 #include "control/hzd_controller.h"
 #include "proto/deterministic_bytes.h"
+#include "proto/field_ranges.h"
 
 namespace ramone::worker {
 
@@ -64,9 +65,9 @@ pb::Result SimBackend::Evaluate(const pb::Task& task) {
                                   " is not OBJECTIVE_EPISODE or OBJECTIVE_GAIT_DESIGN");
     }
     if (!task.has_model()) throw std::invalid_argument("task.model is not set");
-    if (!std::isfinite(task.speed()) || !(task.speed() > 0)) {
-      throw std::invalid_argument("task.speed must be finite and > 0");
-    }
+    // Every number against the one range table, and the cross-field rules (the control period
+    // a whole number of the episode's time step, the model's joint ranges).
+    wire::CheckTask(task);
     if (!task.gait_library().empty() && task.gait_library() != gaits_->content_hash()) {
       throw std::invalid_argument("task.gait_library " + task.gait_library() +
                                   " is not this worker's gait library " + gaits_->content_hash());

@@ -21,6 +21,7 @@
 
 #include "coordinator/cmaes.h"
 #include "coordinator/search_space.h"
+#include "proto/field_ranges.h"
 #include "worker/analytic_backend.h"
 
 namespace {
@@ -36,11 +37,11 @@ double Percentile(std::vector<long> v, double q) {
          (pos - static_cast<double>(lo)) * static_cast<double>(v[hi] - v[lo]);
 }
 
-// A number for JSON: null when there is none (no successful run).
-std::string JsonNumber(double v) {
+// A number for JSON: null when there is none (no successful run, an infinite condition).
+std::string JsonNumber(double v, const char* format = "%.1f") {
   if (!std::isfinite(v)) return "null";
   char buf[64];
-  std::snprintf(buf, sizeof buf, "%.1f", v);
+  std::snprintf(buf, sizeof buf, format, v);
   return buf;
 }
 
@@ -72,6 +73,11 @@ int main(int argc, char** argv) {
                                                            {"ellipsoid", pb::OBJECTIVE_ELLIPSOID},
                                                            {"rosenbrock", pb::OBJECTIVE_ROSENBROCK},
                                                            {"rastrigin", pb::OBJECTIVE_RASTRIGIN}};
+  CLI::Option* lambda_option = nullptr;
+  CLI::Option* mu_option = nullptr;
+  CLI::Option* max_evals_option = nullptr;
+  CLI::Option* penalty_option = nullptr;
+  CLI::Option* bound_handling_option = nullptr;
   app.add_option("--function", function, "sphere|ellipsoid|rosenbrock|rastrigin")
       ->check(CLI::IsMember({"sphere", "ellipsoid", "rosenbrock", "rastrigin"}));
   app.add_option("--dim", dim, "dimension n")->check(CLI::Range(1, 1000));
@@ -81,20 +87,51 @@ int main(int argc, char** argv) {
   app.add_option("--seeds", seeds, "number of runs (seeds seed-base ... seed-base + K - 1)")
       ->check(CLI::Range(1, 100000));
   app.add_option("--seed-base", seed_base, "first seed");
-  app.add_option("--lambda", lambda, "population size (default 4 + floor(3 ln n))");
-  app.add_option("--max-evals", max_evals, "budget per run (default 1e4 n^2)");
+  lambda_option = app.add_option("--lambda", lambda, "population size (default 4 + floor(3 ln n))");
+  max_evals_option = app.add_option("--max-evals", max_evals, "budget per run (default 1e4 n^2)");
   app.add_flag("--active", active, "active CMA (negative recombination weights)");
-  app.add_option("--mu", mu, "parents (default floor(lambda / 2))");
+  mu_option = app.add_option("--mu", mu, "parents (default floor(lambda / 2))");
   app.add_option("--lower", lower, "box lower bounds (one per coordinate, or one for all)");
   app.add_option("--upper", upper, "box upper bounds (one per coordinate, or one for all)");
-  app.add_option("--bound-handling", bound_handling, "transform|reflect|penalty (with --lower/--upper)")
-      ->check(CLI::IsMember({"transform", "reflect", "penalty"}));
-  app.add_option("--penalty", penalty, "bound penalty weight (penalty handling)");
+  bound_handling_option =
+      app.add_option("--bound-handling", bound_handling,
+                     "transform|reflect|penalty (with --lower/--upper)")
+          ->check(CLI::IsMember({"transform", "reflect", "penalty"}));
+  penalty_option =
+      app.add_option("--penalty", penalty, "bound penalty weight (--bound-handling penalty)");
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
     const int rc = app.exit(e);
     return rc == 0 ? 0 : 2;
+  }
+  // Every number against its job config field's row of the one range table (NaN and
+  // infinities are outside every row); options that would be ignored are refused.
+  try {
+    using ramone::wire::CheckValue;
+    CheckValue("ramone.pb.SearchSpace.initial", x0, "--x0");
+    CheckValue("ramone.pb.CmaesConfig.sigma0", sigma0, "--sigma0");
+    CheckValue("ramone.pb.StopCriteria.target_cost", ftarget, "--ftarget");
+    if (lambda_option->count() > 0) CheckValue("ramone.pb.CmaesConfig.lambda", lambda, "--lambda");
+    if (mu_option->count() > 0) CheckValue("ramone.pb.CmaesConfig.mu", mu, "--mu");
+    if (max_evals_option->count() > 0) {
+      CheckValue("ramone.pb.StopCriteria.max_evaluations", static_cast<double>(max_evals),
+                 "--max-evals");
+    }
+    for (double v : lower) CheckValue("ramone.pb.SearchSpace.lower", v, "--lower");
+    for (double v : upper) CheckValue("ramone.pb.SearchSpace.upper", v, "--upper");
+    CheckValue("ramone.pb.SearchSpace.bound_penalty", penalty, "--penalty");
+  } catch (const std::invalid_argument& e) {
+    std::fprintf(stderr, "%s\n", e.what());
+    return 2;
+  }
+  if (penalty_option->count() > 0 && bound_handling != "penalty") {
+    std::fprintf(stderr, "--penalty: only with --bound-handling penalty\n");
+    return 2;
+  }
+  if (bound_handling_option->count() > 0 && lower.empty() && upper.empty()) {
+    std::fprintf(stderr, "--bound-handling: only with a box (--lower/--upper)\n");
+    return 2;
   }
   if (function == "rosenbrock" && dim < 2) {
     std::fprintf(stderr, "--dim: rosenbrock needs at least 2\n");
@@ -180,13 +217,13 @@ int main(int argc, char** argv) {
       "{\"function\": \"%s\", \"dim\": %d, \"runs\": %d, \"successes\": %zu, "
       "\"median_evals\": %s, \"p10_evals\": %s, \"p90_evals\": %s, \"lambda\": %d, "
       "\"active\": %s, \"mu\": %d, \"x0\": %g, \"sigma0\": %g, \"ftarget\": %g, "
-      "\"max_evals\": %ld, \"bounds\": \"%s\", \"median_condition\": %.3g}\n",
+      "\"max_evals\": %ld, \"bounds\": \"%s\", \"median_condition\": %s}\n",
       function.c_str(), dim, seeds, successes.size(), JsonNumber(Percentile(successes, 0.5)).c_str(),
       JsonNumber(Percentile(successes, 0.1)).c_str(),
       JsonNumber(Percentile(successes, 0.9)).c_str(), params.lambda,
       active ? "true" : "false", params.mu, x0, sigma0, ftarget, max_evals,
       boxed ? (bound_handling == "penalty" ? fmt_penalty(penalty) : bound_handling).c_str()
             : "none",
-      condition);
+      JsonNumber(condition, "%.3g").c_str());
   return 0;
 }

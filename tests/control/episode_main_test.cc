@@ -2,11 +2,16 @@
 #include <gtest/gtest.h>
 #include <sys/wait.h>
 
+#include <unistd.h>
+
 #include <array>
 #include <cstdio>
+#include <filesystem>
+#include <fstream>
 #include <memory>
 #include <regex>
 #include <string>
+#include <utility>
 
 namespace {
 
@@ -15,8 +20,9 @@ struct Output {
   std::string out;
 };
 
-Output Episode(const std::string& args) {
-  const std::string cmd = std::string(RAMONE_EPISODE_BIN) + " " + args + " 2>/dev/null";
+Output Episode(const std::string& args, bool with_stderr = false) {
+  const std::string cmd =
+      std::string(RAMONE_EPISODE_BIN) + " " + args + (with_stderr ? " 2>&1" : " 2>/dev/null");
   Output r;
   FILE* p = popen(cmd.c_str(), "r");
   if (!p) return r;
@@ -66,6 +72,51 @@ TEST(EpisodeMain, BadInputExitsTwo) {
         "--speed 0.4"}) {
     EXPECT_EQ(Episode(args).exit_code, 2) << args;
   }
+}
+
+// A representative sample of the range table's refusals as a user meets them (every field is
+// walked in-process by episode_cli_test): exit 2, the field named, nothing written.
+TEST(EpisodeMain, OutOfRangeNumbersAndUnreadableFilesExitTwoNamingThem) {
+  const std::string dir = testing::TempDir() + "ramone-episode-main-" + std::to_string(getpid());
+  std::filesystem::create_directories(dir);
+  const auto write = [&](const std::string& name, const std::string& text) {
+    std::ofstream(dir + "/" + name) << text;
+    return dir + "/" + name;
+  };
+  const std::string trace = dir + "/trace.csv";
+  const std::pair<std::string, std::string> cases[] = {
+      {"--params " + write("big.textproto", "time_step: 1e6\n"), "time_step = 1000000"},
+      {"--params " + write("tiny.textproto", "time_step: 1e-300\n"), "time_step"},
+      {"--params " + write("nan.textproto", "main_body_mass: nan\n"), "main_body_mass = nan"},
+      {"--params " + write("inf.textproto", "knee { motor_power: inf }\n"), "knee.motor_power"},
+      {"--params " + write("empty.textproto", ""), "sets no field"},
+      {"--params " + dir, "is a directory"},
+      {"--params /dev/zero", "/dev/zero: is not a regular file"},
+      {"--control-period 0.0003", "control_period_s = 0.0003"},
+      {"--duration 1e9", "duration_s"},
+      {"--speed 1.6", "speed = 1.6"},
+      {"--gains 0.1,0.1,120,1e300", "k_knee"},
+      {"--gains 0.1,0.1,120,120,", "--gains"},
+  };
+  for (const auto& [args, word] : cases) {
+    // The flags a case does not give itself.
+    std::string line = args + " --trace " + trace;
+    for (const char* base : {"--speed 0.4", "--gains hand", "--duration 0.5"}) {
+      const std::string flag = std::string(base).substr(0, std::string(base).find(' '));
+      if (args.find(flag + " ") == std::string::npos) line += std::string(" ") + base;
+    }
+    const Output r = Episode(line, true);
+    EXPECT_EQ(r.exit_code, 2) << line << "\n" << r.out;
+    EXPECT_NE(r.out.find(word), std::string::npos) << line << "\n" << r.out;
+    EXPECT_FALSE(std::filesystem::exists(trace)) << line << ": wrote its trace";
+  }
+  // An unwritable trace is bad input as well.
+  const Output r = Episode("--speed 0.4 --gains hand --duration 0.5 --trace " + dir +
+                               "/missing/trace.csv",
+                           true);
+  EXPECT_EQ(r.exit_code, 2) << r.out;
+  EXPECT_NE(r.out.find("--trace"), std::string::npos) << r.out;
+  std::filesystem::remove_all(dir);
 }
 
 }  // namespace

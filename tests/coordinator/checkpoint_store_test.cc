@@ -8,6 +8,7 @@
 
 #include "coordinator/durable_file.h"
 #include "coordinator/job_config.h"
+#include "coordinator/results_writer.h"
 
 namespace ramone::coordinator {
 namespace {
@@ -85,6 +86,53 @@ TEST(CheckpointStore, AConfigOfOtherDefaultsIsRefusedNamingTheField) {
     EXPECT_EQ(what.find("--resume"), what.rfind("--resume")) << what;  // said once
   }
   std::filesystem::remove_all(dir);
+}
+
+// A run directory that resumes: a resolved analytic config before its first stage.
+std::filesystem::path FreshRun(const std::string& name) {
+  const std::filesystem::path dir = std::filesystem::temp_directory_path() /
+                                    ("ramone-store-" + name + "-" + std::to_string(getpid()));
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  const pb::JobConfig job = ResolveJobConfig(
+      ParseJobConfig("objective: OBJECTIVE_SPHERE search { initial: [1, 1] transform: "
+                     "TRANSFORM_LINEAR lower: [-5, -5] upper: [5, 5] }",
+                     "job"),
+      {});
+  pb::SweepCheckpoint c;
+  *c.mutable_config() = job;
+  c.set_csv_bytes(CsvHeader(job).size());
+  c.set_next_task_id(1);
+  WriteFileDurably(dir / kCheckpointFile, CheckpointBytes(c));
+  WriteFileDurably(dir / kConfigFile, ToTextproto(job));
+  WriteFileDurably(dir / "evaluations.csv", CsvHeader(job));
+  return dir;
+}
+
+TEST(CheckpointStore, EveryFileOfTheRunMustBeARegularFile) {
+  // A link to /dev/zero, a directory or a FIFO in place of each file of the run: refused at
+  // once naming the file (never read until memory runs out), and nothing is changed.
+  for (const char* file : {kCheckpointFile, kConfigFile, "evaluations.csv"}) {
+    for (const char* kind : {"zero", "directory"}) {
+      const std::filesystem::path dir = FreshRun("files");
+      ASSERT_NO_THROW(LoadCheckpoint(dir));
+      std::filesystem::remove(dir / file);
+      if (std::string(kind) == "zero") {
+        std::filesystem::create_symlink("/dev/zero", dir / file);
+      } else {
+        std::filesystem::create_directory(dir / file);
+      }
+      try {
+        LoadCheckpoint(dir);
+        ADD_FAILURE() << file << " as " << kind << " accepted";
+      } catch (const ConfigError& e) {
+        const std::string what = e.what();
+        EXPECT_NE(what.find((dir / file).string()), std::string::npos) << what;
+        EXPECT_NE(what.find("not a regular file"), std::string::npos) << what;
+      }
+      std::filesystem::remove_all(dir);
+    }
+  }
 }
 
 }  // namespace

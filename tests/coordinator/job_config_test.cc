@@ -11,6 +11,7 @@
 #include "control/gait_design.h"
 #include "sim/model_params.h"
 #include "spdlog/fmt/fmt.h"
+#include "tests/proto/bad_values.h"
 
 namespace ramone::coordinator {
 namespace {
@@ -107,7 +108,7 @@ TEST(JobConfigTest, ModelIsResolvedOverTheDefaultsAndChecked) {
   // No model section: exactly the defaults.
   const pb::JobConfig d = ResolveJobConfig(ParseJobConfig("", "job"), WithModel());
   EXPECT_EQ(d.model().SerializeAsString(), WithModel().model.SerializeAsString());
-  ExpectError("model { friction: -1 }", "model: model params: friction", WithModel());
+  ExpectError("model { friction: -1 }", "model.friction = -1 is outside [0, 10]", WithModel());
   ExpectError(R"pb(objective: OBJECTIVE_SPHERE
                    search {
                      initial: [ 1 ]
@@ -158,17 +159,34 @@ TEST(JobConfigTest, BadConfigsNameTheField) {
   ExpectError("job_id: \"\"", "job_id");
 }
 
-TEST(JobConfigTest, EveryNumericFieldHasARange) {
-  const std::vector<std::string> missing = FieldsWithoutRange(pb::JobConfig::descriptor());
-  std::string list;
-  for (const auto& f : missing) list += " " + f;
-  EXPECT_TRUE(missing.empty()) << "add a row to kFieldRanges (coordinator/job_config.cc) for:"
-                               << list;
+TEST(JobConfigTest, EveryValueOutsideItsRowIsRefusedNamingTheField) {
+  // Below, above, NaN and infinity of every numeric field of a job config (the model, the
+  // episode and robustness included), as text through the parser and the resolver; each alone
+  // in a config whose every other number is inside its row. Rows: proto/field_ranges.cc; that
+  // every numeric field has one: tests/proto/field_ranges_test.cc.
+  const auto good = test::GoodMessage(pb::JobConfig::descriptor());
+  int checked = 0;
+  for (const test::BadValue& bad : test::BadValuesOf(pb::JobConfig::descriptor())) {
+    pb::JobConfig m;
+    m.CopyFrom(*good);
+    test::SetBadValue(&m, bad);
+    const std::string text = ToTextproto(m);
+    try {
+      ResolveJobConfig(ParseJobConfig(text, "job"), WithModel());
+      ADD_FAILURE() << bad.name << " " << bad.kind << " accepted";
+    } catch (const ConfigError& e) {
+      EXPECT_NE(std::string(e.what()).find(bad.name + " = "), std::string::npos)
+          << bad.name << " " << bad.kind << ": " << e.what();
+    }
+    ++checked;
+  }
+  EXPECT_GT(checked, 300);
 }
 
 TEST(JobConfigTest, OutOfRangeValuesAreRefusedNamingTheField) {
   ExpectError("cmaes { lambda: 10000000 }", "cmaes.lambda = 10000000 is outside [2, 10000]");
-  ExpectError("speeds: [100]", "speeds[0] = 100 is outside (0, 5] m/s");
+  ExpectError("speeds: [100]", "speeds[0] = 100 is outside [0.05, 1.5] m/s");
+  ExpectError("speeds: [5]", "speeds[0] = 5 is outside [0.05, 1.5] m/s");  // as ramone-episode
   ExpectError("cmaes { sigma0: 1e300 }", "cmaes.sigma0");
   ExpectError("cmaes { sigma0: nan }", "cmaes.sigma0");
   ExpectError("cmaes { mu: -3 }", "cmaes.mu");
@@ -197,7 +215,7 @@ TEST(JobConfigTest, OutOfRangeValuesAreRefusedNamingTheField) {
       "episode.duration_s");
   // The edges are inside.
   EXPECT_NO_THROW(ResolveJobConfig(
-      ParseJobConfig("speeds: [5] cmaes { lambda: 2 mu: 1 } episode { duration_s: 600 }", "job"),
+      ParseJobConfig("speeds: [1.5] cmaes { lambda: 2 mu: 1 } episode { duration_s: 600 }", "job"),
       Hand()));
 }
 
@@ -351,6 +369,66 @@ TEST(JobConfigTest, GaitDesignRefusesWhatItCannotRun) {
               "speed_overrides[0].start has 3 values", d);
   ExpectError("speeds: [ 0.4 ] speed_overrides { speed: 0.4 start: [ 0.1, 0.1, 120, 1e5 ] }",
               "speed_overrides[0].start[3]", d);
+}
+
+}  // namespace
+}  // namespace ramone::coordinator
+
+namespace ramone::coordinator {
+namespace {
+
+TEST(JobConfigTest, AnOverridesLambdaBringsItsOwnMu) {
+  // n = 4: the job's lambda 8, mu 4. The override's lambda 16 without a mu: mu = 8, not the
+  // job's resolved 4.
+  const pb::JobConfig r = ResolveJobConfig(
+      ParseJobConfig("speeds: [0.4, 0.3] speed_overrides { speed: 0.3 cmaes { lambda: 16 } }",
+                     "job"),
+      Hand());
+  EXPECT_EQ(StageFor(r, 0).params.lambda, 8);
+  EXPECT_EQ(StageFor(r, 0).params.mu, 4);
+  EXPECT_EQ(StageFor(r, 1).params.lambda, 16);
+  EXPECT_EQ(StageFor(r, 1).params.mu, 8);
+  EXPECT_EQ(r.speed_overrides(0).cmaes().mu(), 8);  // written resolved
+  EXPECT_EQ(ResolveJobConfig(r, Hand()).SerializeAsString(), r.SerializeAsString());
+  // lambda 2 with no mu anywhere: mu 1, accepted.
+  const pb::JobConfig two = ResolveJobConfig(
+      ParseJobConfig("speeds: [0.4, 0.3] speed_overrides { speed: 0.3 cmaes { lambda: 2 } }",
+                     "job"),
+      Hand());
+  EXPECT_EQ(StageFor(two, 1).params.mu, 1);
+  // A mu the job sets itself holds for an override's lambda too, and is checked against it.
+  const pb::JobConfig own = ResolveJobConfig(
+      ParseJobConfig(
+          "speeds: [0.4, 0.3] cmaes { mu: 3 } speed_overrides { speed: 0.3 cmaes { lambda: 16 } }",
+          "job"),
+      Hand());
+  EXPECT_EQ(StageFor(own, 1).params.mu, 3);
+  ExpectError("speeds: [0.4, 0.3] cmaes { mu: 3 } speed_overrides { speed: 0.3 cmaes { lambda: 2 } }",
+              "speed_overrides[0].");
+}
+
+TEST(JobConfigTest, TheControlPeriodIsAWholeNumberOfEveryTimeStep) {
+  JobDefaults d = WithModel();
+  d.model.set_time_step(0.0005);
+  ExpectError("episode { control_period_s: 0.0003 }", "episode.control_period_s = 0.0003", d);
+  ExpectError("episode { control_period_s: 0.0003 }", "model.time_step", d);
+  EXPECT_NO_THROW(ResolveJobConfig(ParseJobConfig("episode { control_period_s: 0.001 }", "job"), d));
+  // Robust time steps too: 1 ms is 2.5 of 0.4 ms.
+  ExpectError("episode { control_period_s: 0.001 } robustness { time_steps: [0.0005, 0.0004] }",
+              "robustness.time_steps[1]", d);
+  // The time step's own range (where tests/sim's physics checks hold).
+  ExpectError("model { time_step: 1e6 }", "model.time_step = 1000000 is outside", d);
+  ExpectError("model { time_step: 1e-300 }", "model.time_step", d);
+  ExpectError("model { time_step: 0.001 }", "model.time_step", d);
+  // Standing episodes run at the robot's 1 ms.
+  ExpectError("model { time_step: 0.0003 } robot_validation {}", "model.time_step", d);
+}
+
+TEST(JobConfigTest, AnEpisodeSearchBoxStaysWithinTheGainsLimits) {
+  ExpectError("search { upper: [1, 2, 2000, 20000] }", "search.upper[3]");
+  ExpectError("search { upper: [5, 2, 2000, 2000] }", "k_fc");
+  EXPECT_NO_THROW(
+      ResolveJobConfig(ParseJobConfig("search { upper: [3, 10, 10000, 10000] }", "job"), Hand()));
 }
 
 }  // namespace

@@ -8,6 +8,7 @@
 #include <stdexcept>
 #include <vector>
 
+#include "proto/field_ranges.h"
 #include "sim/kinematics.h"
 #include "sim/standing.h"
 
@@ -174,6 +175,23 @@ TEST(SimulationTest, EnergyErrorOfPreloadedSpringsIsFirstOrderInTheStep) {
   EXPECT_LT(e1, 0.03);
   EXPECT_GT(e1 / e2, 1.6);
   EXPECT_LT(e1 / e2, 2.5);
+}
+
+TEST(SimulationTest, EnergyChecksHoldAtBothEndsOfTheTimeStepRange) {
+  // The model's time_step row in the range table (proto/field_ranges.cc) is where these checks
+  // hold: free swinging conserves energy and preloaded springs stay within their band at its
+  // smallest and its largest step; a step past either end is refused.
+  const wire::FieldRange& row = wire::RangeOf("ramone.pb.ModelParams.time_step");
+  Configuration q;
+  q.y = 1.0;
+  q.joint = {0.5, -1.2, -0.4, -1.4};
+  const ActuatorArray pre = {0.15, -0.1, -0.1, 0.1};
+  for (double h : {row.lo, row.hi}) {
+    EXPECT_LT(RelativeEnergyError(Undamped(h), q, {}, 2.0), 0.005) << h;
+    EXPECT_LT(RelativeEnergyError(Undamped(h), q, pre, 2.0), 0.03) << h;
+  }
+  EXPECT_THROW(Simulation{Undamped(row.hi * 1.01)}, std::invalid_argument);
+  EXPECT_THROW(Simulation{Undamped(row.lo * 0.99)}, std::invalid_argument);
 }
 
 TEST(SimulationTest, SeaOnALockedJointRingsAtTwoPiSqrtJOverK) {

@@ -1,0 +1,94 @@
+#include "control/episode_cli.h"
+
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "proto/field_ranges.h"
+#include "proto/textproto.h"
+
+namespace ramone::control {
+namespace {
+
+// Runs `f`, prefixing any std::invalid_argument with `flag`.
+template <typename F>
+auto Named(const std::string& flag, F f) {
+  try {
+    return f();
+  } catch (const std::invalid_argument& e) {
+    throw std::invalid_argument(flag + ": " + e.what());
+  }
+}
+
+}  // namespace
+
+Gains ParseGains(const std::string& text) {
+  if (text == "hand") return HandTunedGains();
+  std::vector<double> v;
+  std::size_t at = 0;
+  for (;;) {
+    const std::size_t comma = text.find(',', at);
+    const std::string item = text.substr(at, comma == std::string::npos ? comma : comma - at);
+    std::size_t used = 0;
+    double x = 0.0;
+    try {
+      x = std::stod(item, &used);
+    } catch (const std::exception&) {
+      used = 0;
+    }
+    if (item.empty() || used != item.size()) {
+      throw std::invalid_argument("--gains: '" + item + "' is not a number (expected hand or " +
+                                  "KFC,KFP,KHIP,KKNEE)");
+    }
+    v.push_back(x);
+    if (comma == std::string::npos) break;
+    at = comma + 1;
+  }
+  if (v.size() != static_cast<std::size_t>(kGainCount)) {
+    throw std::invalid_argument("--gains: expected hand or KFC,KFP,KHIP,KKNEE (4 numbers), got " +
+                                std::to_string(v.size()));
+  }
+  const Gains g = GainsFromValues(v);
+  Named("--gains", [&] {
+    ValidateGains(g);
+    return 0;
+  });
+  return g;
+}
+
+EpisodeSetup ResolveEpisodeArgs(const EpisodeArgs& a) {
+  EpisodeSetup s;
+  if (!a.params_path.empty()) {
+    s.model = Named("--params", [&] { return sim::LoadModelParams(a.params_path); });
+  }
+  if (!a.scenario_path.empty()) {
+    Named("--scenario", [&] {
+      pb::Scenario scenario;
+      const std::string error =
+          wire::ParseTextproto(wire::ReadInputFile(a.scenario_path), &scenario);
+      if (!error.empty()) throw std::invalid_argument(a.scenario_path + ": " + error);
+      s.model = ModelForScenario(s.model, scenario);
+      s.disturbance = DisturbanceFromScenario(scenario);
+      return 0;
+    });
+  }
+  Named("--speed", [&] {
+    wire::CheckValue("ramone.pb.Task.speed", a.speed, "speed");
+    return 0;
+  });
+  s.speed = a.speed;
+  s.gains = ParseGains(a.gains);
+  pb::EpisodeConfig config;
+  if (a.duration) config.set_duration_s(*a.duration);
+  if (a.start == "standing") config.set_start(pb::START_STANDING);
+  if (a.control_period) config.set_control_period_s(*a.control_period);
+  if (a.start_push) config.set_start_push(*a.start_push);
+  if (a.start_push_phase) config.set_start_push_phase(*a.start_push_phase);
+  if (a.start_push_max_speed) config.set_start_push_max_speed(*a.start_push_max_speed);
+  s.params = ResolveEpisodeParams(config);
+  wire::CheckControlPeriod(s.params.control_period_s, s.model.time_step,
+                           "--control-period: episode.control_period_s");
+  return s;
+}
+
+}  // namespace ramone::control

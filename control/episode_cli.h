@@ -1,0 +1,47 @@
+#pragma once
+
+#include <optional>
+#include <string>
+
+#include "control/disturbance.h"
+#include "control/episode_params.h"
+#include "control/gains.h"
+#include "sim/model_params.h"
+
+namespace ramone::control {
+
+// ramone-episode's command line as CLI11 read it: the flags' values, unchecked.
+struct EpisodeArgs {
+  double speed = 0.0;
+  std::string gains;  // "hand" or "k_fc,k_fp,k_hip,k_knee"
+  std::optional<double> duration;
+  std::string start = "orbit";  // or "standing"
+  std::optional<double> control_period;
+  std::string params_path;    // pb.ModelParams textproto
+  std::string scenario_path;  // pb.Scenario textproto
+  std::optional<double> start_push, start_push_phase, start_push_max_speed;
+};
+
+// What the episode runs.
+struct EpisodeSetup {
+  double speed = 0.0;
+  Gains gains;
+  EpisodeParams params;
+  sim::ModelParams model;
+  Disturbance disturbance;
+};
+
+// Checks the whole command line and resolves it, touching nothing on disk: the files read with
+// wire::ReadInputFile (a regular file of bounded size; an empty --params is refused), every
+// number against its row of the one range table (proto/field_ranges.h: --speed against the
+// task's speed, --duration and the rest against pb.EpisodeConfig's rows, the model's fields),
+// the gains against their limits (control/gains.h), and the control period a whole number of
+// the model's time step (the scenario's when it sets one). Throws std::invalid_argument naming
+// the flag and the field ("--params: main_body_mass = -1 is outside (0, 100] kg").
+EpisodeSetup ResolveEpisodeArgs(const EpisodeArgs& args);
+
+// "hand" or exactly four comma-separated numbers (no empty item, no trailing comma), each
+// within its gain's limits. Throws std::invalid_argument naming --gains.
+Gains ParseGains(const std::string& text);
+
+}  // namespace ramone::control
