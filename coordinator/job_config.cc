@@ -137,13 +137,13 @@ void CheckControlPeriods(const pb::JobConfig& r) {
   for (const auto& o : r.speed_overrides()) standing = standing || o.gait_design().from_standing();
   try {
     for (const auto& [h, step] : steps) {
-      wire::CheckControlPeriod(r.episode().control_period_s(), h,
-                               "episode.control_period_s (on " + step + ")");
+      wire::CheckControlPeriod(r.episode().control_period_s(), h, "episode.control_period_s",
+                               step);
       if (standing) {
         wire::CheckControlPeriod(
             kRobotControlPeriod, h,
-            "the standing episodes' period (robot_validation, gait_design.from_standing; on " +
-                step + ")");
+            "the standing episodes' control period (robot_validation, gait_design.from_standing)",
+            step);
       }
     }
   } catch (const wire::RangeError& e) {
@@ -316,9 +316,9 @@ pb::JobConfig ResolveJobConfig(const pb::JobConfig& config, const JobDefaults& d
   for (int i = 0; i < r.speed_overrides_size(); ++i) {
     // An override's lambda without a mu: mu follows that lambda (floor(lambda / 2)) unless the
     // job set mu itself; written into the override, as the job's resolved mu is into the job.
-    pb::CmaesConfig* oc = r.mutable_speed_overrides(i)->mutable_cmaes();
-    if (oc->has_lambda() && !oc->has_mu() && !config.cmaes().has_mu()) {
-      oc->set_mu(CmaesParams::Make(n, oc->lambda()).mu);
+    const pb::CmaesConfig& oc = r.speed_overrides(i).cmaes();
+    if (oc.has_lambda() && !oc.has_mu() && !config.cmaes().has_mu()) {
+      r.mutable_speed_overrides(i)->mutable_cmaes()->set_mu(CmaesParams::Make(n, oc.lambda()).mu);
     }
     pb::CmaesConfig c;
     pb::StopCriteria st;

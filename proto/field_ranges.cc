@@ -18,9 +18,9 @@ constexpr double kU32Max = 4294967295.0;
 // its nearest gait, beyond that every episode falls.
 constexpr double kSpeedLo = 0.05, kSpeedHi = 1.5;
 // The model's time step, s: the physics tests (tests/sim/simulation_test.cc, energy
-// conservation and its first-order error in the step) hold at both ends. Above 0.5 ms the
-// preloaded springs' energy error grows past 3 %; below 0.1 ms an episode costs over 5x the
-// default step's time for no measured gain.
+// conservation and its first-order error in the step) are run at both ends and hold there. The
+// default 0.5 ms is the largest step they establish (the error is first order in the step, so
+// it only grows above); below 0.1 ms an episode costs over 5x the default step's time.
 constexpr double kStepLo = 1e-4, kStepHi = 5e-4;
 constexpr double kMaxEpisode = 600.0;  // s, an episode's length (and ramone-episode --duration)
 constexpr int kMaxDim = 100;           // search dimensions (C is n x n)
@@ -351,13 +351,13 @@ void CheckModel(const pb::ModelParams& m, const std::string& path) {
         "foot_radius", "shank_length");
 }
 
-void CheckControlPeriod(double period, double step, const std::string& name) {
+void CheckControlPeriod(double period, double step, const std::string& name,
+                        const std::string& step_name) {
   if (period == 0.0) return;  // one model step
   const double n = std::round(period / step);
   if (!(n >= 1) || std::abs(n * step - period) > 1e-12) {
-    throw RangeError(fmt::format(
-        "{} = {} s is not a whole number of the model's time steps ({} s); use a multiple of it",
-        name, period, step));
+    throw RangeError(fmt::format("{} = {} s is not a whole number of {} = {} s", name, period,
+                                 step_name, step));
   }
 }
 
@@ -373,8 +373,8 @@ void CheckTask(const pb::Task& task) {
     if (scenario_step || task.model().has_time_step()) {
       CheckControlPeriod(task.episode().control_period_s(),
                          scenario_step ? task.scenario().time_step() : task.model().time_step(),
-                         scenario_step ? "task.episode.control_period_s (on task.scenario.time_step)"
-                                       : "task.episode.control_period_s (on task.model.time_step)");
+                         "task.episode.control_period_s",
+                         scenario_step ? "task.scenario.time_step" : "task.model.time_step");
     }
   }
 }

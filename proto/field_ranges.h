@@ -73,8 +73,9 @@ std::vector<std::string> FieldsWithoutRange(const google::protobuf::Descriptor* 
 void CheckModel(const pb::ModelParams& model, const std::string& path = "");
 
 // A controller period on a model step: 0 (one step) or a whole number n >= 1 of steps,
-// |n h - period| <= 1e-12 s. Throws RangeError naming `name` and both values.
-void CheckControlPeriod(double period_s, double time_step_s, const std::string& name);
+// |n h - period| <= 1e-12 s. Throws RangeError naming both (`name` and `step_name`) and values.
+void CheckControlPeriod(double period_s, double time_step_s, const std::string& name,
+                        const std::string& step_name = "the model's time step");
 
 // A task as a worker receives it: CheckRanges over all of it ("task.model.time_step = ..."; an
 // unset speed reads 0, which is refused), CheckModel on its model, and its episode's control period a whole

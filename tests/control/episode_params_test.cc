@@ -138,9 +138,11 @@ TEST(EpisodeParams, ATasksEpisodeHasEveryFieldAndReadsBackWithoutDefaults) {
   bad = t;
   bad.set_control_period_s(-0.001);
   EXPECT_THROW(FromTaskProto(bad), std::invalid_argument);
-  // A config that sets a control period of 0 is refused (unset means one time step).
+  // A config's control period 0 is one model time step, as a task's.
   pb::EpisodeConfig zero;
   zero.set_control_period_s(0.0);
+  EXPECT_EQ(ResolveEpisodeParams(zero).control_period_s, 0.0);
+  zero.set_control_period_s(0.2);
   EXPECT_THROW(ResolveEpisodeParams(zero), std::invalid_argument);
 }
 

@@ -28,7 +28,7 @@ void ExpectError(const std::string& text, const std::string& field, const JobDef
     ResolveJobConfig(ParseJobConfig(text, "job"), d);
     FAIL() << "expected an error naming " << field;
   } catch (const ConfigError& e) {
-    EXPECT_NE(std::string(e.what()).find(field), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find(field), std::string::npos) << text << ": " << e.what();
   }
 }
 

@@ -112,14 +112,24 @@ TEST(ModelParamsTest, ParseErrorNamesFileAndLine) {
   const std::string path = WriteTemp("bad.textproto", "shank_length: 0.25\nno_such_field: 1\n");
   try {
     LoadModelParams(path);
-    FAIL() << "expected std::runtime_error";
-  } catch (const std::runtime_error& e) {
+    FAIL() << "expected std::invalid_argument";
+  } catch (const std::invalid_argument& e) {
     const std::string what = e.what();
     EXPECT_NE(what.find("bad.textproto"), std::string::npos) << what;
     EXPECT_NE(what.find("line 2"), std::string::npos) << what;
   }
-  EXPECT_THROW(LoadModelParams(testing::TempDir() + "does_not_exist.textproto"),
-               std::runtime_error);
+  // Bad input all: a missing file, a directory, /dev/zero, an empty file, comments only.
+  for (const std::string& bad :
+       {testing::TempDir() + "does_not_exist.textproto", testing::TempDir(),
+        std::string("/dev/zero"), WriteTemp("empty.textproto", ""),
+        WriteTemp("comments.textproto", "# only this\n")}) {
+    try {
+      LoadModelParams(bad);
+      ADD_FAILURE() << bad << " accepted";
+    } catch (const std::invalid_argument& e) {
+      EXPECT_NE(std::string(e.what()).find(bad), std::string::npos) << e.what();
+    }
+  }
 }
 
 }  // namespace
