@@ -25,10 +25,10 @@ struct GainField {
   double max;
 };
 inline constexpr std::array<GainField, 4> kGainFields = {{
-    {"k_fc", &Gains::k_fc, 3.0},        // rad
-    {"k_fp", &Gains::k_fp, 10.0},       // rad per m/s
-    {"k_hip", &Gains::k_hip, 1e4},      // N m/rad
-    {"k_knee", &Gains::k_knee, 1e4},    // N m/rad
+    {"k_fc", &Gains::k_fc, 3.0},      // rad
+    {"k_fp", &Gains::k_fp, 10.0},     // rad per m/s
+    {"k_hip", &Gains::k_hip, 1e4},    // N m/rad
+    {"k_knee", &Gains::k_knee, 1e4},  // N m/rad
 }};
 inline constexpr int kGainCount = static_cast<int>(kGainFields.size());
 

@@ -137,8 +137,7 @@ void CheckControlPeriods(const pb::JobConfig& r) {
   for (const auto& o : r.speed_overrides()) standing = standing || o.gait_design().from_standing();
   try {
     for (const auto& [h, step] : steps) {
-      wire::CheckControlPeriod(r.episode().control_period_s(), h, "episode.control_period_s",
-                               step);
+      wire::CheckControlPeriod(r.episode().control_period_s(), h, "episode.control_period_s", step);
       if (standing) {
         wire::CheckControlPeriod(
             kRobotControlPeriod, h,

@@ -25,7 +25,7 @@ constexpr double kStepLo = 1e-4, kStepHi = 5e-4;
 constexpr double kMaxEpisode = 600.0;  // s, an episode's length (and ramone-episode --duration)
 constexpr int kMaxDim = 100;           // search dimensions (C is n x n)
 constexpr int kMaxSpeeds = 100;
-constexpr double kMaxGain = 1e4;       // any gain (per gain: control::kGainFields' limits)
+constexpr double kMaxGain = 1e4;  // any gain (per gain: control::kGainFields' limits)
 
 // One row per numeric field (see field_ranges.h). Model: SI units as in proto/ramone.proto;
 // the bounds keep a model physical (positive masses, lengths and inertias a few times RAMone's
@@ -356,8 +356,8 @@ void CheckControlPeriod(double period, double step, const std::string& name,
   if (period == 0.0) return;  // one model step
   const double n = std::round(period / step);
   if (!(n >= 1) || std::abs(n * step - period) > 1e-12) {
-    throw RangeError(fmt::format("{} = {} s is not a whole number of {} = {} s", name, period,
-                                 step_name, step));
+    throw RangeError(
+        fmt::format("{} = {} s is not a whole number of {} = {} s", name, period, step_name, step));
   }
 }
 

@@ -78,8 +78,8 @@ void CheckControlPeriod(double period_s, double time_step_s, const std::string& 
                         const std::string& step_name = "the model's time step");
 
 // A task as a worker receives it: CheckRanges over all of it ("task.model.time_step = ..."; an
-// unset speed reads 0, which is refused), CheckModel on its model, and its episode's control period a whole
-// number of the time step the episode runs at (the scenario's when it sets one, else the
+// unset speed reads 0, which is refused), CheckModel on its model, and its episode's control period
+// a whole number of the time step the episode runs at (the scenario's when it sets one, else the
 // model's). The one check of a task's numbers for every backend. Throws RangeError.
 void CheckTask(const pb::Task& task);
 

@@ -1,9 +1,8 @@
 #include "proto/textproto.h"
 
+#include <fcntl.h>
 #include <google/protobuf/io/tokenizer.h>
 #include <google/protobuf/text_format.h>
-
-#include <fcntl.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
@@ -47,7 +46,8 @@ std::string ReadInputFile(const std::string& path, std::size_t max_bytes) {
     fail(std::to_string(size) + " bytes, more than the " + std::to_string(max_bytes) +
          " an input file may have");
   };
-  if (static_cast<std::size_t>(st.st_size) > max_bytes) too_big(static_cast<std::size_t>(st.st_size));
+  if (static_cast<std::size_t>(st.st_size) > max_bytes)
+    too_big(static_cast<std::size_t>(st.st_size));
   std::string text;
   text.reserve(static_cast<std::size_t>(st.st_size));
   char buffer[65536];
@@ -56,7 +56,8 @@ std::string ReadInputFile(const std::string& path, std::size_t max_bytes) {
     if (n < 0 && errno == EINTR) continue;
     if (n < 0) fail(std::string("cannot read: ") + std::strerror(errno));
     if (n == 0) break;
-    if (text.size() + static_cast<std::size_t>(n) > max_bytes) too_big(text.size() + static_cast<std::size_t>(n));
+    if (text.size() + static_cast<std::size_t>(n) > max_bytes)
+      too_big(text.size() + static_cast<std::size_t>(n));
     text.append(buffer, static_cast<std::size_t>(n));
   }
   return text;

@@ -16,8 +16,8 @@ class InputFileError : public std::invalid_argument {
 
 // The size caps of input files: configs, model params, scenarios and gait libraries; a run
 // directory's checkpoint.pb and evaluations.csv (a long sweep's CSV is tens of MiB).
-inline constexpr std::size_t kMaxInputBytes = std::size_t{16} << 20;     // 16 MiB
-inline constexpr std::size_t kMaxRunFileBytes = std::size_t{1} << 30;    // 1 GiB
+inline constexpr std::size_t kMaxInputBytes = std::size_t{16} << 20;   // 16 MiB
+inline constexpr std::size_t kMaxRunFileBytes = std::size_t{1} << 30;  // 1 GiB
 
 // The one way the programs read a file: it must be a regular file (after symlinks; a
 // directory, /dev/zero or a FIFO is refused) of at most `max_bytes`, checked on the opened file

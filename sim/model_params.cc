@@ -117,7 +117,8 @@ ModelParams LoadModelParams(const std::string& path) {
   }
   // An empty file (or comments only) would silently run the defaults.
   if (proto.ByteSizeLong() == 0) {
-    throw std::invalid_argument("model params: " + path + " sets no field (empty or comments only)");
+    throw std::invalid_argument("model params: " + path +
+                                " sets no field (empty or comments only)");
   }
   return FromProto(proto);
 }

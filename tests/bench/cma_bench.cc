@@ -93,10 +93,9 @@ int main(int argc, char** argv) {
   mu_option = app.add_option("--mu", mu, "parents (default floor(lambda / 2))");
   app.add_option("--lower", lower, "box lower bounds (one per coordinate, or one for all)");
   app.add_option("--upper", upper, "box upper bounds (one per coordinate, or one for all)");
-  bound_handling_option =
-      app.add_option("--bound-handling", bound_handling,
-                     "transform|reflect|penalty (with --lower/--upper)")
-          ->check(CLI::IsMember({"transform", "reflect", "penalty"}));
+  bound_handling_option = app.add_option("--bound-handling", bound_handling,
+                                         "transform|reflect|penalty (with --lower/--upper)")
+                              ->check(CLI::IsMember({"transform", "reflect", "penalty"}));
   penalty_option =
       app.add_option("--penalty", penalty, "bound penalty weight (--bound-handling penalty)");
   try {
@@ -218,10 +217,11 @@ int main(int argc, char** argv) {
       "\"median_evals\": %s, \"p10_evals\": %s, \"p90_evals\": %s, \"lambda\": %d, "
       "\"active\": %s, \"mu\": %d, \"x0\": %g, \"sigma0\": %g, \"ftarget\": %g, "
       "\"max_evals\": %ld, \"bounds\": \"%s\", \"median_condition\": %s}\n",
-      function.c_str(), dim, seeds, successes.size(), JsonNumber(Percentile(successes, 0.5)).c_str(),
+      function.c_str(), dim, seeds, successes.size(),
+      JsonNumber(Percentile(successes, 0.5)).c_str(),
       JsonNumber(Percentile(successes, 0.1)).c_str(),
-      JsonNumber(Percentile(successes, 0.9)).c_str(), params.lambda,
-      active ? "true" : "false", params.mu, x0, sigma0, ftarget, max_evals,
+      JsonNumber(Percentile(successes, 0.9)).c_str(), params.lambda, active ? "true" : "false",
+      params.mu, x0, sigma0, ftarget, max_evals,
       boxed ? (bound_handling == "penalty" ? fmt_penalty(penalty) : bound_handling).c_str()
             : "none",
       JsonNumber(condition, "%.3g").c_str());

@@ -1,7 +1,6 @@
 // ramone-episode as a user runs it: JSON keys, determinism, exit codes for bad input.
 #include <gtest/gtest.h>
 #include <sys/wait.h>
-
 #include <unistd.h>
 
 #include <array>
@@ -111,9 +110,8 @@ TEST(EpisodeMain, OutOfRangeNumbersAndUnreadableFilesExitTwoNamingThem) {
     EXPECT_FALSE(std::filesystem::exists(trace)) << line << ": wrote its trace";
   }
   // An unwritable trace is bad input as well.
-  const Output r = Episode("--speed 0.4 --gains hand --duration 0.5 --trace " + dir +
-                               "/missing/trace.csv",
-                           true);
+  const Output r = Episode(
+      "--speed 0.4 --gains hand --duration 0.5 --trace " + dir + "/missing/trace.csv", true);
   EXPECT_EQ(r.exit_code, 2) << r.out;
   EXPECT_NE(r.out.find("--trace"), std::string::npos) << r.out;
   std::filesystem::remove_all(dir);

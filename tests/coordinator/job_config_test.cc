@@ -403,8 +403,9 @@ TEST(JobConfigTest, AnOverridesLambdaBringsItsOwnMu) {
           "job"),
       Hand());
   EXPECT_EQ(StageFor(own, 1).params.mu, 3);
-  ExpectError("speeds: [0.4, 0.3] cmaes { mu: 3 } speed_overrides { speed: 0.3 cmaes { lambda: 2 } }",
-              "speed_overrides[0].");
+  ExpectError(
+      "speeds: [0.4, 0.3] cmaes { mu: 3 } speed_overrides { speed: 0.3 cmaes { lambda: 2 } }",
+      "speed_overrides[0].");
 }
 
 TEST(JobConfigTest, TheControlPeriodIsAWholeNumberOfEveryTimeStep) {
@@ -412,7 +413,8 @@ TEST(JobConfigTest, TheControlPeriodIsAWholeNumberOfEveryTimeStep) {
   d.model.set_time_step(0.0005);
   ExpectError("episode { control_period_s: 0.0003 }", "episode.control_period_s = 0.0003", d);
   ExpectError("episode { control_period_s: 0.0003 }", "model.time_step", d);
-  EXPECT_NO_THROW(ResolveJobConfig(ParseJobConfig("episode { control_period_s: 0.001 }", "job"), d));
+  EXPECT_NO_THROW(
+      ResolveJobConfig(ParseJobConfig("episode { control_period_s: 0.001 }", "job"), d));
   // Robust time steps too: 1 ms is 2.5 of 0.4 ms.
   ExpectError("episode { control_period_s: 0.001 } robustness { time_steps: [0.0005, 0.0004] }",
               "robustness.time_steps[1]", d);

@@ -94,10 +94,10 @@ inline std::vector<BadValue> BadValuesOf(const FieldAt& at) {
     default:
       break;
   }
-  const double below = r.lo_open ? r.lo
+  const double below = r.lo_open  ? r.lo
                        : floating ? r.lo - std::max(std::abs(r.lo), 1e-3) * 0.5
                                   : r.lo - 1;
-  const double above = r.hi_open ? r.hi
+  const double above = r.hi_open  ? r.hi
                        : floating ? r.hi + std::max(std::abs(r.hi), 1e-3) * 0.5
                                   : r.hi + 1;
   std::vector<BadValue> out;

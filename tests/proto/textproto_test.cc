@@ -62,8 +62,7 @@ TEST_F(ReadInputFileTest, AFileOverTheCapIsRefused) {
   std::ofstream(Path("big")) << std::string(1001, 'x');
   EXPECT_EQ(ReadInputFile(Path("big"), 1001).size(), 1001u);
   const std::string what = Refusal(Path("big"), 1000);
-  EXPECT_NE(what.find(Path("big") + ": 1001 bytes, more than the 1000"), std::string::npos)
-      << what;
+  EXPECT_NE(what.find(Path("big") + ": 1001 bytes, more than the 1000"), std::string::npos) << what;
 }
 
 }  // namespace
