@@ -116,6 +116,21 @@ TEST(SimBackendTest, TasksItCannotRunComeBackAsErrors) {
   t = EpisodeTask(control::HandTunedGains(), 0.4);
   t.mutable_model()->set_shank_mass(-1.0);
   EXPECT_NE(backend.Evaluate(t).error().find("shank_mass"), std::string::npos);
+  // The range table and its cross-field rules (wire::CheckTask): a step outside the physics
+  // tests' range, a control period that is no whole number of the scenario's step, a speed
+  // past the one speed bound.
+  t = EpisodeTask(control::HandTunedGains(), 0.4);
+  t.mutable_model()->set_time_step(1e6);
+  EXPECT_NE(backend.Evaluate(t).error().find("task.model.time_step = 1000000"), std::string::npos)
+      << backend.Evaluate(t).error();
+  t = EpisodeTask(control::HandTunedGains(), 0.4);
+  t.mutable_episode()->set_control_period_s(0.001);
+  t.mutable_scenario()->set_time_step(0.0004);
+  EXPECT_NE(backend.Evaluate(t).error().find("task.scenario.time_step"), std::string::npos)
+      << backend.Evaluate(t).error();
+  t = EpisodeTask(control::HandTunedGains(), 5.0);
+  EXPECT_NE(backend.Evaluate(t).error().find("task.speed = 5"), std::string::npos)
+      << backend.Evaluate(t).error();
 }
 
 TEST(SimBackendTest, ATaskOfAnotherGaitLibraryIsRefused) {
