@@ -1,6 +1,7 @@
 # control/: the HZD-style walking controller, gait library, episodes and the cost.
 add_library(ramone_control STATIC
   bezier.cc
+  codesign.cc
   design_objective.cc
   disturbance.cc
   drive_electrics.cc

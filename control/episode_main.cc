@@ -70,8 +70,9 @@ int main(int argc, char** argv) {
   std::string params_path;
   std::string scenario_path;
   std::optional<double> start_push, start_push_phase, start_push_max_speed;
+  std::string library_path;
   app.add_option("--speed", speed, "desired speed, m/s (0.05 ... 1.5)")->required();
-  app.add_option("--gains", gains_text, "hand, or k_fc,k_fp,k_hip,k_knee")->required();
+  app.add_option("--gains", gains_text, "hand, library (a co-designed library's own), or k_fc,k_fp,k_hip,k_knee")->required();
   app.add_option("--duration", duration, "episode length t_sim, s (default 7)");
   app.add_option("--trace", trace_path, "write a CSV trace of the episode to this file");
   app.add_option("--start", start, "orbit (on the gait's orbit, default) or standing")
@@ -89,6 +90,9 @@ int main(int argc, char** argv) {
   app.add_option("--start-push-phase", start_push_phase, "phase by which the push fades (0.5)");
   app.add_option("--start-push-max-speed", start_push_max_speed,
                  "desired speed above which there is no push, m/s (default 0)");
+  app.add_option("--gait-library", library_path,
+                 "pb.GaitLibrary textproto to run instead of the built-in library (e.g. a "
+                 "co-designed one, docs/codesign.md)");
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
@@ -103,7 +107,16 @@ int main(int argc, char** argv) {
   ramone::sim::ModelParams model;
   ramone::pb::Scenario scenario;
   ramone::control::Disturbance disturbance;
+  std::optional<ramone::control::GaitLibrary> library;
   try {
+    if (!library_path.empty()) {
+      try {
+        library.emplace(ramone::control::LoadGaitLibrary(library_path));
+      } catch (const std::exception& e) {
+        throw std::invalid_argument(std::string("--gait-library: ") + e.what());
+      }
+      spdlog::info("gait library {} ({})", library_path, library->content_hash());
+    }
     if (!params_path.empty()) {
       try {
         model = ramone::sim::LoadModelParams(params_path);
@@ -129,7 +142,19 @@ int main(int argc, char** argv) {
       throw std::invalid_argument("--speed must be within 0.05 ... 1.5 m/s, got " +
                                   std::to_string(speed));
     }
-    gains = ParseGains(gains_text);
+    if (gains_text == "library") {
+      // The gains a co-designed library's gait at this speed was designed with.
+      const ramone::control::Gait& g =
+          (library ? *library : ramone::control::DefaultGaitLibrary()).ForSpeed(speed);
+      if (g.proto.gains_size() != ramone::control::kGainCount) {
+        throw std::invalid_argument("--gains library: the library's gait at " +
+                                    std::to_string(g.speed) + " m/s records no gains");
+      }
+      gains = ParseGains(fmt::format("{},{},{},{}", g.proto.gains(0), g.proto.gains(1),
+                                     g.proto.gains(2), g.proto.gains(3)));
+    } else {
+      gains = ParseGains(gains_text);
+    }
     ramone::pb::EpisodeConfig config;
     if (duration) {
       if (!std::isfinite(*duration) || *duration <= 0.0 || *duration > 600.0) {
@@ -158,8 +183,8 @@ int main(int argc, char** argv) {
       hooks.trace = trace.get();
     }
     const ramone::pb::EpisodeResult r =
-        ramone::control::RunEpisode(&sim, ramone::control::DefaultGaitLibrary(), gains, speed,
-                                    params, disturbance, hooks);
+        ramone::control::RunEpisode(&sim, library ? *library : ramone::control::DefaultGaitLibrary(),
+                                    gains, speed, params, disturbance, hooks);
     if (trace) trace->Close();
     std::printf(
         "{\"cost\": %.17g, \"fell\": %s, \"fall_time\": %.17g, \"walking\": %s, \"cot\": %.17g, "

@@ -8,7 +8,9 @@
 #include <span>
 #include <stdexcept>
 
+#include "control/codesign.h"
 #include "control/design_objective.h"
+#include "control/gains.h"
 #include "control/episode_params.h"
 #include "control/gait_design.h"
 #include "control/gait_library.h"
@@ -28,11 +30,66 @@ void SetFigures(pb::Gait* g, const pb::EpisodeResult& e) {
   g->set_design_mean_speed(e.mean_speed());
 }
 
+// A co-design run's library: the run's library with each finished speed's gait replaced by the
+// gait of its best point (control::CodesignGait on the run's model), its gains recorded.
+pb::GaitLibrary LibraryFromCodesignRun(const pb::SweepCheckpoint& run,
+                                       const control::GaitLibrary& built_in) {
+  const pb::JobConfig& c = run.config();
+  const control::GaitLibrary base = c.has_gait_library_file()
+                                        ? control::LoadGaitLibrary(c.gait_library_file())
+                                        : built_in;
+  if (c.has_gait_library() && c.gait_library() != base.content_hash()) {
+    throw std::invalid_argument("the run used gait library " + c.gait_library() + ", " +
+                                (c.has_gait_library_file() ? c.gait_library_file() : "this build's") +
+                                " is " + base.content_hash());
+  }
+  const sim::ModelParams model = sim::FromProto(c.model());
+  const control::EpisodeParams params = control::ResolveEpisodeParams(c.episode());
+  sim::Simulation sim(model);
+  std::map<long, pb::Gait> gaits;
+  for (const pb::Gait& g : base.proto().gaits()) gaits[SpeedKey(g.speed())] = g;
+  std::int64_t evaluations = 0;
+  const std::size_t k = control::CodesignFields(c.codesign()).size();
+  for (const pb::StageResult& d : run.done()) {
+    evaluations += d.evaluations();
+    const double v = d.speed();
+    if (d.best_x_size() != static_cast<int>(control::kGainCount + k)) {
+      throw std::invalid_argument(fmt::format("{} m/s: the best point has {} values, not {}", v,
+                                              d.best_x_size(), control::kGainCount + k));
+    }
+    const std::span<const double> x(d.best_x().data(), d.best_x().size());
+    const control::Gains gains = control::GainsFromValues(x.first(control::kGainCount));
+    const control::Gait& from = base.ForSpeed(v);
+    const pb::GaitDesign design =
+        control::ScaledDesign(from.proto.design(), c.codesign(), x.subspan(control::kGainCount));
+    pb::Gait g = control::CodesignGait(&sim, design, gains, v, params);
+    for (double value : x.first(control::kGainCount)) g.add_gains(value);
+    spdlog::info("{:.2f} m/s: replaces the {:.2f} m/s gait; orbit episode cost {:.4f}, CoT {:.4f}",
+                 v, from.speed, g.design_cost(), g.design_cot());
+    gaits[SpeedKey(v)] = g;
+  }
+  pb::GaitLibrary lib;
+  for (const auto& [key, g] : gaits) *lib.add_gaits() = g;
+  std::string names;
+  for (const std::string& p : c.codesign().parameters()) names += (names.empty() ? "" : ", ") + p;
+  lib.set_generated_by(fmt::format(
+      "co-design job {} (codesign of {}), seed {}, {} candidate evaluations, {} of {} speeds, "
+      "from gait library {}; written by ramone-gait-library",
+      c.job_id(), names, c.seed(), evaluations,
+      run.done_size(), c.speeds_size(), base.content_hash()));
+  return lib;
+}
+
 }  // namespace
 
 pb::GaitLibrary LibraryFromRun(const pb::SweepCheckpoint& run, const pb::GaitLibrary* keep,
                                const control::GaitLibrary& built_in) {
   const pb::JobConfig& c = run.config();
+  if (c.objective() == pb::OBJECTIVE_EPISODE && c.has_codesign()) {
+    if (keep) throw std::invalid_argument("--keep: a co-design run keeps its own library's gaits");
+    if (run.done_size() == 0) throw std::invalid_argument("the run has no finished speed");
+    return LibraryFromCodesignRun(run, built_in);
+  }
   if (c.objective() != pb::OBJECTIVE_GAIT_DESIGN) {
     throw std::invalid_argument("the run's objective is " + pb::Objective_Name(c.objective()) +
                                 ", not OBJECTIVE_GAIT_DESIGN");

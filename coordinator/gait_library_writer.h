@@ -16,7 +16,11 @@ namespace ramone::coordinator {
 // the chosen gait's episode's. Gaits of `keep` (may be null) at speeds the run did not finish
 // are kept. Gaits are sorted by speed; generated_by says which job made them. `built_in` is the
 // library the run's workers had (the standing episode of gait_design.from_standing uses it).
-// Throws std::invalid_argument when the run is not a gait design run, has no finished speed,
+// A co-design run (episode objective with codesign) gives the run's own library (its
+// gait_library_file, else `built_in`) with each finished speed's gait replaced by
+// control::CodesignGait of its best point on the run's model (the gait its nominal episodes ran),
+// the best gains recorded in the gait's `gains`; `keep` must be null.
+// Throws std::invalid_argument when the run is not a gait design or co-design run, has no finished speed,
 // names another library than built_in, or a best design cannot be built.
 pb::GaitLibrary LibraryFromRun(const pb::SweepCheckpoint& run, const pb::GaitLibrary* keep,
                                const control::GaitLibrary& built_in);

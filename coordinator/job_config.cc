@@ -8,6 +8,7 @@
 #include <filesystem>
 #include <set>
 
+#include "control/codesign.h"
 #include "control/design_objective.h"
 #include "control/gait_design.h"
 #include "coordinator/robot_validation.h"
@@ -35,6 +36,7 @@ const FieldRange kFieldRanges[] = {
     {"ramone.pb.JobConfig.speed_overrides", 0, 0, false, kMaxSpeeds},  // count only
     {"ramone.pb.SpeedOverride.speed", 0, kMaxSpeed, kOpen, 0, "m/s"},
     {"ramone.pb.SpeedOverride.start", -1e12, 1e12, false, kMaxDim},
+    {"ramone.pb.CodesignConfig.parameters", 0, 0, false, control::kDesignDim},  // count only
     {"ramone.pb.GaitDesignConfig.gains", 0, 1e6, false, 4},
     {"ramone.pb.GaitDesignConfig.not_walking_penalty", 0, 1e6},
     {"ramone.pb.GaitDesignConfig.min_clearance_m", 0, 0.5, false, 0, "m"},
@@ -399,19 +401,40 @@ pb::JobConfig ResolveJobConfig(const pb::JobConfig& config, const JobDefaults& d
 
   // Search box: the gains' defaults for episodes; analytic jobs must give theirs.
   pb::SearchSpace* s = r.mutable_search();
+  // Co-design: the four gains and one scale per named design parameter (control/codesign.h).
+  std::size_t design_scales = 0;
+  if (r.has_codesign()) {
+    if (!episode) throw ConfigError("codesign: only the episode objective co-designs its gait");
+    try {
+      design_scales = control::CodesignFields(r.codesign()).size();
+    } catch (const std::invalid_argument& e) {
+      throw ConfigError(e.what());
+    }
+  }
   if (episode) {
     if (s->initial_size() == 0) {
       if (defaults.episode_initial.size() != 4) {
         throw ConfigError("search.initial: no hand-tuned gains known; give the four gains");
       }
       for (double v : defaults.episode_initial) s->add_initial(v);
+      for (std::size_t j = 0; j < design_scales; ++j) s->add_initial(1.0);
     }
-    if (s->lower_size() == 0)
+    if (s->lower_size() == 0) {
       for (double v : kDefaultGainLower) s->add_lower(v);
-    if (s->upper_size() == 0)
+      for (std::size_t j = 0; j < design_scales; ++j) s->add_lower(kDefaultScaleLower);
+    }
+    if (s->upper_size() == 0) {
       for (double v : kDefaultGainUpper) s->add_upper(v);
-    if (s->initial_size() != 4)
-      throw ConfigError("search.initial: the episode objective has 4 gains");
+      for (std::size_t j = 0; j < design_scales; ++j) s->add_upper(kDefaultScaleUpper);
+    }
+    const int n_episode = static_cast<int>(4 + design_scales);
+    if (s->initial_size() != n_episode) {
+      throw ConfigError(design_scales > 0
+                            ? fmt::format("search.initial: a co-design job has the 4 gains and {} "
+                                          "design scales",
+                                          design_scales)
+                            : std::string("search.initial: the episode objective has 4 gains"));
+    }
   } else if (design) {
     // The unit box of control::DesignBoxFor, searched linearly; a candidate outside it is
     // evaluated at its projection and told a quadratic penalty.
@@ -505,7 +528,26 @@ pb::JobConfig ResolveJobConfig(const pb::JobConfig& config, const JobDefaults& d
     }
     *r.mutable_model() = m;
   }
-  if (episode || design) {
+  if (r.has_gait_library_file() && !(episode || design)) {
+    throw ConfigError(
+        "gait_library_file: only the episode objective and gait design use a gait library");
+  }
+  if (r.has_gait_library_file()) {
+    // The job's own library: its hash is what the run records and every task is checked by.
+    if (r.gait_library_file().empty()) throw ConfigError("gait_library_file must not be empty");
+    if (!defaults.library_hash) throw ConfigError("gait_library_file: cannot load gait libraries");
+    std::string hash;
+    try {
+      hash = defaults.library_hash(r.gait_library_file());
+    } catch (const std::exception& e) {
+      throw ConfigError("gait_library_file: " + r.gait_library_file() + ": " + e.what());
+    }
+    if (r.has_gait_library() && r.gait_library() != hash) {
+      throw ConfigError("gait_library: " + r.gait_library() + " is not the hash of " +
+                        r.gait_library_file() + " (" + hash + ")");
+    }
+    r.set_gait_library(hash);
+  } else if (episode || design) {
     if (!r.has_gait_library() && !defaults.gait_library.empty()) {
       r.set_gait_library(defaults.gait_library);
     }
@@ -529,6 +571,11 @@ pb::JobConfig ResolveJobConfig(const pb::JobConfig& config, const JobDefaults& d
     if (!episode) throw ConfigError("robustness: only the episode objective has scenarios");
     *r.mutable_robustness() = ResolveRobustness(r.robustness());
   }
+  if (r.has_robot_validation() && (r.has_codesign() || r.has_gait_library_file())) {
+    throw ConfigError(
+        "robot_validation: the robot stage runs the robot's own gait library and four gains; "
+        "run a co-designed or other library there with a job of its own");
+  }
   if (r.has_robot_validation()) {
     try {
       *r.mutable_robot_validation() = ResolveRobotValidation(r.robot_validation(), r);
@@ -542,7 +589,7 @@ pb::JobConfig ResolveJobConfig(const pb::JobConfig& config, const JobDefaults& d
 
 void CheckGaitLibrary(const pb::JobConfig& r, const std::string& built_in) {
   if (r.objective() != pb::OBJECTIVE_EPISODE && r.objective() != pb::OBJECTIVE_GAIT_DESIGN) return;
-  if (!r.has_gait_library()) return;
+  if (!r.has_gait_library() || r.has_gait_library_file()) return;
   if (r.gait_library() != built_in) {
     throw ConfigError("gait_library: the run uses gait library " + r.gait_library() +
                       ", this build's built-in library is " +

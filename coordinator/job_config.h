@@ -34,12 +34,18 @@ struct JobDefaults {
   // The built-in library's design at exactly this speed, if it has a gait there (gait design's
   // start_from_library). Optional.
   std::function<std::optional<pb::GaitDesign>(double speed)> library_design;
+  // Loads a gait library file (JobConfig.gait_library_file) and returns its content hash; throws
+  // naming what is wrong. Optional (without it a config naming a file is refused).
+  std::function<std::string(const std::string& path)> library_hash;
 };
 
 // Default box of the four gains for the episode objective (natural units: rad, rad per m/s,
 // N m/rad, N m/rad).
 inline const std::vector<double> kDefaultGainLower = {0.005, 0.005, 5.0, 5.0};
 inline const std::vector<double> kDefaultGainUpper = {1.0, 2.0, 2000.0, 2000.0};
+// Default box of a co-design job's design scales (control/codesign.h).
+inline constexpr double kDefaultScaleLower = 0.5;
+inline constexpr double kDefaultScaleUpper = 2.0;
 
 // Range validation. Every numeric field of JobConfig and of the messages inside it has a range
 // in one table, kFieldRanges in job_config.cc, keyed by the field's full proto name
@@ -85,7 +91,8 @@ pb::JobConfig ResolveJobConfig(const pb::JobConfig& config, const JobDefaults& d
 
 // Refuses (ConfigError naming gait_library) a resolved episode config whose gait library is not
 // `built_in`, the hash of this build's library: a resumed run must go on with the library it
-// started with. A config from before the hash was recorded passes (nothing to compare).
+// started with. A config from before the hash was recorded passes (nothing to compare), and so
+// does one with a gait_library_file (the Sweep checks the file's hash when it loads it).
 void CheckGaitLibrary(const pb::JobConfig& resolved, const std::string& built_in);
 
 // The settings of stage k (speeds[k]) of a resolved config, overrides merged.

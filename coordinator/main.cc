@@ -150,6 +150,9 @@ coordinator::JobDefaults Defaults() {
   d.check_model = [](const pb::ModelParams& m) { sim::FromProto(m); };
   try {
     d.gait_library = control::DefaultGaitLibrary().content_hash();
+    d.library_hash = [](const std::string& path) {
+      return control::LoadGaitLibrary(path).content_hash();
+    };
     d.library_design = [](double speed) -> std::optional<pb::GaitDesign> {
       for (const control::Gait& g : control::DefaultGaitLibrary().gaits()) {
         if (std::abs(g.speed - speed) < 1e-9 && g.proto.has_design()) return g.proto.design();

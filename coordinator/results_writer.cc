@@ -84,7 +84,17 @@ pb::SummaryResults Summary(const pb::ScenarioSummary& s) {
 }
 
 // The robust part of a stage's entry.
-pb::RobustResults Robust(const pb::StageResult& d) {
+// The name of coordinate `i` of an episode job's point: a gain's, then a co-design parameter's.
+std::string CoordinateName(const pb::JobConfig& c, int i) {
+  if (i >= 0 && i < control::kGainCount) {
+    return std::string(control::kGainFields[static_cast<std::size_t>(i)].name);
+  }
+  const int j = i - control::kGainCount;
+  if (j >= 0 && j < c.codesign().parameters_size()) return c.codesign().parameters(j);
+  return "?";
+}
+
+pb::RobustResults Robust(const pb::StageResult& d, const pb::JobConfig& c) {
   const pb::Validation& v = d.validation();
   pb::RobustResults o;
   o.set_best_generation(static_cast<std::int32_t>(d.best_generation()));
@@ -96,17 +106,17 @@ pb::RobustResults Robust(const pb::StageResult& d) {
   SetFinite(v.duration_s(), [&](double x) { o.set_nominal_duration_s(x); });
   *o.mutable_nominal() = Outcome(v.best_nominal());
   *o.mutable_hand_nominal() = Outcome(v.hand_nominal());
-  for (const pb::SensitivityCase& c : v.sensitivity()) {
+  for (const pb::SensitivityCase& sc : v.sensitivity()) {
     pb::SensitivityResults* s = o.add_sensitivity();
-    s->set_gain(c.gain() >= 0 && c.gain() < control::kGainCount
-                    ? std::string(control::kGainFields[static_cast<std::size_t>(c.gain())].name)
-                    : std::string("?"));
-    SetFinite(c.scale(), [&](double x) { s->set_scale(x); });
-    s->set_walking(c.episode().walking());
-    s->set_fell(c.episode().fell());
-    SetFinite(c.episode().fall_time(), [&](double x) { s->set_fall_time(x); });
-    SetFinite(c.episode().cot(), [&](double x) { s->set_cot(x); });
+    s->set_gain(CoordinateName(c, sc.gain()));
+    SetFinite(sc.scale(), [&](double x) { s->set_scale(x); });
+    s->set_walking(sc.episode().walking());
+    s->set_fell(sc.episode().fell());
+    SetFinite(sc.episode().fall_time(), [&](double x) { s->set_fall_time(x); });
+    SetFinite(sc.episode().cot(), [&](double x) { s->set_cot(x); });
   }
+  if (v.has_best_standing()) *o.mutable_standing() = Outcome(v.best_standing());
+  if (v.has_hand_standing()) *o.mutable_hand_standing() = Outcome(v.hand_standing());
   return o;
 }
 
@@ -121,9 +131,9 @@ google::protobuf::Value Number(double v) {
 }
 
 // The gains of a stage: by name for an episode job, a list otherwise.
-google::protobuf::Value Gains(const pb::StageResult& d, bool episode) {
+google::protobuf::Value Gains(const pb::StageResult& d, bool episode, int design_scales) {
   google::protobuf::Value g;
-  if (episode && d.best_x_size() == control::kGainCount) {
+  if (episode && d.best_x_size() == control::kGainCount + design_scales) {
     auto& fields = *g.mutable_struct_value()->mutable_fields();
     for (int j = 0; j < control::kGainCount; ++j)
       fields[std::string(control::kGainFields[static_cast<std::size_t>(j)].name)] =
@@ -135,10 +145,18 @@ google::protobuf::Value Gains(const pb::StageResult& d, bool episode) {
   return g;
 }
 
-pb::SpeedResults Speed(const pb::StageResult& d, bool episode) {
+pb::SpeedResults Speed(const pb::StageResult& d, const pb::JobConfig& c) {
+  const bool episode = c.objective() == pb::OBJECTIVE_EPISODE;
+  const int k = c.codesign().parameters_size();
   pb::SpeedResults o;
   SetFinite(d.speed(), [&](double v) { o.set_speed(v); });
-  *o.mutable_gains() = Gains(d, episode);
+  *o.mutable_gains() = Gains(d, episode, k);
+  if (episode && k > 0 && d.best_x_size() == control::kGainCount + k) {
+    for (int j = 0; j < k; ++j) {
+      (*o.mutable_design_scales())[c.codesign().parameters(j)] =
+          d.best_x(control::kGainCount + j);
+    }
+  }
   // Robust stages: the figures of the nominal episode of the job's length (validation), the
   // cost the mean over the best's training scenarios.
   const bool robust = d.has_validation();
@@ -157,7 +175,7 @@ pb::SpeedResults Speed(const pb::StageResult& d, bool episode) {
   o.set_stop_reason(d.stop_reason());
   if (robust) {
     *o.mutable_hand_tuned() = Outcome(d.validation().hand_episode());
-    *o.mutable_robust() = Robust(d);
+    *o.mutable_robust() = Robust(d, c);
   } else if (d.has_initial()) {
     *o.mutable_hand_tuned() = Outcome(d.initial());
   }
@@ -217,7 +235,7 @@ pb::ResultsFile Results(const pb::SweepCheckpoint& state) {
   for (const auto& d : state.done()) done.push_back(&d);
   std::sort(done.begin(), done.end(), [](auto* a, auto* b) { return a->speed() < b->speed(); });
   for (const pb::StageResult* d : done) {
-    pb::SpeedResults& s = *out.add_speeds() = Speed(*d, c.objective() == pb::OBJECTIVE_EPISODE);
+    pb::SpeedResults& s = *out.add_speeds() = Speed(*d, c);
     if (c.objective() == pb::OBJECTIVE_GAIT_DESIGN && d->best_x_size() == control::kDesignDim) {
       *s.mutable_design() = control::DesignFromUnit(
           std::span<const double>(d->best_x().data(), d->best_x().size()), d->speed());
@@ -249,6 +267,7 @@ std::string CsvHeader(const pb::JobConfig& c) {
   std::string h = "speed,kind,generation,index,scenario,task_id";
   if (c.objective() == pb::OBJECTIVE_EPISODE) {
     for (const control::GainField& f : control::kGainFields) h += fmt::format(",{}", f.name);
+    for (const std::string& p : c.codesign().parameters()) h += fmt::format(",{}_scale", p);
   } else if (c.objective() == pb::OBJECTIVE_GAIT_DESIGN) {
     // The design's fields, in unit coordinates of control::DesignBoxFor.
     const auto* d = pb::GaitDesign::descriptor();

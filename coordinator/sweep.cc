@@ -7,10 +7,12 @@
 #include <cmath>
 #include <fstream>
 #include <limits>
+#include <optional>
 #include <stdexcept>
 #include <vector>
 
 #include "control/episode_params.h"
+#include "control/gait_library.h"
 #include "control/gains.h"
 #include "coordinator/cmaes.h"
 #include "coordinator/durable_file.h"
@@ -55,12 +57,31 @@ bool Better(const pb::Result& r, double cost, const pb::Result& best) {
   return cost < best.cost();
 }
 
+// The job's own gait library (gait_library_file), checked against the hash it resolved to;
+// nothing without one. Throws ConfigError naming gait_library_file.
+std::optional<pb::GaitLibrary> JobLibrary(const pb::JobConfig& job) {
+  if (!job.has_gait_library_file()) return std::nullopt;
+  pb::GaitLibrary lib;
+  try {
+    lib = control::LoadGaitLibrary(job.gait_library_file()).proto();
+  } catch (const std::exception& e) {
+    throw ConfigError("gait_library_file: " + job.gait_library_file() + ": " + e.what());
+  }
+  const std::string hash = control::GaitLibraryHash(lib);
+  if (hash != job.gait_library()) {
+    throw ConfigError("gait_library_file: " + job.gait_library_file() + " has hash " + hash +
+                      ", the run used " + job.gait_library());
+  }
+  return lib;
+}
+
 }  // namespace
 
 Sweep::Sweep(const pb::JobConfig& resolved, fs::path out_dir, Evaluator* evaluator)
     : out_dir_(std::move(out_dir)), evaluator_(evaluator) {
   *state_.mutable_config() = resolved;
   task_episode_ = TaskEpisode(resolved);
+  library_ = JobLibrary(resolved);
   state_.set_stage(0);
   state_.set_next_task_id(1);
   fs::create_directories(out_dir_);
@@ -85,6 +106,7 @@ Sweep::Sweep(const pb::SweepCheckpoint& checkpoint, fs::path out_dir, Evaluator*
   fs::resize_file(csv, state_.csv_bytes());
   evaluations_at_start_ = evaluations();
   task_episode_ = TaskEpisode(state_.config());
+  library_ = JobLibrary(state_.config());
 }
 
 pb::Task Sweep::MakeTask(const std::vector<double>& x, const pb::Scenario* scenario,
@@ -102,7 +124,9 @@ pb::Task Sweep::MakeTask(const std::vector<double>& x, const pb::Scenario* scena
     if (duration_s > 0) t.mutable_episode()->set_duration_s(duration_s);
     *t.mutable_model() = state_.config().model();
     t.set_gait_library(state_.config().gait_library());
+    if (library_) *t.mutable_library() = *library_;
   }
+  if (state_.config().has_codesign()) *t.mutable_codesign() = state_.config().codesign();
   if (objective == pb::OBJECTIVE_GAIT_DESIGN) {
     *t.mutable_gait_design() = StageGaitDesign(state_.config(), state_.current().speed());
   }
@@ -499,6 +523,14 @@ void Sweep::Validate() {
     tasks.push_back(MakeTask(who == 0 ? best : hand));
     entries.push_back({"episode", who});
   }
+  if (rc.validate_from_standing()) {
+    for (int who = 0; who < 2; ++who) {
+      pb::Task t = MakeTask(who == 0 ? best : hand, nullptr, long_s);
+      t.mutable_episode()->set_start(pb::START_STANDING);
+      tasks.push_back(std::move(t));
+      entries.push_back({"standing", who});
+    }
+  }
   std::vector<std::pair<int, double>> cases;
   if (rc.sensitivity()) {
     for (int g = 0; g < static_cast<int>(best.size()); ++g) {
@@ -536,6 +568,10 @@ void Sweep::Validate() {
   *val->mutable_hand_nominal() = results[at++].episode();
   *val->mutable_best_episode() = results[at++].episode();
   *val->mutable_hand_episode() = results[at++].episode();
+  if (rc.validate_from_standing()) {
+    *val->mutable_best_standing() = results[at++].episode();
+    *val->mutable_hand_standing() = results[at++].episode();
+  }
   int sens_walk = 0;
   for (const auto& [g, scale] : cases) {
     pb::SensitivityCase* sc = val->add_sensitivity();
@@ -546,11 +582,16 @@ void Sweep::Validate() {
   }
   spdlog::info(
       "speed {:.3g}: validation walking best {}/{} hand {}/{}; {:.0f} s nominal best {} hand {}; "
-      "+-{:.0f} % gains walking {}/{}",
+      "+-{:.0f} % single coordinates walking {}/{}{}",
       speed, val->best().walking(), v, val->hand().walking(), v, long_s,
       val->best_nominal().walking() ? "walks" : "does not walk",
       val->hand_nominal().walking() ? "walks" : "does not walk", 100 * rc.sensitivity_step(),
-      sens_walk, cases.size());
+      sens_walk, cases.size(),
+      rc.validate_from_standing()
+          ? fmt::format("; from standing best {} hand {}",
+                        val->best_standing().walking() ? "walks" : "does not walk",
+                        val->hand_standing().walking() ? "walks" : "does not walk")
+          : std::string());
 }
 
 pb::SweepCheckpoint Sweep::Run() {

@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cstdint>
 #include <filesystem>
+#include <optional>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -127,6 +128,8 @@ class Sweep {
   pb::SweepCheckpoint state_;
   // The job's episode resolved once, as every episode task carries it (control::ToTaskProto).
   pb::EpisodeConfig task_episode_;
+  // The job's gait library file's content (gait_library_file), sent with every episode task.
+  std::optional<pb::GaitLibrary> library_;
   std::filesystem::path out_dir_;
   Evaluator* evaluator_;
   const std::atomic<int>* stop_ = nullptr;

@@ -7,7 +7,7 @@
 #   40-49  tests/bench/dds_bench (its --domain default D = 40 uses D..D+9; run by hand)
 #   45-54  robust evaluation   55-64  operations   65-74  hardware
 #   75-89  deployment (security, network namespaces, Slurm, Kubernetes, systemd)
-#   90-99  structure
+#   90-99  structure      30-34  co-design
 set(RAMONE_DDS_DOMAINS
   proto.dds_check_test 10
   proto.dds_config_test 11
@@ -26,6 +26,7 @@ set(RAMONE_DDS_DOMAINS
   integration.command_line_test 25
   integration.many_workers_test 26
   integration.robust_workers_test 45
+  integration.codesign_workers_test 30
   integration.misbehaving_peers_test 55
   integration.signals_test 56
   integration.fuzz_config_test 57

@@ -10,6 +10,7 @@
 #include <stdexcept>
 #include <string>
 
+#include "control/codesign.h"
 #include "control/design_objective.h"
 #include "control/episode.h"
 #include "control/episode_params.h"
@@ -52,7 +53,83 @@ namespace {
 // way): far above any episode's, so CMA-ES moves away from it.
 constexpr double kInfeasibleDesignCost = 1e6;
 
+// Co-design gaits kept per backend: a candidate's M scenario tasks share one gait.
+constexpr std::size_t kCodesignGaits = 16;
+
 }  // namespace
+
+const control::GaitLibrary& SimBackend::LibraryFor(const pb::Task& task) {
+  if (!task.has_library()) {
+    if (!task.gait_library().empty() && task.gait_library() != gaits_->content_hash()) {
+      throw std::invalid_argument("task.gait_library " + task.gait_library() +
+                                  " is not this worker's gait library " + gaits_->content_hash() +
+                                  " and the task carries no library");
+    }
+    return *gaits_;
+  }
+  const std::string hash = control::GaitLibraryHash(task.library());
+  if (task.gait_library() != hash) {
+    throw std::invalid_argument("task.library has hash " + hash + ", task.gait_library says " +
+                                task.gait_library());
+  }
+  if (!task_library_ || task_library_->content_hash() != hash) {
+    try {
+      task_library_ = std::make_shared<const control::GaitLibrary>(task.library());
+    } catch (const std::invalid_argument& e) {
+      throw std::invalid_argument(std::string("task.library: ") + e.what());
+    }
+  }
+  return *task_library_;
+}
+
+SimBackend::CodesignEntry& SimBackend::CodesignFor(const pb::Task& task,
+                                                         const control::GaitLibrary& library,
+                                                         sim::Simulation* nominal,
+                                                         const control::EpisodeParams& params) {
+  // The key: everything the gait is a function of.
+  pb::Task key;
+  *key.mutable_model() = task.model();
+  *key.mutable_x() = task.x();
+  key.set_speed(task.speed());
+  *key.mutable_codesign() = task.codesign();
+  key.set_gait_library(library.content_hash());
+  *key.mutable_episode() = control::ToTaskProto(control::OrbitParams(params));
+  const std::string bytes = wire::DeterministicBytes(key);
+  ++uses_;
+  for (CodesignEntry& e : codesign_) {
+    if (e.key == bytes) {
+      e.last_use = uses_;
+      return e;
+    }
+  }
+  if (codesign_.size() >= kCodesignGaits) {
+    codesign_.erase(std::min_element(
+        codesign_.begin(), codesign_.end(),
+        [](const CodesignEntry& a, const CodesignEntry& b) { return a.last_use < b.last_use; }));
+  }
+  CodesignEntry e;
+  e.key = bytes;
+  e.last_use = uses_;
+  const std::size_t k = static_cast<std::size_t>(task.x_size()) - control::kGainCount;
+  e.gains = control::GainsFromValues(std::span<const double>(task.x().data(), control::kGainCount));
+  control::ValidateGains(e.gains);
+  const control::Gait& base = library.ForSpeed(task.speed());
+  if (!base.proto.has_design()) {
+    throw std::invalid_argument("the library's gait at " + std::to_string(base.speed) +
+                                " m/s records no design to co-design from");
+  }
+  const pb::GaitDesign design = control::ScaledDesign(
+      base.proto.design(), task.codesign(),
+      std::span<const double>(task.x().data() + control::kGainCount, k));
+  try {
+    e.gait = control::GaitFromProto(
+        control::CodesignGait(nominal, design, e.gains, task.speed(), params));
+  } catch (const std::invalid_argument& err) {
+    e.infeasible = err.what();
+  }
+  codesign_.push_back(std::move(e));
+  return codesign_.back();
+}
 
 pb::Result SimBackend::Evaluate(const pb::Task& task) {
   const auto start = std::chrono::steady_clock::now();
@@ -67,9 +144,10 @@ pb::Result SimBackend::Evaluate(const pb::Task& task) {
     if (!std::isfinite(task.speed()) || !(task.speed() > 0)) {
       throw std::invalid_argument("task.speed must be finite and > 0");
     }
-    if (!task.gait_library().empty() && task.gait_library() != gaits_->content_hash()) {
-      throw std::invalid_argument("task.gait_library " + task.gait_library() +
-                                  " is not this worker's gait library " + gaits_->content_hash());
+    const control::GaitLibrary& library = LibraryFor(task);
+    const bool codesign = task.has_codesign();
+    if (codesign && design) {
+      throw std::invalid_argument("task.codesign: a gait design task does not co-design");
     }
     control::Gains gains;
     control::DesignScoring scoring;
@@ -80,6 +158,12 @@ pb::Result SimBackend::Evaluate(const pb::Task& task) {
       }
       if (!task.has_gait_design()) throw std::invalid_argument("task.gait_design is not set");
       scoring = control::ScoringFromProto(task.gait_design());
+    } else if (codesign) {
+      const std::size_t k = control::CodesignFields(task.codesign()).size();
+      if (task.x_size() != static_cast<int>(control::kGainCount + k)) {
+        throw std::invalid_argument("task.x must hold the four gains and " + std::to_string(k) +
+                                    " design scales");
+      }
     } else {
       if (task.x_size() != 4) throw std::invalid_argument("task.x must hold the four gains");
       gains = control::GainsFromValues(std::span<const double>(task.x().data(), task.x().size()));
@@ -94,6 +178,7 @@ pb::Result SimBackend::Evaluate(const pb::Task& task) {
     }
     // A perturbed copy of the task's model in a world of its own, and the episode's
     // disturbances (robust evaluation).
+    sim::Simulation* nominal = sim;
     std::optional<sim::Simulation> scenario_sim;
     control::Disturbance disturbance;
     if (task.has_scenario()) {
@@ -113,14 +198,32 @@ pb::Result SimBackend::Evaluate(const pb::Task& task) {
       }
       if (result.infeasible().empty()) {
         const control::DesignScore s = control::ScoreGait(
-            sim, gait, task.speed(), params, disturbance, scoring, false, gaits_.get());
+            sim, gait, task.speed(), params, disturbance, scoring, false, &library);
         *result.mutable_episode() = s.episode;
         result.set_clearance_m(s.clearance);
         result.set_cost(s.score);
       }
+    } else if (codesign) {
+      CodesignEntry& e = CodesignFor(task, library, nominal, params);
+      if (!e.infeasible.empty()) {
+        result.set_infeasible(e.infeasible);
+        result.set_cost(kInfeasibleDesignCost);
+      } else if (params.start == control::EpisodeStart::kStanding) {
+        // From standing: the library's start-up with the candidate's gait at its speed.
+        if (!e.with_gait) {
+          e.with_gait = std::make_unique<control::GaitLibrary>(control::WithGait(library, e.gait));
+        }
+        *result.mutable_episode() =
+            control::RunEpisode(sim, *e.with_gait, e.gains, task.speed(), params, disturbance);
+        result.set_cost(result.episode().cost());
+      } else {
+        *result.mutable_episode() =
+            control::RunEpisode(sim, e.gait, e.gains, task.speed(), params, disturbance);
+        result.set_cost(result.episode().cost());
+      }
     } else {
       *result.mutable_episode() =
-          control::RunEpisode(sim, *gaits_, gains, task.speed(), params, disturbance);
+          control::RunEpisode(sim, library, gains, task.speed(), params, disturbance);
       result.set_cost(result.episode().cost());
     }
   } catch (const std::exception& e) {

@@ -6,6 +6,8 @@
 #include <string>
 #include <vector>
 
+#include "control/episode_params.h"
+#include "control/gains.h"
 #include "control/gait_library.h"
 #include "proto/ramone.pb.h"
 #include "sim/model_params.h"
@@ -36,6 +38,16 @@ namespace ramone::worker {
 // gait_design.from_standing (the candidate in place of its gait at the speed); a task naming
 // another library is refused here too.
 //
+// A library in the task (task.library, JobConfig.gait_library_file) replaces the built-in one
+// for that task once its hash equals task.gait_library (the last one is kept built).
+//
+// A co-design task (task.codesign, control/codesign.h) carries x = the four gains and one scale
+// per named design parameter: its gait is control::CodesignGait of the library gait's design at
+// the speed, scaled, built on the task's nominal model and run under the task's scenario; from
+// standing, the library with that gait in place of its gait at the speed (control::WithGait).
+// The last 16 such gaits are kept, so a candidate's scenario tasks build its gait once. A design
+// that cannot be built is a result as for gait design (cost 1e6, `infeasible`).
+//
 // Result: cost = episode.cost, episode filled, wall_time. A fall is a result. A task it cannot
 // run (another objective, no model or a bad one, not four gains, a negative or non-finite gain,
 // a speed that is not finite and > 0, bad episode settings) returns error set and cost +inf;
@@ -55,6 +67,19 @@ class SimBackend final : public Backend {
  private:
   // The Simulation of a model, built on first use. Throws std::invalid_argument for bad params.
   sim::Simulation* SimulationFor(const pb::ModelParams& model);
+  // The task's library (task.library, checked against task.gait_library) or the built-in one.
+  const control::GaitLibrary& LibraryFor(const pb::Task& task);
+  struct CodesignEntry {
+    std::string key;  // what the gait is a function of, serialised deterministically
+    control::Gains gains;
+    control::Gait gait;
+    std::string infeasible;  // non-empty: the design cannot be built (why)
+    std::unique_ptr<control::GaitLibrary> with_gait;  // the library with the gait (standing)
+    std::uint64_t last_use = 0;
+  };
+  // The co-design gait of a task, built on `nominal` on first use.
+  CodesignEntry& CodesignFor(const pb::Task& task, const control::GaitLibrary& library,
+                             sim::Simulation* nominal, const control::EpisodeParams& params);
 
   struct Entry {
     std::string key;  // the resolved model, serialised deterministically
@@ -64,6 +89,8 @@ class SimBackend final : public Backend {
   std::shared_ptr<const control::GaitLibrary> gaits_;
   std::size_t max_models_;
   std::vector<Entry> sims_;
+  std::shared_ptr<const control::GaitLibrary> task_library_;
+  std::vector<CodesignEntry> codesign_;
   std::uint64_t uses_ = 0;
   long builds_ = 0;
 };

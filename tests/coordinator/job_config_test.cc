@@ -3,7 +3,9 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <cmath>
 #include <filesystem>
+#include <stdexcept>
 #include <fstream>
 #include <optional>
 #include <string>
@@ -351,6 +353,43 @@ TEST(JobConfigTest, GaitDesignRefusesWhatItCannotRun) {
               "speed_overrides[0].start has 3 values", d);
   ExpectError("speeds: [ 0.4 ] speed_overrides { speed: 0.4 start: [ 0.1, 0.1, 120, 1e5 ] }",
               "speed_overrides[0].start[3]", d);
+}
+
+TEST(JobConfigTest, CodesignExtendsTheSearchByOneScalePerParameter) {
+  const pb::JobConfig r = ResolveJobConfig(
+      ParseJobConfig("codesign { parameters: [\"step_length\", \"pitch\"] }", "job"), Hand());
+  ASSERT_EQ(r.search().initial_size(), 6);
+  EXPECT_EQ(r.search().initial(4), 1.0);
+  EXPECT_EQ(r.search().lower(5), kDefaultScaleLower);
+  EXPECT_EQ(r.search().upper(5), kDefaultScaleUpper);
+  EXPECT_EQ(r.cmaes().lambda(), 4 + static_cast<int>(3 * std::log(6.0)));
+  ExpectError("codesign { parameters: [\"lean\"] }", "codesign.parameters[0]");
+  ExpectError("codesign { parameters: [\"pitch\", \"pitch\"] }", "codesign.parameters[1]");
+  ExpectError("codesign { }", "codesign.parameters");
+  ExpectError("codesign { parameters: [\"pitch\"] } search { initial: [0.1, 0.1, 120, 120] }",
+              "search.initial");
+  ExpectError(
+      "objective: OBJECTIVE_SPHERE search { initial: [1, 1] lower: [0.5, 0.5] upper: [2, 2] } "
+      "codesign { parameters: [\"pitch\"] }",
+      "codesign");
+}
+
+TEST(JobConfigTest, AGaitLibraryFileIsHashedAndRecorded) {
+  JobDefaults d = Hand();
+  d.gait_library = "fnv1a64:00000000000000aa";
+  d.library_hash = [](const std::string& path) -> std::string {
+    if (path != "ok.textproto") throw std::runtime_error("cannot read gait library " + path);
+    return "fnv1a64:00000000000000cc";
+  };
+  const pb::JobConfig r =
+      ResolveJobConfig(ParseJobConfig("gait_library_file: \"ok.textproto\"", "job"), d);
+  EXPECT_EQ(r.gait_library(), "fnv1a64:00000000000000cc");
+  EXPECT_NO_THROW(CheckGaitLibrary(r, d.gait_library));  // the file is checked where it is read
+  EXPECT_EQ(ResolveJobConfig(r, d).SerializeAsString(), r.SerializeAsString());
+  ExpectError("gait_library_file: \"missing.textproto\"", "gait_library_file", d);
+  ExpectError("gait_library_file: \"ok.textproto\" gait_library: \"fnv1a64:00000000000000aa\"",
+              "gait_library", d);
+  ExpectError("gait_library_file: \"\"", "gait_library_file", d);
 }
 
 }  // namespace

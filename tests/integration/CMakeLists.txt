@@ -21,7 +21,8 @@ set(RAMONE_INTEGRATION_ARGS $<TARGET_FILE:ramone-coordinator> $<TARGET_FILE:ramo
 # for two instances); DDS Security (scripts/make-certs makes the certificates).
 foreach(name worker_count_test worker_failure_test coordinator_resume_test noise_test
     sim_workers_test command_line_test many_workers_test misbehaving_peers_test signals_test
-    robust_workers_test robot_cli_test security_test security_impersonation_test
+    robust_workers_test codesign_workers_test robot_cli_test security_test
+    security_impersonation_test
     systemd_unit_test)
   ramone_test(${name} COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/${name}.py
               ${RAMONE_INTEGRATION_ARGS} DDS_DOMAIN)

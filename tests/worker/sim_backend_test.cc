@@ -6,7 +6,10 @@
 #include <thread>
 #include <vector>
 
+#include "control/codesign.h"
 #include "control/design_objective.h"
+#include "control/disturbance.h"
+#include "control/episode.h"
 #include "control/episode_params.h"
 #include "control/gains.h"
 #include "control/gait_design.h"
@@ -228,6 +231,93 @@ TEST(SimBackendTest, GaitDesignTasksScoreTheDesignedGait) {
   pb::Task no_scoring = t;
   no_scoring.clear_gait_design();
   EXPECT_NE(backend.Evaluate(no_scoring).error().find("task.gait_design"), std::string::npos);
+}
+
+// A co-design task: the hand-tuned gains and scales of step length and pitch.
+pb::Task CodesignTask(double step_scale, double pitch_scale, double speed) {
+  pb::Task t = EpisodeTask(control::HandTunedGains(), speed);
+  t.add_x(step_scale);
+  t.add_x(pitch_scale);
+  t.mutable_codesign()->add_parameters("step_length");
+  t.mutable_codesign()->add_parameters("pitch");
+  return t;
+}
+
+TEST(SimBackendTest, CodesignTasksScoreWhatADirectRunScores) {
+  const sim::ModelParams model;
+  const auto lib = Library(model);
+  SimBackend backend(lib);
+  pb::Task t = CodesignTask(0.95, 1.1, 0.4);
+  pb::Scenario sc;
+  sc.set_main_body_mass_scale(1.03);
+  sc.set_initial_speed_scale(0.95);
+  sc.set_push_time(0.5);
+  sc.set_push_duration(0.05);
+  sc.set_push_force(5);
+  *t.mutable_scenario() = sc;
+  const pb::Result r = backend.Evaluate(t);
+  ASSERT_TRUE(r.error().empty()) << r.error();
+  ASSERT_TRUE(r.has_episode());
+
+  // Directly: the scaled design's gait on the nominal model, then the scenario's episode.
+  pb::CodesignConfig cc;
+  cc.add_parameters("step_length");
+  cc.add_parameters("pitch");
+  const pb::GaitDesign design =
+      control::ScaledDesign(lib->ForSpeed(0.4).proto.design(), cc, std::vector<double>{0.95, 1.1});
+  EXPECT_DOUBLE_EQ(design.step_length(), 0.95 * lib->ForSpeed(0.4).proto.design().step_length());
+  sim::Simulation nominal(model);
+  const control::EpisodeParams params = control::FromTaskProto(t.episode());
+  const control::Gait gait = control::GaitFromProto(
+      control::CodesignGait(&nominal, design, control::HandTunedGains(), 0.4, params));
+  sim::Simulation perturbed(control::ModelForScenario(model, sc));
+  const pb::EpisodeResult direct =
+      control::RunEpisode(&perturbed, gait, control::HandTunedGains(), 0.4, params,
+                          control::DisturbanceFromScenario(sc));
+  EXPECT_EQ(r.cost(), direct.cost());
+  EXPECT_EQ(r.episode().steps(), direct.steps());
+  EXPECT_EQ(r.episode().mean_speed(), direct.mean_speed());
+  // Another scale is another gait, another result; the first again is the first (the cache).
+  const pb::Result other = backend.Evaluate(CodesignTask(1.05, 1.1, 0.4));
+  ASSERT_TRUE(other.error().empty()) << other.error();
+  EXPECT_NE(other.episode().distance_m(), r.episode().distance_m());
+  EXPECT_EQ(backend.Evaluate(t).cost(), r.cost());
+
+  // A design that cannot be built is a result; a point of the wrong size is an error.
+  const pb::Result far = backend.Evaluate(CodesignTask(20.0, 1.0, 0.4));
+  EXPECT_TRUE(far.error().empty()) << far.error();
+  EXPECT_EQ(far.cost(), 1e6);
+  EXPECT_FALSE(far.infeasible().empty());
+  pb::Task short_x = t;
+  short_x.mutable_x()->RemoveLast();
+  EXPECT_NE(backend.Evaluate(short_x).error().find("2 design scales"), std::string::npos);
+  pb::Task bad_name = t;
+  bad_name.mutable_codesign()->set_parameters(1, "lean");
+  EXPECT_NE(backend.Evaluate(bad_name).error().find("codesign.parameters[1]"), std::string::npos);
+}
+
+TEST(SimBackendTest, ATaskCarryingALibraryRunsOnIt) {
+  const sim::ModelParams model;
+  SimBackend backend(Library(model));
+  // Another library: the 0.3 m/s design's gait.
+  pb::GaitLibrary other;
+  *other.add_gaits() = control::DesignGait(model, control::DefaultDesign(0.3), 0.3);
+  const std::string hash = control::GaitLibraryHash(other);
+  pb::Task t = EpisodeTask(control::HandTunedGains(), 0.3);
+  *t.mutable_library() = other;
+  t.set_gait_library(hash);
+  const pb::Result r = backend.Evaluate(t);
+  ASSERT_TRUE(r.error().empty()) << r.error();
+  sim::Simulation sim(model);
+  const pb::EpisodeResult direct =
+      control::RunEpisode(&sim, control::GaitLibrary(other), control::HandTunedGains(), 0.3,
+                          control::FromTaskProto(t.episode()));
+  EXPECT_EQ(r.cost(), direct.cost());
+  const pb::Result built_in = backend.Evaluate(EpisodeTask(control::HandTunedGains(), 0.3));
+  EXPECT_NE(built_in.episode().distance_m(), r.episode().distance_m());
+  // The library's hash must be the task's.
+  t.set_gait_library("fnv1a64:0000000000000002");
+  EXPECT_NE(backend.Evaluate(t).error().find("task.library"), std::string::npos);
 }
 
 }  // namespace

@@ -1,0 +1,47 @@
+#pragma once
+
+#include <span>
+#include <string>
+#include <vector>
+
+#include "control/episode_params.h"
+#include "control/gains.h"
+#include "proto/ramone.pb.h"
+#include "sim/simulation.h"
+
+namespace ramone::control {
+
+// Co-design of the gait and the gains (pb::CodesignConfig, docs/codesign.md).
+//
+// A co-design point is x = [k_fc, k_fp, k_hip, k_knee, c_1, ..., c_k]: the four gains followed by
+// one positive scale per named parameter of pb::GaitDesign. The candidate's design is the base
+// design (the library gait's at the speed) with field p_j multiplied by c_j; the other fields
+// keep the base's values, so x = [K, 1, ..., 1] is the library's design with gains K. Scales
+// multiply signed values as they are (a pitch of -0.26 rad scaled by 1.1 leans 10 % further
+// forward, a stance knee of -0.4 rad by 1.1 bends 10 % more), so every coordinate is positive and
+// the job's log transform and its +-5 % sensitivity mean the same for gains and design.
+
+// The parameters' pb::GaitDesign field numbers (1..10) in order; throws std::invalid_argument
+// naming "codesign.parameters[i]" for a name that is not a GaitDesign field, one given twice, or
+// for no names.
+std::vector<int> CodesignFields(const pb::CodesignConfig& config);
+
+// The base design with its named fields scaled. Throws std::invalid_argument unless `scales`
+// has one finite, positive value per parameter.
+pb::GaitDesign ScaledDesign(const pb::GaitDesign& base, const pb::CodesignConfig& config,
+                            std::span<const double> scales);
+
+// The gait a co-design point stands for at `speed` on `sim`'s model (the nominal model: the gait
+// is a property of the point, not of a scenario): control::DesignGait of the design, then one
+// nominal episode of it with `gains` from its constructed initial state (OrbitParams(params));
+// the state at the touchdown that begins step 5 becomes its initial state, so the gait starts on
+// its own orbit (the constructed state when that episode does not get there). design_cost,
+// design_cot and design_mean_speed are that episode's. Deterministic. Throws
+// std::invalid_argument when the design cannot be built (DesignGait's errors).
+pb::Gait CodesignGait(sim::Simulation* sim, const pb::GaitDesign& design, const Gains& gains,
+                      double speed, const EpisodeParams& params);
+
+// The episode that finds a gait's orbit: `params` started on the orbit, 7 s long.
+EpisodeParams OrbitParams(const EpisodeParams& params);
+
+}  // namespace ramone::control
