@@ -5,5 +5,5 @@ foreach(unit bezier episode_params fall_reason episode_log score drive_electrics
   ramone_test(${unit}_test SOURCES ${unit}_test.cc LIBRARIES ramone_gaits)
 endforeach()
 
-ramone_test(episode_main_test SOURCES episode_main_test.cc
+ramone_test(episode_main_test SOURCES episode_main_test.cc LIBRARIES ramone_gaits
             NEEDS RAMONE_EPISODE_BIN=ramone-episode)

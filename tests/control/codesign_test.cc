@@ -54,7 +54,8 @@ TEST(CodesignTest, ScalesMultiplyOnlyTheNamedFields) {
 TEST(CodesignTest, TheGaitStartsOnItsOwnOrbit) {
   const sim::ModelParams model;
   sim::Simulation sim(model);
-  const pb::GaitDesign design = DefaultDesign(0.4);
+  // The built-in library's 0.4 m/s design, which walks with the hand-tuned gains.
+  const pb::GaitDesign design = DefaultGaitLibrary().ForSpeed(0.4).proto.design();
   const EpisodeParams params;
   const pb::Gait a = CodesignGait(&sim, design, HandTunedGains(), 0.4, params);
   const pb::Gait b = CodesignGait(&sim, design, HandTunedGains(), 0.4, params);

@@ -8,6 +8,10 @@
 #include <regex>
 #include <string>
 
+#include <google/protobuf/text_format.h>
+
+#include "control/gait_library.h"
+
 namespace {
 
 struct Output {
@@ -66,6 +70,56 @@ TEST(EpisodeMain, BadInputExitsTwo) {
         "--speed 0.4"}) {
     EXPECT_EQ(Episode(args).exit_code, 2) << args;
   }
+}
+
+std::string Text(const ramone::pb::GaitLibrary& lib) {
+  std::string text;
+  google::protobuf::TextFormat::PrintToString(lib, &text);
+  return text;
+}
+
+// A gait library file in the test's temporary directory.
+std::string WriteLibrary(const std::string& name, const std::string& text) {
+  const std::string path = ::testing::TempDir() + name;
+  FILE* f = std::fopen(path.c_str(), "w");
+  if (f) {
+    std::fputs(text.c_str(), f);
+    std::fclose(f);
+  }
+  return path;
+}
+
+TEST(EpisodeMain, RunsTheGaitLibraryItIsGiven) {
+  // The built-in library as a file runs exactly the built-in episode.
+  const std::string same =
+      WriteLibrary("same_gaits.textproto", Text(ramone::control::DefaultGaitLibrary().proto()));
+  const Output a = Episode("--speed 0.4 --gains hand --duration 2");
+  const Output b = Episode("--speed 0.4 --gains hand --duration 2 --gait-library " + same);
+  ASSERT_EQ(a.exit_code, 0);
+  ASSERT_EQ(b.exit_code, 0);
+  EXPECT_EQ(WithoutWallTime(a.out), WithoutWallTime(b.out));
+  // A library of the 0.3 m/s gait alone: the 0.4 m/s episode runs that gait, not the built-in.
+  ramone::pb::GaitLibrary one;
+  *one.add_gaits() = ramone::control::DefaultGaitLibrary().ForSpeed(0.3).proto;
+  one.mutable_gaits(0)->add_gains(0.1);
+  one.mutable_gaits(0)->add_gains(0.1);
+  one.mutable_gaits(0)->add_gains(120);
+  one.mutable_gaits(0)->add_gains(120);
+  const std::string other = WriteLibrary("one_gait.textproto", Text(one));
+  const Output c = Episode("--speed 0.4 --gains hand --duration 2 --gait-library " + other);
+  ASSERT_EQ(c.exit_code, 0);
+  EXPECT_NE(WithoutWallTime(a.out), WithoutWallTime(c.out));
+  // --gains library: the gains the library's gait records, here the hand-tuned ones.
+  const Output d = Episode("--speed 0.4 --gains library --duration 2 --gait-library " + other);
+  ASSERT_EQ(d.exit_code, 0);
+  EXPECT_EQ(WithoutWallTime(c.out), WithoutWallTime(d.out));
+  // A library without recorded gains, a missing or a bad file: exit 2.
+  EXPECT_EQ(Episode("--speed 0.4 --gains library --gait-library " + same).exit_code, 2);
+  EXPECT_EQ(Episode("--speed 0.4 --gains hand --gait-library /nonexistent.textproto").exit_code, 2);
+  const std::string bad = WriteLibrary("bad_gaits.textproto", "gaits { speed: -1 }\n");
+  EXPECT_EQ(Episode("--speed 0.4 --gains hand --gait-library " + bad).exit_code, 2);
+  const std::string garbage = WriteLibrary("garbage_gaits.textproto", "gaits { nonsense\n");
+  EXPECT_EQ(Episode("--speed 0.4 --gains hand --gait-library " + garbage).exit_code, 2);
 }
 
 }  // namespace

@@ -53,7 +53,7 @@ def test(env):
                         "--gains", "library", "--speed", "0.4", "--duration", "1.5"])
     check(rc == 0, f"ramone-episode --gait-library exited {rc}: {err}")
     episode = next(r.split(",") for r in rows[1:]
-                   if r.split(",")[1] == "episode" and r.split(",")[0] == "0.4"
+                   if r.split(",")[1] == "episode" and abs(float(r.split(",")[0]) - 0.4) < 1e-9
                    and r.split(",")[3] == "0")
     cost = float(episode[header.index("cost")])
     check(json.loads(out)["cost"] == cost,
