@@ -32,7 +32,7 @@ void SetFigures(pb::Gait* g, const pb::EpisodeResult& e) {
 
 // A co-design run's library: the run's library with each finished speed's gait replaced by the
 // gait of its best point (control::CodesignGait on the run's model), its gains recorded.
-pb::GaitLibrary LibraryFromCodesignRun(const pb::SweepCheckpoint& run,
+pb::GaitLibrary LibraryFromCodesignRun(const pb::SweepCheckpoint& run, const pb::GaitLibrary* keep,
                                        const control::GaitLibrary& built_in) {
   const pb::JobConfig& c = run.config();
   const control::GaitLibrary base = c.has_gait_library_file()
@@ -47,7 +47,7 @@ pb::GaitLibrary LibraryFromCodesignRun(const pb::SweepCheckpoint& run,
   const control::EpisodeParams params = control::ResolveEpisodeParams(c.episode());
   sim::Simulation sim(model);
   std::map<long, pb::Gait> gaits;
-  for (const pb::Gait& g : base.proto().gaits()) gaits[SpeedKey(g.speed())] = g;
+  for (const pb::Gait& g : (keep ? *keep : base.proto()).gaits()) gaits[SpeedKey(g.speed())] = g;
   std::int64_t evaluations = 0;
   const std::size_t k = control::CodesignFields(c.codesign()).size();
   for (const pb::StageResult& d : run.done()) {
@@ -74,9 +74,12 @@ pb::GaitLibrary LibraryFromCodesignRun(const pb::SweepCheckpoint& run,
   for (const std::string& p : c.codesign().parameters()) names += (names.empty() ? "" : ", ") + p;
   lib.set_generated_by(fmt::format(
       "co-design job {} (codesign of {}), seed {}, {} candidate evaluations, {} of {} speeds, "
-      "from gait library {}; written by ramone-gait-library",
-      c.job_id(), names, c.seed(), evaluations,
-      run.done_size(), c.speeds_size(), base.content_hash()));
+      "from gait library {}{}; written by ramone-gait-library",
+      c.job_id(), names, c.seed(), evaluations, run.done_size(), c.speeds_size(),
+      base.content_hash(),
+      keep ? "; the other speeds' gaits kept from " + control::GaitLibraryHash(*keep) +
+                 (keep->generated_by().empty() ? "" : " (" + keep->generated_by() + ")")
+           : std::string()));
   return lib;
 }
 
@@ -86,9 +89,8 @@ pb::GaitLibrary LibraryFromRun(const pb::SweepCheckpoint& run, const pb::GaitLib
                                const control::GaitLibrary& built_in) {
   const pb::JobConfig& c = run.config();
   if (c.objective() == pb::OBJECTIVE_EPISODE && c.has_codesign()) {
-    if (keep) throw std::invalid_argument("--keep: a co-design run keeps its own library's gaits");
     if (run.done_size() == 0) throw std::invalid_argument("the run has no finished speed");
-    return LibraryFromCodesignRun(run, built_in);
+    return LibraryFromCodesignRun(run, keep, built_in);
   }
   if (c.objective() != pb::OBJECTIVE_GAIT_DESIGN) {
     throw std::invalid_argument("the run's objective is " + pb::Objective_Name(c.objective()) +

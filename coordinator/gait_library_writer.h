@@ -19,7 +19,8 @@ namespace ramone::coordinator {
 // A co-design run (episode objective with codesign) gives the run's own library (its
 // gait_library_file, else `built_in`) with each finished speed's gait replaced by
 // control::CodesignGait of its best point on the run's model (the gait its nominal episodes ran),
-// the best gains recorded in the gait's `gains`; `keep` must be null.
+// the best gains recorded in the gait's `gains`; with `keep`, keep's gaits stand at the speeds the
+// run did not finish (a second pass over some speeds on top of a first pass's library).
 // Throws std::invalid_argument when the run is not a gait design or co-design run, has no finished speed,
 // names another library than built_in, or a best design cannot be built.
 pb::GaitLibrary LibraryFromRun(const pb::SweepCheckpoint& run, const pb::GaitLibrary* keep,
