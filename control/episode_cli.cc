@@ -1,5 +1,7 @@
 #include "control/episode_cli.h"
 
+#include <filesystem>
+#include <span>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -56,7 +58,7 @@ Gains ParseGains(const std::string& text) {
   return g;
 }
 
-EpisodeSetup ResolveEpisodeArgs(const EpisodeArgs& a) {
+EpisodeSetup ResolveEpisodeArgs(const EpisodeArgs& a, const GaitLibrary& built_in) {
   EpisodeSetup s;
   Named("--speed", [&] {
     wire::CheckValue("ramone.pb.Task.speed", a.speed, "speed");
@@ -64,6 +66,37 @@ EpisodeSetup ResolveEpisodeArgs(const EpisodeArgs& a) {
   });
   if (!a.run_dir.empty()) {
     s.run = LoadRunInputs(a.run_dir, a.speed);
+  }
+  // The library: --gait-library, else the run's own file, else the built-in one.
+  std::string library_path = a.library_path;
+  std::string library_flag = "--gait-library";
+  if (library_path.empty() && s.run) {
+    library_flag = "--run";
+    if (s.run->codesign) {
+      library_path = (std::filesystem::path(a.run_dir) / "gaits.textproto").string();
+      if (!std::filesystem::exists(library_path)) {
+        throw std::invalid_argument(
+            "--run: a co-design run's gains go with its gait library, and " + library_path +
+            " is missing: write it with ramone-gait-library --run " + a.run_dir + " --out " +
+            library_path + ", or give --gait-library");
+      }
+    } else if (!s.run->gait_library_file.empty()) {
+      library_path = s.run->gait_library_file;
+    }
+  }
+  if (!library_path.empty()) {
+    s.library.emplace(Named(library_flag, [&] { return LoadGaitLibrary(library_path); }));
+    s.library_source = library_path;
+  }
+  const GaitLibrary& library = s.library ? *s.library : built_in;
+  if (s.run && !s.run->codesign && !s.run->gait_library.empty() &&
+      s.run->gait_library != library.content_hash()) {
+    throw std::invalid_argument("--run: the run used gait library " + s.run->gait_library +
+                                ", the episode's library " +
+                                (s.library ? s.library_source : std::string("(built in)")) +
+                                " is " + library.content_hash());
+  }
+  if (s.run) {
     s.model = Named("--run: its model", [&] { return sim::FromProto(s.run->model); });
   }
   if (!a.params_path.empty()) {
@@ -90,7 +123,21 @@ EpisodeSetup ResolveEpisodeArgs(const EpisodeArgs& a) {
   if (a.gains.empty() && !s.run) {
     throw std::invalid_argument("--gains is required (hand or k_fc,k_fp,k_hip,k_knee), or --run");
   }
-  s.gains = a.gains.empty() ? s.run->gains : ParseGains(a.gains);
+  if (a.gains == "library") {
+    // The gains a co-designed library's gait at this speed was designed with.
+    const Gait& g = library.ForSpeed(a.speed);
+    if (g.proto.gains_size() != kGainCount) {
+      throw std::invalid_argument("--gains library: the library's gait at " +
+                                  std::to_string(g.speed) + " m/s records no gains");
+    }
+    s.gains = GainsFromValues(std::span<const double>(g.proto.gains().data(), kGainCount));
+    Named("--gains library", [&] {
+      ValidateGains(s.gains);
+      return 0;
+    });
+  } else {
+    s.gains = a.gains.empty() ? s.run->gains : ParseGains(a.gains);
+  }
   // A run's episode section, each flag given over it.
   pb::EpisodeConfig config = s.run ? s.run->episode : pb::EpisodeConfig{};
   if (a.duration) config.set_duration_s(*a.duration);

@@ -6,6 +6,7 @@
 #include "control/disturbance.h"
 #include "control/episode_params.h"
 #include "control/gains.h"
+#include "control/gait_library.h"
 #include "control/run_directory.h"
 #include "sim/model_params.h"
 
@@ -21,6 +22,7 @@ struct EpisodeArgs {
   std::optional<double> control_period;
   std::string params_path;    // pb.ModelParams textproto
   std::string scenario_path;  // pb.Scenario textproto
+  std::string library_path;   // pb.GaitLibrary textproto (--gait-library); empty: see below
   std::optional<double> start_push, start_push_phase, start_push_max_speed;
 };
 
@@ -32,6 +34,8 @@ struct EpisodeSetup {
   sim::ModelParams model;
   Disturbance disturbance;
   std::optional<RunInputs> run;  // what --run read (its gains, episode section and model)
+  std::optional<GaitLibrary> library;  // the library loaded from a file; none: the built-in one
+  std::string library_source;          // where `library` came from (for the log)
 };
 
 // Checks the whole command line and resolves it, touching nothing on disk: the files read with
@@ -42,10 +46,13 @@ struct EpisodeSetup {
 // the model's time step (the scenario's when it sets one). With --run the run's best gains at
 // --speed, its episode section, model and gait library are the base (LoadRunInputs) and every
 // other flag given overrides its part: --gains the gains, --params fields over the run's model,
-// the episode flags over its episode section (the caller checks the run's gait library,
-// RunInputs::gait_library, against the library it runs). Throws std::invalid_argument naming the flag and the field
+// the episode flags over its episode section. The library the episode runs on: --gait-library's
+// file, else with --run the run's own (a co-design run's DIR/gaits.textproto, the file a job
+// named), else `built_in`; a run's recorded library hash must be that library's (a co-design
+// run's gains go with the library written from it and are not checked against the hash).
+// "--gains library" takes the gains that library's gait at --speed records. Throws std::invalid_argument naming the flag and the field
 // ("--params: main_body_mass = -1 is outside (0, 100] kg").
-EpisodeSetup ResolveEpisodeArgs(const EpisodeArgs& args);
+EpisodeSetup ResolveEpisodeArgs(const EpisodeArgs& args, const GaitLibrary& built_in);
 
 // "hand" or exactly four comma-separated numbers (no empty item, no trailing comma), each
 // within its gain's limits. Throws std::invalid_argument naming --gains.

@@ -29,12 +29,16 @@ int main(int argc, char** argv) {
   std::string trace_path;
   app.add_option("--speed", a.speed, "desired speed, m/s (0.05 ... 1.5)")->required();
   app.add_option("--gains", a.gains,
-                 "hand, or k_fc,k_fp,k_hip,k_knee (required unless --run gives them)");
+                 "hand, library (a co-designed library's own), or k_fc,k_fp,k_hip,k_knee "
+                 "(required unless --run gives them)");
   app.add_option("--run", a.run_dir,
                  "a finished run's directory: its best gains at --speed, with the run's episode "
                  "settings (start, start push, duration, control period), model and gait library "
                  "(its config.textproto and results.json); any other option overrides its part");
   app.add_option("--duration", a.duration, "episode length t_sim, s (default 7)");
+  app.add_option("--gait-library", a.library_path,
+                 "a gait library file (pb.GaitLibrary textproto, e.g. a co-design run's) to run "
+                 "on instead of the built-in one");
   app.add_option("--trace", trace_path, "write a CSV trace of the episode to this file");
   app.add_option("--start", a.start,
                  "orbit (on the gait's orbit, default) or standing (default with --run: the run's)")
@@ -52,6 +56,9 @@ int main(int argc, char** argv) {
   app.add_option("--start-push-phase", a.start_push_phase, "phase by which the push fades (0.5)");
   app.add_option("--start-push-max-speed", a.start_push_max_speed,
                  "desired speed above which there is no push, m/s (default 0)");
+  app.add_option("--gait-library", library_path,
+                 "pb.GaitLibrary textproto to run instead of the built-in library (e.g. a "
+                 "co-designed one, docs/codesign.md)");
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
@@ -66,12 +73,7 @@ int main(int argc, char** argv) {
   ramone::control::EpisodeSetup setup;
   std::unique_ptr<ramone::sim::TraceWriter> trace;
   try {
-    setup = ramone::control::ResolveEpisodeArgs(a);
-    const std::string& built_in = ramone::control::DefaultGaitLibrary().content_hash();
-    if (setup.run && !setup.run->gait_library.empty() && setup.run->gait_library != built_in) {
-      throw std::invalid_argument("--run: the run used gait library " + setup.run->gait_library +
-                                  ", this build's built-in library is " + built_in);
-    }
+    setup = ramone::control::ResolveEpisodeArgs(a, ramone::control::DefaultGaitLibrary());
     if (!trace_path.empty()) {
       try {
         trace = std::make_unique<ramone::sim::TraceWriter>(trace_path);
@@ -82,6 +84,9 @@ int main(int argc, char** argv) {
   } catch (const std::invalid_argument& e) {
     std::fprintf(stderr, "ramone-episode: %s\n", e.what());
     return kBadInput;
+  }
+  if (setup.library) {
+    spdlog::info("gait library {} ({})", setup.library_source, setup.library->content_hash());
   }
   if (setup.run) {
     const ramone::control::Gains& g = setup.gains;
@@ -99,7 +104,10 @@ int main(int argc, char** argv) {
     ramone::control::EpisodeHooks hooks;
     hooks.trace = trace.get();
     const ramone::pb::EpisodeResult r =
-        ramone::control::RunEpisode(&sim, ramone::control::DefaultGaitLibrary(), setup.gains,
+        ramone::control::RunEpisode(&sim,
+                                    setup.library ? *setup.library
+                                                  : ramone::control::DefaultGaitLibrary(),
+                                    setup.gains,
                                     setup.speed, setup.params, setup.disturbance, hooks);
     if (trace) trace->Close();
     std::printf(

@@ -50,6 +50,8 @@ RunInputs LoadRunInputs(const fs::path& dir, double speed) {
   out.episode = job.episode();
   out.model = job.model();
   out.gait_library = job.gait_library();
+  out.gait_library_file = job.gait_library_file();
+  out.codesign = job.has_codesign();
 
   // The finished speeds and their best gains.
   pb::ResultsFile results;

@@ -19,6 +19,8 @@ struct RunInputs {
   pb::EpisodeConfig episode;      // the run's resolved episode section
   pb::ModelParams model;          // the run's resolved model (every field set)
   std::string gait_library;       // the run's gait library hash (empty: a run from before it)
+  std::string gait_library_file;  // the library file the job named (JobConfig.gait_library_file)
+  bool codesign = false;          // a co-design run: its gains go with DIR/gaits.textproto
   Gains gains;                    // the best gains at the speed asked for
   double speed = 0.0;             // that speed, as the run lists it
   std::vector<double> speeds;     // every finished speed of the run, ascending

@@ -27,7 +27,7 @@ EpisodeArgs Hand() {
 
 std::string Refusal(const EpisodeArgs& a) {
   try {
-    ResolveEpisodeArgs(a);
+    ResolveEpisodeArgs(a, DefaultGaitLibrary());
   } catch (const std::invalid_argument& e) {
     return e.what();
   }
@@ -54,7 +54,7 @@ class EpisodeCliTest : public testing::Test {
 };
 
 TEST_F(EpisodeCliTest, TheDefaultsResolve) {
-  const EpisodeSetup s = ResolveEpisodeArgs(Hand());
+  const EpisodeSetup s = ResolveEpisodeArgs(Hand(), DefaultGaitLibrary());
   EXPECT_EQ(s.speed, 0.4);
   EXPECT_EQ(s.params.duration_s, 7.0);
   EXPECT_EQ(s.model.time_step, 0.0005);
