@@ -54,3 +54,8 @@ ramone_test(report_test COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/report_test.py ${PRO
 ramone_test(offtraining_test COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/offtraining_test.py
             ${PROJECT_SOURCE_DIR} $<TARGET_FILE_DIR:ramone-episode>
             ${CMAKE_CURRENT_BINARY_DIR}/offtraining_test)
+
+# README.md and docs/ against the build and the tree: every build/bin command's program and
+# options exist (its --help), every path written exists, no prose counts tests or lines.
+ramone_test(docs_test COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/docs_test.py
+            ${PROJECT_SOURCE_DIR} $<TARGET_FILE_DIR:ramone-coordinator>)

@@ -7,3 +7,4 @@ endforeach()
 # Serialisation helpers (no DDS).
 ramone_test(deterministic_bytes_test SOURCES deterministic_bytes_test.cc LIBRARIES ramone_proto)
 ramone_test(zlib_codec_test SOURCES zlib_codec_test.cc LIBRARIES ramone_proto)
+ramone_test(textproto_test SOURCES textproto_test.cc LIBRARIES ramone_proto)
