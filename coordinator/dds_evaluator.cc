@@ -446,7 +446,7 @@ size_t DdsEvaluator::HandleStatus(Batch* batch) {
     }
     auto known = workers_.find(r.worker_id);
     // Admitting an id costs a task writer: a bounded number per wake-up. A deferred id's next
-    // heartbeat (one a second) tries again; a worker already in the table is never deferred.
+    // heartbeat (every 250 ms) tries again; a worker already in the table is never deferred.
     const bool needs_writer = known == workers_.end() || !known->second.tasks;
     if (needs_writer) {
       const wire::ParticipantKey from =

@@ -2,12 +2,16 @@
 # with ramone_test(... DDS_DOMAIN) takes its id from here; configuring fails when a test that
 # asks for one is missing from the table or when two tests share an id.
 #
-# Ranges (new ids go into the owner's range):
-#   10-19  proto/, worker/ and coordinator/ programs      20-29  integration (the service)
-#   40-49  tests/bench/dds_bench (its --domain default D = 40 uses D..D+9; run by hand)
-#   45-54  robust evaluation   55-64  operations   65-74  hardware
-#   75-89  deployment (security, network namespaces, Slurm, Kubernetes, systemd)
+# Ranges, disjoint (new ids go into the owner's range):
+#   10-19  proto/, worker/ and coordinator/ programs    20-26  integration (the service)
+#   27-29  sweep restart      30-34  co-design          35-44  free
+#   45-54  robust evaluation  55-57  operations         58-60  config ranges
+#   61-64  DDS flood          65-66  hardware (robot command line, robot validation)
+#   67-74  hardware (sim-gate, robot link)              75-76  deployment: DDS Security
+#   77-79  DDS flood and security
+#   80-89  deployment (network namespaces, Slurm, Kubernetes, systemd)
 #   90-99  structure
+#   100-109 tests/bench/dds_bench, run by hand: --domain D (default 100) uses D..D+9
 set(RAMONE_DDS_DOMAINS
   proto.dds_check_test 10
   proto.dds_config_test 11

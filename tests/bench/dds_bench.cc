@@ -12,7 +12,7 @@
 //     machine the workers had (other processes on the cores lower it).
 //
 // Uses deploy/cyclonedds/loopback.xml unless CYCLONEDDS_URI is set; DDS domains D..D+9 with
-// --domain D (default 40, 0..223), so that two users of one host need not collide.
+// --domain D (default 100, 0..223), so that two users of one host need not collide.
 #include <benchmark/benchmark.h>
 #include <sys/resource.h>
 #include <unistd.h>
@@ -57,7 +57,7 @@ double ProcessCpuSeconds(pid_t pid) {
   return ticks / static_cast<double>(sysconf(_SC_CLK_TCK));
 }
 
-uint32_t g_domain = 40;  // --domain: the first of the ten domains used
+uint32_t g_domain = 100;  // --domain: the first of the ten domains used (tests/dds_domains.cmake)
 
 struct Service {
   Service(uint32_t domain, const std::string& job, int workers, const char* backend,

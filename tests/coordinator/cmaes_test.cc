@@ -158,7 +158,7 @@ TEST(CmaesTest, ConvergesOnSphere) {
     Cmaes es(CmaesParams::Make(10, 0, 0, active), Eigen::VectorXd::Ones(10), 1.0, 11);
     const long evals = RunSphere(&es, 20000);
     EXPECT_LE(es.best_cost(), 1e-10);
-    // The tutorial implementation needs about 1,780 here; far more means a broken update.
+    // About 1,650 here and 1,610 in pycma 4.4 (docs/benchmarks.md); far more means a broken update.
     EXPECT_LT(evals, 3000);
     EXPECT_GT(evals, 1000);
   }
