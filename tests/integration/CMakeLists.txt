@@ -17,20 +17,20 @@ set(RAMONE_INTEGRATION_ARGS $<TARGET_FILE:ramone-coordinator> $<TARGET_FILE:ramo
 
 # The service: worker counts, killed and stopped workers, a killed coordinator, noise on the
 # topics, 32 workers, misbehaving peers, signals, walking episodes on sim workers, robust evaluation on workers; the robot
-# worker and the emulator (loopback UDP); the systemd worker unit (verified, its ExecStart run
-# for two instances); DDS Security (scripts/make-certs makes the certificates).
+# worker and the emulator (loopback UDP); DDS Security (scripts/make-certs makes the
+# certificates).
 foreach(name worker_count_test worker_failure_test coordinator_resume_test noise_test
     sim_workers_test command_line_test many_workers_test misbehaving_peers_test signals_test
-    robust_workers_test robot_cli_test security_test security_impersonation_test
-    systemd_unit_test)
+    robust_workers_test robot_cli_test security_test security_impersonation_test)
   ramone_test(${name} COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/${name}.py
               ${RAMONE_INTEGRATION_ARGS} DDS_DOMAIN)
 endforeach()
 
 # Deployment: three test hosts in network namespaces and a one-node Slurm cluster of the test's
 # own need root; Kubernetes manifests are checked statically, then the pods' command lines run as
-# processes on loopback. Each exits 77 (skipped, saying why) when it cannot run here.
-foreach(name netns_test slurm_test kubernetes_test)
+# processes on loopback; the systemd worker unit is verified (systemd-analyze) and its ExecStart
+# run for two instances. Each exits 77 (skipped, saying why) when it cannot run here.
+foreach(name netns_test slurm_test kubernetes_test systemd_unit_test)
   ramone_test(${name} COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/${name}.py
               ${RAMONE_INTEGRATION_ARGS} DDS_DOMAIN SKIP_RETURN_CODE 77)
 endforeach()

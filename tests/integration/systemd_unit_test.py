@@ -3,7 +3,8 @@ environment file pointed into this build), and its ExecStart, expanded as system
 instances 1 and 2 (%H, %i, Environment=, an EnvironmentFile like the one in the unit's comment:
 cluster.xml on lo plus secure.xml, certificates for <host>-1 and <host>-2), runs two workers
 that complete the analytic job with the in-process run's results. (PID 1 here is not systemd,
-so the unit itself is not started.)"""
+so the unit itself is not started.) Without systemd-analyze the instances still run, and the
+test then exits 77 (skipped, saying why)."""
 import os
 import re
 import shlex
@@ -16,6 +17,7 @@ from cluster_util import CLUSTER_XML, SECURE_XML, SOURCE, make_certs, start, sto
 from harness import check, main
 
 UNIT = os.path.join(SOURCE, "deploy", "systemd", "ramone-worker@.service")
+VERIFY = shutil.which("systemd-analyze")
 
 
 def service_section(text):
@@ -55,16 +57,14 @@ RAMONE_DDS_CERTS={certs}
 """)
     local = (unit.replace("/opt/ramone-tune/build/bin/ramone-worker", worker_bin)
              .replace("EnvironmentFile=/etc/ramone-tune/worker.env", f"EnvironmentFile={env_file}"))
-    if shutil.which("systemd-analyze"):
+    if VERIFY:
         path = env.path("ramone-worker@1.service")
         with open(path, "w") as f:
             f.write(local)
-        p = subprocess.run(["systemd-analyze", "verify", path], capture_output=True, text=True)
+        p = subprocess.run([VERIFY, "verify", path], capture_output=True, text=True)
         check(p.returncode == 0 and not p.stderr.strip(),
               f"systemd-analyze verify: {p.returncode} {p.stdout}{p.stderr}")
         print("systemd-analyze verify: clean")
-    else:
-        print("systemd-analyze not installed: unit not verified")
 
     svc = service_section(local)
     check(svc["EnvironmentFile"] == [env_file], "EnvironmentFile")
@@ -100,3 +100,7 @@ RAMONE_DDS_CERTS={certs}
 
 if __name__ == "__main__":
     main(test, sys.argv)
+    if not VERIFY:
+        # The instances ran, but half of what this test shows was not checked: a skip, not a pass.
+        print("SKIP: needs systemd-analyze (Debian package systemd): the unit was not verified")
+        sys.exit(77)
