@@ -1,15 +1,19 @@
 #include "coordinator/dds_evaluator.h"
 
 #include <gtest/gtest.h>
+#include <spdlog/sinks/base_sink.h>
 #include <spdlog/sinks/ringbuffer_sink.h>
 #include <spdlog/spdlog.h>
 
 #include <algorithm>
 #include <atomic>
 #include <chrono>
+#include <condition_variable>
 #include <iostream>
 #include <memory>
+#include <mutex>
 #include <string>
+#include <string_view>
 #include <thread>
 #include <vector>
 
@@ -354,15 +358,55 @@ TEST(DdsEvaluator, RequestStopEndsAWaitingBatch) {
   stopper.join();
 }
 
-// A worker that announces itself once, opens its task reader only some time later, never sends
-// another heartbeat and never answers: nothing it does after the first status is a sample the
-// evaluator could poll for, only the match of its task reader.
+// Waits for a log line: a sink on the default logger while it lives.
+class LogWatch {
+ public:
+  explicit LogWatch(std::string text) : sink_(std::make_shared<Sink>(std::move(text))) {
+    spdlog::default_logger()->sinks().push_back(sink_);
+  }
+  ~LogWatch() {
+    auto& sinks = spdlog::default_logger()->sinks();
+    sinks.erase(std::find(sinks.begin(), sinks.end(), sink_));
+  }
+  // Whether the line was logged within timeout_s (a bound on a hang, not a claim on speed).
+  bool Wait(double timeout_s) {
+    std::unique_lock<std::mutex> lock(sink_->seen_mutex);
+    return sink_->seen_cv.wait_for(lock, std::chrono::duration<double>(timeout_s),
+                                   [this] { return sink_->seen; });
+  }
+
+ private:
+  struct Sink final : spdlog::sinks::base_sink<std::mutex> {
+    explicit Sink(std::string t) : text(std::move(t)) {}
+    void sink_it_(const spdlog::details::log_msg& msg) override {
+      if (std::string_view(msg.payload.data(), msg.payload.size()).find(text) ==
+          std::string_view::npos) {
+        return;
+      }
+      std::lock_guard<std::mutex> lock(seen_mutex);
+      seen = true;
+      seen_cv.notify_all();
+    }
+    void flush_() override {}
+    const std::string text;
+    std::mutex seen_mutex;
+    std::condition_variable seen_cv;
+    bool seen = false;
+  };
+  std::shared_ptr<Sink> sink_;
+};
+
+// A worker that announces itself once, opens its task reader only once the evaluator has admitted
+// it (created and attached its task writer: "worker <id> joined"), never sends another heartbeat
+// and never answers: nothing it does after the first status is a sample the evaluator could poll
+// for, only the match of its task reader.
 class OneShotWorker {
  public:
   OneShotWorker(const std::string& job, const std::string& id)
       : participant_(wire::testing::TestDomain()),
         status_(participant_, wire::Channel::kWorkerStatus, wire::JobPartition(job)),
         waitset_(participant_) {
+    LogWatch joined("dds: worker " + id + " joined");
     // Statuses are not kept for late readers: send once the evaluator's reader is matched.
     while (status_.MatchedReaders() == 0) std::this_thread::sleep_for(std::chrono::milliseconds(5));
     pb::WorkerStatus s;
@@ -372,13 +416,15 @@ class OneShotWorker {
     s.set_slots(1);
     s.set_free_slots(1);
     status_.Send(id, 0, job, s);
-    // Let the evaluator admit the id and create its task writer before the reader exists, so
-    // that the match comes after its last look at the writer.
-    std::this_thread::sleep_for(std::chrono::milliseconds(300));
+    // The reader comes after the evaluator's last look at the writer, so only its match can
+    // wake the evaluator to send the task.
+    admitted_ = joined.Wait(60);
     tasks_ = std::make_unique<wire::EnvelopeReader>(participant_, wire::Channel::kTask,
                                                     wire::WorkerPartition(job, id));
     waitset_.Attach(tasks_->condition(), 1);
   }
+  // Whether the evaluator admitted the id before the reader was opened.
+  bool admitted() const { return admitted_; }
   // Whether a task arrived within `timeout_s`.
   bool WaitForTask(double timeout_s) {
     waitset_.Wait(static_cast<dds_duration_t>(timeout_s * 1e9));
@@ -390,6 +436,7 @@ class OneShotWorker {
   wire::EnvelopeWriter status_;
   wire::Waitset waitset_;
   std::unique_ptr<wire::EnvelopeReader> tasks_;
+  bool admitted_ = false;
 };
 
 // Options under which nothing is due for minutes: no deadline, expiry or log line comes due
@@ -404,7 +451,9 @@ DdsEvaluatorOptions QuietOptions(const std::string& job, uint32_t min_workers) {
 }
 
 // Waiting without workers and with nothing due, the evaluator sleeps on its waitset until it is
-// stopped: no periodic wake-ups (a 100 ms tick would show about 10 per second).
+// stopped: it wakes once per event and nothing else happens, so it wakes only for the stop. The
+// 1.5 s are the span in which a periodic tick would show (a 100 ms one about 15 times); a loaded
+// machine can only delay wake-ups, never add any, so the counts hold however busy it is.
 TEST(DdsEvaluator, AnIdleEvaluatorWaitingForWorkersDoesNotWakeUp) {
   DdsEvaluator eval(QuietOptions("idle-wait", 1));
   std::string error;
@@ -419,15 +468,17 @@ TEST(DdsEvaluator, AnIdleEvaluatorWaitingForWorkersDoesNotWakeUp) {
   const uint64_t idle = eval.wakeups();
   eval.RequestStop();
   waiter.join();
-  std::cout << "wake-ups in 1.5 s waiting for workers: " << idle << "\n";
-  EXPECT_LE(idle, 1u);
+  std::cout << "wake-ups while waiting for workers, no event: " << idle << "\n";
+  EXPECT_EQ(idle, 0u);
   EXPECT_EQ(error, "dds: stopped");
-  EXPECT_LE(eval.wakeups(), idle + 1);  // the stop's
+  EXPECT_LE(eval.wakeups(), 1u);  // the stop's
 }
 
 // A worker that announced itself once is confirmed by its task reader's match (the writer's
 // publication-matched status wakes the evaluator), gets its task, and then, with the task out
-// and nothing due, the evaluator sleeps until it is stopped.
+// and nothing due, the evaluator sleeps until it is stopped. The test causes two events (the
+// status, the reader's match) and the stop: at most one wake-up each, whatever the timing, and
+// none between the task's arrival and the stop (the 1.5 s in which a tick would show).
 TEST(DdsEvaluator, AReadersMatchWakesItAndATaskOutWithNothingDueDoesNot) {
   DdsEvaluator eval(QuietOptions("idle-batch", 1));
   std::string error;
@@ -440,16 +491,18 @@ TEST(DdsEvaluator, AReadersMatchWakesItAndATaskOutWithNothingDueDoesNot) {
   });
   OneShotWorker worker("idle-batch", "one");
   const bool got = worker.WaitForTask(60);
-  std::this_thread::sleep_for(std::chrono::milliseconds(200));  // the send's own wake-ups end
   const uint64_t before = eval.wakeups();
   std::this_thread::sleep_for(std::chrono::milliseconds(1500));
   const uint64_t idle = eval.wakeups() - before;
   eval.RequestStop();
   batch.join();
+  ASSERT_TRUE(worker.admitted()) << "the evaluator never admitted the worker: " << error;
   ASSERT_TRUE(got) << "the task never came: " << error;
-  std::cout << "wake-ups in 1.5 s with a task out: " << idle << " (" << before
+  std::cout << "wake-ups with a task out, no event: " << idle << " (" << before
             << " before, from start to the task sent)\n";
-  EXPECT_LE(idle, 1u);
+  EXPECT_EQ(idle, 0u);
+  EXPECT_LE(before, 2u);  // the status's and the match's
+  EXPECT_LE(eval.wakeups(), before + 1);  // and the stop's
   EXPECT_EQ(error, "dds: stopped");
 }
 

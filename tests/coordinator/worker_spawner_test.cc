@@ -8,10 +8,13 @@
 #include <future>
 #include <iostream>
 #include <mutex>
+#include <set>
+#include <string>
 #include <thread>
 
 #include "coordinator/dds_evaluator.h"
 #include "proto/dds_channel.h"
+#include "proto/envelope.h"
 #include "tests/proto/test_domain.h"
 
 namespace ramone::coordinator {
@@ -31,8 +34,41 @@ std::vector<std::string> WorkerArgs(const std::string& job) {
           "--job",     job};
 }
 
+// The status instances of `ids` that a reader of the job's status partition has seen disposed
+// (DDS_IST_NOT_ALIVE_DISPOSED: the writer's own dispose, which a clean exit does; a lost lease
+// leaves an instance not-alive-no-writers instead).
+class DisposalWatch {
+ public:
+  explicit DisposalWatch(const std::string& job)
+      : participant_(wire::testing::TestDomain()),
+        reader_(participant_.CreateReader(wire::Channel::kWorkerStatus, wire::JobPartition(job))) {}
+  // Takes what arrived; returns the ids disposed so far.
+  const std::set<std::string>& Take() {
+    void* samples[64];
+    dds_sample_info_t infos[64];
+    samples[0] = nullptr;
+    const int32_t n = dds_take(reader_, samples, infos, 64, 64);
+    for (int32_t i = 0; i < n; ++i) {
+      const auto* e = static_cast<const ramone_wire_Envelope*>(samples[i]);
+      if (infos[i].instance_state == DDS_IST_NOT_ALIVE_DISPOSED && e->worker_id != nullptr) {
+        disposed_.insert(e->worker_id);
+      }
+    }
+    if (n > 0) dds_return_loan(reader_, samples, n);
+    return disposed_;
+  }
+
+ private:
+  wire::Participant participant_;
+  dds_entity_t reader_;
+  std::set<std::string> disposed_;
+};
+
 TEST(WorkerSpawner, SpawnedWorkersServeAndStopCleanly) {
-  DdsEvaluator eval(Options("spawn", 2));
+  DdsEvaluatorOptions o = Options("spawn", 2);
+  o.worker_timeout_s = 600;  // so that only a departure, never silence, can drop a worker here
+  DdsEvaluator eval(o);
+  DisposalWatch watch("spawn");
   {
     WorkerSpawner spawner;
     spawner.Spawn(2, RAMONE_WORKER_BINARY, WorkerArgs("spawn"), "sp");
@@ -49,16 +85,20 @@ TEST(WorkerSpawner, SpawnedWorkersServeAndStopCleanly) {
     spawner.StopAll();
     EXPECT_TRUE(spawner.pids().empty());
   }
-  // They disposed their status on the way out: gone without waiting for a lease.
-  eval.WaitForWorkers(0, 1);
-  const auto until = std::chrono::steady_clock::now() + std::chrono::seconds(1);
-  while (eval.live_workers() > 0 && std::chrono::steady_clock::now() < until) {
+  // They disposed their status on the way out (not a lease running out), and the evaluator
+  // dropped both on that. The bound only ends a hang; it is no claim on speed.
+  const auto until = std::chrono::steady_clock::now() + std::chrono::seconds(30);
+  while ((eval.live_workers() > 0 || watch.Take().size() < 2) &&
+         std::chrono::steady_clock::now() < until) {
     try {
       eval.WaitForWorkers(3, 0.05);
     } catch (const std::runtime_error&) {
     }
   }
+  EXPECT_EQ(watch.Take(), (std::set<std::string>{"sp-0", "sp-1"}));
   EXPECT_EQ(eval.live_workers(), 0u);
+  EXPECT_EQ(eval.stats().workers_lost, 2u);
+  EXPECT_EQ(eval.stats().reassigned, 0u);
 }
 
 TEST(WorkerSpawner, AMissingBinaryShowsAsExit127) {
