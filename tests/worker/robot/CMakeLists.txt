@@ -7,3 +7,6 @@ endforeach()
 
 # The robot worker's own run of the sim-gate (the sim backend and the coordinator's gate code).
 ramone_test(trial_gate_test SOURCES trial_gate_test.cc LIBRARIES ramone_worker_robot ramone_gaits)
+
+# The monotonic clock and absolute sleeps the 1 kHz loop is paced by.
+ramone_test(clock_test SOURCES clock_test.cc LIBRARIES ramone_robot)
