@@ -156,7 +156,7 @@ GaitLibrary ParseGaitLibrary(const std::string& text, const std::string& what) {
   pb::GaitLibrary proto;
   const std::string error = wire::ParseTextproto(text, &proto);
   if (!error.empty()) {
-    throw std::runtime_error("cannot parse gait library " + what +
+    throw std::invalid_argument("cannot parse gait library " + what +
                              " as ramone.pb.GaitLibrary: " + error);
   }
   return GaitLibrary(proto);

@@ -66,8 +66,8 @@ class GaitLibrary {
   std::vector<Gait> gaits_;
 };
 
-// Parses a pb::GaitLibrary textproto. Throws std::runtime_error naming `what` and the parse
-// error, std::invalid_argument for a bad gait.
+// Parses a pb::GaitLibrary textproto. Throws std::invalid_argument naming `what` and the parse
+// error, or the bad gait.
 GaitLibrary ParseGaitLibrary(const std::string& text, const std::string& what);
 // Reads (wire::ReadInputFile: a regular file of bounded size; wire::InputFileError, an
 // std::invalid_argument, naming the path) and parses a textproto file.

@@ -157,6 +157,18 @@ const FieldRange kFieldRanges[] = {
 };
 
 constexpr const char* kUniformRange = "ramone.pb.UniformRange";
+// Message types a unit of their own checks whole, not row by row: a gait library (a task's
+// Task.library, a job's library file) is checked by control::GaitLibrary when it is built
+// (every coefficient and initial state finite, speeds and step lengths positive), and its
+// numbers are a trajectory optimisation's output, not settings with ranges of their own.
+constexpr const char* kCheckedByItsUnit[] = {"ramone.pb.GaitLibrary"};
+
+bool CheckedByItsUnit(const google::protobuf::Descriptor* d) {
+  for (const char* name : kCheckedByItsUnit) {
+    if (d->full_name() == name) return true;
+  }
+  return false;
+}
 
 bool IsNumeric(const google::protobuf::FieldDescriptor* f) {
   using FD = google::protobuf::FieldDescriptor;
@@ -255,6 +267,7 @@ void Walk(const google::protobuf::Message& m, const std::string& path, const Fie
     for (int i = 0; i < count; ++i) {
       const std::string at = f->is_repeated() ? fmt::format("{}[{}]", name, i) : name;
       if (f->cpp_type() == FD::CPPTYPE_MESSAGE) {
+        if (CheckedByItsUnit(f->message_type())) continue;
         const auto& sub = f->is_repeated() ? reflection->GetRepeatedMessage(m, f, i)
                                            : reflection->GetMessage(m, f);
         const bool uniform = f->message_type()->full_name() == kUniformRange;
@@ -328,6 +341,7 @@ std::vector<std::string> FieldsWithoutRange(const google::protobuf::Descriptor* 
     for (int i = 0; i < d->field_count(); ++i) {
       const auto* f = d->field(i);
       if (f->message_type() != nullptr) {
+        if (CheckedByItsUnit(f->message_type())) continue;
         // A UniformRange is bounded by the row of the field that holds it.
         if (f->message_type()->full_name() == kUniformRange) {
           if (FindFieldRange(f->full_name()) == nullptr) missing.push_back(f->full_name());

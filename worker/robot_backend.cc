@@ -16,6 +16,7 @@
 #include "control/gains.h"
 #include "control/hzd_controller.h"
 #include "control/standing_start.h"
+#include "proto/field_ranges.h"
 #include "spdlog/fmt/fmt.h"
 #include "worker/robot/clock.h"
 
@@ -170,6 +171,17 @@ pb::Result RobotBackend::Evaluate(const pb::Task& task) {
         std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count());
     return result;
   };
+  auto refuse = [&](const std::string& why) {
+    spdlog::warn("robot backend: task {} refused: {}", task.task_id(), why);
+    result.set_error("refused: " + why);
+    return finish();
+  };
+  // The worker's own trial limits first (they are narrower than the range table's), then every
+  // number against the one range table and the task's own shape.
+  if (const std::string why = robot::TrialLimitsRefusal(options_.trial_limits, task);
+      !why.empty()) {
+    return refuse(why);
+  }
   control::Gains gains;
   control::EpisodeParams params;
   try {
@@ -177,26 +189,13 @@ pb::Result RobotBackend::Evaluate(const pb::Task& task) {
       throw std::invalid_argument("task.objective " + pb::Objective_Name(task.objective()) +
                                   " is not OBJECTIVE_EPISODE");
     }
+    wire::CheckTask(task);
     if (task.x_size() != 4) throw std::invalid_argument("task.x must hold the four gains");
     gains = control::GainsFromValues(std::span<const double>(task.x().data(), task.x().size()));
     control::ValidateGains(gains);
-    if (!std::isfinite(task.speed()) || !(task.speed() > 0)) {
-      throw std::invalid_argument("task.speed must be finite and > 0");
-    }
     params = control::FromTaskProto(task.episode());
   } catch (const std::exception& e) {
-    spdlog::warn("robot backend: task {} refused: {}", task.task_id(), e.what());
-    result.set_error(e.what());
-    return finish();
-  }
-  auto refuse = [&](const std::string& why) {
-    spdlog::warn("robot backend: task {} refused: {}", task.task_id(), why);
-    result.set_error("refused: " + why);
-    return finish();
-  };
-  if (const std::string why = robot::TrialLimitsRefusal(options_.trial_limits, task);
-      !why.empty()) {
-    return refuse(why);
+    return refuse(e.what());
   }
   if (task.has_scenario()) return refuse("task.scenario is set: a robot trial has no scenario");
   const bool standing = params.start == control::EpisodeStart::kStanding;

@@ -33,7 +33,7 @@ TEST(GaitLibrary, TextprotoRoundTrip) {
   const GaitLibrary lib = ParseGaitLibrary(text, "test");
   ASSERT_EQ(lib.gaits().size(), 3u);
   EXPECT_EQ(lib.gaits()[1].stance_knee.degree(), 6u);
-  EXPECT_THROW(ParseGaitLibrary("gaits { speed: banana }", "bad"), std::runtime_error);
+  EXPECT_THROW(ParseGaitLibrary("gaits { speed: banana }", "bad"), std::invalid_argument);
   // A file that cannot be read is bad input naming the path (wire::ReadInputFile).
   EXPECT_THROW(LoadGaitLibrary("no/such/file.textproto"), std::invalid_argument);
   EXPECT_THROW(LoadGaitLibrary("/dev/zero"), std::invalid_argument);

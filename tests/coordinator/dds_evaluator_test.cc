@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 #include <spdlog/sinks/base_sink.h>
+#include <spdlog/sinks/dist_sink.h>
 #include <spdlog/sinks/ringbuffer_sink.h>
 #include <spdlog/spdlog.h>
 
@@ -410,15 +411,25 @@ TEST(DdsEvaluator, RequestStopEndsAWaitingBatch) {
 }
 
 // Waits for a log line: a sink on the default logger while it lives.
+// The default logger's sinks may not change while other threads log (spdlog does not guard its
+// sink list), so every LogWatch hangs its sink on one distributing sink, which does guard its
+// own: installed once, before main, while nothing logs yet.
+spdlog::sinks::dist_sink_mt& WatchSinks() {
+  static const std::shared_ptr<spdlog::sinks::dist_sink_mt> sinks = [] {
+    auto d = std::make_shared<spdlog::sinks::dist_sink_mt>();
+    spdlog::default_logger()->sinks().push_back(d);
+    return d;
+  }();
+  return *sinks;
+}
+const bool kWatchSinksInstalled = (WatchSinks(), true);
+
 class LogWatch {
  public:
   explicit LogWatch(std::string text) : sink_(std::make_shared<Sink>(std::move(text))) {
-    spdlog::default_logger()->sinks().push_back(sink_);
+    WatchSinks().add_sink(sink_);
   }
-  ~LogWatch() {
-    auto& sinks = spdlog::default_logger()->sinks();
-    sinks.erase(std::find(sinks.begin(), sinks.end(), sink_));
-  }
+  ~LogWatch() { WatchSinks().remove_sink(sink_); }
   // Whether the line was logged within timeout_s (a bound on a hang, not a claim on speed).
   bool Wait(double timeout_s) {
     std::unique_lock<std::mutex> lock(sink_->seen_mutex);
@@ -698,7 +709,7 @@ TEST(DdsEvaluator, TasksWithASimGateGoOnlyToRobotWorkers) {
 // the sim tasks' task_timeout_s).
 TEST(DdsEvaluator, AMissedRobotDeadlineIsLoggedWithTheRobotTimeout) {
   auto sink = std::make_shared<spdlog::sinks::ringbuffer_sink_mt>(256);
-  spdlog::default_logger()->sinks().push_back(sink);
+  WatchSinks().add_sink(sink);
   BlackHole robot("robot-deadline", "robot", pb::BACKEND_ROBOT);
   DdsEvaluatorOptions o = Options("robot-deadline", 1);
   o.task_timeout_s = 30;
@@ -721,8 +732,7 @@ TEST(DdsEvaluator, AMissedRobotDeadlineIsLoggedWithTheRobotTimeout) {
   });
   EXPECT_THROW(eval.EvaluateBatch({task}), std::runtime_error);
   stopper.join();
-  auto& sinks = spdlog::default_logger()->sinks();
-  sinks.erase(std::find(sinks.begin(), sinks.end(), sink));
+  WatchSinks().remove_sink(sink);
   ASSERT_FALSE(missed.empty()) << "no missed-deadline warning";
   EXPECT_NE(missed.find("within 0.25 s"), std::string::npos) << missed;
   EXPECT_GE(robot.received(), 1u);
@@ -733,7 +743,7 @@ TEST(DdsEvaluator, AMissedRobotDeadlineIsLoggedWithTheRobotTimeout) {
 // probed again within a second, and the warning names the backoff.
 TEST(DdsEvaluator, AMissedRobotDeadlineBacksOffByTheRobotTimeout) {
   auto sink = std::make_shared<spdlog::sinks::ringbuffer_sink_mt>(256);
-  spdlog::default_logger()->sinks().push_back(sink);
+  WatchSinks().add_sink(sink);
   BlackHole robot("robot-backoff", "robot", pb::BACKEND_ROBOT);
   DdsEvaluatorOptions o = Options("robot-backoff", 1);
   o.task_timeout_s = 30;
@@ -757,8 +767,7 @@ TEST(DdsEvaluator, AMissedRobotDeadlineBacksOffByTheRobotTimeout) {
   });
   EXPECT_THROW(eval.EvaluateBatch({task}), std::runtime_error);
   stopper.join();
-  auto& sinks = spdlog::default_logger()->sinks();
-  sinks.erase(std::find(sinks.begin(), sinks.end(), sink));
+  WatchSinks().remove_sink(sink);
   EXPECT_GE(robot.received(), 2u) << "the robot worker was not given the task again";
   ASSERT_FALSE(missed.empty()) << "no missed-deadline warning";
   EXPECT_NE(missed.find("backed off 0.25 s"), std::string::npos) << missed;
