@@ -1,3 +1,11 @@
+# The scenarios of robust evaluation (drawing, summary), the RNG they are drawn with and the
+# sim-gate's verdict: pure functions of protobuf messages, shared by the coordinator (its CMA-ES,
+# sweep and robot stage) and the robot worker's own run of a gate.
+add_library(ramone_scenarios STATIC rng.cc scenario.cc sim_gate.cc)
+target_link_libraries(ramone_scenarios PUBLIC ramone_proto PRIVATE spdlog::spdlog)
+ramone_layer(ramone_scenarios control)
+ramone_warnings(ramone_scenarios)
+
 # control/: the HZD-style walking controller, gait library, episodes and the cost.
 add_library(ramone_control STATIC
   bezier.cc
@@ -20,7 +28,8 @@ add_library(ramone_control STATIC
   score.cc
   sim_robot.cc
   standing_start.cc)
-target_link_libraries(ramone_control PUBLIC ramone_sim ramone_proto PRIVATE Eigen3::Eigen)
+target_link_libraries(ramone_control PUBLIC ramone_sim ramone_proto
+                      PRIVATE ramone_scenarios Eigen3::Eigen)
 ramone_layer(ramone_control control)
 ramone_warnings(ramone_control)
 

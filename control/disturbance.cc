@@ -4,6 +4,7 @@
 #include <stdexcept>
 #include <string>
 
+#include "control/rng.h"
 #include "proto/field_ranges.h"
 #include "sim/kinematics.h"
 
@@ -11,13 +12,6 @@ namespace ramone::control {
 namespace {
 
 double Scale(bool has, double v) { return has ? v : 1.0; }
-
-std::uint64_t SplitMix(std::uint64_t* x) {
-  std::uint64_t z = (*x += 0x9e3779b97f4a7c15ULL);
-  z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;
-  z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
-  return z ^ (z >> 31);
-}
 
 }  // namespace
 
@@ -87,8 +81,8 @@ double SensorLayer::Normal() {
     return spare_;
   }
   for (;;) {
-    const double u = 2.0 * (static_cast<double>(SplitMix(&state_) >> 11) * 0x1.0p-53) - 1.0;
-    const double v = 2.0 * (static_cast<double>(SplitMix(&state_) >> 11) * 0x1.0p-53) - 1.0;
+    const double u = 2.0 * (static_cast<double>(SplitMix64(&state_) >> 11) * 0x1.0p-53) - 1.0;
+    const double v = 2.0 * (static_cast<double>(SplitMix64(&state_) >> 11) * 0x1.0p-53) - 1.0;
     const double s = u * u + v * v;
     if (s > 0.0 && s < 1.0) {
       const double f = std::sqrt(-2.0 * std::log(s) / s);

@@ -53,8 +53,11 @@ sim::RobotState PerturbInitialState(const sim::RobotState& state, const Disturba
 // the four joint and four motor angles (std encoder_noise) and their rates (std rate_noise),
 // the foot centres recomputed from the noisy angles (forward kinematics from the true hip
 // point), and with sensor_delay_steps = 1 the reading of the period before (the first reading
-// stands in for the one before it). Deterministic from noise_seed (splitmix64 and the polar
-// method: +, *, /, sqrt and log only). Everything else is passed through. Allocates nothing.
+// stands in for the one before it). Deterministic from noise_seed: the splitmix64 stream
+// (control::SplitMix64, control/rng.h) itself as the generator and the polar method, returning
+// the second deviate of a pair first (+, *, /, sqrt and log only). This is not control::Rng
+// (xoshiro256**, first deviate first): a different sequence, which every scenario episode's
+// noise is. Everything else is passed through. Allocates nothing.
 class SensorLayer {
  public:
   SensorLayer(const sim::ModelParams& model, const Disturbance& d);

@@ -5,11 +5,11 @@ ramone_layer(ramone_coordinator_eval coordinator)
 ramone_warnings(ramone_coordinator_eval)
 
 # CMA-ES, stop criteria, search transform, job config and the sweep.
-add_library(ramone_cmaes STATIC rng.cc cmaes.cc stop_criteria.cc search_space.cc job_config.cc
-            durable_file.cc median.cc results_writer.cc checkpoint_store.cc scenario.cc
+add_library(ramone_cmaes STATIC cmaes.cc stop_criteria.cc search_space.cc job_config.cc
+            durable_file.cc median.cc results_writer.cc checkpoint_store.cc
             robot_validation.cc trace_store.cc restart_rule.cc sweep.cc)
-target_link_libraries(ramone_cmaes PUBLIC ramone_proto Eigen3::Eigen spdlog::spdlog
-                      PRIVATE ramone_control)
+target_link_libraries(ramone_cmaes PUBLIC ramone_scenarios ramone_proto Eigen3::Eigen
+                      spdlog::spdlog PRIVATE ramone_control)
 ramone_layer(ramone_cmaes coordinator)
 ramone_warnings(ramone_cmaes)
 

@@ -108,18 +108,18 @@ Cmaes::Cmaes(const CmaesParams& params, const Eigen::VectorXd& mean, double sigm
 
 Cmaes::Cmaes(const pb::CmaesState& s)
     : params_(CmaesParams::Make(s.dim(), s.lambda(), s.mu(), s.active())),
-      rng_(Rng::State{}),
+      rng_(control::Rng::State{}),
       best_cost_(s.best_cost()) {
   const int n = s.dim();
   if (s.mean_size() != n || s.c_size() != n * n || s.b_size() != n * n || s.d_size() != n ||
       s.p_sigma_size() != n || s.p_c_size() != n || s.best_x_size() != n || s.rng().s_size() != 4) {
     throw std::invalid_argument("cmaes checkpoint: field sizes do not match dim");
   }
-  Rng::State rs;
+  control::Rng::State rs;
   for (int i = 0; i < 4; ++i) rs.s[i] = s.rng().s(i);
   rs.has_spare = s.rng().has_spare();
   rs.spare = s.rng().spare();
-  rng_ = Rng(rs);
+  rng_ = control::Rng(rs);
   mean_ = FromRepeated(s.mean());
   sigma_ = s.sigma();
   sigma0_ = s.sigma0();
@@ -164,7 +164,7 @@ pb::CmaesState Cmaes::State() const {
   for (double v : ToVector(best_x_)) s.add_best_x(v);
   s.set_best_cost(best_cost_);
   s.set_best_generation(best_generation_);
-  const Rng::State& rs = rng_.state();
+  const control::Rng::State& rs = rng_.state();
   for (auto w : rs.s) s.mutable_rng()->add_s(w);
   s.mutable_rng()->set_has_spare(rs.has_spare);
   s.mutable_rng()->set_spare(rs.spare);

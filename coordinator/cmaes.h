@@ -4,7 +4,7 @@
 #include <cstdint>
 #include <vector>
 
-#include "coordinator/rng.h"
+#include "control/rng.h"
 #include "proto/ramone.pb.h"
 
 namespace ramone::coordinator {
@@ -96,7 +96,7 @@ class Cmaes {
   void Decompose();
 
   CmaesParams params_;
-  Rng rng_;
+  control::Rng rng_;
   Eigen::VectorXd mean_;
   double sigma_ = 0, sigma0_ = 0;
   Eigen::MatrixXd c_, b_;

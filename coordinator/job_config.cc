@@ -11,9 +11,10 @@
 #include "control/design_objective.h"
 #include "control/gains.h"
 #include "control/gait_design.h"
+#include "control/rng.h"
+#include "control/scenario.h"
 #include "coordinator/restart_rule.h"
 #include "coordinator/robot_validation.h"
-#include "coordinator/scenario.h"
 #include "proto/textproto.h"
 #include "spdlog/fmt/fmt.h"
 
@@ -432,7 +433,11 @@ pb::JobConfig ResolveJobConfig(const pb::JobConfig& config, const JobDefaults& d
   }
   if (r.has_robustness()) {
     if (!episode) throw ConfigError("robustness: only the episode objective has scenarios");
-    *r.mutable_robustness() = ResolveRobustness(r.robustness());
+    try {
+      *r.mutable_robustness() = control::ResolveRobustness(r.robustness());
+    } catch (const std::invalid_argument& err) {
+      throw ConfigError(err.what());
+    }
   }
   if (r.has_robot_validation() && (r.has_codesign() || r.has_gait_library_file())) {
     throw ConfigError(
@@ -497,7 +502,7 @@ StageSettings StageFor(const pb::JobConfig& r, int k) {
   }
   if (r.objective() == pb::OBJECTIVE_GAIT_DESIGN) s.gait_design = StageGaitDesign(r, speed);
   // Stage seeds: the first xoshiro output of seed + golden ratio * (k + 1).
-  Rng rng(r.seed() + 0x9e3779b97f4a7c15ULL * static_cast<std::uint64_t>(k + 1));
+  control::Rng rng(r.seed() + 0x9e3779b97f4a7c15ULL * static_cast<std::uint64_t>(k + 1));
   s.seed = rng.Next();
   return s;
 }

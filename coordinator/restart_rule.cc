@@ -3,7 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
-#include "coordinator/rng.h"
+#include "control/rng.h"
 #include "spdlog/fmt/fmt.h"
 
 namespace ramone::coordinator {
@@ -35,7 +35,7 @@ StageSettings SearchSettings(const StageSettings& stage, const pb::RestartConfig
   const int lambda = static_cast<int>(std::floor(stage.params.lambda * scale));
   const int mu = std::clamp(static_cast<int>(std::floor(stage.params.mu * scale)), 1, lambda);
   s.params = CmaesParams::Make(stage.params.dim, lambda, mu, stage.params.active);
-  Rng rng(stage.seed + 0x9e3779b97f4a7c15ULL * static_cast<std::uint64_t>(restarts));
+  control::Rng rng(stage.seed + 0x9e3779b97f4a7c15ULL * static_cast<std::uint64_t>(restarts));
   s.seed = rng.Next();
   return s;
 }

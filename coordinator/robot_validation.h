@@ -37,26 +37,11 @@ pb::Task RobotStageTask(const pb::JobConfig& resolved, std::uint64_t task_id, do
 // What the gate of `gains` at `speed` runs (pb::SimGate without passed and evidence): the
 // robot episode (RobotEpisodeConfig), the job's gait library hash and model, and its
 // gate_scenarios held-out scenarios (the job's resolved robustness and seed) of which
-// gate_min_walking must walk. A robot worker runs the same settings again before a trial
-// (worker/robot/trial_gate.h).
+// gate_min_walking must walk. Its scenarios and verdict: control::SimGateScenarios and
+// control::DecideSimGate (control/sim_gate.h), which a robot worker runs again on the same
+// settings before a trial (worker/robot/trial_gate.h).
 pb::SimGate SimGateSettings(const pb::JobConfig& resolved, double speed,
                             const std::vector<double>& gains);
-
-// The gate's scenario episodes' conditions: settings.scenarios() validation scenarios drawn
-// from settings.robustness() and settings.seed() at settings.speed() (none when 0).
-std::vector<pb::Scenario> SimGateScenarios(const pb::SimGate& settings);
-
-// The gate's verdict: `settings` with passed set when the nominal standing episode walks and at
-// least min_walking of the scenario episodes walk (none: the nominal alone decides); evidence
-// says what was run and what it came to (the walking share, the nominal's CoT and speed).
-pb::SimGate DecideSimGate(const pb::SimGate& settings, const pb::EpisodeResult& nominal,
-                          const pb::ScenarioSummary& scenarios);
-
-// The same for a gate of the robot stage's settings rv at speed and gains alone (no episode,
-// library, model or scenario settings recorded).
-pb::SimGate DecideSimGate(const pb::RobotValidationConfig& rv, double speed,
-                          const std::vector<double>& gains, const pb::EpisodeResult& nominal,
-                          const pb::ScenarioSummary& scenarios);
 
 // Fills trials, trials_walking and the means over the walking trials (NaN when none walks).
 void SummarizeTrials(const std::vector<pb::Result>& trials, pb::RobotStageResult* out);

@@ -14,13 +14,14 @@
 #include "control/episode_params.h"
 #include "control/gait_library.h"
 #include "control/gains.h"
+#include "control/scenario.h"
+#include "control/sim_gate.h"
 #include "coordinator/cmaes.h"
 #include "coordinator/durable_file.h"
 #include "coordinator/job_config.h"
 #include "coordinator/median.h"
 #include "coordinator/restart_rule.h"
 #include "coordinator/robot_validation.h"
-#include "coordinator/scenario.h"
 #include "coordinator/search_space.h"
 #include "coordinator/stop_criteria.h"
 #include "coordinator/trace_store.h"
@@ -144,15 +145,15 @@ pb::Task Sweep::MakeTask(const std::vector<double>& x, const pb::Scenario* scena
 
 std::vector<pb::Scenario> Sweep::TrainingScenarios(std::int64_t generation) const {
   const pb::JobConfig& c = state_.config();
-  return DrawScenarios(c.robustness(), c.seed(), state_.current().speed(), generation,
-                       c.robustness().scenarios(), ScenarioStream::kTraining);
+  return control::DrawScenarios(c.robustness(), c.seed(), state_.current().speed(), generation,
+                                c.robustness().scenarios(), control::ScenarioStream::kTraining);
 }
 
 pb::Result Sweep::Aggregate(const std::vector<pb::Result>& results, std::size_t first,
                             std::size_t count, pb::ScenarioSummary* summary) const {
   const std::vector<pb::Result> part(results.begin() + static_cast<std::ptrdiff_t>(first),
                                      results.begin() + static_cast<std::ptrdiff_t>(first + count));
-  *summary = Summarize(part);
+  *summary = control::Summarize(part);
   pb::Result r;
   r.set_job_id(state_.config().job_id());
   r.set_cost(summary->cost_mean());
@@ -246,7 +247,7 @@ void Sweep::StartRobustStage(const std::vector<std::vector<double>>& points,
   // The start (the last point) unless search.initial is strictly better on the same scenarios.
   std::size_t pick = points.size() - 1;
   if (c.stage_start() == pb::STAGE_START_BETTER && points.size() == 2 &&
-      BetterSummary(summaries[0], summaries[1])) {
+      control::BetterSummary(summaries[0], summaries[1])) {
     pick = 0;
     TakeInitialAsStart(aggs[1].cost(), aggs[0].cost());
   }
@@ -383,7 +384,7 @@ bool Sweep::RunGeneration() {
                        results[i * m + j], told);
       }
       if (summary.walking() > 0) cur->set_search_walked(true);
-      if (BetterSummary(summary, cur->best_training())) {
+      if (control::BetterSummary(summary, cur->best_training())) {
         *cur->mutable_best() = agg;
         *cur->mutable_best_training() = summary;
         cur->mutable_best_x()->CopyFrom(tasks[i * m].x());
@@ -558,11 +559,11 @@ void Sweep::Restart(const std::string& reason) {
   // The neighbour's best unless search.initial is strictly better; either may become the
   // stage's best.
   const bool initial_better = points.size() == 2 &&
-                              (robust ? BetterSummary(summaries[0], summaries[1])
+                              (robust ? control::BetterSummary(summaries[0], summaries[1])
                                       : Better(outcome[0], outcome[0].cost(), outcome[1]));
   const std::size_t pick = points.size() == 2 && !initial_better ? 1 : 0;
   for (std::size_t i = 0; i < points.size(); ++i) {
-    const bool improves = robust ? BetterSummary(summaries[i], cur->best_training())
+    const bool improves = robust ? control::BetterSummary(summaries[i], cur->best_training())
                                  : Better(outcome[i], outcome[i].cost(), cur->best());
     if (!improves) continue;
     *cur->mutable_best() = outcome[i];
@@ -653,8 +654,8 @@ void Sweep::Validate() {
   const pb::RobustnessConfig& rc = c.robustness();
   pb::StageResult* cur = state_.mutable_current();
   const double speed = cur->speed();
-  const std::vector<pb::Scenario> scenarios =
-      DrawScenarios(rc, c.seed(), speed, 0, rc.validation_scenarios(), ScenarioStream::kValidation);
+  const std::vector<pb::Scenario> scenarios = control::DrawScenarios(
+      rc, c.seed(), speed, 0, rc.validation_scenarios(), control::ScenarioStream::kValidation);
   const std::vector<double> best(cur->best_x().begin(), cur->best_x().end());
   const std::vector<double> hand(c.search().initial().begin(), c.search().initial().end());
   const double long_s = rc.validation_duration_s();
@@ -718,8 +719,9 @@ void Sweep::Validate() {
   val->Clear();
   val->set_scenarios(static_cast<int>(v));
   val->set_duration_s(long_s);
-  *val->mutable_best() = Summarize({results.begin(), results.begin() + static_cast<long>(v)});
-  *val->mutable_hand() = Summarize(
+  *val->mutable_best() =
+      control::Summarize({results.begin(), results.begin() + static_cast<long>(v)});
+  *val->mutable_hand() = control::Summarize(
       {results.begin() + static_cast<long>(v), results.begin() + static_cast<long>(2 * v)});
   std::size_t at = 2 * v;
   *val->mutable_best_nominal() = results[at++].episode();
@@ -817,7 +819,7 @@ void Sweep::ValidateOnRobot() {
 
   // 1. The sim-gate: exactly the robot's episode, in simulation.
   const pb::SimGate settings = SimGateSettings(c, speed, gains);
-  const std::vector<pb::Scenario> scenarios = SimGateScenarios(settings);
+  const std::vector<pb::Scenario> scenarios = control::SimGateScenarios(settings);
   std::vector<pb::Task> tasks{RobotStageTask(c, next_id(), speed, gains, nullptr, nullptr)};
   for (const pb::Scenario& sc : scenarios) {
     tasks.push_back(RobotStageTask(c, next_id(), speed, gains, &sc, nullptr));
@@ -827,8 +829,8 @@ void Sweep::ValidateOnRobot() {
   std::vector<pb::Result> results = evaluator_->EvaluateBatch(tasks);
   record("gate", tasks, results);
   *out.mutable_sim_nominal() = results[0].episode();
-  *out.mutable_gate_scenarios() = Summarize({results.begin() + 1, results.end()});
-  *out.mutable_gate() = DecideSimGate(settings, out.sim_nominal(), out.gate_scenarios());
+  *out.mutable_gate_scenarios() = control::Summarize({results.begin() + 1, results.end()});
+  *out.mutable_gate() = control::DecideSimGate(settings, out.sim_nominal(), out.gate_scenarios());
   spdlog::info("robot stage, speed {:.3g}: sim-gate {}: {}", speed,
                out.gate().passed() ? "passed" : "not passed", out.gate().evidence());
 

@@ -111,7 +111,7 @@ const FieldRange kFieldRanges[] = {
     {"ramone.pb.KneeSpringParams.small_deflection", -1, 1, false, 0, "rad"},
     {"ramone.pb.KneeSpringParams.sigma", 0, 1, kOpen, 0, "rad"},
 
-    // Robust evaluation: the distributions of a job (coordinator/scenario.h) ...
+    // Robust evaluation: the distributions of a job (control/scenario.h) ...
     {"ramone.pb.RobustnessConfig.scenarios", 1, 256},
     {"ramone.pb.RobustnessConfig.main_body_mass_scale", 0, 10, kOpen},
     {"ramone.pb.RobustnessConfig.ground_stiffness_log_scale", -5, 5},

@@ -20,11 +20,12 @@ target_link_libraries(ramone_worker_sim PUBLIC ramone_worker_backend ramone_cont
 ramone_warnings(ramone_worker_sim)
 
 # The robot backend and its own run of the sim-gate (robot/trial_gate.cc: the sim backend and
-# the coordinator's gate and scenario code, coordinator/robot_validation.h, so that the robot
-# worker's gate is the coordinator's).
+# the gate and scenario code the coordinator's robot stage runs too, control/sim_gate.h and
+# control/scenario.h in ramone_scenarios, so that the robot worker's gate is the coordinator's
+# without the worker depending on the coordinator).
 add_library(ramone_worker_robot STATIC robot_backend.cc robot/trial_gate.cc)
 target_link_libraries(ramone_worker_robot PUBLIC ramone_worker_backend ramone_robot ramone_control
-                      ramone_worker_sim ramone_cmaes)
+                      ramone_worker_sim ramone_scenarios)
 ramone_warnings(ramone_worker_robot)
 
 # The one factory of sim and analytic backends: the worker's slots and the coordinator's threads.

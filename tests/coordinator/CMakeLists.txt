@@ -1,4 +1,4 @@
-foreach(unit local_evaluator rng cmaes median stop_criteria search_space job_config durable_file scenario
+foreach(unit local_evaluator cmaes median stop_criteria search_space job_config durable_file
     results_writer checkpoint_store robot_validation trace_store restart_rule
     sweep)
   ramone_test(${unit}_test SOURCES ${unit}_test.cc

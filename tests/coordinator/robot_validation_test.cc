@@ -5,7 +5,8 @@
 #include <cmath>
 #include <stdexcept>
 
-#include "coordinator/scenario.h"
+#include "control/scenario.h"
+#include "control/sim_gate.h"
 
 namespace ramone::coordinator {
 namespace {
@@ -64,7 +65,7 @@ TEST(RobotValidationTest, TasksRunTheRobotsEpisodeAndOnlyTrialsCarryTheGate) {
   EXPECT_EQ(sim.episode().start(), pb::START_STANDING);
 
   const pb::SimGate gate =
-      DecideSimGate(job.robot_validation(), 0.4, gains, Episode(true, 0.2, 0.01), {});
+      control::DecideSimGate(job.robot_validation(), 0.4, gains, Episode(true, 0.2, 0.01), {});
   const pb::Task robot = RobotStageTask(job, 8, 0.4, gains, nullptr, &gate);
   ASSERT_TRUE(robot.has_sim_gate());
   EXPECT_TRUE(robot.sim_gate().passed());
@@ -84,11 +85,11 @@ TEST(RobotValidationTest, TheGatePassesOnlyWhenTheNominalAndEnoughScenariosWalk)
   all.set_walking(10);
   pb::ScenarioSummary nine = all;
   nine.set_walking(9);
-  EXPECT_TRUE(DecideSimGate(rv, 0.4, gains, Episode(true, 0.2, 0), all).passed());
-  EXPECT_FALSE(DecideSimGate(rv, 0.4, gains, Episode(true, 0.2, 0), nine).passed());
-  EXPECT_FALSE(DecideSimGate(rv, 0.4, gains, Episode(false, 0.2, 0), all).passed());
+  EXPECT_TRUE(control::DecideSimGate(rv, 0.4, gains, Episode(true, 0.2, 0), all).passed());
+  EXPECT_FALSE(control::DecideSimGate(rv, 0.4, gains, Episode(true, 0.2, 0), nine).passed());
+  EXPECT_FALSE(control::DecideSimGate(rv, 0.4, gains, Episode(false, 0.2, 0), all).passed());
   rv.set_gate_min_walking(0.9);
-  const pb::SimGate g = DecideSimGate(rv, 0.4, gains, Episode(true, 0.2, 0), nine);
+  const pb::SimGate g = control::DecideSimGate(rv, 0.4, gains, Episode(true, 0.2, 0), nine);
   EXPECT_TRUE(g.passed());
   EXPECT_NE(g.evidence().find("9/10"), std::string::npos) << g.evidence();
   EXPECT_EQ(g.start(), pb::START_STANDING);
@@ -101,7 +102,7 @@ TEST(RobotValidationTest, TheGateRecordsItsSettingsAndTheirScenarios) {
   pb::JobConfig job = EpisodeJob();
   job.set_seed(9);
   job.set_gait_library("abc");
-  *job.mutable_robustness() = ResolveRobustness({});
+  *job.mutable_robustness() = control::ResolveRobustness({});
   *job.mutable_robot_validation() = ResolveRobotValidation({}, job);
   job.mutable_robot_validation()->set_gate_scenarios(3);
   job.mutable_robot_validation()->set_gate_min_walking(0.5);
@@ -115,9 +116,9 @@ TEST(RobotValidationTest, TheGateRecordsItsSettingsAndTheirScenarios) {
   EXPECT_EQ(s.scenarios(), 3);
   EXPECT_DOUBLE_EQ(s.min_walking(), 0.5);
   EXPECT_EQ(s.seed(), 9u);
-  const std::vector<pb::Scenario> drawn = SimGateScenarios(s);
+  const std::vector<pb::Scenario> drawn = control::SimGateScenarios(s);
   const std::vector<pb::Scenario> expected =
-      DrawScenarios(job.robustness(), 9, 0.4, 0, 3, ScenarioStream::kValidation);
+      control::DrawScenarios(job.robustness(), 9, 0.4, 0, 3, control::ScenarioStream::kValidation);
   ASSERT_EQ(drawn.size(), 3u);
   for (int i = 0; i < 3; ++i) {
     EXPECT_EQ(drawn[i].SerializeAsString(), expected[i].SerializeAsString());
@@ -125,15 +126,15 @@ TEST(RobotValidationTest, TheGateRecordsItsSettingsAndTheirScenarios) {
   pb::ScenarioSummary two;
   two.set_scenarios(3);
   two.set_walking(2);
-  const pb::SimGate g = DecideSimGate(s, Episode(true, 0.2, 0), two);
+  const pb::SimGate g = control::DecideSimGate(s, Episode(true, 0.2, 0), two);
   EXPECT_TRUE(g.passed());
   EXPECT_EQ(g.episode().SerializeAsString(), s.episode().SerializeAsString());
   EXPECT_NE(g.evidence().find("2/3"), std::string::npos) << g.evidence();
   two.set_walking(1);
-  EXPECT_FALSE(DecideSimGate(s, Episode(true, 0.2, 0), two).passed());
+  EXPECT_FALSE(control::DecideSimGate(s, Episode(true, 0.2, 0), two).passed());
   // Without scenarios none is drawn.
   job.mutable_robot_validation()->set_gate_scenarios(0);
-  EXPECT_TRUE(SimGateScenarios(SimGateSettings(job, 0.4, gains)).empty());
+  EXPECT_TRUE(control::SimGateScenarios(SimGateSettings(job, 0.4, gains)).empty());
 }
 
 TEST(RobotValidationTest, TrialMeansAreOverTheWalkingTrials) {

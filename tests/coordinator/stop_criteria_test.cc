@@ -104,7 +104,7 @@ TEST(StopCriteriaTest, ConditionNumber) {
 TEST(StopCriteriaTest, StagnationOnNoise) {
   // Pure noise: neither best nor median improves, while the range stays wide.
   pb::StopCriteria c;
-  Rng noise(5);
+  control::Rng noise(5);
   Cmaes es(CmaesParams::Make(2), Eigen::VectorXd::Zero(2), 1.0, 1);
   auto r = RunUntilStop(&es, StopSettings::Resolve(c, 2, 1.0),
                         [&](const Eigen::VectorXd&) { return noise.Uniform(); });

@@ -17,7 +17,7 @@
 #include "coordinator/job_config.h"
 #include "coordinator/local_evaluator.h"
 #include "coordinator/checkpoint_store.h"
-#include "coordinator/scenario.h"
+#include "control/scenario.h"
 #include "spdlog/fmt/fmt.h"
 #include "proto/textproto.h"
 #include "worker/analytic_backend.h"

@@ -5,8 +5,8 @@
 #include <algorithm>
 #include <stdexcept>
 
-#include "coordinator/robot_validation.h"
-#include "coordinator/scenario.h"
+#include "control/scenario.h"
+#include "control/sim_gate.h"
 #include "proto/deterministic_bytes.h"
 
 namespace ramone::robot {
@@ -101,7 +101,7 @@ std::string TrialGate::SettingsRefusal(const pb::Task& task) const {
   }
   if (g.scenarios() > 0) {
     try {
-      const pb::RobustnessConfig r = coordinator::ResolveRobustness(g.robustness());
+      const pb::RobustnessConfig r = control::ResolveRobustness(g.robustness());
       if (wire::DeterministicBytes(r) != wire::DeterministicBytes(g.robustness())) {
         return "the sim-gate's robustness settings are not resolved";
       }
@@ -152,14 +152,14 @@ GateVerdict TrialGate::Run(const pb::Task& task, const pb::SimGate& settings) {
   v.nominal = nominal.episode();
   std::vector<pb::Result> results;
   if (v.nominal.walking()) {
-    for (const pb::Scenario& sc : coordinator::SimGateScenarios(settings)) {
+    for (const pb::Scenario& sc : control::SimGateScenarios(settings)) {
       *t.mutable_scenario() = sc;
       results.push_back(sim_.Evaluate(t));
       ++episodes_;
     }
   }
-  v.scenarios = coordinator::Summarize(results);
-  v.gate = coordinator::DecideSimGate(settings, v.nominal, v.scenarios);
+  v.scenarios = control::Summarize(results);
+  v.gate = control::DecideSimGate(settings, v.nominal, v.scenarios);
   v.passed = v.gate.passed();
   if (!v.passed) {
     v.refusal = "the gains do not pass the sim-gate on this worker: " + v.gate.evidence() +

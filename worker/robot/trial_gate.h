@@ -29,10 +29,10 @@ struct GateVerdict {
 // The robot worker does not trust the sim-gate a task carries (without DDS Security any
 // participant on the domain can write one): before a trial it runs the gate itself, on its own
 // sim backend (worker/sim_backend.h), with its own model and gait library, and refuses the
-// trial unless the gate passes. The gate is the coordinator's (coordinator/robot_validation.h,
-// the same code): the nominal episode and the held-out scenarios coordinator::SimGateScenarios
-// draws from the gate's robustness settings and seed, judged by coordinator::DecideSimGate
-// (the nominal must walk, and at least min_walking of the scenarios).
+// trial unless the gate passes. The gate is the coordinator's (control/sim_gate.h, the code the
+// coordinator's robot stage runs too): the nominal episode and the held-out scenarios
+// control::SimGateScenarios draws from the gate's robustness settings and seed, judged by
+// control::DecideSimGate (the nominal must walk, and at least min_walking of the scenarios).
 //
 // Check refuses, without simulating, a task whose gate record is not passed or is for other
 // settings than the trial's: another speed, gains, start or episode (duration, fall, stall and
@@ -40,7 +40,7 @@ struct GateVerdict {
 // worker's own (and a task.gait_library or task.model naming another), fewer scenarios or a
 // lower walking share than the worker's limits require (TrialLimits::min_gate_scenarios,
 // min_gate_walking), more than max_gate_scenarios, or robustness settings that are not
-// resolved and valid (coordinator::ResolveRobustness). The scenarios are run only when the
+// resolved and valid (control::ResolveRobustness). The scenarios are run only when the
 // nominal walks.
 //
 // Verdicts are cached per gate settings (speed, gains, episode, scenarios; the worker's model

@@ -10,9 +10,10 @@
 #include "control/episode_params.h"
 #include "control/gains.h"
 #include "control/gait_library.h"
+#include "control/scenario.h"
+#include "control/sim_gate.h"
 #include "coordinator/job_config.h"
 #include "coordinator/robot_validation.h"
-#include "coordinator/scenario.h"
 #include "worker/sim_backend.h"
 
 namespace ramone::robot {
@@ -80,11 +81,11 @@ TEST_F(TrialGateTest, RunsTheCoordinatorsGateAndRemembersItsVerdict) {
   const pb::Result nominal =
       sim.Evaluate(coordinator::RobotStageTask(job, 1, 0.4, hand, nullptr, nullptr));
   std::vector<pb::Result> scen;
-  for (const pb::Scenario& sc : coordinator::SimGateScenarios(settings)) {
+  for (const pb::Scenario& sc : control::SimGateScenarios(settings)) {
     scen.push_back(sim.Evaluate(coordinator::RobotStageTask(job, 2, 0.4, hand, &sc, nullptr)));
   }
   const pb::SimGate expected =
-      coordinator::DecideSimGate(settings, nominal.episode(), coordinator::Summarize(scen));
+      control::DecideSimGate(settings, nominal.episode(), control::Summarize(scen));
   EXPECT_EQ(v.gate.passed(), expected.passed());
   EXPECT_EQ(v.gate.evidence(), expected.evidence());
   EXPECT_EQ(v.nominal.cot(), nominal.episode().cot());

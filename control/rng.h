@@ -3,10 +3,12 @@
 #include <array>
 #include <cstdint>
 
-namespace ramone::coordinator {
+namespace ramone::control {
 
-// The one random number generator of the coordinator, written here so that a
-// seed means the same run on every platform and standard library.
+// The one random number generator of the coordinator's draws (CMA-ES samples, restarts, the
+// scenarios of robust evaluation), written here so that a seed means the same run on every
+// platform and standard library. It lives in control/ so that a worker (the robot worker's own
+// run of a sim-gate, worker/robot/trial_gate.h) draws the same scenarios without the coordinator.
 //
 // Generator: xoshiro256** (Blackman and Vigna, "Scrambled linear pseudorandom
 // number generators", 2018), state of four 64-bit words seeded from one 64-bit
@@ -17,6 +19,11 @@ namespace ramone::coordinator {
 // by the next call. It uses only +, *, /, sqrt (correctly rounded in IEEE 754)
 // and std::log. The whole state (words and the spare deviate) is exposed so
 // that a checkpoint restores the stream exactly.
+// One splitmix64 step (Steele, Lea and Flood, "Fast splittable pseudorandom number generators",
+// 2014): advances *state by 0x9e3779b97f4a7c15 and returns the mixed value. Rng's seeding, the
+// scenario seeds (control/scenario.h) and the sensor noise stream (control/disturbance.h) use it.
+std::uint64_t SplitMix64(std::uint64_t* state);
+
 class Rng {
  public:
   struct State {
@@ -38,4 +45,4 @@ class Rng {
   State state_;
 };
 
-}  // namespace ramone::coordinator
+}  // namespace ramone::control

@@ -5,13 +5,14 @@
 
 #include "proto/ramone.pb.h"
 
-namespace ramone::coordinator {
+namespace ramone::control {
 
 // Robust evaluation: the perturbed conditions ("scenarios") a candidate is scored under, drawn
 // from the distributions of a job's RobustnessConfig, and what a set of them came to.
 
-// Fills the defaults of unset fields and checks every value; throws ConfigError
-// (coordinator/job_config.h) naming the field ("robustness.friction.min", ...). Defaults:
+// Fills the defaults of unset fields and checks every value; throws wire::RangeError (a
+// std::invalid_argument, proto/field_ranges.h) naming the field ("robustness.friction.min",
+// ...; the coordinator's job config turns it into its ConfigError). Defaults:
 //   scenarios 8; main body mass x[0.95, 1.05]; ground stiffness x e^[-ln 3, ln 3] and damping
 //   x e^[-ln 2, ln 2]; friction [0.6, 1.0]; time steps {0.25, 0.5} ms; initial speed
 //   x[0.85, 1.15]; initial pitch +-0.05 rad; a push in half the scenarios at t in [1, 5] s of
@@ -28,7 +29,7 @@ pb::RobustnessConfig ResolveRobustness(const pb::RobustnessConfig& config);
 enum class ScenarioStream : std::uint64_t { kTraining = 1, kValidation = 2 };
 
 // Scenario `index` of (seed, speed, generation, stream), a pure function of them: its own
-// Rng (coordinator/rng.h) is seeded by splitmix64-mixing the job seed, the stream, the speed's
+// Rng (control/rng.h) is seeded by splitmix64-mixing the job seed, the stream, the speed's
 // bits, the generation and the index, and draws, in this order, every perturbation of the
 // resolved config (mass, stiffness, damping, friction, time step, initial speed, pitch, push
 // yes/no, time, duration, force, sign, encoder noise, rate noise, delay yes/no, noise seed).
@@ -53,4 +54,4 @@ pb::ScenarioSummary Summarize(const std::vector<pb::Result>& results);
 // the lower mean cost.
 bool BetterSummary(const pb::ScenarioSummary& a, const pb::ScenarioSummary& b);
 
-}  // namespace ramone::coordinator
+}  // namespace ramone::control

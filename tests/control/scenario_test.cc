@@ -1,14 +1,13 @@
-#include "coordinator/scenario.h"
+#include "control/scenario.h"
 
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <set>
+#include <stdexcept>
 #include <string>
 
-#include "coordinator/job_config.h"
-
-namespace ramone::coordinator {
+namespace ramone::control {
 namespace {
 
 TEST(ScenarioTest, DefaultsAreFilledAndInRange) {
@@ -27,7 +26,7 @@ void ExpectError(const pb::RobustnessConfig& c, const std::string& field) {
   try {
     ResolveRobustness(c);
     FAIL() << "expected an error naming " << field;
-  } catch (const ConfigError& e) {
+  } catch (const std::invalid_argument& e) {
     EXPECT_NE(std::string(e.what()).find(field), std::string::npos) << e.what();
   }
 }
@@ -165,4 +164,4 @@ TEST(ScenarioTest, BetterSummaryPrefersWalkingThenCost) {
 }
 
 }  // namespace
-}  // namespace ramone::coordinator
+}  // namespace ramone::control

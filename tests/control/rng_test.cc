@@ -1,10 +1,10 @@
-#include "coordinator/rng.h"
+#include "control/rng.h"
 
 #include <gtest/gtest.h>
 
 #include <cmath>
 
-namespace ramone::coordinator {
+namespace ramone::control {
 namespace {
 
 TEST(RngTest, XoshiroReferenceSequence) {
@@ -58,4 +58,4 @@ TEST(RngTest, UniformInUnitInterval) {
 }
 
 }  // namespace
-}  // namespace ramone::coordinator
+}  // namespace ramone::control

@@ -1,9 +1,13 @@
-#include "coordinator/rng.h"
+#include "control/rng.h"
 
 #include <cmath>
 
-namespace ramone::coordinator {
+namespace ramone::control {
 namespace {
+
+std::uint64_t Rotl(std::uint64_t x, int k) { return (x << k) | (x >> (64 - k)); }
+
+}  // namespace
 
 std::uint64_t SplitMix64(std::uint64_t* x) {
   std::uint64_t z = (*x += 0x9e3779b97f4a7c15ULL);
@@ -11,10 +15,6 @@ std::uint64_t SplitMix64(std::uint64_t* x) {
   z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
   return z ^ (z >> 31);
 }
-
-std::uint64_t Rotl(std::uint64_t x, int k) { return (x << k) | (x >> (64 - k)); }
-
-}  // namespace
 
 Rng::Rng(std::uint64_t seed) {
   std::uint64_t x = seed;
@@ -54,4 +54,4 @@ double Rng::Normal() {
   return u * factor;
 }
 
-}  // namespace ramone::coordinator
+}  // namespace ramone::control

@@ -1,4 +1,4 @@
-#include "coordinator/scenario.h"
+#include "control/scenario.h"
 
 #include <algorithm>
 #include <bit>
@@ -6,19 +6,14 @@
 #include <limits>
 #include <string>
 
-#include "coordinator/job_config.h"
-#include "coordinator/rng.h"
-#include "spdlog/fmt/fmt.h"
+#include "control/rng.h"
+#include "proto/field_ranges.h"
 
-namespace ramone::coordinator {
+namespace ramone::control {
 namespace {
 
-std::uint64_t SplitMix(std::uint64_t x) {
-  x += 0x9e3779b97f4a7c15ULL;
-  x = (x ^ (x >> 30)) * 0xbf58476d1ce4e5b9ULL;
-  x = (x ^ (x >> 27)) * 0x94d049bb133111ebULL;
-  return x ^ (x >> 31);
-}
+// splitmix64 of x alone (one step from state x).
+std::uint64_t SplitMix(std::uint64_t x) { return SplitMix64(&x); }
 
 void SetDefault(pb::UniformRange* r, bool has, double lo, double hi) {
   if (has) return;
@@ -77,7 +72,7 @@ pb::RobustnessConfig ResolveRobustness(const pb::RobustnessConfig& config) {
   if (!r.has_sensitivity_step()) r.set_sensitivity_step(0.05);
 
   // Every value, defaults included, against its row of the range table (min <= max too).
-  CheckRanges(r, "robustness.");
+  wire::CheckRanges(r, "robustness.");
   return r;
 }
 
@@ -168,4 +163,4 @@ bool BetterSummary(const pb::ScenarioSummary& a, const pb::ScenarioSummary& b) {
   return a.cost_mean() < b.cost_mean();
 }
 
-}  // namespace ramone::coordinator
+}  // namespace ramone::control
