@@ -36,9 +36,6 @@ int main(int argc, char** argv) {
                  "settings (start, start push, duration, control period), model and gait library "
                  "(its config.textproto and results.json); any other option overrides its part");
   app.add_option("--duration", a.duration, "episode length t_sim, s (default 7)");
-  app.add_option("--gait-library", a.library_path,
-                 "a gait library file (pb.GaitLibrary textproto, e.g. a co-design run's) to run "
-                 "on instead of the built-in one");
   app.add_option("--trace", trace_path, "write a CSV trace of the episode to this file");
   app.add_option("--start", a.start,
                  "orbit (on the gait's orbit, default) or standing (default with --run: the run's)")
@@ -56,7 +53,7 @@ int main(int argc, char** argv) {
   app.add_option("--start-push-phase", a.start_push_phase, "phase by which the push fades (0.5)");
   app.add_option("--start-push-max-speed", a.start_push_max_speed,
                  "desired speed above which there is no push, m/s (default 0)");
-  app.add_option("--gait-library", library_path,
+  app.add_option("--gait-library", a.library_path,
                  "pb.GaitLibrary textproto to run instead of the built-in library (e.g. a "
                  "co-designed one, docs/codesign.md)");
   try {
