@@ -154,6 +154,9 @@ const FieldRange kFieldRanges[] = {
     {"ramone.pb.Task.attempt", 0, kU32Max},
     {"ramone.pb.SimGate.speed", kSpeedLo, kSpeedHi, false, 0, "m/s"},
     {"ramone.pb.SimGate.gains", 0, kMaxGain, false, 4},
+    {"ramone.pb.SimGate.seed", 0, kU64Max},
+    {"ramone.pb.SimGate.scenarios", 0, 4096},  // as RobotValidationConfig.gate_scenarios
+    {"ramone.pb.SimGate.min_walking", 0, 1},
 };
 
 constexpr const char* kUniformRange = "ramone.pb.UniformRange";
