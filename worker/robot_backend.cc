@@ -281,11 +281,12 @@ pb::Result RobotBackend::Evaluate(const pb::Task& task) {
   spdlog::info(
       "robot backend: trial {} {}: cost {:.4g}, {} steps, speed {:.3f} m/s; cycle start "
       "error median {:.1f} us p99 {:.1f} us max {:.1f} us, {} overruns; link: {} states, {} "
-      "missed, {} malformed",
+      "missed, {} malformed, {} stale, {} bad stamps, {} foreign, {} drain limits, {} sessions",
       task.task_id(), episode.aborted() ? "ABORTED (" + episode.abort_reason() + ")" : "done",
       episode.cost(), episode.steps(), episode.mean_speed(), t.Median() * 1e6,
       t.Percentile(99) * 1e6, t.Max() * 1e6, t.overruns, link_.stats().states, link_.stats().missed,
-      link_.stats().malformed);
+      link_.stats().malformed, link_.stats().stale, link_.stats().bad_stamps,
+      link_.stats().foreign, link_.stats().drain_limits, link_.stats().sessions);
   const std::string end_reason = episode.aborted() ? "aborted: " + episode.abort_reason()
                                  : episode.fell()  ? "fell: " + episode.fall_reason()
                                                    : "completed";
