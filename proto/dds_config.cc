@@ -2,11 +2,11 @@
 
 #include <cstdlib>
 #include <filesystem>
-#include <fstream>
-#include <sstream>
 #include <stdexcept>
 #include <system_error>
 #include <vector>
+
+#include "proto/textproto.h"
 
 namespace ramone::wire {
 
@@ -45,10 +45,10 @@ bool NamesANetwork(const std::string& uri) {
       continue;
     }
     const std::string path = source.rfind("file://", 0) == 0 ? source.substr(7) : source;
-    std::ifstream in(path);
-    std::stringstream text;
-    text << in.rdbuf();
-    if (text.str().find("<General") != std::string::npos) return true;
+    // A regular file of bounded size; one that cannot be read names no interface here (Cyclone
+    // itself then reports it when the domain is created).
+    std::string text;
+    if (wire::ReadTextFile(path, &text) && text.find("<General") != std::string::npos) return true;
   }
   return false;
 }

@@ -15,11 +15,13 @@
 
 #include <CLI/CLI.hpp>
 #include <atomic>
+#include <cmath>
 #include <cstdio>
 #include <exception>
 #include <string>
 
 #include "worker/robot/emulator.h"
+#include "proto/field_ranges.h"
 #include "sim/model_params.h"
 
 namespace {
@@ -72,6 +74,10 @@ int main(int argc, char** argv) {
   c.port = static_cast<std::uint16_t>(port);
   try {
     if (!model_path.empty()) c.model = ramone::sim::LoadModelParams(model_path);
+    // The robot's 1 ms control period in whole physics steps of the model's time step.
+    ramone::wire::CheckControlPeriod(0.001, c.model.time_step,
+                                     "--model: the robot's control period 0.001 s");
+    c.steps_per_period = static_cast<int>(std::lround(0.001 / c.model.time_step));
     ramone::robot::Validate(c);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "ramone-robot-emulator: %s\n", e.what());
