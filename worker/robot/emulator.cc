@@ -191,13 +191,7 @@ void Emulator::Hello(const Header& h, const sockaddr_in& from, std::int64_t wall
   if (a != Admission::kAccept) {
     // A new session: its sequences from 1, nothing of the last one's queued, the motors off
     // (they are already, by the latched watchdog, if the last client left them enabled).
-    if (enabled_) {
-      enabled_ = false;
-      robot_.Disable();
-      command_ = {};
-      std::lock_guard<std::mutex> lock(stats_mutex_);
-      ++stats_.disables;
-    }
+    MotorsOff();
     session_.Open(addr, h.session);
     client_ = from;
     sequence_ = 0;
@@ -271,13 +265,7 @@ void Emulator::Handle(const std::uint8_t* data, std::size_t n, const sockaddr_in
       break;
     case MessageType::kDisable:
       session_.Accept(h);
-      if (enabled_) {
-        enabled_ = false;
-        robot_.Disable();
-        command_ = {};
-        std::lock_guard<std::mutex> lock(stats_mutex_);
-        ++stats_.disables;
-      }
+      MotorsOff();
       break;
     case MessageType::kCommand: {
       Command c;
@@ -325,6 +313,15 @@ void Emulator::Handle(const std::uint8_t* data, std::size_t n, const sockaddr_in
       return Count(&EmulatorStats::malformed, "robot-to-client packet type dropped");
   }
   if (h.sequence > ack_) ack_ = h.sequence;
+}
+
+void Emulator::MotorsOff() {
+  if (!enabled_) return;
+  enabled_ = false;
+  robot_.Disable();
+  command_ = {};
+  std::lock_guard<std::mutex> lock(stats_mutex_);
+  ++stats_.disables;
 }
 
 void Emulator::SendState(std::int64_t wall_ns) {

@@ -112,6 +112,7 @@ class Emulator {
   void Count(std::uint64_t EmulatorStats::*counter, const char* what);
   void SendState(std::int64_t wall_ns);
   void Flush(std::int64_t wall_ns);
+  void MotorsOff();  // disabled, the command cleared, counted; nothing when already off
   std::int64_t RobotToWallNs(double robot_s) const;
   double Noise(double sd);
   bool Lost();  // one packet lost to `loss`
