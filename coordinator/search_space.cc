@@ -38,6 +38,17 @@ SearchSpace::SearchSpace(const pb::SearchSpace& c) {
       throw std::invalid_argument("search.initial" + at + " is outside [lower, upper]");
     }
   }
+  step_scale_ = Eigen::VectorXd::Ones(n);
+  if (c.step_scale_size() != 0 && c.step_scale_size() != n) {
+    throw std::invalid_argument(
+        "search.step_scale must be empty or have as many entries as search.lower");
+  }
+  for (int i = 0; i < c.step_scale_size(); ++i) {
+    step_scale_[i] = c.step_scale(i);
+    if (!(step_scale_[i] > 0 && step_scale_[i] <= 10)) {
+      throw std::invalid_argument(fmt::format("search.step_scale[{}] must be in (0, 10]", i));
+    }
+  }
   if (!pb::BoundHandling_IsValid(c.bound_handling())) {
     throw std::invalid_argument("search.bound_handling is not a known bound handling");
   }
@@ -73,7 +84,8 @@ SearchSpace::SearchSpace(const pb::SearchSpace& c) {
 }
 
 Eigen::VectorXd SearchSpace::ToSearch(const Eigen::VectorXd& natural) const {
-  return log_ ? Eigen::VectorXd(natural.array().log()) : natural;
+  const Eigen::VectorXd t = log_ ? Eigen::VectorXd(natural.array().log()) : natural;
+  return t.cwiseQuotient(step_scale_);
 }
 
 Eigen::VectorXd SearchSpace::Clip(const Eigen::VectorXd& x) const {
@@ -138,8 +150,9 @@ Eigen::VectorXd SearchSpace::FromBox(const Eigen::VectorXd& y) const {
 }
 
 Eigen::VectorXd SearchSpace::ToNatural(const Eigen::VectorXd& x) const {
-  const Eigen::VectorXd inside = IntoBox(x);
-  if (!log_) return inside;
+  const Eigen::VectorXd inside = IntoBox(x).cwiseProduct(step_scale_);
+  // With a step scale the product may round just outside the box (a no-op at scale 1).
+  if (!log_) return inside.cwiseMax(lower_).cwiseMin(upper_);
   Eigen::VectorXd k = inside.array().exp();
   // exp(ln lo) may round just outside the box; keep the evaluated gains inside.
   return k.cwiseMax(lower_).cwiseMin(upper_);

@@ -10,6 +10,9 @@ namespace ramone::coordinator {
 // The map between CMA-ES's search coordinates x and natural values K (gains).
 //   LOG     x_i = ln K_i,  K_i = exp(b(x)_i)   (requires lo_i > 0)
 //   LINEAR  x_i = K_i,     K_i = b(x)_i
+// each divided by search.step_scale[i] (default 1): x_i = ln K_i / s_i, K_i = exp(s_i b(x)_i),
+// so a step sigma moves coordinate i by s_i sigma in transform units (an initial covariance
+// diag(s^2)); the box and its margins are in these scaled units.
 // In log coordinates a step of sigma changes every gain by the same factor e^sigma whatever its
 // units, which is why the gains (N m/rad next to rad) are searched that way. b maps a point
 // into the box [lo, hi] (search units), coordinate by coordinate, by search.bound_handling:
@@ -34,7 +37,8 @@ namespace ramone::coordinator {
 class SearchSpace {
  public:
   // Throws std::invalid_argument naming the field: lower/upper/initial sizes must agree (n >= 1),
-  // lo < hi, finite, lo > 0 for LOG, initial inside [lo, hi]; BOUND_PENALTY needs
+  // lo < hi, finite, lo > 0 for LOG, initial inside [lo, hi], step_scale empty or n entries in
+// (0, 10]; BOUND_PENALTY needs
   // bound_penalty finite and in (0, 1e12]; the other handlings refuse a bound_penalty (it would
   // do nothing). An unset bound_handling is BOUND_TRANSFORM.
   explicit SearchSpace(const pb::SearchSpace& config);
@@ -62,6 +66,7 @@ class SearchSpace {
   Eigen::VectorXd al_, au_;  // BOUND_TRANSFORM's margins
   Eigen::VectorXd lower_, upper_, initial_;  // natural units
   Eigen::VectorXd lo_x_, hi_x_;              // search units
+  Eigen::VectorXd step_scale_;               // search.step_scale, all 1 when empty
   double penalty_ = 0.0;
 };
 

@@ -66,6 +66,14 @@ bool StageWalks(const pb::StageResult& d) {
   return d.best().has_episode() && d.best().episode().walking();
 }
 
+// robustness.not_walking_penalty for each of a candidate's scenarios that does not walk, as a
+// share of its mean cost (0 without the field, so what is told stays the mean cost exactly).
+double NotWalkingPenalty(const pb::RobustnessConfig& r, const pb::ScenarioSummary& summary) {
+  if (!r.has_not_walking_penalty() || summary.scenarios() == 0) return 0.0;
+  return r.not_walking_penalty() * (summary.scenarios() - summary.walking()) /
+         static_cast<double>(summary.scenarios());
+}
+
 // The job's own gait library (gait_library_file), checked against the hash it resolved to;
 // nothing without one. Throws ConfigError naming gait_library_file.
 std::optional<pb::GaitLibrary> JobLibrary(const pb::JobConfig& job) {
@@ -377,7 +385,8 @@ bool Sweep::RunGeneration() {
         first_error = results[i * m + j].error();
       }
       const double cost = agg.cost();
-      const double told = cost + space.Penalty(candidates[i].x);
+      const double told =
+          cost + space.Penalty(candidates[i].x) + NotWalkingPenalty(c.robustness(), summary);
       costs.push_back(cost);
       for (std::size_t j = 0; j < m; ++j) {
         rows += CsvRow(s.speed, "cma", generation, candidates[i].index, tasks[i * m + j],

@@ -46,6 +46,7 @@ const FieldRange kFieldRanges[] = {
     {"ramone.pb.SearchSpace.lower", -1e12, 1e12, false, kMaxDim},
     {"ramone.pb.SearchSpace.upper", -1e12, 1e12, false, kMaxDim},
     {"ramone.pb.SearchSpace.bound_penalty", 0, 1e12},
+    {"ramone.pb.SearchSpace.step_scale", 0, 10, kOpen, kMaxDim},
     {"ramone.pb.CmaesConfig.lambda", 2, 10000},
     {"ramone.pb.CmaesConfig.mu", 1, 10000},
     {"ramone.pb.CmaesConfig.sigma0", 0, 1e6, kOpen},
@@ -130,6 +131,7 @@ const FieldRange kFieldRanges[] = {
     {"ramone.pb.RobustnessConfig.validation_scenarios", 1, 4096},
     {"ramone.pb.RobustnessConfig.validation_duration_s", 0, kMaxEpisode, kOpen, 0, "s"},
     {"ramone.pb.RobustnessConfig.sensitivity_step", 0, 0.5, kOpen},
+    {"ramone.pb.RobustnessConfig.not_walking_penalty", 0, 1e6},
     // ... and one episode's draw from them (control/disturbance.h). A ground scale is e^[-5, 5].
     {"ramone.pb.Scenario.index", 0, 4095},
     {"ramone.pb.Scenario.main_body_mass_scale", 0, 10, kOpen},

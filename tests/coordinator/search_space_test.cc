@@ -175,6 +175,45 @@ TEST(SearchSpaceTest, BadBoxesNameTheField) {
   c.set_bound_handling(static_cast<pb::BoundHandling>(7));
   ExpectFieldError(c, "search.bound_handling");
   ExpectFieldError(pb::SearchSpace{}, "search.lower");
+  c = Box(pb::TRANSFORM_LOG);
+  c.add_step_scale(0.5);  // one entry for two coordinates
+  ExpectFieldError(c, "search.step_scale");
+  c.add_step_scale(0.0);
+  ExpectFieldError(c, "search.step_scale[1]");
+  c.set_step_scale(1, 11.0);
+  ExpectFieldError(c, "search.step_scale[1]");
+}
+
+TEST(SearchSpaceTest, StepScaleShrinksACoordinatesSteps) {
+  for (auto handling : {pb::BOUND_TRANSFORM, pb::BOUND_REFLECT}) {
+    pb::SearchSpace c = Box(pb::TRANSFORM_LOG);
+    c.set_bound_handling(handling);
+    c.add_step_scale(1.0);
+    c.add_step_scale(0.25);
+    SearchSpace s(c);
+    const Eigen::VectorXd x = s.FromBox(s.ToSearch(s.initial()));
+    EXPECT_NEAR(x[0], std::log(10.0), 1e-15);
+    EXPECT_NEAR(x[1], std::log(100.0) / 0.25, 1e-13);
+    const Eigen::VectorXd k = s.ToNatural(x);
+    EXPECT_NEAR(k[0], 10.0, 1e-12);
+    EXPECT_NEAR(k[1], 100.0, 1e-11);
+    // The same step of 0.1 scales the first gain by e^0.1 and the second by e^0.025.
+    const Eigen::VectorXd k2 = s.ToNatural(x.array() + 0.1);
+    EXPECT_NEAR(k2[0] / k[0], std::exp(0.1), 1e-12);
+    EXPECT_NEAR(k2[1] / k[1], std::exp(0.025), 1e-12);
+    // Far outside, both still land in the box.
+    const Eigen::VectorXd far = s.ToNatural(x.array() + 40.0);
+    EXPECT_LE(far[1], 1000.0);
+    EXPECT_GE(far[1], 10.0);
+  }
+  // All ones is the unscaled space, bit for bit.
+  pb::SearchSpace ones = Box(pb::TRANSFORM_LINEAR);
+  ones.add_step_scale(1.0);
+  ones.add_step_scale(1.0);
+  const SearchSpace a(Box(pb::TRANSFORM_LINEAR)), b(ones);
+  const Eigen::VectorXd y = Eigen::Vector2d(3.7, 2000.5);
+  EXPECT_EQ(a.ToNatural(y), b.ToNatural(y));
+  EXPECT_EQ(a.ToSearch(a.initial()), b.ToSearch(b.initial()));
 }
 
 }  // namespace

@@ -279,6 +279,51 @@ TEST(SweepTest, RobustGenerationsAreLambdaTimesMTasksOnSharedScenarios) {
   fs::remove_all(dir);
 }
 
+// robustness.not_walking_penalty: what CMA-ES is told for a candidate is its mean cost plus the
+// penalty times its share of scenarios that do not walk; the reported cost is the mean alone.
+TEST(SweepTest, NotWalkingPenaltyIsAddedToTheToldCostPerScenario) {
+  const fs::path dir = TempDir("robust_penalty");
+  FakeEpisodes eval;
+  pb::JobConfig job = RobustJob();
+  job.mutable_robustness()->set_not_walking_penalty(40);
+  Sweep(job, dir, &eval).Run();
+  std::istringstream csv(Slurp(dir / "evaluations.csv"));
+  std::string line;
+  std::getline(csv, line);
+  std::vector<std::string> header;
+  for (std::stringstream h(line); std::getline(h, line, ',');) header.push_back(line);
+  const auto column = [&](const std::string& name) {
+    return static_cast<std::size_t>(std::find(header.begin(), header.end(), name) - header.begin());
+  };
+  const std::size_t cost = column("cost"), told = column("told_cost"), walk = column("walking");
+  ASSERT_LT(walk, header.size());
+  // Per cma candidate (speed, generation, index): costs, walking count and the told cost.
+  std::map<std::string, std::vector<std::vector<std::string>>> candidates;
+  while (std::getline(csv, line)) {
+    std::vector<std::string> f;
+    for (std::stringstream r(line); std::getline(r, line, ',');) f.push_back(line);
+    if (f[1] != "cma") continue;
+    candidates[f[0] + "/" + f[2] + "/" + f[3]].push_back(f);
+  }
+  ASSERT_FALSE(candidates.empty());
+  int penalised = 0;
+  for (const auto& [key, rows] : candidates) {
+    SCOPED_TRACE(key);
+    ASSERT_EQ(rows.size(), 4u);
+    double mean = 0;
+    int walking = 0;
+    for (const auto& f : rows) {
+      mean += std::stod(f[cost]) / 4;
+      walking += f[walk] == "1" ? 1 : 0;
+      EXPECT_EQ(f[told], rows[0][told]);  // one told cost per candidate
+    }
+    EXPECT_NEAR(std::stod(rows[0][told]), mean + 40.0 * (4 - walking) / 4, 1e-9);
+    if (walking < 4) ++penalised;
+  }
+  EXPECT_GT(penalised, 0);  // the case is exercised
+  fs::remove_all(dir);
+}
+
 TEST(SweepTest, StageStartBetterTakesSearchInitialOnlyWhereItIsBetter) {
   // At 0.5 m/s the optimum is search.initial's k_fc (0.5), at 0.4 m/s k_fc = 0.05: the 0.4 best
   // does not walk at 0.5, the hand-tuned point does. Robust and nominal stages alike.
