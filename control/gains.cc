@@ -7,8 +7,8 @@
 
 namespace ramone::control {
 
-std::array<double, kGainFields.size()> GainValues(const Gains& g) {
-  std::array<double, kGainFields.size()> v{};
+GainArray GainValues(const Gains& g) {
+  GainArray v{};
   for (std::size_t i = 0; i < kGainFields.size(); ++i) v[i] = g.*kGainFields[i].member;
   return v;
 }

@@ -32,9 +32,13 @@ inline constexpr std::array<GainField, 4> kGainFields = {{
 }};
 inline constexpr int kGainCount = static_cast<int>(kGainFields.size());
 
+// The gains as values, in kGainFields' order: the one shape of a gain vector outside Gains
+// (per-gain limits, a command line's list).
+using GainArray = std::array<double, kGainFields.size()>;
+
 // The gains as values in kGainFields' order, and back. GainsFromValues throws
 // std::invalid_argument unless there are exactly kGainCount values.
-std::array<double, kGainFields.size()> GainValues(const Gains& gains);
+GainArray GainValues(const Gains& gains);
 Gains GainsFromValues(std::span<const double> values);
 
 // The hand-tuned set the sweep starts from (docs/controller.md: how it was chosen).

@@ -27,6 +27,7 @@
 #include <thread>
 #include <vector>
 
+#include "control/gains.h"
 #include "control/gait_library.h"
 #include "proto/dds_config.h"
 #include "proto/dds_participant.h"
@@ -94,11 +95,11 @@ int main(int argc, char** argv) {
   app.add_option("--min-gains", min_gains,
                  "robot trials: lowest gains k_fc,k_fp,k_hip,k_knee (default 0,0,0,0)")
       ->delimiter(',')
-      ->expected(4);
+      ->expected(ramone::control::kGainCount);
   app.add_option("--max-gains", max_gains,
                  "robot trials: highest gains k_fc,k_fp,k_hip,k_knee (default 1,2,2000,2000)")
       ->delimiter(',')
-      ->expected(4);
+      ->expected(ramone::control::kGainCount);
   app.add_option("--max-duration", limits.max_duration_s,
                  "robot trials: longest episode, s (default 30)");
   app.add_option("--max-stall-time", limits.max_stall_time_s,
@@ -181,7 +182,7 @@ int main(int argc, char** argv) {
           "handshake): trials on a robot are confirmed by the operator");
       return 2;
     }
-    for (int i = 0; i < 4; ++i) {
+    for (int i = 0; i < ramone::control::kGainCount; ++i) {
       limits.min_gains[i] = min_gains[i];
       limits.max_gains[i] = max_gains[i];
     }

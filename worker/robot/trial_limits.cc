@@ -28,7 +28,7 @@ void Validate(const TrialLimits& l) {
   Require(
       Finite(l.min_speed) && Finite(l.max_speed) && l.min_speed > 0 && l.min_speed <= l.max_speed,
       "--min-speed/--max-speed: the speed range must be finite with 0 < min <= max");
-  for (int i = 0; i < 4; ++i) {
+  for (int i = 0; i < control::kGainCount; ++i) {
     const std::string name(control::kGainFields[i].name);
     Require(Finite(l.min_gains[i]) && Finite(l.max_gains[i]) && l.min_gains[i] >= 0 &&
                 l.min_gains[i] <= l.max_gains[i],
@@ -57,8 +57,8 @@ std::string TrialLimitsRefusal(const TrialLimits& l, const pb::Task& task) {
   std::string why = Outside(task.speed(), l.min_speed, l.max_speed, "task.speed", " m/s",
                             "--min-speed/--max-speed");
   if (!why.empty()) return why;
-  if (task.x_size() != 4) return "task.x must hold the four gains";
-  for (int i = 0; i < 4; ++i) {
+  if (task.x_size() != control::kGainCount) return "task.x must hold the four gains";
+  for (int i = 0; i < control::kGainCount; ++i) {
     why = Outside(task.x(i), l.min_gains[i], l.max_gains[i],
                   "task.x " + std::string(control::kGainFields[i].name), "",
                   "--min-gains/--max-gains");

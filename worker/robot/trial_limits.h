@@ -1,8 +1,8 @@
 #pragma once
 
-#include <array>
 #include <string>
 
+#include "control/gains.h"
 #include "proto/ramone.pb.h"
 
 namespace ramone::robot {
@@ -22,8 +22,8 @@ struct TrialLimits {
   double max_speed = 1.0;
   // Each gain within [min_gains[i], max_gains[i]], in control::kGainFields' order:
   // k_fc rad, k_fp rad per m/s, k_hip and k_knee N m/rad.
-  std::array<double, 4> min_gains = {0.0, 0.0, 0.0, 0.0};
-  std::array<double, 4> max_gains = {1.0, 2.0, 2000.0, 2000.0};
+  control::GainArray min_gains = {0.0, 0.0, 0.0, 0.0};
+  control::GainArray max_gains = {1.0, 2.0, 2000.0, 2000.0};
   double max_duration_s = 30.0;    // episode.duration_s in (0, max_duration_s]
   double max_stall_time_s = 3.0;   // episode.stall_time_s in (0, max_stall_time_s]
   double min_hip_height_m = 0.20;  // episode.min_hip_height_m >= this (the fall rule's floor)
@@ -45,8 +45,9 @@ void Validate(const TrialLimits& limits);
 
 // "" when the task's speed, gains and episode (fall, stall and walking rules, duration) are
 // within `limits`, else what is outside, naming the field and the limit, e.g.
-// "task.speed 50 m/s is outside [0.1, 1] (--max-speed)". Needs four gains and a resolved
-// episode (every field set: control::FromTaskProto's rule); a missing field is a refusal too.
+// "task.speed 50 m/s is outside [0.1, 1] (--max-speed)". Needs the four gains (control::kGainCount)
+// and a resolved episode (every field set: control::FromTaskProto's rule); a missing field is a
+// refusal too.
 std::string TrialLimitsRefusal(const TrialLimits& limits, const pb::Task& task);
 
 }  // namespace ramone::robot
