@@ -37,31 +37,6 @@ robot::UdpRobotConfig LinkConfig(const RobotBackendOptions& o) {
   return c;
 }
 
-robot::Reset ResetFor(const sim::RobotState& s, robot::ResetMode mode) {
-  robot::Reset r;
-  r.mode = mode;
-  const double v[18] = {s.q.x,
-                        s.q.y,
-                        s.q.pitch,
-                        s.q_dot.x,
-                        s.q_dot.y,
-                        s.q_dot.pitch,
-                        s.q.joint[0],
-                        s.q.joint[1],
-                        s.q.joint[2],
-                        s.q.joint[3],
-                        s.q_dot.joint[0],
-                        s.q_dot.joint[1],
-                        s.q_dot.joint[2],
-                        s.q_dot.joint[3],
-                        s.motor[0],
-                        s.motor[1],
-                        s.motor[2],
-                        s.motor[3]};
-  for (int i = 0; i < 18; ++i) r.state[i] = v[i];
-  return r;
-}
-
 std::shared_ptr<const control::GaitLibrary> RequireGaits(const RobotBackendOptions& o) {
   if (!o.gaits) throw std::invalid_argument("robot backend: no gait library");
   return o.gaits;
@@ -244,7 +219,7 @@ pb::Result RobotBackend::Evaluate(const pb::Task& task) {
 
   // Reset, then the operator.
   const control::Status rs = link_.RequestReset(
-      ResetFor(start, standing ? robot::ResetMode::kStanding : robot::ResetMode::kState));
+      robot::ResetFor(start, standing ? robot::ResetMode::kStanding : robot::ResetMode::kState));
   if (!rs.ok()) return aborted(std::string("reset: ") + rs.message);
   const std::string text = TrialPrompt(task, verdict, start, standing);
   if (options_.auto_confirm) {

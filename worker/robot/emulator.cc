@@ -21,28 +21,6 @@ void NonNegative(double v, const char* field) {
   }
 }
 
-// The state a reset asks for; a standing reset is at rest with the motors at the joints.
-sim::RobotState FromReset(const Reset& r) {
-  sim::RobotState s;
-  const auto& v = r.state;
-  s.q.x = v[0];
-  s.q.y = v[1];
-  s.q.pitch = v[2];
-  s.q_dot.x = v[3];
-  s.q_dot.y = v[4];
-  s.q_dot.pitch = v[5];
-  for (int i = 0; i < 4; ++i) {
-    s.q.joint[i] = v[6 + i];
-    s.q_dot.joint[i] = v[10 + i];
-    s.motor[i] = v[14 + i];
-    s.motor_rate[i] = s.q_dot.joint[i];
-  }
-  if (r.mode == ResetMode::kStanding) {
-    s = sim::RobotState::WithMotorsAtJoints(s.q, sim::Configuration{});
-  }
-  return s;
-}
-
 }  // namespace
 
 void Validate(const EmulatorConfig& c) {
@@ -298,7 +276,7 @@ void Emulator::Handle(const std::uint8_t* data, std::size_t n, const sockaddr_in
         break;
       }
       try {
-        sim_.Reset(FromReset(r));
+        sim_.Reset(ResetState(r));
       } catch (const std::invalid_argument& ex) {
         spdlog::warn("emulator: reset refused: {}", ex.what());
         break;

@@ -97,7 +97,15 @@ requires std::same_as<std::remove_const_t<M>, Reset>
 void Fields(IO& io, M& r) {
   io.Mode(r.mode);
   io.U32(r.reserved);
-  io.F64s(r.state);
+  io.F64(r.body_x);
+  io.F64(r.body_y);
+  io.F64(r.body_pitch);
+  io.F64(r.body_x_rate);
+  io.F64(r.body_y_rate);
+  io.F64(r.body_pitch_rate);
+  io.F64s(r.joint);
+  io.F64s(r.joint_rate);
+  io.F64s(r.motor);
 }
 
 template <typename IO, typename M>
@@ -130,7 +138,7 @@ constexpr MessageType TypeOf(const State&) { return MessageType::kState; }
 
 constexpr std::size_t kInfoSize = 4 + 4 + 8 + 8 + 4 * 8;
 constexpr std::size_t kCommandSize = 8 + 4 * 8;
-constexpr std::size_t kResetSize = 4 + 4 + 18 * 8;
+constexpr std::size_t kResetSize = 4 + 4 + 6 * 8 + 3 * 4 * 8;
 constexpr std::size_t kStateSize = 8 + 4 + 4 + 6 * 8 + 5 * 4 * 8 + 2 * 8 + 4 * 8;
 static_assert(kHeaderSize + kStateSize + kCrcSize <= kMaxPacketSize);
 
@@ -312,6 +320,39 @@ Admission SessionFilter::Check(const PeerAddress& from, const Header& h) const {
   if (h.sequence == 0) return Admission::kBadSequence;
   if (h.sequence <= last_) return Admission::kNotNewer;
   return Admission::kAccept;
+}
+
+Reset ResetFor(const sim::RobotState& s, ResetMode mode) {
+  Reset r;
+  r.mode = mode;
+  r.body_x = s.q.x;
+  r.body_y = s.q.y;
+  r.body_pitch = s.q.pitch;
+  r.body_x_rate = s.q_dot.x;
+  r.body_y_rate = s.q_dot.y;
+  r.body_pitch_rate = s.q_dot.pitch;
+  r.joint = s.q.joint;
+  r.joint_rate = s.q_dot.joint;
+  r.motor = s.motor;
+  return r;
+}
+
+sim::RobotState ResetState(const Reset& r) {
+  sim::RobotState s;
+  s.q.x = r.body_x;
+  s.q.y = r.body_y;
+  s.q.pitch = r.body_pitch;
+  s.q.joint = r.joint;
+  if (r.mode == ResetMode::kStanding) {
+    return sim::RobotState::WithMotorsAtJoints(s.q, sim::Configuration{});
+  }
+  s.q_dot.x = r.body_x_rate;
+  s.q_dot.y = r.body_y_rate;
+  s.q_dot.pitch = r.body_pitch_rate;
+  s.q_dot.joint = r.joint_rate;
+  s.motor = r.motor;
+  s.motor_rate = r.joint_rate;
+  return s;
 }
 
 DecodeError Decode(const std::uint8_t* data, std::size_t n, RobotInfo* info) {

@@ -5,6 +5,8 @@
 #include <cstdint>
 #include <string_view>
 
+#include "sim/state.h"
+
 namespace ramone::robot {
 
 // The UDP packet format between the worker (client) and the robot's real-time computer
@@ -72,7 +74,9 @@ struct Command {
   std::array<double, 4> current{};   // A
 };
 
-// kReset payload (8 + 18 * 8 = 152 bytes).
+// kReset payload (8 + 18 * 8 = 152 bytes), fields in wire order: the state to place the robot
+// in, in sim/state.h's conventions (motor rates are not sent: they are the joint rates).
+// kStanding uses the positions only: rates 0, motors at the joints.
 enum class ResetMode : std::uint32_t {
   kStanding = 1,  // a pose at rest, both feet down: on a robot the operator places it there
   kState = 2,     // any state, rates included (an emulator only; a robot ignores it)
@@ -80,10 +84,17 @@ enum class ResetMode : std::uint32_t {
 struct Reset {
   ResetMode mode = ResetMode::kStanding;
   std::uint32_t reserved = 0;
-  // x, y, pitch, x_rate, y_rate, pitch_rate, joint[4], joint_rate[4], motor[4] (motor rates
-  // are the joint rates). kStanding uses the positions only: rates 0, motors at the joints.
-  std::array<double, 18> state{};
+  double body_x = 0, body_y = 0, body_pitch = 0;  // hip axis travel and height, m; pitch, rad
+  double body_x_rate = 0, body_y_rate = 0, body_pitch_rate = 0;
+  std::array<double, 4> joint{}, joint_rate{};  // rad, rad/s
+  std::array<double, 4> motor{};                // rad, joint side
 };
+
+// The reset that asks for `state` (its motor rates are dropped), and the state a reset asks
+// for: kState as sent with the motor rates at the joint rates; kStanding the pose at rest with
+// the motors at the joints. The worker sends the one, the emulator places the other.
+Reset ResetFor(const sim::RobotState& state, ResetMode mode);
+sim::RobotState ResetState(const Reset& reset);
 
 // kState payload (16 + 32 * 8 = 272 bytes).
 struct State {

@@ -144,17 +144,17 @@ TEST_F(EmulatorTest, HelloEnableCommandAndTheRobotsOwnWatchdog) {
   EXPECT_NEAR(e.stats().last_torque_time_s, 0.010, 1e-9);
   // A reset is refused while enabled, taken once disabled.
   Reset r;
-  r.state[1] = 0.6;
+  r.body_y = 0.6;
   main.SendReset(e, r);
   ASSERT_TRUE(TickAndReceive(&e, &s));
   EXPECT_EQ(e.stats().resets, 0u);
   SendEmpty(e, MessageType::kDisable);
   ASSERT_TRUE(TickAndReceive(&e, &s));
   const sim::Configuration pose = sim::StandingPose(c.model, 0.25, -0.3);
-  r.state = {};
-  r.state[0] = pose.x;
-  r.state[1] = pose.y;
-  for (int i = 0; i < 4; ++i) r.state[6 + i] = r.state[14 + i] = pose.joint[i];
+  r = Reset{};
+  r.body_x = pose.x;
+  r.body_y = pose.y;
+  r.joint = r.motor = pose.joint;
   main.SendReset(e, r);
   ASSERT_TRUE(TickAndReceive(&e, &s));
   EXPECT_EQ(e.stats().resets, 1u);
@@ -307,9 +307,9 @@ TEST_F(EmulatorTest, TheWatchdogLatchesUntilAReset) {
   // A RESET does.
   const sim::Configuration pose = sim::StandingPose(c.model, 0.25, -0.3);
   Reset r;
-  r.state[0] = pose.x;
-  r.state[1] = pose.y;
-  for (int i = 0; i < 4; ++i) r.state[6 + i] = r.state[14 + i] = pose.joint[i];
+  r.body_x = pose.x;
+  r.body_y = pose.y;
+  r.joint = r.motor = pose.joint;
   main.SendReset(e, r);
   ASSERT_TRUE(TickAndReceive(&e, &s));
   EXPECT_FALSE(s.flags & kFlagWatchdog);
@@ -345,9 +345,9 @@ TEST_F(EmulatorTest, AClientThatWentAwayDoesNotLockTheRobot) {
   EXPECT_TRUE(s.flags & kFlagWatchdog);
   const sim::Configuration pose = sim::StandingPose(c.model, 0.25, -0.3);
   Reset r;
-  r.state[0] = pose.x;
-  r.state[1] = pose.y;
-  for (int i = 0; i < 4; ++i) r.state[6 + i] = r.state[14 + i] = pose.joint[i];
+  r.body_x = pose.x;
+  r.body_y = pose.y;
+  r.joint = r.motor = pose.joint;
   next.SendReset(e, r);
   next.SendEmpty(e, MessageType::kEnable);
   client.Wait(1000000);

@@ -105,13 +105,13 @@ TEST(ProtocolTest, EveryMessageRoundTrips) {
   {
     Reset r;
     r.mode = ResetMode::kState;
-    r.state[17] = 0.5;
+    r.motor[3] = 0.5;
     const std::size_t n = Encode(H(MessageType::kReset, 3), r, out);
     EXPECT_EQ(n, 40u + 152u + 4u);
     Reset back;
     ASSERT_EQ(Decode(out, n, &back), DecodeError::kNone);
     EXPECT_EQ(back.mode, ResetMode::kState);
-    EXPECT_EQ(back.state[17], 0.5);
+    EXPECT_EQ(back.motor[3], 0.5);
   }
   for (MessageType t : {MessageType::kHello, MessageType::kEnable, MessageType::kDisable}) {
     const std::size_t n = EncodeEmpty(t, H(t, 4), out);
@@ -120,6 +120,64 @@ TEST(ProtocolTest, EveryMessageRoundTrips) {
     EXPECT_EQ(h.type, t);
     EXPECT_EQ(h.sequence, 4u);
   }
+}
+
+// A state the worker sends in a RESET comes back out of the emulator's decoding as it was
+// (motor rates: the joint rates, the one thing a reset does not carry).
+TEST(ProtocolTest, AResetCarriesTheRobotStateBothWays) {
+  sim::RobotState s;
+  s.q = {0.1, 0.45, -0.05, {0.3, -0.6, -0.2, -0.4}};
+  s.q_dot = {0.4, -0.02, 0.3, {1.5, -2.5, -1.0, 0.5}};
+  s.motor = {0.31, -0.62, -0.19, -0.41};
+  s.motor_rate = s.q_dot.joint;
+  std::uint8_t out[kMaxPacketSize];
+  const std::size_t n = Encode(H(MessageType::kReset, 1), ResetFor(s, ResetMode::kState), out);
+  Reset decoded;
+  ASSERT_EQ(Decode(out, n, &decoded), DecodeError::kNone);
+  const sim::RobotState back = ResetState(decoded);
+  EXPECT_EQ(back.q.x, s.q.x);
+  EXPECT_EQ(back.q.y, s.q.y);
+  EXPECT_EQ(back.q.pitch, s.q.pitch);
+  EXPECT_EQ(back.q_dot.x, s.q_dot.x);
+  EXPECT_EQ(back.q_dot.y, s.q_dot.y);
+  EXPECT_EQ(back.q_dot.pitch, s.q_dot.pitch);
+  EXPECT_EQ(back.q.joint, s.q.joint);
+  EXPECT_EQ(back.q_dot.joint, s.q_dot.joint);
+  EXPECT_EQ(back.motor, s.motor);
+  EXPECT_EQ(back.motor_rate, s.motor_rate);
+  // Standing: the pose at rest, the motors at the joints, whatever rates were sent.
+  const sim::RobotState standing = ResetState(ResetFor(s, ResetMode::kStanding));
+  EXPECT_EQ(standing.q.x, s.q.x);
+  EXPECT_EQ(standing.q.pitch, s.q.pitch);
+  EXPECT_EQ(standing.q.joint, s.q.joint);
+  EXPECT_EQ(standing.q_dot.x, 0.0);
+  EXPECT_EQ(standing.q_dot.joint, sim::ActuatorArray{});
+  EXPECT_EQ(standing.motor, s.q.joint);
+  EXPECT_EQ(standing.motor_rate, sim::ActuatorArray{});
+}
+
+// The RESET payload's bytes in the order docs/robot-protocol.md gives: mode, reserved, then
+// x, y, pitch, their rates, the four joint angles, the four joint rates, the four motor angles.
+TEST(ProtocolTest, TheResetLayoutIsTheDocumentedOne) {
+  Reset r;
+  r.mode = ResetMode::kState;
+  r.body_x = 1;
+  r.body_y = 2;
+  r.body_pitch = 3;
+  r.body_x_rate = 4;
+  r.body_y_rate = 5;
+  r.body_pitch_rate = 6;
+  r.joint = {7, 8, 9, 10};
+  r.joint_rate = {11, 12, 13, 14};
+  r.motor = {15, 16, 17, 18};
+  std::uint8_t out[kMaxPacketSize];
+  const std::size_t n = Encode(H(MessageType::kReset, 1), r, out);
+  ASSERT_EQ(n, kHeaderSize + 152 + kCrcSize);
+  const std::uint8_t* payload = out + kHeaderSize;
+  EXPECT_EQ(U32At(payload), 2u);      // offset 0: mode
+  EXPECT_EQ(U32At(payload + 4), 0u);  // offset 4: reserved
+  // Offsets 8, 16, ... 144: the 18 doubles, numbered above in the documented order.
+  for (int k = 0; k < 18; ++k) EXPECT_EQ(F64At(payload + 8 + 8 * k), k + 1.0) << "double " << k;
 }
 
 TEST(ProtocolTest, MalformedPacketsAreRejectedWithTheReason) {
@@ -167,14 +225,14 @@ TEST(ProtocolTest, AFailedDecodeLeavesTheMessageAsItWas) {
   EXPECT_EQ(kept.time_scale, 1.0);
   EXPECT_EQ(kept.torque_constant[0], 6.1);
   Reset r;
-  r.state[3] = 2.0;
+  r.body_x_rate = 2.0;
   std::size_t m = Encode(H(MessageType::kReset, 2), r, out);
   out[40] = 9;  // mode 9, checksum made valid again
   const std::uint32_t crc = Crc32(out, m - 4);
   for (int i = 0; i < 4; ++i) out[m - 4 + i] = static_cast<std::uint8_t>(crc >> (8 * i));
   Reset back;
   EXPECT_EQ(Decode(out, m, &back), DecodeError::kBadType);
-  EXPECT_EQ(back.state[3], 0.0);
+  EXPECT_EQ(back.body_x_rate, 0.0);
 }
 
 // The session rule both sides apply: the peer's address and port, the session id, a newer

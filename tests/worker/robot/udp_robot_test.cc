@@ -36,13 +36,8 @@ class LiveEmulator {
 };
 
 Reset StandingReset(const sim::Configuration& q) {
-  Reset r;
-  r.mode = ResetMode::kStanding;
-  r.state[0] = q.x;
-  r.state[1] = q.y;
-  r.state[2] = q.pitch;
-  for (int i = 0; i < 4; ++i) r.state[6 + i] = r.state[14 + i] = q.joint[i];
-  return r;
+  return ResetFor(sim::RobotState::WithMotorsAtJoints(q, sim::Configuration{}),
+                  ResetMode::kStanding);
 }
 
 TEST(RobotUrlTest, ParsesAndRejects) {
