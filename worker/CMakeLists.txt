@@ -15,7 +15,7 @@ add_library(ramone_worker_analytic STATIC analytic_backend.cc)
 target_link_libraries(ramone_worker_analytic PUBLIC ramone_worker_backend)
 ramone_warnings(ramone_worker_analytic)
 
-add_library(ramone_worker_sim STATIC sim_backend.cc)
+add_library(ramone_worker_sim STATIC sim_backend.cc task_check.cc)
 target_link_libraries(ramone_worker_sim PUBLIC ramone_worker_backend ramone_control ramone_sim)
 ramone_warnings(ramone_worker_sim)
 

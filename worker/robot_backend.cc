@@ -6,7 +6,6 @@
 #include <chrono>
 #include <cmath>
 #include <limits>
-#include <span>
 #include <stdexcept>
 #include <string>
 #include <thread>
@@ -16,9 +15,9 @@
 #include "control/gains.h"
 #include "control/hzd_controller.h"
 #include "control/standing_start.h"
-#include "proto/field_ranges.h"
 #include "spdlog/fmt/fmt.h"
 #include "worker/robot/clock.h"
+#include "worker/task_check.h"
 
 namespace ramone::worker {
 namespace {
@@ -61,9 +60,12 @@ std::string TrialPrompt(const pb::Task& task, const robot::GateVerdict& gate,
                         gate.scenarios.walking(), scen, n.walking() ? "walks" : "does not walk")
           : std::string(n.walking() ? "the nominal episode walks"
                                     : "the nominal episode does not walk");
+  std::string gains;
+  for (int i = 0; i < control::kGainCount && i < task.x_size(); ++i) {
+    gains += fmt::format(" {} {:.4g}", control::kGainFields[i].name, task.x(i));
+  }
   return fmt::format(
-      "Trial: task {} attempt {}, speed {:.2f} m/s, gains k_fc {:.4g} k_fp {:.4g} k_hip {:.4g} "
-      "k_knee {:.4g}.\n"
+      "Trial: task {} attempt {}, speed {:.2f} m/s, gains{}.\n"
       "Episode: {:g} s; it ends as a fall below {:.3f} m hip height, beyond {:.3f} rad pitch or "
       "after {:g} s without a step.\n"
       "Sim-gate (simulated on this worker{}): {:.0f} % walking ({}); simulated CoT {:.4g}, "
@@ -74,10 +76,9 @@ std::string TrialPrompt(const pb::Task& task, const robot::GateVerdict& gate,
       "{:.3f} rad\n"
       "  both feet on the ground, the robot at rest, the planarizer's track clear ahead for at "
       "least {:.1f} m.\n",
-      task.task_id(), task.attempt(), task.speed(), task.x(0), task.x(1), task.x(2), task.x(3),
-      e.duration_s(), e.min_hip_height_m(), e.max_pitch_rad(), e.stall_time_s(),
-      gate.cached ? ", remembered from an earlier task" : "", 100.0 * gate.walking_share(), walked,
-      n.cot(), n.mean_speed(), n.steps(),
+      task.task_id(), task.attempt(), task.speed(), gains, e.duration_s(), e.min_hip_height_m(),
+      e.max_pitch_rad(), e.stall_time_s(), gate.cached ? ", remembered from an earlier task" : "",
+      100.0 * gate.walking_share(), walked, n.cot(), n.mean_speed(), n.steps(),
       standing ? "Place the robot standing in this pose on the planarizer:"
                : "(emulator) the model is placed on the gait's orbit:",
       start.q.pitch, start.q.y, start.q.joint[0], start.q.joint[1], start.q.joint[2],
@@ -151,27 +152,20 @@ pb::Result RobotBackend::Evaluate(const pb::Task& task) {
     result.set_error("refused: " + why);
     return finish();
   };
-  // The worker's own trial limits first (they are narrower than the range table's), then every
-  // number against the one range table and the task's own shape.
+  // The worker's own trial limits first (they are narrower than the range table's), then the
+  // check every backend makes: every number against the one range table, the task's own shape.
   if (const std::string why = robot::TrialLimitsRefusal(options_.trial_limits, task);
       !why.empty()) {
     return refuse(why);
   }
-  control::Gains gains;
-  control::EpisodeParams params;
+  CheckedTask checked;
   try {
-    if (task.objective() != pb::OBJECTIVE_EPISODE) {
-      throw std::invalid_argument("task.objective " + pb::Objective_Name(task.objective()) +
-                                  " is not OBJECTIVE_EPISODE");
-    }
-    wire::CheckTask(task);
-    if (task.x_size() != 4) throw std::invalid_argument("task.x must hold the four gains");
-    gains = control::GainsFromValues(std::span<const double>(task.x().data(), task.x().size()));
-    control::ValidateGains(gains);
-    params = control::FromTaskProto(task.episode());
+    checked = CheckTask(task, {});
   } catch (const std::exception& e) {
     return refuse(e.what());
   }
+  const control::Gains& gains = checked.gains;
+  const control::EpisodeParams& params = checked.episode;
   if (task.has_scenario()) return refuse("task.scenario is set: a robot trial has no scenario");
   const bool standing = params.start == control::EpisodeStart::kStanding;
   if (!standing && !emulator_confirmed()) {

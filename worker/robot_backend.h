@@ -53,11 +53,11 @@ struct RobotBackendOptions {
 //
 // Every task is hostile until checked. Per task, in order (a refusal is logged and comes back
 // as Result.error "refused: ...", cost +inf; the robot is not touched):
-//   1. the task is checked like the simulation backend's (objective, four finite non-negative
-//      gains, a finite speed > 0, a resolved episode);
-//   2. the worker's own trial limits (robot/trial_limits.h, options.trial_limits): speed,
+//   1. the worker's own trial limits (robot/trial_limits.h, options.trial_limits): speed,
 //      gains, duration, stall time, fall rules (min hip height, max pitch) and walking rules;
-//      and no task.scenario (that is a simulation's);
+//   2. the check every backend makes (worker/task_check.h's CheckTask, the simulation backend's
+//      too): OBJECTIVE_EPISODE, every number against the range table, no co-design, the four
+//      gains within their ranges, a resolved episode; and no task.scenario (a simulation's);
 //   3. the episode must start standing (EpisodeConfig.start = START_STANDING), except against a
 //      confirmed emulator, which may be placed on the gait's orbit (used by tests); its control
 //      period must be the robot's;

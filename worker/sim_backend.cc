@@ -18,7 +18,7 @@
 #include "control/gait_design.h"
 #include "control/hzd_controller.h"
 #include "proto/deterministic_bytes.h"
-#include "proto/field_ranges.h"
+#include "worker/task_check.h"
 
 namespace ramone::worker {
 
@@ -84,9 +84,10 @@ const control::GaitLibrary& SimBackend::LibraryFor(const pb::Task& task) {
 }
 
 SimBackend::CodesignEntry& SimBackend::CodesignFor(const pb::Task& task,
-                                                         const control::GaitLibrary& library,
-                                                         sim::Simulation* nominal,
-                                                         const control::EpisodeParams& params) {
+                                                   const control::GaitLibrary& library,
+                                                   sim::Simulation* nominal,
+                                                   const CheckedTask& checked) {
+  const control::EpisodeParams& params = checked.episode;
   // The key: everything the gait is a function of.
   pb::Task key;
   *key.mutable_model() = task.model();
@@ -112,8 +113,7 @@ SimBackend::CodesignEntry& SimBackend::CodesignFor(const pb::Task& task,
   e.key = bytes;
   e.last_use = uses_;
   const std::size_t k = static_cast<std::size_t>(task.x_size()) - control::kGainCount;
-  e.gains = control::GainsFromValues(std::span<const double>(task.x().data(), control::kGainCount));
-  control::ValidateGains(e.gains);
+  e.gains = checked.gains;
   const control::Gait& base = library.ForSpeed(task.speed());
   if (!base.proto.has_design()) {
     throw std::invalid_argument("the library's gait at " + std::to_string(base.speed) +
@@ -136,41 +136,17 @@ pb::Result SimBackend::Evaluate(const pb::Task& task) {
   const auto start = std::chrono::steady_clock::now();
   pb::Result result = UnscoredResult(task);
   try {
-    const bool design = task.objective() == pb::OBJECTIVE_GAIT_DESIGN;
-    if (task.objective() != pb::OBJECTIVE_EPISODE && !design) {
-      throw std::invalid_argument("task.objective " + pb::Objective_Name(task.objective()) +
-                                  " is not OBJECTIVE_EPISODE or OBJECTIVE_GAIT_DESIGN");
-    }
+    const CheckedTask checked = CheckTask(task, {.gait_design = true, .codesign = true});
     if (!task.has_model()) throw std::invalid_argument("task.model is not set");
-    // Every number against the one range table, and the cross-field rules (the control period
-    // a whole number of the episode's time step, the model's joint ranges).
-    wire::CheckTask(task);
     const control::GaitLibrary& library = LibraryFor(task);
+    const bool design = task.objective() == pb::OBJECTIVE_GAIT_DESIGN;
     const bool codesign = task.has_codesign();
-    if (codesign && design) {
-      throw std::invalid_argument("task.codesign: a gait design task does not co-design");
-    }
-    control::Gains gains;
     control::DesignScoring scoring;
     if (design) {
-      if (task.x_size() != control::kDesignDim) {
-        throw std::invalid_argument("task.x must hold the " + std::to_string(control::kDesignDim) +
-                                    " gait design parameters");
-      }
       if (!task.has_gait_design()) throw std::invalid_argument("task.gait_design is not set");
       scoring = control::ScoringFromProto(task.gait_design());
-    } else if (codesign) {
-      const std::size_t k = control::CodesignFields(task.codesign()).size();
-      if (task.x_size() != static_cast<int>(control::kGainCount + k)) {
-        throw std::invalid_argument("task.x must hold the four gains and " + std::to_string(k) +
-                                    " design scales");
-      }
-    } else {
-      if (task.x_size() != 4) throw std::invalid_argument("task.x must hold the four gains");
-      gains = control::GainsFromValues(std::span<const double>(task.x().data(), task.x().size()));
-      control::ValidateGains(gains);
     }
-    const control::EpisodeParams params = control::FromTaskProto(task.episode());
+    const control::EpisodeParams& params = checked.episode;
     sim::Simulation* sim = nullptr;
     try {
       sim = SimulationFor(task.model());
@@ -205,7 +181,7 @@ pb::Result SimBackend::Evaluate(const pb::Task& task) {
         result.set_cost(s.score);
       }
     } else if (codesign) {
-      CodesignEntry& e = CodesignFor(task, library, nominal, params);
+      CodesignEntry& e = CodesignFor(task, library, nominal, checked);
       if (!e.infeasible.empty()) {
         result.set_infeasible(e.infeasible);
         result.set_cost(kInfeasibleDesignCost);
@@ -224,7 +200,7 @@ pb::Result SimBackend::Evaluate(const pb::Task& task) {
       }
     } else {
       *result.mutable_episode() =
-          control::RunEpisode(sim, library, gains, task.speed(), params, disturbance);
+          control::RunEpisode(sim, library, checked.gains, task.speed(), params, disturbance);
       result.set_cost(result.episode().cost());
     }
   } catch (const std::exception& e) {

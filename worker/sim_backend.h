@@ -13,6 +13,7 @@
 #include "sim/model_params.h"
 #include "sim/simulation.h"
 #include "worker/backend.h"
+#include "worker/task_check.h"
 
 namespace ramone::worker {
 
@@ -49,9 +50,9 @@ namespace ramone::worker {
 // that cannot be built is a result as for gait design (cost 1e6, `infeasible`).
 //
 // Result: cost = episode.cost, episode filled, wall_time. A fall is a result. A task it cannot
-// run (another objective, no model or a bad one, not four gains, a negative or non-finite gain,
-// a speed that is not finite and > 0, bad episode settings) returns error set and cost +inf;
-// Evaluate never throws.
+// run (worker/task_check.h's CheckTask: another objective, a number outside the range table, not
+// four gains, a gain outside its range, bad episode settings; then no model or a bad one, another
+// gait library) returns error set and cost +inf; Evaluate never throws.
 class SimBackend final : public Backend {
  public:
   explicit SimBackend(std::shared_ptr<const control::GaitLibrary> gaits,
@@ -79,7 +80,7 @@ class SimBackend final : public Backend {
   };
   // The co-design gait of a task, built on `nominal` on first use.
   CodesignEntry& CodesignFor(const pb::Task& task, const control::GaitLibrary& library,
-                             sim::Simulation* nominal, const control::EpisodeParams& params);
+                             sim::Simulation* nominal, const CheckedTask& checked);
 
   struct Entry {
     std::string key;  // the resolved model, serialised deterministically

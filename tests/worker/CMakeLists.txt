@@ -2,6 +2,7 @@ ramone_test(analytic_backend_test SOURCES analytic_backend_test.cc
             LIBRARIES ramone_worker_analytic)
 ramone_test(backend_pool_test SOURCES backend_pool_test.cc LIBRARIES ramone_worker_pool)
 ramone_test(sim_backend_test SOURCES sim_backend_test.cc LIBRARIES ramone_worker_sim)
+ramone_test(task_check_test SOURCES task_check_test.cc LIBRARIES ramone_worker_sim)
 ramone_test(worker_backend_factory_test SOURCES backend_factory_test.cc
             LIBRARIES ramone_worker_factory ramone_control)
 
