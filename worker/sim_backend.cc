@@ -5,7 +5,6 @@
 #include <cmath>
 #include <exception>
 #include <limits>
-#include <optional>
 #include <span>
 #include <stdexcept>
 #include <string>
@@ -22,30 +21,42 @@
 
 namespace ramone::worker {
 
-SimBackend::SimBackend(std::shared_ptr<const control::GaitLibrary> gaits, std::size_t max_models)
-    : gaits_(std::move(gaits)), max_models_(std::max<std::size_t>(1, max_models)) {
+SimBackend::SimBackend(std::shared_ptr<const control::GaitLibrary> gaits, std::size_t max_models,
+                       std::size_t max_scenario_models)
+    : gaits_(std::move(gaits)),
+      max_models_(std::max<std::size_t>(1, max_models)),
+      max_scenario_models_(std::max<std::size_t>(1, max_scenario_models)) {
   if (!gaits_) throw std::invalid_argument("SimBackend: no gait library");
 }
 
-sim::Simulation* SimBackend::SimulationFor(const pb::ModelParams& model) {
-  const sim::ModelParams params = sim::FromProto(model);  // throws for a bad model
+sim::Simulation* SimBackend::Cached(std::vector<Entry>* cache, std::size_t capacity,
+                                    const sim::ModelParams& params) {
   const std::string key = wire::DeterministicBytes(sim::ToProto(params));
   ++uses_;
-  for (Entry& e : sims_) {
+  for (Entry& e : *cache) {
     if (e.key == key) {
       e.last_use = uses_;
       return e.sim.get();
     }
   }
-  if (sims_.size() >= max_models_) {
-    auto oldest = std::min_element(sims_.begin(), sims_.end(), [](const Entry& a, const Entry& b) {
+  if (cache->size() >= capacity) {
+    cache->erase(std::min_element(cache->begin(), cache->end(), [](const Entry& a, const Entry& b) {
       return a.last_use < b.last_use;
-    });
-    sims_.erase(oldest);
+    }));
   }
-  sims_.push_back(Entry{key, std::make_unique<sim::Simulation>(params), uses_});
+  cache->push_back(Entry{key, std::make_unique<sim::Simulation>(params), uses_});
   ++builds_;
-  return sims_.back().sim.get();
+  return cache->back().sim.get();
+}
+
+sim::Simulation* SimBackend::SimulationFor(const pb::ModelParams& model) {
+  return Cached(&sims_, max_models_, sim::FromProto(model));  // throws for a bad model
+}
+
+sim::Simulation* SimBackend::ScenarioSimulationFor(const sim::ModelParams& nominal,
+                                                   const pb::Scenario& scenario) {
+  return Cached(&scenario_sims_, max_scenario_models_,
+                control::ModelForScenario(nominal, scenario));
 }
 
 namespace {
@@ -153,15 +164,13 @@ pb::Result SimBackend::Evaluate(const pb::Task& task) {
     } catch (const std::invalid_argument& e) {
       throw std::invalid_argument(std::string("task.model: ") + e.what());
     }
-    // A perturbed copy of the task's model in a world of its own, and the episode's
-    // disturbances (robust evaluation).
+    // The scenario's perturbed copy of the task's model (its world kept like the model's), and
+    // the episode's disturbances (robust evaluation).
     sim::Simulation* nominal = sim;
-    std::optional<sim::Simulation> scenario_sim;
     control::Disturbance disturbance;
     if (task.has_scenario()) {
-      scenario_sim.emplace(control::ModelForScenario(sim->params(), task.scenario()));
+      sim = ScenarioSimulationFor(nominal->params(), task.scenario());
       disturbance = control::DisturbanceFromScenario(task.scenario());
-      sim = &*scenario_sim;
     }
     if (design) {
       control::Gait gait;

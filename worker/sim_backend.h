@@ -27,9 +27,13 @@ namespace ramone::worker {
 //
 // The backend keeps one built Simulation (one ODE world) per distinct resolved model, reused for
 // every episode on that model, at most `max_models` of them (the least recently used is dropped
-// beyond that). Use one instance per thread. A task with a scenario (robust evaluation) runs in
-// a world built for it from control::ModelForScenario(task's model, scenario), under
-// control::DisturbanceFromScenario(scenario); a bad scenario is an error result.
+// beyond that). Use one instance per thread. A task with a scenario (robust evaluation) runs on
+// the model control::ModelForScenario(task's model, scenario), under
+// control::DisturbanceFromScenario(scenario); a bad scenario is an error result. Its world is
+// kept the same way, keyed by that perturbed model, at most `max_scenario_models` of them: every
+// candidate of a generation runs the generation's same scenarios, so a worker builds each
+// scenario's world once instead of once per task. A reused world gives the episode a fresh one
+// gives, bit for bit (Simulation::Reset places the whole state; tests compare them).
 //
 // An OBJECTIVE_GAIT_DESIGN task scores a designed gait instead (control/design_objective.h):
 // task.x = a pb::GaitDesign in the unit box of control::DesignBoxFor(task.speed), built by
@@ -55,19 +59,36 @@ namespace ramone::worker {
 // gait library) returns error set and cost +inf; Evaluate never throws.
 class SimBackend final : public Backend {
  public:
-  explicit SimBackend(std::shared_ptr<const control::GaitLibrary> gaits,
-                      std::size_t max_models = 8);
+  // max_scenario_models: a generation's scenarios (RobustnessConfig.scenarios, at most 256) and
+  // a validation set of up to this many are built once per backend.
+  explicit SimBackend(std::shared_ptr<const control::GaitLibrary> gaits, std::size_t max_models = 8,
+                      std::size_t max_scenario_models = 256);
 
   pb::BackendKind kind() const override { return pb::BACKEND_SIM; }
   pb::Result Evaluate(const pb::Task& task) override;
 
-  // Simulations built so far (a rebuild after eviction counts again), and those held now.
+  // Simulations built so far, scenarios' included (a rebuild after eviction counts again), and
+  // those held now of task models and of scenarios' perturbed models.
   long builds() const { return builds_; }
   std::size_t models() const { return sims_.size(); }
+  std::size_t scenario_models() const { return scenario_sims_.size(); }
 
  private:
-  // The Simulation of a model, built on first use. Throws std::invalid_argument for bad params.
+  struct Entry {
+    std::string key;  // the resolved model, serialised deterministically
+    std::unique_ptr<sim::Simulation> sim;
+    std::uint64_t last_use = 0;
+  };
+  // The Simulation of `params` in `cache`, built on first use; beyond `capacity` the least
+  // recently used one is dropped. Throws std::invalid_argument for bad params.
+  sim::Simulation* Cached(std::vector<Entry>* cache, std::size_t capacity,
+                          const sim::ModelParams& params);
+  // The Simulation of a task's model. Throws std::invalid_argument for bad params.
   sim::Simulation* SimulationFor(const pb::ModelParams& model);
+  // The Simulation of a scenario's perturbed copy of `nominal` (control::ModelForScenario;
+  // throws std::invalid_argument for a bad scenario). Never drops a task model's Simulation.
+  sim::Simulation* ScenarioSimulationFor(const sim::ModelParams& nominal,
+                                         const pb::Scenario& scenario);
   // The task's library (task.library, checked against task.gait_library) or the built-in one.
   const control::GaitLibrary& LibraryFor(const pb::Task& task);
   struct CodesignEntry {
@@ -82,14 +103,11 @@ class SimBackend final : public Backend {
   CodesignEntry& CodesignFor(const pb::Task& task, const control::GaitLibrary& library,
                              sim::Simulation* nominal, const CheckedTask& checked);
 
-  struct Entry {
-    std::string key;  // the resolved model, serialised deterministically
-    std::unique_ptr<sim::Simulation> sim;
-    std::uint64_t last_use = 0;
-  };
   std::shared_ptr<const control::GaitLibrary> gaits_;
   std::size_t max_models_;
+  std::size_t max_scenario_models_;
   std::vector<Entry> sims_;
+  std::vector<Entry> scenario_sims_;
   std::shared_ptr<const control::GaitLibrary> task_library_;
   std::vector<CodesignEntry> codesign_;
   std::uint64_t uses_ = 0;

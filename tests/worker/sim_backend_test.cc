@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <string>
 #include <thread>
 #include <vector>
 
@@ -189,6 +190,83 @@ TEST(SimBackendTest, RunsTheTasksModelAndBuildsEachModelOnce) {
   EXPECT_EQ(backend.builds(), 3);
   EXPECT_EQ(backend.Evaluate(heavy).cost(), h.cost());  // heavy was evicted: rebuilt, same result
   EXPECT_EQ(backend.builds(), 4);
+}
+
+// Two scenarios that perturb every model field a scenario can (mass, ground, friction, step).
+std::vector<pb::Scenario> TwoScenarios() {
+  pb::Scenario a;
+  a.set_main_body_mass_scale(1.03);
+  a.set_ground_stiffness_scale(0.5);
+  a.set_ground_damping_scale(1.5);
+  a.set_friction(0.7);
+  a.set_time_step(0.00025);
+  a.set_initial_speed_scale(0.95);
+  a.set_push_time(0.5);
+  a.set_push_duration(0.05);
+  a.set_push_force(5);
+  pb::Scenario b;
+  b.set_main_body_mass_scale(0.97);
+  b.set_ground_stiffness_scale(2.0);
+  b.set_friction(0.9);
+  b.set_time_step(0.0005);
+  b.set_encoder_noise(0.0005);
+  b.set_noise_seed(11);
+  return {a, b};
+}
+
+// An episode's bytes without its wall time: what the physics decided.
+std::string Physics(pb::EpisodeResult e) {
+  e.clear_wall_time();
+  return e.SerializeAsString();
+}
+
+// A scenario's world is built once per backend and reused; the episode on the reused world,
+// after other scenarios, gains and the nominal model ran, is the episode of a world built for
+// it alone, bit for bit.
+TEST(SimBackendTest, ScenarioWorldsAreBuiltOnceAndReusedBitIdentically) {
+  const sim::ModelParams model;
+  const auto lib = Library(model);
+  SimBackend backend(lib);
+  const std::vector<pb::Scenario> scenarios = TwoScenarios();
+  auto task = [](const control::Gains& g, const pb::Scenario* sc) {
+    pb::Task t = EpisodeTask(g, 0.4);
+    if (sc != nullptr) *t.mutable_scenario() = *sc;
+    return t;
+  };
+  const control::Gains hand = control::HandTunedGains();
+  const control::Gains other{0.3, 0.2, 200, 60};
+  const pb::Result first = backend.Evaluate(task(hand, &scenarios[0]));
+  ASSERT_TRUE(first.error().empty()) << first.error();
+  EXPECT_EQ(backend.builds(), 2);  // the task's model and the scenario's
+  for (const pb::Task& t : {task(other, &scenarios[0]), task(hand, &scenarios[1]),
+                            task(hand, nullptr), task(other, &scenarios[1])}) {
+    const pb::Result r = backend.Evaluate(t);
+    ASSERT_TRUE(r.error().empty()) << r.error();
+  }
+  const pb::Result again = backend.Evaluate(task(hand, &scenarios[0]));
+  EXPECT_EQ(backend.builds(), 3);
+  EXPECT_EQ(backend.models(), 1u);
+  EXPECT_EQ(backend.scenario_models(), 2u);
+  EXPECT_EQ(Physics(again.episode()), Physics(first.episode()));
+  EXPECT_EQ(again.cost(), first.cost());
+
+  // A world of its own, as every scenario task had before the cache.
+  sim::Simulation fresh(control::ModelForScenario(model, scenarios[0]));
+  const pb::EpisodeResult direct = control::RunEpisode(
+      &fresh, *lib, hand, 0.4, control::FromTaskProto(task(hand, nullptr).episode()),
+      control::DisturbanceFromScenario(scenarios[0]));
+  EXPECT_EQ(Physics(direct), Physics(first.episode()));
+  EXPECT_EQ(direct.cost(), first.cost());
+
+  // At most max_scenario_models scenario worlds; the task's model is never the one dropped.
+  SimBackend small(lib, 8, 1);
+  for (const pb::Scenario& sc : {scenarios[0], scenarios[1], scenarios[0]}) {
+    ASSERT_TRUE(small.Evaluate(task(hand, &sc)).error().empty());
+  }
+  EXPECT_EQ(small.builds(), 4);
+  EXPECT_EQ(small.models(), 1u);
+  EXPECT_EQ(small.scenario_models(), 1u);
+  EXPECT_EQ(Physics(small.Evaluate(task(hand, &scenarios[0])).episode()), Physics(first.episode()));
 }
 
 pb::Task DesignTask(const pb::GaitDesign& d, double speed) {
