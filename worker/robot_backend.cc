@@ -139,60 +139,45 @@ bool RobotBackend::emulator_confirmed() const {
   return options_.emulator && IsLoopbackAddress(options_.robot.host) && link_.is_emulator();
 }
 
-pb::Result RobotBackend::Evaluate(const pb::Task& task) {
-  const auto wall_start = std::chrono::steady_clock::now();
-  pb::Result result = UnscoredResult(task);
-  auto finish = [&]() {
-    result.set_wall_time(
-        std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count());
-    return result;
-  };
-  auto refuse = [&](const std::string& why) {
-    spdlog::warn("robot backend: task {} refused: {}", task.task_id(), why);
-    result.set_error("refused: " + why);
-    return finish();
-  };
+std::string RobotBackend::Check(const pb::Task& task, Trial* trial) {
   // The worker's own trial limits first (they are narrower than the range table's), then the
   // check every backend makes: every number against the one range table, the task's own shape.
-  if (const std::string why = robot::TrialLimitsRefusal(options_.trial_limits, task);
-      !why.empty()) {
-    return refuse(why);
+  if (std::string why = robot::TrialLimitsRefusal(options_.trial_limits, task); !why.empty()) {
+    return why;
   }
-  CheckedTask checked;
   try {
-    checked = CheckTask(task, {});
+    trial->checked = CheckTask(task, {});
   } catch (const std::exception& e) {
-    return refuse(e.what());
+    return e.what();
   }
-  const control::Gains& gains = checked.gains;
-  const control::EpisodeParams& params = checked.episode;
-  if (task.has_scenario()) return refuse("task.scenario is set: a robot trial has no scenario");
-  const bool standing = params.start == control::EpisodeStart::kStanding;
-  if (!standing && !emulator_confirmed()) {
-    return refuse(
-        "on the robot an episode must start standing (episode.start; an orbit start needs "
-        "--emulator, a loopback robot address and an emulator's handshake)");
+  const control::EpisodeParams& params = trial->checked.episode;
+  if (task.has_scenario()) return "task.scenario is set: a robot trial has no scenario";
+  trial->standing = params.start == control::EpisodeStart::kStanding;
+  if (!trial->standing && !emulator_confirmed()) {
+    return "on the robot an episode must start standing (episode.start; an orbit start needs "
+           "--emulator, a loopback robot address and an emulator's handshake)";
   }
   if (std::abs(params.control_period_s - link_.period()) > 1e-9) {
-    return refuse("episode.control_period_s " + std::to_string(params.control_period_s) +
-                  " is not the robot's period " + std::to_string(link_.period()));
+    return "episode.control_period_s " + std::to_string(params.control_period_s) +
+           " is not the robot's period " + std::to_string(link_.period());
   }
   // The gate, run here: nothing the task says about it is taken on trust.
-  const robot::GateVerdict verdict = gate_.Check(task);
-  if (!verdict.passed) return refuse(verdict.refusal);
-
-  const control::Gait& gait = options_.gaits->ForSpeed(task.speed());
-  sim::RobotState start;
+  trial->verdict = gate_.Check(task);
+  if (!trial->verdict.passed) return trial->verdict.refusal;
+  // The start pose.
   try {
-    start = standing
-                ? control::StandingStartState(control::PlanStandingStart(
-                      options_.model, control::StandingStartGait(*options_.gaits, task.speed())))
-                : control::InitialRobotState(options_.model, gait, 0);
+    trial->start =
+        trial->standing
+            ? control::StandingStartState(control::PlanStandingStart(
+                  options_.model, control::StandingStartGait(*options_.gaits, task.speed())))
+            : control::InitialRobotState(options_.model, options_.gaits->ForSpeed(task.speed()), 0);
   } catch (const std::invalid_argument& e) {
-    return refuse(e.what());
+    return e.what();
   }
+  return "";
+}
 
-  // The cap on trials per hour.
+void RobotBackend::WaitForTrialSlot() {
   auto now_s = [] { return static_cast<double>(robot::MonotonicNs()) * 1e-9; };
   for (double wait = limiter_.WaitBefore(now_s()); wait > 0.0;
        wait = limiter_.WaitBefore(now_s())) {
@@ -201,29 +186,26 @@ pb::Result RobotBackend::Evaluate(const pb::Task& task) {
     std::this_thread::sleep_for(std::chrono::duration<double>(std::min(wait, 5.0)));
     if (options_.estop != nullptr && options_.estop->load()) break;
   }
+}
 
-  auto aborted = [&](const std::string& why) {
-    result.set_aborted(true);
-    result.mutable_episode()->set_aborted(true);
-    result.mutable_episode()->set_abort_reason(why);
-    result.set_cost(std::numeric_limits<double>::infinity());
-    return finish();
-  };
-  if (options_.estop != nullptr && options_.estop->load()) return aborted("emergency stop engaged");
-
+std::string RobotBackend::ResetAndConfirm(const pb::Task& task, const Trial& trial) {
+  if (options_.estop != nullptr && options_.estop->load()) return "emergency stop engaged";
   // Reset, then the operator.
-  const control::Status rs = link_.RequestReset(
-      robot::ResetFor(start, standing ? robot::ResetMode::kStanding : robot::ResetMode::kState));
-  if (!rs.ok()) return aborted(std::string("reset: ") + rs.message);
-  const std::string text = TrialPrompt(task, verdict, start, standing);
+  const control::Status rs = link_.RequestReset(robot::ResetFor(
+      trial.start, trial.standing ? robot::ResetMode::kStanding : robot::ResetMode::kState));
+  if (!rs.ok()) return std::string("reset: ") + rs.message;
+  const std::string text = TrialPrompt(task, trial.verdict, trial.start, trial.standing);
   if (options_.auto_confirm) {
     spdlog::info("robot backend (auto-confirm, emulator): {}", text);
     robot::SleepUntilNs(robot::MonotonicNs() + 20000000);  // let the reset arrive
   } else if (!options_.confirm(text)) {
-    return aborted("the operator declined the trial");
+    return "the operator declined the trial";
   }
+  return "";
+}
 
-  limiter_.Start(now_s());
+pb::EpisodeResult RobotBackend::RunTrial(const pb::Task& task, const Trial& trial) {
+  limiter_.Start(static_cast<double>(robot::MonotonicNs()) * 1e-9);
   ++trials_;
   if (!robot::TryRealtimePriority(80)) {
     spdlog::warn("robot backend: no real-time priority for the control loop (not permitted)");
@@ -242,10 +224,14 @@ pb::Result RobotBackend::Evaluate(const pb::Task& task) {
   hooks.user = &recorder;
   hooks.after_step = &Recorder::AfterStep;
   if (trial_running_) trial_running_(true);
-  const pb::EpisodeResult episode = control::RunEpisode(
-      &supervisor_, options_.model, *options_.gaits, gains, task.speed(), params, hooks);
+  const pb::EpisodeResult episode =
+      control::RunEpisode(&supervisor_, options_.model, *options_.gaits, trial.checked.gains,
+                          task.speed(), trial.checked.episode, hooks);
   if (trial_running_) trial_running_(false);
-  *result.mutable_episode() = episode;
+  return episode;
+}
+
+void RobotBackend::LogTrial(const pb::Task& task, const pb::EpisodeResult& episode) const {
   const robot::CycleTiming& t = paced_.timing();
   spdlog::info(
       "robot backend: trial {} {}: cost {:.4g}, {} steps, speed {:.3f} m/s; cycle start "
@@ -254,15 +240,19 @@ pb::Result RobotBackend::Evaluate(const pb::Task& task) {
       task.task_id(), episode.aborted() ? "ABORTED (" + episode.abort_reason() + ")" : "done",
       episode.cost(), episode.steps(), episode.mean_speed(), t.Median() * 1e6,
       t.Percentile(99) * 1e6, t.Max() * 1e6, t.overruns, link_.stats().states, link_.stats().missed,
-      link_.stats().malformed, link_.stats().stale, link_.stats().bad_stamps,
-      link_.stats().foreign, link_.stats().drain_limits, link_.stats().sessions);
+      link_.stats().malformed, link_.stats().stale, link_.stats().bad_stamps, link_.stats().foreign,
+      link_.stats().drain_limits, link_.stats().sessions);
+}
+
+void RobotBackend::KeepTrace(const pb::Task& task, const pb::EpisodeResult& episode,
+                             pb::Result* result) {
   const std::string end_reason = episode.aborted() ? "aborted: " + episode.abort_reason()
                                  : episode.fell()  ? "fell: " + episode.fall_reason()
                                                    : "completed";
   if (options_.max_trace_bytes > 0) {
-    *result.mutable_trace() =
+    *result->mutable_trace() =
         trace_.Pack(supervisor_.events(), end_reason, options_.max_trace_bytes);
-    const pb::RobotTrace& tr = result.trace();
+    const pb::RobotTrace& tr = result->trace();
     if (tr.row_stride() > 1) {
       spdlog::warn(
           "robot backend: trial {}'s trace ({} rows) does not fit the result's cap of {} bytes "
@@ -277,11 +267,42 @@ pb::Result RobotBackend::Evaluate(const pb::Task& task) {
         "trial_" + std::to_string(task.task_id()) + "_" + std::to_string(task.attempt());
     try {
       trace_.Write(options_.trace_dir, stem, supervisor_.events(), end_reason);
-      result.set_trace_file(stem + ".csv");
+      result->set_trace_file(stem + ".csv");
     } catch (const std::exception& e) {
       spdlog::error("robot backend: {}", e.what());
     }
   }
+}
+
+pb::Result RobotBackend::Evaluate(const pb::Task& task) {
+  const auto wall_start = std::chrono::steady_clock::now();
+  pb::Result result = UnscoredResult(task);
+  auto finish = [&]() {
+    result.set_wall_time(
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count());
+    return result;
+  };
+  // A refused task: the robot is not touched.
+  Trial trial;
+  if (const std::string why = Check(task, &trial); !why.empty()) {
+    spdlog::warn("robot backend: task {} refused: {}", task.task_id(), why);
+    result.set_error("refused: " + why);
+    return finish();
+  }
+  // An aborted trial: no cost, to be run again.
+  auto aborted = [&](const std::string& why) {
+    result.set_aborted(true);
+    result.mutable_episode()->set_aborted(true);
+    result.mutable_episode()->set_abort_reason(why);
+    result.set_cost(std::numeric_limits<double>::infinity());
+    return finish();
+  };
+  WaitForTrialSlot();
+  if (const std::string why = ResetAndConfirm(task, trial); !why.empty()) return aborted(why);
+  const pb::EpisodeResult episode = RunTrial(task, trial);
+  *result.mutable_episode() = episode;
+  LogTrial(task, episode);
+  KeepTrace(task, episode, &result);
   if (episode.aborted()) return aborted(episode.abort_reason());
   result.set_cost(episode.cost());
   return finish();

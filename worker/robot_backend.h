@@ -16,6 +16,7 @@
 #include "worker/robot/trial_limits.h"
 #include "worker/robot/trial_trace.h"
 #include "worker/robot/udp_robot.h"
+#include "worker/task_check.h"
 
 namespace ramone::worker {
 
@@ -101,6 +102,27 @@ class RobotBackend final : public Backend {
   void set_trial_running_hook(std::function<void(bool)> hook) { trial_running_ = std::move(hook); }
 
  private:
+  // A task that passed every check: what its trial runs.
+  struct Trial {
+    CheckedTask checked;
+    bool standing = true;  // a standing start (else the gait's orbit: a confirmed emulator)
+    robot::GateVerdict verdict;
+    sim::RobotState start;
+  };
+  // "" with *trial filled when the task may run (steps 1-4 above), else why it is refused.
+  std::string Check(const pb::Task& task, Trial* trial);
+  // Waits while the trials-per-hour cap is reached (step 5; an emergency stop ends the wait).
+  void WaitForTrialSlot();
+  // Asks the robot to reset to the start and the operator to confirm (step 6): "" when the trial
+  // may start, else why it is aborted (an emergency stop, a failed reset, the operator).
+  std::string ResetAndConfirm(const pb::Task& task, const Trial& trial);
+  // Runs the trial's episode (step 7), recording its trace.
+  pb::EpisodeResult RunTrial(const pb::Task& task, const Trial& trial);
+  // The trial's log line: its result, cycle timing and link statistics.
+  void LogTrial(const pb::Task& task, const pb::EpisodeResult& episode) const;
+  // The trial's trace into *result (within max_trace_bytes) and into trace_dir.
+  void KeepTrace(const pb::Task& task, const pb::EpisodeResult& episode, pb::Result* result);
+
   RobotBackendOptions options_;
   robot::UdpRobot link_;
   robot::PacedRobot paced_;
