@@ -59,8 +59,9 @@ namespace ramone::worker {
 // gait library) returns error set and cost +inf; Evaluate never throws.
 class SimBackend final : public Backend {
  public:
-  // max_scenario_models: a generation's scenarios (RobustnessConfig.scenarios, at most 256) and
-  // a validation set of up to this many are built once per backend.
+  // max_scenario_models: the scenario worlds kept (about 20 kB each); the default holds all of a
+  // generation's scenarios (RobustnessConfig.scenarios is at most 256) or of a validation set of
+  // up to 256.
   explicit SimBackend(std::shared_ptr<const control::GaitLibrary> gaits, std::size_t max_models = 8,
                       std::size_t max_scenario_models = 256);
 
