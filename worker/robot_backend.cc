@@ -6,7 +6,6 @@
 #include <chrono>
 #include <cmath>
 #include <limits>
-#include <span>
 #include <stdexcept>
 #include <string>
 #include <thread>
@@ -16,9 +15,9 @@
 #include "control/gains.h"
 #include "control/hzd_controller.h"
 #include "control/standing_start.h"
-#include "proto/field_ranges.h"
 #include "spdlog/fmt/fmt.h"
 #include "worker/robot/clock.h"
+#include "worker/task_check.h"
 
 namespace ramone::worker {
 namespace {
@@ -35,31 +34,6 @@ robot::UdpRobotConfig LinkConfig(const RobotBackendOptions& o) {
   c.max_current =
       robot::DefaultMaxCurrents(o.model, c.nominal_bus_voltage, o.limits.current_factor);
   return c;
-}
-
-robot::Reset ResetFor(const sim::RobotState& s, robot::ResetMode mode) {
-  robot::Reset r;
-  r.mode = mode;
-  const double v[18] = {s.q.x,
-                        s.q.y,
-                        s.q.pitch,
-                        s.q_dot.x,
-                        s.q_dot.y,
-                        s.q_dot.pitch,
-                        s.q.joint[0],
-                        s.q.joint[1],
-                        s.q.joint[2],
-                        s.q.joint[3],
-                        s.q_dot.joint[0],
-                        s.q_dot.joint[1],
-                        s.q_dot.joint[2],
-                        s.q_dot.joint[3],
-                        s.motor[0],
-                        s.motor[1],
-                        s.motor[2],
-                        s.motor[3]};
-  for (int i = 0; i < 18; ++i) r.state[i] = v[i];
-  return r;
 }
 
 std::shared_ptr<const control::GaitLibrary> RequireGaits(const RobotBackendOptions& o) {
@@ -86,9 +60,12 @@ std::string TrialPrompt(const pb::Task& task, const robot::GateVerdict& gate,
                         gate.scenarios.walking(), scen, n.walking() ? "walks" : "does not walk")
           : std::string(n.walking() ? "the nominal episode walks"
                                     : "the nominal episode does not walk");
+  std::string gains;
+  for (int i = 0; i < control::kGainCount && i < task.x_size(); ++i) {
+    gains += fmt::format(" {} {:.4g}", control::kGainFields[i].name, task.x(i));
+  }
   return fmt::format(
-      "Trial: task {} attempt {}, speed {:.2f} m/s, gains k_fc {:.4g} k_fp {:.4g} k_hip {:.4g} "
-      "k_knee {:.4g}.\n"
+      "Trial: task {} attempt {}, speed {:.2f} m/s, gains{}.\n"
       "Episode: {:g} s; it ends as a fall below {:.3f} m hip height, beyond {:.3f} rad pitch or "
       "after {:g} s without a step.\n"
       "Sim-gate (simulated on this worker{}): {:.0f} % walking ({}); simulated CoT {:.4g}, "
@@ -99,10 +76,9 @@ std::string TrialPrompt(const pb::Task& task, const robot::GateVerdict& gate,
       "{:.3f} rad\n"
       "  both feet on the ground, the robot at rest, the planarizer's track clear ahead for at "
       "least {:.1f} m.\n",
-      task.task_id(), task.attempt(), task.speed(), task.x(0), task.x(1), task.x(2), task.x(3),
-      e.duration_s(), e.min_hip_height_m(), e.max_pitch_rad(), e.stall_time_s(),
-      gate.cached ? ", remembered from an earlier task" : "", 100.0 * gate.walking_share(), walked,
-      n.cot(), n.mean_speed(), n.steps(),
+      task.task_id(), task.attempt(), task.speed(), gains, e.duration_s(), e.min_hip_height_m(),
+      e.max_pitch_rad(), e.stall_time_s(), gate.cached ? ", remembered from an earlier task" : "",
+      100.0 * gate.walking_share(), walked, n.cot(), n.mean_speed(), n.steps(),
       standing ? "Place the robot standing in this pose on the planarizer:"
                : "(emulator) the model is placed on the gait's orbit:",
       start.q.pitch, start.q.y, start.q.joint[0], start.q.joint[1], start.q.joint[2],
@@ -163,67 +139,45 @@ bool RobotBackend::emulator_confirmed() const {
   return options_.emulator && IsLoopbackAddress(options_.robot.host) && link_.is_emulator();
 }
 
-pb::Result RobotBackend::Evaluate(const pb::Task& task) {
-  const auto wall_start = std::chrono::steady_clock::now();
-  pb::Result result = UnscoredResult(task);
-  auto finish = [&]() {
-    result.set_wall_time(
-        std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count());
-    return result;
-  };
-  auto refuse = [&](const std::string& why) {
-    spdlog::warn("robot backend: task {} refused: {}", task.task_id(), why);
-    result.set_error("refused: " + why);
-    return finish();
-  };
-  // The worker's own trial limits first (they are narrower than the range table's), then every
-  // number against the one range table and the task's own shape.
-  if (const std::string why = robot::TrialLimitsRefusal(options_.trial_limits, task);
-      !why.empty()) {
-    return refuse(why);
+std::string RobotBackend::Check(const pb::Task& task, Trial* trial) {
+  // The worker's own trial limits first (they are narrower than the range table's), then the
+  // check every backend makes: every number against the one range table, the task's own shape.
+  if (std::string why = robot::TrialLimitsRefusal(options_.trial_limits, task); !why.empty()) {
+    return why;
   }
-  control::Gains gains;
-  control::EpisodeParams params;
   try {
-    if (task.objective() != pb::OBJECTIVE_EPISODE) {
-      throw std::invalid_argument("task.objective " + pb::Objective_Name(task.objective()) +
-                                  " is not OBJECTIVE_EPISODE");
-    }
-    wire::CheckTask(task);
-    if (task.x_size() != 4) throw std::invalid_argument("task.x must hold the four gains");
-    gains = control::GainsFromValues(std::span<const double>(task.x().data(), task.x().size()));
-    control::ValidateGains(gains);
-    params = control::FromTaskProto(task.episode());
+    trial->checked = CheckTask(task, {});
   } catch (const std::exception& e) {
-    return refuse(e.what());
+    return e.what();
   }
-  if (task.has_scenario()) return refuse("task.scenario is set: a robot trial has no scenario");
-  const bool standing = params.start == control::EpisodeStart::kStanding;
-  if (!standing && !emulator_confirmed()) {
-    return refuse(
-        "on the robot an episode must start standing (episode.start; an orbit start needs "
-        "--emulator, a loopback robot address and an emulator's handshake)");
+  const control::EpisodeParams& params = trial->checked.episode;
+  if (task.has_scenario()) return "task.scenario is set: a robot trial has no scenario";
+  trial->standing = params.start == control::EpisodeStart::kStanding;
+  if (!trial->standing && !emulator_confirmed()) {
+    return "on the robot an episode must start standing (episode.start; an orbit start needs "
+           "--emulator, a loopback robot address and an emulator's handshake)";
   }
   if (std::abs(params.control_period_s - link_.period()) > 1e-9) {
-    return refuse("episode.control_period_s " + std::to_string(params.control_period_s) +
-                  " is not the robot's period " + std::to_string(link_.period()));
+    return "episode.control_period_s " + std::to_string(params.control_period_s) +
+           " is not the robot's period " + std::to_string(link_.period());
   }
   // The gate, run here: nothing the task says about it is taken on trust.
-  const robot::GateVerdict verdict = gate_.Check(task);
-  if (!verdict.passed) return refuse(verdict.refusal);
-
-  const control::Gait& gait = options_.gaits->ForSpeed(task.speed());
-  sim::RobotState start;
+  trial->verdict = gate_.Check(task);
+  if (!trial->verdict.passed) return trial->verdict.refusal;
+  // The start pose.
   try {
-    start = standing
-                ? control::StandingStartState(control::PlanStandingStart(
-                      options_.model, control::StandingStartGait(*options_.gaits, task.speed())))
-                : control::InitialRobotState(options_.model, gait, 0);
+    trial->start =
+        trial->standing
+            ? control::StandingStartState(control::PlanStandingStart(
+                  options_.model, control::StandingStartGait(*options_.gaits, task.speed())))
+            : control::InitialRobotState(options_.model, options_.gaits->ForSpeed(task.speed()), 0);
   } catch (const std::invalid_argument& e) {
-    return refuse(e.what());
+    return e.what();
   }
+  return "";
+}
 
-  // The cap on trials per hour.
+void RobotBackend::WaitForTrialSlot() {
   auto now_s = [] { return static_cast<double>(robot::MonotonicNs()) * 1e-9; };
   for (double wait = limiter_.WaitBefore(now_s()); wait > 0.0;
        wait = limiter_.WaitBefore(now_s())) {
@@ -232,29 +186,26 @@ pb::Result RobotBackend::Evaluate(const pb::Task& task) {
     std::this_thread::sleep_for(std::chrono::duration<double>(std::min(wait, 5.0)));
     if (options_.estop != nullptr && options_.estop->load()) break;
   }
+}
 
-  auto aborted = [&](const std::string& why) {
-    result.set_aborted(true);
-    result.mutable_episode()->set_aborted(true);
-    result.mutable_episode()->set_abort_reason(why);
-    result.set_cost(std::numeric_limits<double>::infinity());
-    return finish();
-  };
-  if (options_.estop != nullptr && options_.estop->load()) return aborted("emergency stop engaged");
-
+std::string RobotBackend::ResetAndConfirm(const pb::Task& task, const Trial& trial) {
+  if (options_.estop != nullptr && options_.estop->load()) return "emergency stop engaged";
   // Reset, then the operator.
-  const control::Status rs = link_.RequestReset(
-      ResetFor(start, standing ? robot::ResetMode::kStanding : robot::ResetMode::kState));
-  if (!rs.ok()) return aborted(std::string("reset: ") + rs.message);
-  const std::string text = TrialPrompt(task, verdict, start, standing);
+  const control::Status rs = link_.RequestReset(robot::ResetFor(
+      trial.start, trial.standing ? robot::ResetMode::kStanding : robot::ResetMode::kState));
+  if (!rs.ok()) return std::string("reset: ") + rs.message;
+  const std::string text = TrialPrompt(task, trial.verdict, trial.start, trial.standing);
   if (options_.auto_confirm) {
     spdlog::info("robot backend (auto-confirm, emulator): {}", text);
     robot::SleepUntilNs(robot::MonotonicNs() + 20000000);  // let the reset arrive
   } else if (!options_.confirm(text)) {
-    return aborted("the operator declined the trial");
+    return "the operator declined the trial";
   }
+  return "";
+}
 
-  limiter_.Start(now_s());
+pb::EpisodeResult RobotBackend::RunTrial(const pb::Task& task, const Trial& trial) {
+  limiter_.Start(static_cast<double>(robot::MonotonicNs()) * 1e-9);
   ++trials_;
   if (!robot::TryRealtimePriority(80)) {
     spdlog::warn("robot backend: no real-time priority for the control loop (not permitted)");
@@ -273,10 +224,14 @@ pb::Result RobotBackend::Evaluate(const pb::Task& task) {
   hooks.user = &recorder;
   hooks.after_step = &Recorder::AfterStep;
   if (trial_running_) trial_running_(true);
-  const pb::EpisodeResult episode = control::RunEpisode(
-      &supervisor_, options_.model, *options_.gaits, gains, task.speed(), params, hooks);
+  const pb::EpisodeResult episode =
+      control::RunEpisode(&supervisor_, options_.model, *options_.gaits, trial.checked.gains,
+                          task.speed(), trial.checked.episode, hooks);
   if (trial_running_) trial_running_(false);
-  *result.mutable_episode() = episode;
+  return episode;
+}
+
+void RobotBackend::LogTrial(const pb::Task& task, const pb::EpisodeResult& episode) const {
   const robot::CycleTiming& t = paced_.timing();
   spdlog::info(
       "robot backend: trial {} {}: cost {:.4g}, {} steps, speed {:.3f} m/s; cycle start "
@@ -285,15 +240,19 @@ pb::Result RobotBackend::Evaluate(const pb::Task& task) {
       task.task_id(), episode.aborted() ? "ABORTED (" + episode.abort_reason() + ")" : "done",
       episode.cost(), episode.steps(), episode.mean_speed(), t.Median() * 1e6,
       t.Percentile(99) * 1e6, t.Max() * 1e6, t.overruns, link_.stats().states, link_.stats().missed,
-      link_.stats().malformed, link_.stats().stale, link_.stats().bad_stamps,
-      link_.stats().foreign, link_.stats().drain_limits, link_.stats().sessions);
+      link_.stats().malformed, link_.stats().stale, link_.stats().bad_stamps, link_.stats().foreign,
+      link_.stats().drain_limits, link_.stats().sessions);
+}
+
+void RobotBackend::KeepTrace(const pb::Task& task, const pb::EpisodeResult& episode,
+                             pb::Result* result) {
   const std::string end_reason = episode.aborted() ? "aborted: " + episode.abort_reason()
                                  : episode.fell()  ? "fell: " + episode.fall_reason()
                                                    : "completed";
   if (options_.max_trace_bytes > 0) {
-    *result.mutable_trace() =
+    *result->mutable_trace() =
         trace_.Pack(supervisor_.events(), end_reason, options_.max_trace_bytes);
-    const pb::RobotTrace& tr = result.trace();
+    const pb::RobotTrace& tr = result->trace();
     if (tr.row_stride() > 1) {
       spdlog::warn(
           "robot backend: trial {}'s trace ({} rows) does not fit the result's cap of {} bytes "
@@ -308,11 +267,42 @@ pb::Result RobotBackend::Evaluate(const pb::Task& task) {
         "trial_" + std::to_string(task.task_id()) + "_" + std::to_string(task.attempt());
     try {
       trace_.Write(options_.trace_dir, stem, supervisor_.events(), end_reason);
-      result.set_trace_file(stem + ".csv");
+      result->set_trace_file(stem + ".csv");
     } catch (const std::exception& e) {
       spdlog::error("robot backend: {}", e.what());
     }
   }
+}
+
+pb::Result RobotBackend::Evaluate(const pb::Task& task) {
+  const auto wall_start = std::chrono::steady_clock::now();
+  pb::Result result = UnscoredResult(task);
+  auto finish = [&]() {
+    result.set_wall_time(
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count());
+    return result;
+  };
+  // A refused task: the robot is not touched.
+  Trial trial;
+  if (const std::string why = Check(task, &trial); !why.empty()) {
+    spdlog::warn("robot backend: task {} refused: {}", task.task_id(), why);
+    result.set_error("refused: " + why);
+    return finish();
+  }
+  // An aborted trial: no cost, to be run again.
+  auto aborted = [&](const std::string& why) {
+    result.set_aborted(true);
+    result.mutable_episode()->set_aborted(true);
+    result.mutable_episode()->set_abort_reason(why);
+    result.set_cost(std::numeric_limits<double>::infinity());
+    return finish();
+  };
+  WaitForTrialSlot();
+  if (const std::string why = ResetAndConfirm(task, trial); !why.empty()) return aborted(why);
+  const pb::EpisodeResult episode = RunTrial(task, trial);
+  *result.mutable_episode() = episode;
+  LogTrial(task, episode);
+  KeepTrace(task, episode, &result);
   if (episode.aborted()) return aborted(episode.abort_reason());
   result.set_cost(episode.cost());
   return finish();
