@@ -141,6 +141,41 @@ TEST(DisturbanceTest, SensorLayerNoiseHasItsStdAndDelayIsOneStep) {
   EXPECT_EQ(delay.Read(c).time, 2);
 }
 
+TEST(DisturbanceTest, SensorLayerNoiseIsTheSeedsFixedSequence) {
+  // Unit noise on zero sensors reads the noise stream itself, in the order the layer draws it
+  // (pitch, pitch rate, then per actuator joint, motor, joint rate, motor rate): seed 42's
+  // first two readings, bit for bit. Every scenario episode's sensor noise is this stream.
+  constexpr double kSeed42[2][18] = {
+      {-0x1.6354b5f7dce79p-1, 0x1.f8c80e851c08cp-2,  //
+       -0x1.cd98e78b167aep-1, -0x1.47f4af60c7f94p+0, 0x1.48fe9fcfdf274p-1, -0x1.342959c9fa344p-1,
+       0x1.2442e8a5b1229p+0, -0x1.8ad8264f1e64dp+0, -0x1.1a7eee75da661p-5, -0x1.73962f43d35a8p+0,
+       0x1.7281004a23fefp+1, 0x1.f0006370cf65ap+0, -0x1.165e0b9706e15p+0, 0x1.360cd49f8cac2p-1,
+       -0x1.6672f1c8f486ep-7, -0x1.ed400da52bb3fp-1, 0x1.1d0e007563575p-2, -0x1.32b040eab5002p-1},
+      {0x1.a89cf301c3234p+0, 0x1.61ba48dc1d5d2p+0,  //
+       -0x1.7ae79abad2aafp-3, -0x1.6ab31d0ada7ffp-2, 0x1.a470298c868c8p-1, 0x1.64593cbb66433p-1,
+       0x1.3523d730e4cd8p-3, 0x1.5fc8e49e8d7d4p-2, 0x1.04711302ddd76p-1, 0x1.bb77fcd0ed444p-2,
+       0x1.3136bfaa32e13p+0, 0x1.3e3aeaf416784p-1, -0x1.51e4df0252d52p+0, 0x1.8353802c31c8ap+0,
+       -0x1.6909292f00c62p-4, -0x1.512d8856c55d4p-3, -0x1.324ddd008875bp-2, 0x1.882a55df50e39p-3}};
+  const sim::ModelParams model;
+  Disturbance d;
+  d.encoder_noise = 1.0;
+  d.rate_noise = 1.0;
+  d.noise_seed = 42;
+  SensorLayer layer(model, d);
+  const Sensors zero;
+  for (const auto& expected : kSeed42) {
+    const Sensors& s = layer.Read(zero);
+    EXPECT_EQ(s.q.pitch, expected[0]);
+    EXPECT_EQ(s.q_dot.pitch, expected[1]);
+    for (int i = 0; i < sim::kNumActuators; ++i) {
+      EXPECT_EQ(s.q.joint[i], expected[2 + 4 * i]) << i;
+      EXPECT_EQ(s.motor[i], expected[3 + 4 * i]) << i;
+      EXPECT_EQ(s.q_dot.joint[i], expected[4 + 4 * i]) << i;
+      EXPECT_EQ(s.motor_rate[i], expected[5 + 4 * i]) << i;
+    }
+  }
+}
+
 TEST(DisturbanceTest, DisturbedRobotPushesOnlyInItsWindow) {
   const sim::ModelParams model;
   sim::Simulation sim(model);
