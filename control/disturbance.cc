@@ -1,10 +1,8 @@
 #include "control/disturbance.h"
 
-#include <cmath>
 #include <stdexcept>
 #include <string>
 
-#include "control/rng.h"
 #include "proto/field_ranges.h"
 #include "sim/kinematics.h"
 
@@ -73,38 +71,20 @@ sim::RobotState PerturbInitialState(const sim::RobotState& state, const Disturba
 }
 
 SensorLayer::SensorLayer(const sim::ModelParams& model, const Disturbance& d)
-    : model_(model), d_(d), state_(d.noise_seed) {}
-
-double SensorLayer::Normal() {
-  if (has_spare_) {
-    has_spare_ = false;
-    return spare_;
-  }
-  for (;;) {
-    const double u = 2.0 * (static_cast<double>(SplitMix64(&state_) >> 11) * 0x1.0p-53) - 1.0;
-    const double v = 2.0 * (static_cast<double>(SplitMix64(&state_) >> 11) * 0x1.0p-53) - 1.0;
-    const double s = u * u + v * v;
-    if (s > 0.0 && s < 1.0) {
-      const double f = std::sqrt(-2.0 * std::log(s) / s);
-      spare_ = u * f;
-      has_spare_ = true;
-      return v * f;
-    }
-  }
-}
+    : model_(model), d_(d), noise_(d.noise_seed) {}
 
 const Sensors& SensorLayer::Read(const Sensors& truth) {
   if (d_.nominal_sensors()) return truth;
   current_ = truth;
   if (d_.encoder_noise > 0.0 || d_.rate_noise > 0.0) {
     const double a = d_.encoder_noise, r = d_.rate_noise;
-    current_.q.pitch += a * Normal();
-    current_.q_dot.pitch += r * Normal();
+    current_.q.pitch += a * noise_.Normal();
+    current_.q_dot.pitch += r * noise_.Normal();
     for (int i = 0; i < sim::kNumActuators; ++i) {
-      current_.q.joint[i] += a * Normal();
-      current_.motor[i] += a * Normal();
-      current_.q_dot.joint[i] += r * Normal();
-      current_.motor_rate[i] += r * Normal();
+      current_.q.joint[i] += a * noise_.Normal();
+      current_.motor[i] += a * noise_.Normal();
+      current_.q_dot.joint[i] += r * noise_.Normal();
+      current_.motor_rate[i] += r * noise_.Normal();
     }
     current_.foot = sim::FootCentres(model_, current_.q);
   }

@@ -2,6 +2,7 @@
 
 #include <cstdint>
 
+#include "control/rng.h"
 #include "control/robot_interface.h"
 #include "proto/ramone.pb.h"
 #include "sim/model_params.h"
@@ -31,7 +32,7 @@ struct Disturbance {
   double encoder_noise = 0.0;         // rad, std on the angles the controller reads
   double rate_noise = 0.0;            // rad/s, std on their rates
   std::uint64_t noise_seed = 0;
-  int sensor_delay_steps = 0;         // 0 or 1
+  int sensor_delay_steps = 0;  // 0 or 1
 
   bool pushes() const { return push_duration > 0.0 && push_force != 0.0; }
   bool nominal_sensors() const {
@@ -53,11 +54,10 @@ sim::RobotState PerturbInitialState(const sim::RobotState& state, const Disturba
 // the four joint and four motor angles (std encoder_noise) and their rates (std rate_noise),
 // the foot centres recomputed from the noisy angles (forward kinematics from the true hip
 // point), and with sensor_delay_steps = 1 the reading of the period before (the first reading
-// stands in for the one before it). Deterministic from noise_seed: the splitmix64 stream
-// (control::SplitMix64, control/rng.h) itself as the generator and the polar method, returning
-// the second deviate of a pair first (+, *, /, sqrt and log only). This is not control::Rng
-// (xoshiro256**, first deviate first): a different sequence, which every scenario episode's
-// noise is. Everything else is passed through. Allocates nothing.
+// stands in for the one before it). Deterministic from noise_seed: the deviates are
+// control::SplitMixStream's (control/rng.h), not control::Rng's, drawn in the order pitch,
+// pitch rate, then per actuator joint angle, motor angle, joint rate, motor rate. Everything
+// else is passed through. Allocates nothing.
 class SensorLayer {
  public:
   SensorLayer(const sim::ModelParams& model, const Disturbance& d);
@@ -67,13 +67,9 @@ class SensorLayer {
   const Sensors& Read(const Sensors& truth);
 
  private:
-  double Normal();
-
   const sim::ModelParams& model_;
   Disturbance d_;
-  std::uint64_t state_;
-  bool has_spare_ = false;
-  double spare_ = 0.0;
+  SplitMixStream noise_;
   bool has_previous_ = false;
   Sensors current_, previous_, out_;
 };

@@ -1,7 +1,5 @@
 #include "control/rng.h"
 
-#include <cmath>
-
 namespace ramone::control {
 namespace {
 
@@ -34,24 +32,28 @@ std::uint64_t Rng::Next() {
   return result;
 }
 
-double Rng::Uniform() { return static_cast<double>(Next() >> 11) * 0x1.0p-53; }
+double Rng::Uniform() { return UnitUniform(Next()); }
 
 double Rng::Normal() {
   if (state_.has_spare) {
     state_.has_spare = false;
     return state_.spare;
   }
-  // Polar method: draw a point in the unit disc, map it to two deviates.
-  double u = 0.0, v = 0.0, s = 0.0;
-  do {
-    u = 2.0 * Uniform() - 1.0;
-    v = 2.0 * Uniform() - 1.0;
-    s = u * u + v * v;
-  } while (s >= 1.0 || s == 0.0);
-  const double factor = std::sqrt(-2.0 * std::log(s) / s);
-  state_.spare = v * factor;
+  const auto [first, second] = PolarNormalPair([this] { return Uniform(); });
+  state_.spare = second;
   state_.has_spare = true;
-  return u * factor;
+  return first;
+}
+
+double SplitMixStream::Normal() {
+  if (has_spare_) {
+    has_spare_ = false;
+    return spare_;
+  }
+  const auto [first, second] = PolarNormalPair([this] { return Uniform(); });
+  spare_ = first;
+  has_spare_ = true;
+  return second;
 }
 
 }  // namespace ramone::control

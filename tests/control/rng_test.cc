@@ -43,6 +43,20 @@ TEST(RngTest, NormalMomentsAndRestoredStream) {
   for (int i = 0; i < 10; ++i) EXPECT_EQ(rng.Normal(), copy.Normal());
 }
 
+TEST(RngTest, SplitMixStreamIsTheSplitMix64SequenceWithPairsSecondFirst) {
+  // The words are splitmix64's from the seed (from 0: 0xe220a8397b1dcdaf first).
+  SplitMixStream words(0);
+  EXPECT_EQ(words.Next(), 0xe220a8397b1dcdafULL);
+
+  // Normal(): each polar pair over the same uniforms, second deviate first.
+  SplitMixStream stream(42), uniforms(42);
+  for (int i = 0; i < 50; ++i) {
+    const auto [first, second] = PolarNormalPair([&] { return uniforms.Uniform(); });
+    EXPECT_EQ(stream.Normal(), second) << i;
+    EXPECT_EQ(stream.Normal(), first) << i;
+  }
+}
+
 TEST(RngTest, UniformInUnitInterval) {
   Rng rng(3);
   double lo = 1, hi = 0;
