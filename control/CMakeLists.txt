@@ -27,7 +27,8 @@ add_library(ramone_control STATIC
   run_directory.cc
   score.cc
   sim_robot.cc
-  standing_start.cc)
+  standing_start.cc
+  start_push.cc)
 target_link_libraries(ramone_control PUBLIC ramone_sim ramone_proto
                       PRIVATE ramone_scenarios Eigen3::Eigen)
 ramone_layer(ramone_control control)

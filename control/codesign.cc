@@ -55,7 +55,7 @@ pb::GaitDesign ScaledDesign(const pb::GaitDesign& base, const pb::CodesignConfig
 
 EpisodeParams OrbitParams(const EpisodeParams& params) {
   EpisodeParams p = params;
-  p.start = EpisodeStart::kOrbit;
+  p.start = pb::START_ORBIT;
   p.duration_s = 7.0;
   return p;
 }

@@ -95,7 +95,7 @@ DesignScore ScoreGait(sim::Simulation* sim, const Gait& gait, double speed,
   out.periodic_leg = capture.periodic_leg;
   if (scoring.from_standing) {
     EpisodeParams standing = params;
-    standing.start = EpisodeStart::kStanding;
+    standing.start = pb::START_STANDING;
     standing.control_period_s = 0.001;
     if (library) {
       out.standing =

@@ -24,7 +24,7 @@ struct DesignScoring {
   double not_walking_penalty = 50.0;
   double min_clearance = 0.025;       // m
   double clearance_penalty = 1000.0;  // per metre short
-  // Also run the episode from standing (params with start kStanding and a 1 ms control period)
+  // Also run the episode from standing (params with start START_STANDING and a 1 ms control period)
   // and add its score: cost + not_walking_penalty when it does not walk (its clearance is not
   // scored). With a library, the standing episode is the library's (its start-up gait and speed
   // ramp, control/standing_start.h) with the candidate in place of the library's gait at the

@@ -91,7 +91,7 @@ class ScuffCounter {
 // gait above the direct start's speeds), else the episode's own.
 const Gait& StartGait(const Gait& gait, const GaitLibrary* library, double desired_speed,
                       const EpisodeParams& params) {
-  if (library == nullptr || params.start != EpisodeStart::kStanding) return gait;
+  if (library == nullptr || params.start != pb::START_STANDING) return gait;
   return StandingStartSpeed(desired_speed) < desired_speed
              ? StandingStartGait(*library, desired_speed)
              : gait;
@@ -130,8 +130,6 @@ pb::EpisodeResult RunEpisodeOn(RobotInterface* robot, const sim::ModelParams& mo
   if (!status.ok()) return abort("Read", status);
   ControllerParams controller_params;
   controller_params.start_push = params.start_push;
-  controller_params.start_push_phase = params.start_push_phase;
-  controller_params.start_push_max_speed = params.start_push_max_speed;
   // A standing start: the start-up phase first, then the walking controller from its hand-over;
   // above the direct start's speeds on a slower gait, then the speed ramp (standing_start.h).
   const Gait& start_gait = StartGait(gait, library, desired_speed, params);
@@ -139,7 +137,7 @@ pb::EpisodeResult RunEpisodeOn(RobotInterface* robot, const sim::ModelParams& mo
   HzdController controller(model, start_gait, gains, ramp_speed, controller_params);
   controller.Reset(s, 0);
   std::optional<StartupController> startup;
-  if (params.start == EpisodeStart::kStanding) {
+  if (params.start == pb::START_STANDING) {
     startup.emplace(model, PlanStandingStart(model, start_gait), gains);
   }
   // The ramp's next step, from the next touchdown on.
@@ -228,7 +226,7 @@ pb::EpisodeResult RunSimEpisode(sim::Simulation* sim, const Gait& gait, const Ga
   if (params.control_period_s > 0.0) {
     steps_per_period = static_cast<int>(std::lround(params.control_period_s / model.time_step));
   }
-  sim->Reset(params.start == EpisodeStart::kStanding
+  sim->Reset(params.start == pb::START_STANDING
                  ? StandingStartState(
                        PlanStandingStart(model, StartGait(gait, library, desired_speed, params)))
                  : PerturbInitialState(InitialRobotState(model, gait, 0), disturbance));

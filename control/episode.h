@@ -39,7 +39,7 @@ struct EpisodeHooks {
 // of max(0, electrical_power) * period. On a free-running robot (RobotInterface::free_running)
 // episode times are the readings' (time since the first reading) and the loop runs until the
 // robot's time reaches duration_s; on the model they are exact period multiples.
-// With params.start = kStanding the episode begins with the standing start's start-up phase
+// With params.start = START_STANDING the episode begins with the standing start's start-up phase
 // (control/standing_start.h: its plan from the model and the gait), then the walking
 // controller takes over with leg 0 in stance; the owner has placed the robot in the plan's
 // pose.

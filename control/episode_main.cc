@@ -92,8 +92,8 @@ int main(int argc, char** argv) {
         "{:g} s from {}, start push {:g}, control period {:g} s",
         a.run_dir, setup.run->speed, g.k_fc, g.k_fp, g.k_hip, g.k_knee,
         a.gains.empty() ? "" : " (--gains)", setup.params.duration_s,
-        setup.params.start == ramone::control::EpisodeStart::kStanding ? "standing" : "the orbit",
-        setup.params.start_push, setup.params.control_period_s);
+        setup.params.start == ramone::pb::START_STANDING ? "standing" : "the orbit",
+        setup.params.start_push.gain, setup.params.control_period_s);
   }
 
   try {

@@ -19,14 +19,22 @@ EpisodeParams Overlay(EpisodeParams p, const pb::EpisodeConfig& c) {
   if (c.has_min_hip_height_m()) p.min_hip_height_m = c.min_hip_height_m();
   if (c.has_max_pitch_rad()) p.max_pitch_rad = c.max_pitch_rad();
   if (c.has_control_period_s()) p.control_period_s = c.control_period_s();
-  if (c.has_start_push()) p.start_push = c.start_push();
-  if (c.has_start_push_phase()) p.start_push_phase = c.start_push_phase();
-  if (c.has_start_push_max_speed()) p.start_push_max_speed = c.start_push_max_speed();
+  if (c.has_start_push()) p.start_push.gain = c.start_push();
+  if (c.has_start_push_phase()) p.start_push.phase = c.start_push_phase();
+  if (c.has_start_push_max_speed()) p.start_push.max_speed = c.start_push_max_speed();
+  // Resolved, the start is one of the two: unspecified is the orbit.
   if (c.has_start()) {
-    p.start = c.start() == pb::START_STANDING ? EpisodeStart::kStanding : EpisodeStart::kOrbit;
+    p.start = c.start() == pb::START_STANDING ? pb::START_STANDING : pb::START_ORBIT;
   }
   if (c.has_min_steps()) p.min_steps = c.min_steps();
   return p;
+}
+
+// The start push's three fields.
+void SetStartPush(const StartPush& push, pb::EpisodeConfig* c) {
+  c->set_start_push(push.gain);
+  c->set_start_push_phase(push.phase);
+  c->set_start_push_max_speed(push.max_speed);
 }
 
 }  // namespace
@@ -45,23 +53,17 @@ pb::EpisodeConfig ToProto(const EpisodeParams& p) {
   c.set_min_steps(p.min_steps);
   c.set_min_hip_height_m(p.min_hip_height_m);
   c.set_max_pitch_rad(p.max_pitch_rad);
-  if (p.start == EpisodeStart::kStanding) c.set_start(pb::START_STANDING);
+  if (p.start == pb::START_STANDING) c.set_start(pb::START_STANDING);
   if (p.control_period_s > 0.0) c.set_control_period_s(p.control_period_s);
-  if (p.start_push > 0.0) {
-    c.set_start_push(p.start_push);
-    c.set_start_push_phase(p.start_push_phase);
-    c.set_start_push_max_speed(p.start_push_max_speed);
-  }
+  if (p.start_push.gain > 0.0) SetStartPush(p.start_push, &c);
   return c;
 }
 
 pb::EpisodeConfig ToTaskProto(const EpisodeParams& p) {
   pb::EpisodeConfig c = ToProto(p);
-  c.set_start(p.start == EpisodeStart::kStanding ? pb::START_STANDING : pb::START_ORBIT);
+  c.set_start(p.start);
   c.set_control_period_s(p.control_period_s);
-  c.set_start_push(p.start_push);
-  c.set_start_push_phase(p.start_push_phase);
-  c.set_start_push_max_speed(p.start_push_max_speed);
+  SetStartPush(p.start_push, &c);
   return c;
 }
 

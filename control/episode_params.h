@@ -1,14 +1,9 @@
 #pragma once
 
-#include <cstdint>
-
+#include "control/start_push.h"
 #include "proto/ramone.pb.h"
 
 namespace ramone::control {
-
-// How an episode begins: on the gait's orbit (simulation only) or standing still
-// (control/standing_start.h).
-enum class EpisodeStart : std::uint8_t { kOrbit, kStanding };
 
 // What an episode is, resolved from pb::EpisodeConfig with these defaults.
 struct EpisodeParams {
@@ -19,12 +14,11 @@ struct EpisodeParams {
   int min_steps = 6;               // walking: at least this many alternating steps
   double min_hip_height_m = 0.25;  // fall: hip axis below this height (m)
   double max_pitch_rad = 0.9;      // fall: |main body pitch| above this (rad)
-  EpisodeStart start = EpisodeStart::kOrbit;
+  // How the episode begins: pb::START_ORBIT, on the gait's orbit (simulation only), or
+  // pb::START_STANDING, standing still (control/standing_start.h); never START_UNSPECIFIED.
+  pb::EpisodeStart start = pb::START_ORBIT;
   double control_period_s = 0.0;  // controller period (s); 0: one model time step
-  // The controller's start push (ControllerParams, control/hzd_controller.h); 0: off.
-  double start_push = 0.0;
-  double start_push_phase = 0.5;
-  double start_push_max_speed = 0.0;
+  StartPush start_push;           // the controller's (control/start_push.h); off by default
 };
 
 // Fills the defaults of unset fields. Throws std::invalid_argument (wire::RangeError) naming the
@@ -44,8 +38,9 @@ pb::EpisodeConfig ToTaskProto(const EpisodeParams& params);
 // value out of the ranges ResolveEpisodeParams accepts (control_period_s may be 0).
 EpisodeParams FromTaskProto(const pb::EpisodeConfig& episode);
 
-// The params as a config that resolves to them: every field set, except `start` at kOrbit and
-// `control_period_s` at 0 (one model step), which are left unset because unset means them.
+// The params as a config that resolves to them: every field set, except `start` at START_ORBIT,
+// `control_period_s` at 0 (one model step) and the push with start_push.gain 0, which are left
+// unset because unset means them.
 // ToProto(EpisodeParams{}) is the coordinator's default episode section.
 pb::EpisodeConfig ToProto(const EpisodeParams& params);
 

@@ -28,12 +28,7 @@ void HzdController::Reset(const Sensors& sensors, int stance_leg) {
   step_start_x_ = sensors.q.x;
   step_speed_ = desired_speed_;
   phase_ = 0.0;
-  push_ = 0.0;
-  const double orbit_vx = gait_->initial.body_vx();
-  if (params_.start_push > 0.0 && desired_speed_ <= params_.start_push_max_speed &&
-      orbit_vx > 0.0) {
-    push_ = params_.start_push * std::clamp(1.0 - sensors.q_dot.x / orbit_vx, 0.0, 0.5);
-  }
+  push_ = params_.start_push.Amplitude(desired_speed_, sensors.q_dot.x, gait_->initial.body_vx());
 }
 
 void HzdController::Reset(const Sensors& sensors, int stance_leg, double p_td) {
@@ -88,7 +83,7 @@ bool HzdController::Update(const Sensors& sensors, sim::ActuatorArray* u) {
   // Joint references and their rates.
   const double sc = std::clamp(s, 0.0, 1.0);
   const double bump_rate = 6.75 * (2.0 * sc - 3.0 * sc * sc) * inside;
-  const double push_phase = std::max(params_.start_push_phase, 1e-6);
+  const double push_phase = std::max(params_.start_push.phase, 1e-6);
   const bool pushing = push_ > 0.0 && sc < push_phase;
   const double push = pushing ? push_ * (1.0 - sc / push_phase) : 0.0;
   const double push_rate = pushing && inside > 0.0 ? -push_ / push_phase : 0.0;

@@ -3,6 +3,7 @@
 #include "control/gains.h"
 #include "control/gait_library.h"
 #include "control/robot_interface.h"
+#include "control/start_push.h"
 #include "proto/ramone.pb.h"
 #include "sim/model_params.h"
 #include "sim/state.h"
@@ -15,14 +16,7 @@ struct ControllerParams {
   double pitch_feedback = 1.0;   // c: share of the pitch error moved into the hip references
   double touchdown_phase = 0.5;  // a swing-foot contact counts as touchdown only for s >= this
   double min_phase_span = 0.3;   // p_end - p_td is clamped below at this fraction of a step
-  // The start push (off when start_push = 0): an episode that starts slower than the gait's
-  // orbit extends the trailing (swing) knee early in the first step, in proportion to the
-  // start's relative speed deficit d = clamp(1 - x_dot(0) / v_x,orbit(0), 0, 0.5):
-  // swing knee r += start_push d (1 - s / start_push_phase) for s < start_push_phase, first
-  // step only, desired speeds up to start_push_max_speed.
-  double start_push = 0.0;            // rad per unit of relative speed deficit
-  double start_push_phase = 0.5;      // phase at which the push has faded out
-  double start_push_max_speed = 0.0;  // m/s; above this desired speed no push
+  StartPush start_push;          // the episode's (control/start_push.h); off by default
 };
 
 // HZD-style walking controller (Westervelt, Grizzle and Koditschek 2003). The joints follow
@@ -36,7 +30,7 @@ struct ControllerParams {
 //   swing hip    r = B_wh(s) - c (theta - theta_g) + k_fp (v - v_des) s
 //                                                           v: mean hip speed of the last step
 //   swing knee   r = B_wk(s) - k_fc b(s),  b(s) = 27/4 s^2 (1 - s)   (b(2/3) = 1, b(0)=b(1)=0)
-//                  (+ the start push in the first step, ControllerParams)
+//                  (+ the start push in the first step, control/start_push.h)
 //   motor torque u = k (r - phi) + d (r_dot - phi_dot),  k = k_hip or k_knee,
 //                d = 2 zeta sqrt(k J),  r_dot = B'(s) s_dot (+/- c theta_dot at the hips)
 // (J the motor's inertia). With c = 1 the stance hip holds the main body at the gait's pitch

@@ -152,7 +152,7 @@ std::string RobotBackend::Check(const pb::Task& task, Trial* trial) {
   }
   const control::EpisodeParams& params = trial->checked.episode;
   if (task.has_scenario()) return "task.scenario is set: a robot trial has no scenario";
-  trial->standing = params.start == control::EpisodeStart::kStanding;
+  trial->standing = params.start == pb::START_STANDING;
   if (!trial->standing && !emulator_confirmed()) {
     return "on the robot an episode must start standing (episode.start; an orbit start needs "
            "--emulator, a loopback robot address and an emulator's handshake)";

@@ -194,7 +194,7 @@ pb::Result SimBackend::Evaluate(const pb::Task& task) {
       if (!e.infeasible.empty()) {
         result.set_infeasible(e.infeasible);
         result.set_cost(kInfeasibleDesignCost);
-      } else if (params.start == control::EpisodeStart::kStanding) {
+      } else if (params.start == pb::START_STANDING) {
         // From standing: the library's start-up with the candidate's gait at its speed.
         if (!e.with_gait) {
           e.with_gait = std::make_unique<control::GaitLibrary>(control::WithGait(library, e.gait));

@@ -59,7 +59,7 @@ int main(int argc, char** argv) {
     control::EpisodeParams episode;
     episode.duration_s = duration;
     episode.control_period_s = 0.001;
-    episode.start = control::EpisodeStart::kStanding;
+    episode.start = pb::START_STANDING;
     episode.min_steps = 1;
     *t.mutable_episode() = control::ToTaskProto(episode);
     *t.mutable_model() = sim::ToProto(sim::ModelParams{});

@@ -1,7 +1,7 @@
 # tests/control: controller, gaits, cost and episodes (physics tests use the sim).
 foreach(unit bezier episode_params fall_reason episode_log score drive_electrics gains hzd_controller
     gait_design design_objective codesign gait_library episode mock_robot robot_interface sim_robot
-    standing_start disturbance run_directory episode_cli)
+    standing_start start_push disturbance run_directory episode_cli)
   ramone_test(${unit}_test SOURCES ${unit}_test.cc LIBRARIES ramone_gaits)
 endforeach()
 

@@ -97,7 +97,7 @@ TEST(DesignObjective, FromStandingAddsTheLibrarysStandingEpisode) {
                    orbit.score + both.standing->cost() + (both.standing->walking() ? 0.0 : 50.0));
   // The library's gait at 0.4 m/s replaced by itself is the library: the same standing episode.
   EpisodeParams standing;
-  standing.start = EpisodeStart::kStanding;
+  standing.start = pb::START_STANDING;
   standing.control_period_s = 0.001;
   const pb::EpisodeResult direct = RunEpisode(&sim, lib, scoring.gains, 0.4, standing);
   EXPECT_EQ(both.standing->cost(), direct.cost());

@@ -31,7 +31,7 @@ TEST(EpisodeParams, DefaultsAndBadFields) {
   pb::EpisodeConfig s;
   s.set_min_steps(0);
   EXPECT_THROW(ResolveEpisodeParams(s), std::invalid_argument);
-  EXPECT_EQ(p.start_push, 0.0);  // the start push is off by default
+  EXPECT_EQ(p.start_push.gain, 0.0);  // the start push is off by default
 }
 
 TEST(EpisodeParams, StartPushFieldsAndTheirRanges) {
@@ -40,9 +40,9 @@ TEST(EpisodeParams, StartPushFieldsAndTheirRanges) {
   push.set_start_push_phase(0.4);
   push.set_start_push_max_speed(0.75);
   const EpisodeParams q = ResolveEpisodeParams(push);
-  EXPECT_EQ(q.start_push, 2.5);
-  EXPECT_EQ(q.start_push_phase, 0.4);
-  EXPECT_EQ(q.start_push_max_speed, 0.75);
+  EXPECT_EQ(q.start_push.gain, 2.5);
+  EXPECT_EQ(q.start_push.phase, 0.4);
+  EXPECT_EQ(q.start_push.max_speed, 0.75);
   for (const auto& [field, value] : {std::pair<const char*, double>{"start_push", -1.0},
                                      {"start_push", 6.0},
                                      {"start_push_phase", 0.0},
@@ -76,11 +76,9 @@ TEST(EpisodeParams, ToProtoResolvesToTheSameParams) {
   p.duration_s = 2.5;
   p.min_steps = 3;
   p.max_pitch_rad = 0.7;
-  p.start = EpisodeStart::kStanding;
+  p.start = pb::START_STANDING;
   p.control_period_s = 0.001;
-  p.start_push = 2.5;
-  p.start_push_phase = 0.4;
-  p.start_push_max_speed = 0.75;
+  p.start_push = {.gain = 2.5, .phase = 0.4, .max_speed = 0.75};
   const EpisodeParams r = ResolveEpisodeParams(ToProto(p));
   EXPECT_EQ(r.duration_s, 2.5);
   EXPECT_EQ(r.stall_time_s, p.stall_time_s);
@@ -89,18 +87,18 @@ TEST(EpisodeParams, ToProtoResolvesToTheSameParams) {
   EXPECT_EQ(r.min_steps, 3);
   EXPECT_EQ(r.min_hip_height_m, p.min_hip_height_m);
   EXPECT_EQ(r.max_pitch_rad, 0.7);
-  EXPECT_EQ(r.start, EpisodeStart::kStanding);
+  EXPECT_EQ(r.start, pb::START_STANDING);
   EXPECT_EQ(r.control_period_s, 0.001);
-  EXPECT_EQ(r.start_push, 2.5);
-  EXPECT_EQ(r.start_push_phase, 0.4);
-  EXPECT_EQ(r.start_push_max_speed, 0.75);
+  EXPECT_EQ(r.start_push.gain, 2.5);
+  EXPECT_EQ(r.start_push.phase, 0.4);
+  EXPECT_EQ(r.start_push.max_speed, 0.75);
 }
 
 TEST(EpisodeParams, ATasksEpisodeHasEveryFieldAndReadsBackWithoutDefaults) {
   EpisodeParams p;
   p.duration_s = 2.5;
-  p.start = EpisodeStart::kStanding;
-  p.start_push_phase = 0.4;  // kept even with the push off: the worker fills in nothing
+  p.start = pb::START_STANDING;
+  p.start_push.phase = 0.4;  // kept even with the push off: the worker fills in nothing
   const pb::EpisodeConfig t = ToTaskProto(p);
   const google::protobuf::Descriptor* d = t.GetDescriptor();
   for (int i = 0; i < d->field_count(); ++i)
@@ -108,10 +106,10 @@ TEST(EpisodeParams, ATasksEpisodeHasEveryFieldAndReadsBackWithoutDefaults) {
   EXPECT_EQ(t.control_period_s(), 0.0);  // one model time step
   const EpisodeParams r = FromTaskProto(t);
   EXPECT_EQ(r.duration_s, 2.5);
-  EXPECT_EQ(r.start, EpisodeStart::kStanding);
+  EXPECT_EQ(r.start, pb::START_STANDING);
   EXPECT_EQ(r.control_period_s, 0.0);
-  EXPECT_EQ(r.start_push, 0.0);
-  EXPECT_EQ(r.start_push_phase, 0.4);
+  EXPECT_EQ(r.start_push.gain, 0.0);
+  EXPECT_EQ(r.start_push.phase, 0.4);
   EXPECT_EQ(r.min_steps, p.min_steps);
   // The same params as the config they came from resolves to.
   pb::EpisodeConfig config;

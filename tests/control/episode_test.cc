@@ -261,9 +261,7 @@ TEST_F(EpisodeTest, StartPushRescuesASlowStartAndLeavesTheOrbitAlone) {
   EXPECT_TRUE(stalled.fell());
   EXPECT_EQ(stalled.steps(), 0);
   EpisodeParams pushing = params;
-  pushing.start_push = 2.5;
-  pushing.start_push_phase = 0.5;
-  pushing.start_push_max_speed = 0.75;
+  pushing.start_push = {.gain = 2.5, .phase = 0.5, .max_speed = 0.75};
   const pb::EpisodeResult rescued = RunEpisode(&sim, Gait04(), g, 0.4, pushing, slow);
   EXPECT_FALSE(rescued.fell()) << rescued.fall_reason();
   EXPECT_TRUE(rescued.walking());
@@ -273,7 +271,7 @@ TEST_F(EpisodeTest, StartPushRescuesASlowStartAndLeavesTheOrbitAlone) {
   const pb::EpisodeResult nominal_pushing = RunEpisode(&sim, Gait04(), g, 0.4, pushing);
   EXPECT_EQ(nominal.cost(), nominal_pushing.cost());
   EXPECT_EQ(nominal.energy_j(), nominal_pushing.energy_j());
-  pushing.start_push_max_speed = 0.3;
+  pushing.start_push.max_speed = 0.3;
   const pb::EpisodeResult off = RunEpisode(&sim, Gait04(), g, 0.4, pushing, slow);
   EXPECT_EQ(off.cost(), stalled.cost());
   EXPECT_EQ(off.energy_j(), stalled.energy_j());

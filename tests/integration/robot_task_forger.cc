@@ -45,7 +45,7 @@ pb::Task Trial(const std::string& job, const std::string& worker, std::uint64_t 
   for (double v : control::GainValues(control::HandTunedGains())) t.add_x(v);
   t.set_speed(0.4);
   control::EpisodeParams e;
-  e.start = control::EpisodeStart::kStanding;
+  e.start = pb::START_STANDING;
   e.control_period_s = 0.001;
   *t.mutable_episode() = control::ToTaskProto(e);
   *t.mutable_model() = sim::ToProto(sim::ModelParams{});

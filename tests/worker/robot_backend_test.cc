@@ -104,8 +104,7 @@ class RobotBackendTest : public ::testing::Test {
     episode.duration_s = duration;
     episode.control_period_s = 0.001;
     episode.min_steps = 1;
-    episode.start = start == pb::START_STANDING ? control::EpisodeStart::kStanding
-                                                : control::EpisodeStart::kOrbit;
+    episode.start = start;
     *t.mutable_episode() = control::ToTaskProto(episode);
     *t.mutable_model() = sim::ToProto(sim::ModelParams{});
     t.set_gait_library(gaits->content_hash());

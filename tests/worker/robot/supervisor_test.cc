@@ -238,7 +238,7 @@ TEST_F(SupervisorTest, WalkingFromStandingStaysWithinEveryLimit) {
     ASSERT_TRUE(inner.Init().ok());
     SafetySupervisor s(&inner, model, SafetyLimits{}, &estop, kt);
     control::EpisodeParams p;
-    p.start = control::EpisodeStart::kStanding;
+    p.start = pb::START_STANDING;
     p.control_period_s = 0.001;
     struct Peak {
       const SafetyBounds* b;

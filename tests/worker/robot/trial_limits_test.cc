@@ -19,7 +19,7 @@ pb::Task Task() {
   for (double v : g) t.add_x(v);
   t.set_speed(0.4);
   control::EpisodeParams e;
-  e.start = control::EpisodeStart::kStanding;
+  e.start = pb::START_STANDING;
   e.control_period_s = 0.001;
   *t.mutable_episode() = control::ToTaskProto(e);
   return t;
