@@ -42,7 +42,8 @@ target_link_libraries(ramone-cma-bench PRIVATE ramone_cmaes ramone_worker_analyt
 ramone_warnings(ramone-cma-bench)
 
 # The evaluator over DDS workers.
-add_library(ramone_coordinator_dds STATIC dds_evaluator.cc worker_binding.cc worker_spawner.cc)
+add_library(ramone_coordinator_dds STATIC dds_evaluator.cc worker_binding.cc worker_table.cc
+            scheduler.cc worker_spawner.cc)
 target_link_libraries(ramone_coordinator_dds PUBLIC ramone_dds)
 ramone_layer(ramone_coordinator_dds coordinator)
 ramone_warnings(ramone_coordinator_dds)

@@ -4,16 +4,14 @@
 #include <chrono>
 #include <cstdint>
 #include <functional>
-#include <map>
 #include <memory>
 #include <mutex>
-#include <optional>
 #include <string>
-#include <unordered_map>
 #include <vector>
 
 #include "coordinator/evaluator.h"
-#include "coordinator/worker_binding.h"
+#include "coordinator/scheduler.h"
+#include "coordinator/worker_table.h"
 #include "proto/dds_channel.h"
 #include "proto/dds_participant.h"
 #include "proto/dds_waitset.h"
@@ -60,7 +58,9 @@ struct DdsEvaluatorOptions {
   std::function<void()> watchdog;
 };
 
-// Counts of everything unusual the evaluator saw; all are logged as they happen.
+// Counts of everything unusual the evaluator saw; all are logged as they happen. The worker
+// table and the scheduler keep theirs (WorkerTable::Counts, Scheduler::Counts), the DDS shell the
+// rest.
 struct DdsEvaluatorStats {
   uint64_t results = 0;       // results accepted (one per task)
   uint64_t malformed = 0;     // bodies that do not parse, or envelope and body disagree
@@ -82,6 +82,12 @@ struct DdsEvaluatorStats {
 
 // Evaluator over DDS: farms tasks out to ramone-worker processes of the same job
 // and domain (ramone/proto/dds_*.h for the wire).
+//
+// Structure: a thin DDS shell around two pure units. WorkerTable (coordinator/worker_table.h)
+// decides admission, identity, forgetting and backoff; Scheduler (coordinator/scheduler.h)
+// decides which task goes to which worker, speculation, retries and the batch's results. The
+// shell takes the samples, checks what only DDS knows (parse, job, sender, partition), keeps
+// a task writer per worker in the table, sends what the scheduler assigns and waits.
 //
 // Assignment: a worker is live once its heartbeats come from the participant its id is bound
 // to and that participant owns the matched reader of its task partition (see below); it is
@@ -169,83 +175,42 @@ class DdsEvaluator final : public Evaluator {
   // final counts line ends with it. Thread-safe.
   uint64_t wakeups() const { return wakeups_.load(); }
 
-  uint32_t live_workers() const;
+  uint32_t live_workers() const { return table_.live_workers(); }
   // Live workers whose backend serves options.objective.
-  uint32_t serving_workers() const;
+  uint32_t serving_workers() const { return table_.serving_workers(); }
   // The live workers by backend ("2 BACKEND_ANALYTIC, 1 BACKEND_SIM", or "none").
-  std::string LiveBackends() const;
-  size_t table_size() const { return workers_.size(); }
-  const DdsEvaluatorStats& stats() const { return stats_; }
+  std::string LiveBackends() const { return table_.LiveBackends(); }
+  size_t table_size() const { return table_.size(); }
+  DdsEvaluatorStats stats() const;
   // One line for the progress log: live workers and every non-zero count.
   std::string Summary() const;
 
  private:
   using Clock = std::chrono::steady_clock;
-
-  struct Worker {
-    pb::WorkerStatus status;
-    Clock::time_point last_seen;
-    bool alive = false;
-    uint32_t in_flight = 0;
-    uint64_t answered = 0;                        // results accepted from it
-    uint32_t misses = 0;                          // deadlines missed since its last answer
-    Clock::time_point backoff_until{};            // after a miss: no new task before this
-    Clock::time_point gone_since{};               // when it died or left (alive == false)
-    std::unique_ptr<wire::EnvelopeWriter> tasks;  // freed when the entry is forgotten
-    dds_attach_t tag = 0;  // of tasks' matched condition in the waitset; 0: not attached
-  };
+  // The task writers, one per worker in the table, each attached to the waitset; the
+  // scheduler's TaskSink.
+  class TaskWriters;
   // Shared with the Waker()s: the wake guard, or null once the evaluator is gone.
   struct WakeTarget {
     std::mutex mutex;
     wire::GuardCondition* guard = nullptr;
   };
-  struct Attempt {
-    size_t index = 0;
-    std::string worker_id;
-    Clock::time_point deadline;
-    bool live = true;      // false once answered, given up (re-assigned) or its worker died
-    double timeout_s = 0;  // the deadline's length: task_timeout_s, or robot_task_timeout_s
-    uint32_t attempt = 0;  // Task.attempt as sent
-  };
-  struct Batch {
-    const std::vector<pb::Task>* tasks = nullptr;
-    std::vector<std::optional<pb::Result>> results;
-    std::vector<uint32_t> attempts;                 // per task
-    std::vector<std::vector<std::string>> holders;  // per task: distinct workers that held it
-    std::vector<bool> retried;                      // per task: missed a deadline or lost a worker
-    std::vector<bool> speculative;  // per task: a copy is out with a worker that has not answered
-    std::vector<size_t> pending;    // task indices waiting for a worker, in order
-    size_t done = 0;
-  };
 
+  // Dispatches and waits until every task of the batch (n tasks, robot trials among them or
+  // not) has a result.
+  void RunBatch(size_t n, bool robot_batch);
   // Waits until a condition triggers, the earliest pending time or `until` (whichever comes
   // first), then takes what arrived and expires what is due.
-  void Poll(Batch* batch, Clock::time_point until);
-  // The earliest time at which the state changes by itself: a live attempt's deadline (in a
-  // batch), a worker's liveness expiry or forget time, a backoff end (while tasks wait); max()
-  // if none.
-  Clock::time_point NextEvent(const Batch* batch) const;
-  size_t HandleStatus(Batch* batch);  // returns the samples taken
-  void HandleResults(Batch* batch);
-  void ExpireWorkers(Batch* batch);
-  void ExpireDeadlines(Batch* batch);
-  void Dispatch(Batch* batch);
-  void LoseWorker(const std::string& id, const char* why, Batch* batch);
-  void Requeue(Attempt* attempt, Batch* batch);
-  // The worker table.
-  bool MakeRoom(const std::string& id);  // for a new id; false when full of confirmed workers
-  void Forget(const std::string& id);    // drops the entry, its task writer and its binding
-  void ForgetGone();                     // forgets entries gone longer than forget_after_s
-  bool Serves(const Worker& w) const;
-  // Tasks `w` may take now besides those in flight (backoff, probation, capacity).
-  int64_t FreeCapacity(const std::string& id, const Worker& w, const pb::Task& task,
-                       Clock::time_point now) const;
-  // Live confirmed robot workers.
-  uint32_t robot_workers() const;
-  void ConfirmReaders();
+  void Poll(Clock::time_point until);
+  size_t HandleStatus();  // returns the samples taken
+  void OnDeparture(const wire::Received<pb::WorkerStatus>& r);
+  bool ValidStatus(const wire::Received<pb::WorkerStatus>& r);
+  void OnStatus(wire::Received<pb::WorkerStatus>* r);
+  void HandleResults();
+  bool ValidResult(const wire::Received<pb::Result>& r);
   void CountImpostor(const char* what, const std::string& id,
                      const char* why = "from a participant not bound to it");
-  void CountOverQuota();  // stats_.over_quota from the readers, logged as it grows
+  void CountOverQuota();  // over_quota_ from the readers, logged as it grows
 
   DdsEvaluatorOptions options_;
   wire::Participant participant_;
@@ -255,31 +220,19 @@ class DdsEvaluator final : public Evaluator {
   wire::Waitset waitset_;
   std::shared_ptr<WakeTarget> wake_target_;
   std::atomic<uint64_t> wakeups_{0};
-  std::unordered_map<dds_attach_t, std::string> writer_tags_;  // waitset tag -> worker id
-  dds_attach_t next_writer_tag_;
-  std::map<std::string, Worker> workers_;
-  // worker id -> the participant that speaks for it; an id erased from workers_ is Forget()-ten
-  // here too, so that the bindings stay as bounded as the table.
-  WorkerBindings bindings_;
-  std::unordered_map<uint64_t, Attempt> attempts_;  // wire task id -> attempt, this batch
-  uint64_t session_base_ = 0;                       // wire ids of this process: base + n
-  uint64_t next_wire_id_ = 0;
-  uint64_t batch_first_wire_id_ = 0;
-  DdsEvaluatorStats stats_;
+  std::unique_ptr<TaskWriters> writers_;  // before the table, which frees its writers
+  WorkerTable table_;
+  Scheduler scheduler_;
+  // The shell's counts (DdsEvaluatorStats).
+  uint64_t malformed_ = 0;
+  uint64_t foreign_ = 0;
+  uint64_t impostors_ = 0;
+  uint64_t over_quota_ = 0;
   bool waited_for_workers_ = false;
   Clock::time_point last_progress_log_{};
   uint32_t logged_live_ = 0;
-  uint64_t joins_ = 0;
-  uint32_t joins_this_wake_ = 0;  // task writers created in this wake-up (bounded)
-  std::map<wire::ParticipantKey, uint32_t> joins_by_participant_;  // this wake-up's admissions
 };
 
-// Whether a worker with this backend can evaluate this objective.
-bool BackendServes(pb::BackendKind backend, pb::Objective objective);
-
-// Whether a worker with this backend may take this task: a task carrying Task.sim_gate is a
-// robot trial and goes only to BACKEND_ROBOT; any other episode only to BACKEND_SIM (a robot
-// worker refuses tasks without a passed sim-gate); test functions to BACKEND_ANALYTIC.
-bool TaskServedBy(pb::BackendKind backend, const pb::Task& task);
+// BackendServes and TaskServedBy: coordinator/worker_table.h.
 
 }  // namespace ramone::coordinator

@@ -19,8 +19,10 @@ ramone_test(dds_evaluator_test SOURCES dds_evaluator_test.cc
 ramone_test(worker_spawner_test SOURCES worker_spawner_test.cc LIBRARIES ramone_coordinator_dds
             NEEDS RAMONE_WORKER_BINARY=ramone-worker DDS_DOMAIN TIMEOUT 60)
 
-# Worker id -> participant bindings (no DDS traffic).
-ramone_test(worker_binding_test SOURCES worker_binding_test.cc LIBRARIES ramone_coordinator_dds)
+# Worker id -> participant bindings, the worker table and the scheduler (no DDS traffic).
+foreach(unit worker_binding worker_table scheduler)
+  ramone_test(${unit}_test SOURCES ${unit}_test.cc LIBRARIES ramone_coordinator_dds)
+endforeach()
 
 # A gait design job and the library writer, as a user runs them.
 ramone_test(gait_library_main_test SOURCES gait_library_main_test.cc LIBRARIES ramone_gaits
