@@ -37,19 +37,21 @@ struct SchedulerOptions {
 // Pure: no DDS calls; tasks go out through a TaskSink, time comes from the injected clock.
 //
 // Assignment (Dispatch): each waiting task goes, in task order, to the worker with the best
-// key (proven: answered and no miss since; fresh: never missed and never held this task; its
-// participant speaks for fewer ids; most free capacity: WorkerTable::FreeCapacity), the first
-// in id order among equals, under a fresh wire task id (session_base + n) and a deadline of
-// task_timeout_s (robot_task_timeout_s for a robot task). A worker that is not proven takes a
-// task while one that is proven and serves the task is live only as a speculative copy: the
-// task stays waiting for the proven workers, and the first result wins. A task that missed a
-// deadline, lost its worker or has a copy out waits for a proven worker while one is live.
+// key (proven: answered, and no miss since; fresh: no miss since its last answer and never held
+// this task; its participant speaks for fewer ids; most free capacity:
+// WorkerTable::FreeCapacity), the first in id order among equals, under a fresh wire task id
+// (session_base + n) and a deadline of task_timeout_s (robot_task_timeout_s for a robot task).
+// While a proven worker that serves the task is live, a task given to a worker that is not
+// proven is only a speculative copy: the task stays waiting for the proven workers, and the
+// first result wins. A task that missed a deadline, lost its worker or has a copy out waits for
+// a proven worker while one is live.
 //
 // Retry: an assignment whose worker is lost (LoseWorker) or whose deadline passes
 // (ExpireDeadlines: counted missed, the worker backed off) waits again, counted reassigned,
 // unless another live assignment of the task is still out. An aborted robot trial's result is
-// not kept and the task waits again. Dispatch throws std::runtime_error when a task would go to
-// a max_attempts-th distinct worker or be assigned 4 * max_attempts times.
+// not kept and the task waits again. Dispatch throws std::runtime_error when a task held by
+// max_attempts distinct workers would go to another one, or when it was assigned
+// 4 * max_attempts times.
 //
 // Results (Expects, Accept): the first result for a task is kept under the caller's task id;
 // a later one is a duplicate, as is a late one of an earlier batch of this session; a result
