@@ -112,8 +112,8 @@ class WorkerTable {
   // that is accepted gets a gone entry: the caller gives it a task writer, then calls Heard.
   Admission Admit(const std::string& id, const std::optional<wire::ParticipantKey>& sender,
                   const std::function<bool(const wire::ParticipantKey&)>& reads_tasks);
-  // A heartbeat of an admitted id: a gone entry joins (live, no misses, nothing answered or
-  // held), and the status and the time it was seen are kept.
+  // A heartbeat of an admitted id (std::out_of_range for another): a gone entry joins (live, no
+  // misses, nothing answered or held), and the status and the time it was seen are kept.
   void Heard(const std::string& id, pb::WorkerStatus status);
   // Confirms the live workers whose bound participant reads their task partition
   // (`reads_tasks(id, p)`); only confirmed workers count as live and take tasks.
@@ -124,7 +124,8 @@ class WorkerTable {
     return bindings_.Accepts(id, sender);
   }
 
-  // The worker is gone (dead, left, taken over): holds nothing, forgotten later.
+  // The worker is gone (dead, left, taken over): holds nothing, forgotten later. The id must be
+  // in the table (std::out_of_range).
   void Lose(const std::string& id);
   // Live workers whose last heartbeat is older than worker_timeout_s.
   std::vector<std::string> Silent() const;
