@@ -97,6 +97,95 @@ const Gait& StartGait(const Gait& gait, const GaitLibrary* library, double desir
              : gait;
 }
 
+// An aborted trial's result: motors off, no cost, abort_reason naming the call and the status.
+pb::EpisodeResult Aborted(RobotInterface* robot, const char* call, const Status& status,
+                          double sim_time, int steps,
+                          std::chrono::steady_clock::time_point wall_start) {
+  robot->Disable();
+  pb::EpisodeResult r;
+  r.set_aborted(true);
+  r.set_abort_reason(std::string(call) + ": " + std::string(StatusCodeName(status.code)) +
+                     (*status.message ? std::string(": ") + status.message : std::string()));
+  r.set_cost(std::numeric_limits<double>::infinity());
+  r.set_sim_time(sim_time);
+  r.set_steps(steps);
+  r.set_wall_time(Seconds(wall_start));
+  return r;
+}
+
+// The fall a finite reading at episode time t shows, in order of precedence, or kNone.
+FallReason FallOf(const Sensors& s, double t, double last_touchdown_time,
+                  const EpisodeParams& params) {
+  if (s.illegal_contact) return FallReason::kIllegalContact;
+  if (s.q.y < params.min_hip_height_m) return FallReason::kLowBody;
+  if (std::abs(s.q.pitch) > params.max_pitch_rad) return FallReason::kPitch;
+  if (t - last_touchdown_time >= params.stall_time_s) return FallReason::kStall;
+  return FallReason::kNone;
+}
+
+// The episode's controllers: a standing start's start-up phase first, then the walking
+// controller from its hand-over; above the direct start's speeds on a slower gait, then the
+// speed ramp (standing_start.h). Without a standing start, the walking controller alone.
+class EpisodeControllers {
+ public:
+  EpisodeControllers(const sim::ModelParams& model, const Gait& gait, const GaitLibrary* library,
+                     const Gains& gains, double desired_speed, const EpisodeParams& params,
+                     const Sensors& s)
+      : gait_(gait),
+        library_(library),
+        desired_speed_(desired_speed),
+        start_gait_(StartGait(gait, library, desired_speed, params)),
+        ramp_speed_(&start_gait_ == &gait ? desired_speed : StandingStartSpeed(desired_speed)),
+        walking_(model, start_gait_, gains, ramp_speed_, StartPush(params)) {
+    walking_.Reset(s, 0);
+    if (params.start == EpisodeStart::kStanding) {
+      startup_.emplace(model, PlanStandingStart(model, start_gait_), gains);
+    }
+  }
+
+  // Commands for the sensors s at episode time t; true when the walking controller took a
+  // touchdown.
+  bool Update(const Sensors& s, double t, sim::ActuatorArray* u) {
+    if (startup_ && startup_->Update(s, t, u)) {
+      walking_.Reset(s, 0, startup_->plan().p_td);
+      startup_.reset();
+      Ramp();
+    }
+    if (startup_) return false;
+    const bool touchdown = walking_.Update(s, u);
+    if (touchdown) Ramp();
+    return touchdown;
+  }
+
+  bool starting() const { return startup_.has_value(); }
+  const HzdController& walking() const { return walking_; }
+
+ private:
+  static ControllerParams StartPush(const EpisodeParams& params) {
+    ControllerParams p;
+    p.start_push = params.start_push;
+    p.start_push_phase = params.start_push_phase;
+    p.start_push_max_speed = params.start_push_max_speed;
+    return p;
+  }
+
+  // The ramp's next step, from the next touchdown on.
+  void Ramp() {
+    if (ramp_speed_ >= desired_speed_) return;
+    ramp_speed_ = NextRampSpeed(ramp_speed_, desired_speed_);
+    walking_.SetGaitAtNextTouchdown(
+        ramp_speed_ >= desired_speed_ ? gait_ : library_->ForSpeed(ramp_speed_), ramp_speed_);
+  }
+
+  const Gait& gait_;
+  const GaitLibrary* library_;
+  double desired_speed_;
+  const Gait& start_gait_;
+  double ramp_speed_;
+  HzdController walking_;
+  std::optional<StartupController> startup_;
+};
+
 pb::EpisodeResult RunEpisodeOn(RobotInterface* robot, const sim::ModelParams& model,
                                const Gait& gait, const GaitLibrary* library, const Gains& gains,
                                double desired_speed, const EpisodeParams& params,
@@ -109,18 +198,9 @@ pb::EpisodeResult RunEpisodeOn(RobotInterface* robot, const sim::ModelParams& mo
   long n = 0;
   double t_read = 0.0;  // episode time of the latest reading (a free-running robot)
   const double h = robot->period();
-  // An aborted trial: motors off, no cost.
   auto abort = [&](const char* call, const Status& status) {
-    robot->Disable();
-    pb::EpisodeResult r;
-    r.set_aborted(true);
-    r.set_abort_reason(std::string(call) + ": " + std::string(StatusCodeName(status.code)) +
-                       (*status.message ? std::string(": ") + status.message : std::string()));
-    r.set_cost(std::numeric_limits<double>::infinity());
-    r.set_sim_time(robot->free_running() ? t_read : static_cast<double>(n) * h);
-    r.set_steps(log.steps());
-    r.set_wall_time(Seconds(wall_start));
-    return r;
+    return Aborted(robot, call, status, robot->free_running() ? t_read : static_cast<double>(n) * h,
+                   log.steps(), wall_start);
   };
 
   Status status = robot->Enable();
@@ -128,27 +208,7 @@ pb::EpisodeResult RunEpisodeOn(RobotInterface* robot, const sim::ModelParams& mo
   Sensors s;
   status = robot->Read(&s);
   if (!status.ok()) return abort("Read", status);
-  ControllerParams controller_params;
-  controller_params.start_push = params.start_push;
-  controller_params.start_push_phase = params.start_push_phase;
-  controller_params.start_push_max_speed = params.start_push_max_speed;
-  // A standing start: the start-up phase first, then the walking controller from its hand-over;
-  // above the direct start's speeds on a slower gait, then the speed ramp (standing_start.h).
-  const Gait& start_gait = StartGait(gait, library, desired_speed, params);
-  double ramp_speed = &start_gait == &gait ? desired_speed : StandingStartSpeed(desired_speed);
-  HzdController controller(model, start_gait, gains, ramp_speed, controller_params);
-  controller.Reset(s, 0);
-  std::optional<StartupController> startup;
-  if (params.start == EpisodeStart::kStanding) {
-    startup.emplace(model, PlanStandingStart(model, start_gait), gains);
-  }
-  // The ramp's next step, from the next touchdown on.
-  auto ramp = [&] {
-    if (ramp_speed >= desired_speed) return;
-    ramp_speed = NextRampSpeed(ramp_speed, desired_speed);
-    controller.SetGaitAtNextTouchdown(
-        ramp_speed >= desired_speed ? gait : library->ForSpeed(ramp_speed), ramp_speed);
-  };
+  EpisodeControllers controllers(model, gait, library, gains, desired_speed, params, s);
 
   log.Start(0.0, s.q.x, 0);
   double last_x = s.q.x, energy = 0.0, last_energy = 0.0, last_time = 0.0;
@@ -161,23 +221,17 @@ pb::EpisodeResult RunEpisodeOn(RobotInterface* robot, const sim::ModelParams& mo
   ScuffCounter scuffs(ControllerParams{}.touchdown_phase);
   for (n = 0; measured || n < steps; ++n) {
     const double t_now = measured ? t_read : static_cast<double>(n) * h;
-    if (startup && startup->Update(s, t_now, &command.torque)) {
-      controller.Reset(s, 0, startup->plan().p_td);
-      startup.reset();
-      ramp();
-    }
-    const bool touchdown = !startup && controller.Update(s, &command.torque);
-    if (touchdown) ramp();
+    const bool touchdown = controllers.Update(s, t_now, &command.torque);
+    const HzdController& walking = controllers.walking();
     if (touchdown) {
-      log.Touchdown(t_now, s.q.x, controller.stance_leg());
-      if (hooks.on_touchdown)
-        hooks.on_touchdown(hooks.user, s, log.steps(), controller.stance_leg());
+      log.Touchdown(t_now, s.q.x, walking.stance_leg());
+      if (hooks.on_touchdown) hooks.on_touchdown(hooks.user, s, log.steps(), walking.stance_leg());
     }
-    if (!startup) {
-      scuffs.Update(touchdown, s.contact[1 - controller.stance_leg()], controller.phase(), h);
+    if (!controllers.starting()) {
+      scuffs.Update(touchdown, s.contact[1 - walking.stance_leg()], walking.phase(), h);
     }
     if (hooks.override_commands) {
-      hooks.override_commands(hooks.user, s, controller.stance_leg(), &command.torque);
+      hooks.override_commands(hooks.user, s, walking.stance_leg(), &command.torque);
     }
     status = robot->Write(command);
     if (!status.ok()) return abort("Write", status);
@@ -189,7 +243,7 @@ pb::EpisodeResult RunEpisodeOn(RobotInterface* robot, const sim::ModelParams& mo
     energy += (s.electrical_power > 0.0 ? s.electrical_power : 0.0) * dt;
     const bool last = measured ? t >= params.duration_s - 0.5 * h : n + 1 == steps;
     if (hooks.after_step) hooks.after_step(hooks.user, s, n, last);
-    // Falls, in order of precedence; a non-finite state keeps the last finite figures.
+    // Falls; a non-finite state keeps the last finite figures.
     if (s.non_finite || !Finite(s)) {
       log.Fall(t, FallReason::kNonFinite);
       last_time = t;
@@ -198,14 +252,9 @@ pb::EpisodeResult RunEpisodeOn(RobotInterface* robot, const sim::ModelParams& mo
     last_x = s.q.x;
     last_energy = energy;
     last_time = t;
-    if (s.illegal_contact) {
-      log.Fall(t, FallReason::kIllegalContact);
-    } else if (s.q.y < params.min_hip_height_m) {
-      log.Fall(t, FallReason::kLowBody);
-    } else if (std::abs(s.q.pitch) > params.max_pitch_rad) {
-      log.Fall(t, FallReason::kPitch);
-    } else if (t - log.last_touchdown_time() >= params.stall_time_s) {
-      log.Fall(t, FallReason::kStall);
+    if (const FallReason fall = FallOf(s, t, log.last_touchdown_time(), params);
+        fall != FallReason::kNone) {
+      log.Fall(t, fall);
     }
     if (log.fell() || (measured && last)) break;
   }
@@ -260,8 +309,8 @@ pb::EpisodeResult RunEpisode(RobotInterface* robot, const sim::ModelParams& mode
 pb::EpisodeResult RunEpisode(RobotInterface* robot, const sim::ModelParams& model,
                              const GaitLibrary& library, const Gains& gains, double desired_speed,
                              const EpisodeParams& params, const EpisodeHooks& hooks) {
-  return RunEpisodeOn(robot, model, library.ForSpeed(desired_speed), &library, gains,
-                      desired_speed, params, hooks);
+  return RunEpisodeOn(robot, model, library.ForSpeed(desired_speed), &library, gains, desired_speed,
+                      params, hooks);
 }
 
 pb::EpisodeResult RunEpisode(sim::Simulation* sim, const Gait& gait, const Gains& gains,
@@ -279,15 +328,15 @@ pb::EpisodeResult RunEpisode(sim::Simulation* sim, const Gait& gait, const Gains
 pb::EpisodeResult RunEpisode(sim::Simulation* sim, const GaitLibrary& library, const Gains& gains,
                              double desired_speed, const EpisodeParams& params,
                              const EpisodeHooks& hooks) {
-  return RunSimEpisode(sim, library.ForSpeed(desired_speed), &library, gains, desired_speed,
-                       params, Disturbance{}, hooks);
+  return RunSimEpisode(sim, library.ForSpeed(desired_speed), &library, gains, desired_speed, params,
+                       Disturbance{}, hooks);
 }
 
 pb::EpisodeResult RunEpisode(sim::Simulation* sim, const GaitLibrary& library, const Gains& gains,
                              double desired_speed, const EpisodeParams& params,
                              const Disturbance& disturbance, const EpisodeHooks& hooks) {
-  return RunSimEpisode(sim, library.ForSpeed(desired_speed), &library, gains, desired_speed,
-                       params, disturbance, hooks);
+  return RunSimEpisode(sim, library.ForSpeed(desired_speed), &library, gains, desired_speed, params,
+                       disturbance, hooks);
 }
 
 }  // namespace ramone::control
