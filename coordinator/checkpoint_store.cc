@@ -47,6 +47,143 @@ std::uint64_t GetFixed64(const std::string& in, std::size_t at) {
   return v;
 }
 
+// A file of the run: a regular file of bounded size (a link to /dev/zero is refused).
+std::string ReadRunFile(const fs::path& file, std::size_t cap) {
+  try {
+    return wire::ReadInputFile(file.string(), cap);
+  } catch (const wire::InputFileError& e) {
+    throw ConfigError(std::string("--resume: ") + e.what() + "; nothing was changed");
+  }
+}
+
+// The checkpoint's config against the run's config.textproto (its text): the same config, and
+// one that resolves to itself. An empty string, or what is wrong.
+std::string ConfigProblem(const pb::JobConfig& job, const std::string& config_text,
+                          const fs::path& config_path) {
+  pb::JobConfig written;
+  try {
+    written = ParseJobConfig(config_text, config_path.string());
+  } catch (const ConfigError& e) {
+    return e.what();
+  }
+  if (written.SerializeAsString() != job.SerializeAsString()) {
+    return fmt::format("its config (job {}) is not the run's {} (job {})", job.job_id(),
+                       kConfigFile, written.job_id());
+  }
+  pb::JobConfig resolved;
+  try {
+    resolved = ResolveJobConfig(job, JobDefaults{});
+  } catch (const ConfigError& e) {
+    return std::string("its config: ") + e.what();
+  }
+  if (resolved.SerializeAsString() != job.SerializeAsString()) {
+    // Typically a checkpoint of a build whose config had fewer fields: name what resolving adds.
+    std::string diff;
+    google::protobuf::util::MessageDifferencer differ;
+    differ.ReportDifferencesToString(&diff);
+    differ.Compare(job, resolved);
+    if (const auto end = diff.find('\n'); end != std::string::npos) diff.resize(end);
+    return "its config is not a resolved config (resolving it again differs: " + diff + ")";
+  }
+  return "";
+}
+
+// The stages done and the running stage against the config's speeds. An empty string, or what
+// is wrong.
+std::string StagesProblem(const pb::SweepCheckpoint& c) {
+  const pb::JobConfig& job = c.config();
+  const int n_stages = job.speeds_size();
+  const int n = job.search().initial_size();
+  if (c.stage() < 0 || c.stage() > n_stages) {
+    return fmt::format("stage {} is outside [0, {}]", c.stage(), n_stages);
+  }
+  if (c.done_size() != c.stage()) {
+    return fmt::format("{} stages done at stage {}", c.done_size(), c.stage());
+  }
+  for (int k = 0; k < c.done_size(); ++k) {
+    if (c.done(k).speed() != job.speeds(k) || c.done(k).best_x_size() != n) {
+      return fmt::format("done[{}] is not the stage of speed {}", k, job.speeds(k));
+    }
+  }
+  if (c.stage() == n_stages && (c.has_current() || c.cmaes().dim() != 0)) {
+    return "a finished run with a running stage";
+  }
+  if (c.has_current() && c.current().speed() != job.speeds(c.stage())) {
+    return fmt::format("the running stage's speed {} is not speeds[{}]", c.current().speed(),
+                       c.stage());
+  }
+  return "";
+}
+
+// The running stage's CMA-ES state (none, or one of the stage's running search with its
+// generations and evaluations). An empty string, or what is wrong.
+std::string SearchProblem(const pb::SweepCheckpoint& c) {
+  if (c.cmaes().dim() == 0) return "";
+  if (!c.has_current()) return "a CMA-ES state without a running stage";
+  const pb::JobConfig& job = c.config();
+  // The running search: the stage's first, or its last restart's (coordinator/restart_rule.h).
+  const pb::StageResult& cur = c.current();
+  if (cur.restarts_size() > 0 && (job.restart().rule() != pb::RESTART_IPOP ||
+                                  cur.restarts_size() > job.restart().max_restarts())) {
+    return fmt::format(
+        "its running stage has {} restarts, which the config's restart rule does "
+        "not allow",
+        cur.restarts_size());
+  }
+  const StageSettings s = RunningSearch(job, c.stage(), cur);
+  const pb::CmaesState& es = c.cmaes();
+  if (es.dim() != job.search().initial_size() || es.lambda() != s.params.lambda ||
+      es.mu() != s.params.mu || es.active() != s.params.active) {
+    return "its CMA-ES state does not belong to the config's stage";
+  }
+  if (es.generation() < 0 || GenerationsBefore(cur) + es.generation() != cur.generations() ||
+      es.evaluations() != es.generation() * es.lambda() ||
+      EvaluationsBefore(cur) + es.evaluations() != cur.evaluations() ||
+      cur.evaluations() > StageFor(job, c.stage()).stop.max_evaluations + es.lambda()) {
+    return fmt::format("generation {} / evaluations {} out of range", es.generation(),
+                       es.evaluations());
+  }
+  try {
+    Cmaes check(es);
+  } catch (const std::exception& e) {
+    return std::string("its CMA-ES state: ") + e.what();
+  }
+  return "";
+}
+
+// evaluations.csv (its text): the header, then rows with task ids 1, 2, ... up to csv_bytes,
+// which ends where next_task_id - 1's row ends. An empty string, or what is wrong.
+std::string CsvProblem(const pb::SweepCheckpoint& c, const std::string& csv) {
+  const std::string header = CsvHeader(c.config());
+  if (c.csv_bytes() < header.size() || c.csv_bytes() > csv.size()) {
+    return fmt::format("csv_bytes {} is outside [{}, {}] (the header, the file's length)",
+                       c.csv_bytes(), header.size(), csv.size());
+  }
+  if (csv.compare(0, header.size(), header) != 0) return "evaluations.csv has another header";
+  const std::size_t task_id_column = static_cast<std::size_t>(
+      std::count(header.begin(), header.begin() + static_cast<long>(header.find("task_id")), ','));
+  if (csv[c.csv_bytes() - 1] != '\n') return "csv_bytes does not end a row";
+  std::uint64_t expect = 1;
+  for (std::size_t at = header.size(); at < c.csv_bytes(); ++expect) {
+    const std::size_t end = csv.find('\n', at);
+    // The task id's column, from the header (speed,kind,generation,index,scenario,task_id,...).
+    std::size_t field = at;
+    for (std::size_t i = 0; i < task_id_column && field < end; ++i)
+      field = csv.find(',', field) + 1;
+    const std::size_t comma = csv.find(',', field);
+    if (field == 0 || field >= end || comma > end ||
+        csv.compare(field, comma - field, std::to_string(expect)) != 0) {
+      return fmt::format("evaluations.csv row {} does not carry task id {}", expect, expect);
+    }
+    at = end + 1;
+  }
+  if (c.next_task_id() != expect) {
+    return fmt::format("next_task_id {} does not follow the {} evaluations before csv_bytes",
+                       c.next_task_id(), expect - 1);
+  }
+  return "";
+}
+
 }  // namespace
 
 std::string CheckpointBytes(const pb::SweepCheckpoint& state) {
@@ -85,132 +222,18 @@ std::string DecodeCheckpoint(const std::string& file, pb::SweepCheckpoint* out) 
 
 pb::SweepCheckpoint LoadCheckpoint(const fs::path& dir) {
   const fs::path path = dir / kCheckpointFile;
-  const auto fail = [&](const std::string& what) {
-    throw ConfigError("--resume: " + path.string() + ": " + what + "; nothing was changed");
-  };
-  // Each file of the run: a regular file of bounded size (a link to /dev/zero is refused).
-  const auto read = [](const fs::path& file, std::size_t cap) {
-    try {
-      return wire::ReadInputFile(file.string(), cap);
-    } catch (const wire::InputFileError& e) {
-      throw ConfigError(std::string("--resume: ") + e.what() + "; nothing was changed");
+  const auto check = [&](const std::string& what) {
+    if (!what.empty()) {
+      throw ConfigError("--resume: " + path.string() + ": " + what + "; nothing was changed");
     }
   };
-  const std::string file = read(path, wire::kMaxRunFileBytes);
   pb::SweepCheckpoint c;
-  if (const std::string e = DecodeCheckpoint(file, &c); !e.empty()) fail(e);
-
-  // The config: the run's config.textproto, and one that resolves to itself.
-  const pb::JobConfig& job = c.config();
-  const std::string config_text = read(dir / kConfigFile, wire::kMaxInputBytes);
-  pb::JobConfig written;
-  try {
-    written = ParseJobConfig(config_text, (dir / kConfigFile).string());
-  } catch (const ConfigError& e) {
-    fail(e.what());
-  }
-  if (written.SerializeAsString() != job.SerializeAsString()) {
-    fail(fmt::format("its config (job {}) is not the run's {} (job {})", job.job_id(), kConfigFile,
-                     written.job_id()));
-  }
-  pb::JobConfig resolved;
-  try {
-    resolved = ResolveJobConfig(job, JobDefaults{});
-  } catch (const ConfigError& e) {
-    fail(std::string("its config: ") + e.what());
-  }
-  if (resolved.SerializeAsString() != job.SerializeAsString()) {
-    // Typically a checkpoint of a build whose config had fewer fields: name what resolving adds.
-    std::string diff;
-    google::protobuf::util::MessageDifferencer differ;
-    differ.ReportDifferencesToString(&diff);
-    differ.Compare(job, resolved);
-    if (const auto end = diff.find('\n'); end != std::string::npos) diff.resize(end);
-    fail("its config is not a resolved config (resolving it again differs: " + diff + ")");
-  }
-
-  // Stages and the running stage's CMA-ES state.
-  const int n_stages = job.speeds_size();
-  const int n = job.search().initial_size();
-  if (c.stage() < 0 || c.stage() > n_stages) {
-    fail(fmt::format("stage {} is outside [0, {}]", c.stage(), n_stages));
-  }
-  if (c.done_size() != c.stage()) {
-    fail(fmt::format("{} stages done at stage {}", c.done_size(), c.stage()));
-  }
-  for (int k = 0; k < c.done_size(); ++k) {
-    if (c.done(k).speed() != job.speeds(k) || c.done(k).best_x_size() != n) {
-      fail(fmt::format("done[{}] is not the stage of speed {}", k, job.speeds(k)));
-    }
-  }
-  if (c.stage() == n_stages && (c.has_current() || c.cmaes().dim() != 0)) {
-    fail("a finished run with a running stage");
-  }
-  if (c.has_current() && c.current().speed() != job.speeds(c.stage())) {
-    fail(fmt::format("the running stage's speed {} is not speeds[{}]", c.current().speed(),
-                     c.stage()));
-  }
-  if (c.cmaes().dim() != 0) {
-    if (!c.has_current()) fail("a CMA-ES state without a running stage");
-    // The running search: the stage's first, or its last restart's (coordinator/restart_rule.h).
-    const pb::StageResult& cur = c.current();
-    if (cur.restarts_size() > 0 && (job.restart().rule() != pb::RESTART_IPOP ||
-                                    cur.restarts_size() > job.restart().max_restarts())) {
-      fail(fmt::format("its running stage has {} restarts, which the config's restart rule does "
-                       "not allow",
-                       cur.restarts_size()));
-    }
-    const StageSettings s = RunningSearch(job, c.stage(), cur);
-    const pb::CmaesState& es = c.cmaes();
-    if (es.dim() != n || es.lambda() != s.params.lambda || es.mu() != s.params.mu ||
-        es.active() != s.params.active) {
-      fail("its CMA-ES state does not belong to the config's stage");
-    }
-    if (es.generation() < 0 ||
-        GenerationsBefore(cur) + es.generation() != cur.generations() ||
-        es.evaluations() != es.generation() * es.lambda() ||
-        EvaluationsBefore(cur) + es.evaluations() != cur.evaluations() ||
-        cur.evaluations() > StageFor(job, c.stage()).stop.max_evaluations + es.lambda()) {
-      fail(fmt::format("generation {} / evaluations {} out of range", es.generation(),
-                       es.evaluations()));
-    }
-    try {
-      Cmaes check(es);
-    } catch (const std::exception& e) {
-      fail(std::string("its CMA-ES state: ") + e.what());
-    }
-  }
-
-  // evaluations.csv: the header, then rows with task ids 1, 2, ... up to csv_bytes, which ends
-  // where next_task_id - 1's row ends.
-  const std::string csv = read(dir / kEvaluationsFile, wire::kMaxRunFileBytes);
-  const std::string header = CsvHeader(job);
-  if (c.csv_bytes() < header.size() || c.csv_bytes() > csv.size()) {
-    fail(fmt::format("csv_bytes {} is outside [{}, {}] (the header, the file's length)",
-                     c.csv_bytes(), header.size(), csv.size()));
-  }
-  if (csv.compare(0, header.size(), header) != 0) fail("evaluations.csv has another header");
-  const std::size_t task_id_column = static_cast<std::size_t>(
-      std::count(header.begin(), header.begin() + static_cast<long>(header.find("task_id")), ','));
-  if (csv[c.csv_bytes() - 1] != '\n') fail("csv_bytes does not end a row");
-  std::uint64_t expect = 1;
-  for (std::size_t at = header.size(); at < c.csv_bytes(); ++expect) {
-    const std::size_t end = csv.find('\n', at);
-    // The task id's column, from the header (speed,kind,generation,index,scenario,task_id,...).
-    std::size_t field = at;
-    for (std::size_t i = 0; i < task_id_column && field < end; ++i)
-      field = csv.find(',', field) + 1;
-    const std::size_t comma = csv.find(',', field);
-    if (field == 0 || field >= end || comma > end ||
-        csv.compare(field, comma - field, std::to_string(expect)) != 0) {
-      fail(fmt::format("evaluations.csv row {} does not carry task id {}", expect, expect));
-    }
-    at = end + 1;
-  }
-  if (c.next_task_id() != expect) {
-    fail(fmt::format("next_task_id {} does not follow the {} evaluations before csv_bytes",
-                     c.next_task_id(), expect - 1));
-  }
+  check(DecodeCheckpoint(ReadRunFile(path, wire::kMaxRunFileBytes), &c));
+  const fs::path config_path = dir / kConfigFile;
+  check(ConfigProblem(c.config(), ReadRunFile(config_path, wire::kMaxInputBytes), config_path));
+  check(StagesProblem(c));
+  check(SearchProblem(c));
+  check(CsvProblem(c, ReadRunFile(dir / kEvaluationsFile, wire::kMaxRunFileBytes)));
   return c;
 }
 
