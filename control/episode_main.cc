@@ -19,6 +19,67 @@ namespace {
 
 constexpr int kBadInput = 2;
 
+// The command line's options, into *a and *trace_path.
+void AddOptions(CLI::App* app, ramone::control::EpisodeArgs* a, std::string* trace_path) {
+  app->add_option("--speed", a->speed, "desired speed, m/s (0.05 ... 1.5)")->required();
+  app->add_option("--gains", a->gains,
+                  "hand, library (a co-designed library's own), or k_fc,k_fp,k_hip,k_knee "
+                  "(required unless --run gives them)");
+  app->add_option("--run", a->run_dir,
+                  "a finished run's directory: its best gains at --speed, with the run's episode "
+                  "settings (start, start push, duration, control period), model and gait library "
+                  "(its config.textproto and results.json); any other option overrides its part");
+  app->add_option("--duration", a->duration, "episode length t_sim, s (default 7)");
+  app->add_option("--trace", *trace_path, "write a CSV trace of the episode to this file");
+  app->add_option(
+         "--start", a->start,
+         "orbit (on the gait's orbit, default) or standing (default with --run: the run's)")
+      ->check(CLI::IsMember({"orbit", "standing"}));
+  app->add_option("--control-period", a->control_period,
+                  "controller period, s, a multiple of the 0.5 ms step (the robot: 0.001)");
+  app->add_option("--params", a->params_path,
+                  "pb.ModelParams textproto overriding the model's defaults (as ramone-drop)");
+  app->add_option("--scenario", a->scenario_path,
+                  "pb.Scenario textproto: run the episode under these perturbed conditions (the "
+                  "robust evaluation's model and disturbance), e.g. one validation scenario");
+  app->add_option("--start-push", a->start_push,
+                  "the controller's start push, rad per unit of relative speed deficit (default 0: "
+                  "off; EpisodeConfig.start_push)");
+  app->add_option("--start-push-phase", a->start_push_phase, "phase by which the push fades (0.5)");
+  app->add_option("--start-push-max-speed", a->start_push_max_speed,
+                  "desired speed above which there is no push, m/s (default 0)");
+  app->add_option("--gait-library", a->library_path,
+                  "pb.GaitLibrary textproto to run instead of the built-in library (e.g. a "
+                  "co-designed one, docs/codesign.md)");
+}
+
+// What the episode runs, beyond the command line: the gait library, a run's best gains.
+void LogSetup(const ramone::control::EpisodeArgs& a, const ramone::control::EpisodeSetup& setup) {
+  if (setup.library) {
+    spdlog::info("gait library {} ({})", setup.library_source, setup.library->content_hash());
+  }
+  if (setup.run) {
+    const ramone::control::Gains& g = setup.gains;
+    spdlog::info(
+        "{}'s best gains at {:g} m/s: k_fc {:.6g}, k_fp {:.6g}, k_hip {:.6g}, k_knee {:.6g}{}; "
+        "{:g} s from {}, start push {:g}, control period {:g} s",
+        a.run_dir, setup.run->speed, g.k_fc, g.k_fp, g.k_hip, g.k_knee,
+        a.gains.empty() ? "" : " (--gains)", setup.params.duration_s,
+        setup.params.start == ramone::control::EpisodeStart::kStanding ? "standing" : "the orbit",
+        setup.params.start_push, setup.params.control_period_s);
+  }
+}
+
+// The episode's result as one JSON object on stdout.
+void PrintResult(const ramone::pb::EpisodeResult& r) {
+  std::printf(
+      "{\"cost\": %.17g, \"fell\": %s, \"fall_time\": %.17g, \"walking\": %s, \"cot\": %.17g, "
+      "\"mean_speed\": %.17g, \"speed_error\": %.17g, \"steps\": %d, \"sim_time\": %.17g, "
+      "\"scuffs\": %d, \"wall_time\": %.6f}\n",
+      r.cost(), r.fell() ? "true" : "false", r.fall_time(), r.walking() ? "true" : "false", r.cot(),
+      r.mean_speed(), r.speed_error(), r.steps(), r.sim_time(), r.scuffs(), r.wall_time());
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -27,35 +88,7 @@ int main(int argc, char** argv) {
   CLI::App app{"Runs one walking episode of RAMone and prints its result as one JSON object."};
   ramone::control::EpisodeArgs a;
   std::string trace_path;
-  app.add_option("--speed", a.speed, "desired speed, m/s (0.05 ... 1.5)")->required();
-  app.add_option("--gains", a.gains,
-                 "hand, library (a co-designed library's own), or k_fc,k_fp,k_hip,k_knee "
-                 "(required unless --run gives them)");
-  app.add_option("--run", a.run_dir,
-                 "a finished run's directory: its best gains at --speed, with the run's episode "
-                 "settings (start, start push, duration, control period), model and gait library "
-                 "(its config.textproto and results.json); any other option overrides its part");
-  app.add_option("--duration", a.duration, "episode length t_sim, s (default 7)");
-  app.add_option("--trace", trace_path, "write a CSV trace of the episode to this file");
-  app.add_option("--start", a.start,
-                 "orbit (on the gait's orbit, default) or standing (default with --run: the run's)")
-      ->check(CLI::IsMember({"orbit", "standing"}));
-  app.add_option("--control-period", a.control_period,
-                 "controller period, s, a multiple of the 0.5 ms step (the robot: 0.001)");
-  app.add_option("--params", a.params_path,
-                 "pb.ModelParams textproto overriding the model's defaults (as ramone-drop)");
-  app.add_option("--scenario", a.scenario_path,
-                 "pb.Scenario textproto: run the episode under these perturbed conditions (the "
-                 "robust evaluation's model and disturbance), e.g. one validation scenario");
-  app.add_option("--start-push", a.start_push,
-                 "the controller's start push, rad per unit of relative speed deficit (default 0: "
-                 "off; EpisodeConfig.start_push)");
-  app.add_option("--start-push-phase", a.start_push_phase, "phase by which the push fades (0.5)");
-  app.add_option("--start-push-max-speed", a.start_push_max_speed,
-                 "desired speed above which there is no push, m/s (default 0)");
-  app.add_option("--gait-library", a.library_path,
-                 "pb.GaitLibrary textproto to run instead of the built-in library (e.g. a "
-                 "co-designed one, docs/codesign.md)");
+  AddOptions(&app, &a, &trace_path);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
@@ -82,38 +115,17 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "ramone-episode: %s\n", e.what());
     return kBadInput;
   }
-  if (setup.library) {
-    spdlog::info("gait library {} ({})", setup.library_source, setup.library->content_hash());
-  }
-  if (setup.run) {
-    const ramone::control::Gains& g = setup.gains;
-    spdlog::info(
-        "{}'s best gains at {:g} m/s: k_fc {:.6g}, k_fp {:.6g}, k_hip {:.6g}, k_knee {:.6g}{}; "
-        "{:g} s from {}, start push {:g}, control period {:g} s",
-        a.run_dir, setup.run->speed, g.k_fc, g.k_fp, g.k_hip, g.k_knee,
-        a.gains.empty() ? "" : " (--gains)", setup.params.duration_s,
-        setup.params.start == ramone::control::EpisodeStart::kStanding ? "standing" : "the orbit",
-        setup.params.start_push, setup.params.control_period_s);
-  }
+  LogSetup(a, setup);
 
   try {
     ramone::sim::Simulation sim{setup.model};
     ramone::control::EpisodeHooks hooks;
     hooks.trace = trace.get();
-    const ramone::pb::EpisodeResult r =
-        ramone::control::RunEpisode(&sim,
-                                    setup.library ? *setup.library
-                                                  : ramone::control::DefaultGaitLibrary(),
-                                    setup.gains,
-                                    setup.speed, setup.params, setup.disturbance, hooks);
+    const ramone::pb::EpisodeResult r = ramone::control::RunEpisode(
+        &sim, setup.library ? *setup.library : ramone::control::DefaultGaitLibrary(), setup.gains,
+        setup.speed, setup.params, setup.disturbance, hooks);
     if (trace) trace->Close();
-    std::printf(
-        "{\"cost\": %.17g, \"fell\": %s, \"fall_time\": %.17g, \"walking\": %s, \"cot\": %.17g, "
-        "\"mean_speed\": %.17g, \"speed_error\": %.17g, \"steps\": %d, \"sim_time\": %.17g, "
-        "\"scuffs\": %d, \"wall_time\": %.6f}\n",
-        r.cost(), r.fell() ? "true" : "false", r.fall_time(), r.walking() ? "true" : "false",
-        r.cot(), r.mean_speed(), r.speed_error(), r.steps(), r.sim_time(), r.scuffs(),
-        r.wall_time());
+    PrintResult(r);
     if (r.fell()) spdlog::info("fell at {:.3f} s: {}", r.fall_time(), r.fall_reason());
   } catch (const std::exception& e) {
     spdlog::error("{}", e.what());
