@@ -1,9 +1,11 @@
 #include "control/episode_cli.h"
 
 #include <filesystem>
+#include <optional>
 #include <span>
 #include <stdexcept>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "proto/field_ranges.h"
@@ -58,52 +60,53 @@ Gains ParseGains(const std::string& text) {
   return g;
 }
 
-EpisodeSetup ResolveEpisodeArgs(const EpisodeArgs& a, const GaitLibrary& built_in) {
-  EpisodeSetup s;
-  Named("--speed", [&] {
-    wire::CheckValue("ramone.pb.Task.speed", a.speed, "speed");
-    return 0;
-  });
-  if (!a.run_dir.empty()) {
-    s.run = LoadRunInputs(a.run_dir, a.speed);
-  }
-  // The library: --gait-library, else the run's own file, else the built-in one.
-  std::string library_path = a.library_path;
-  std::string library_flag = "--gait-library";
-  if (library_path.empty() && s.run) {
-    library_flag = "--run";
-    if (s.run->codesign) {
-      library_path = (std::filesystem::path(a.run_dir) / "gaits.textproto").string();
-      if (!std::filesystem::exists(library_path)) {
-        throw std::invalid_argument(
-            "--run: a co-design run's gains go with its gait library, and " + library_path +
-            " is missing: write it with ramone-gait-library --run " + a.run_dir + " --out " +
-            library_path + ", or give --gait-library");
-      }
-    } else if (!s.run->gait_library_file.empty()) {
-      library_path = s.run->gait_library_file;
+namespace {
+
+// The library file the episode runs on, and the flag its errors name: --gait-library, else the
+// run's own file (a co-design run's gaits.textproto, the file a job named); none: the built-in.
+std::pair<std::string, std::string> LibraryPath(const EpisodeArgs& a,
+                                                const std::optional<RunInputs>& run) {
+  if (!a.library_path.empty() || !run) return {a.library_path, "--gait-library"};
+  if (run->codesign) {
+    const std::string path = (std::filesystem::path(a.run_dir) / "gaits.textproto").string();
+    if (!std::filesystem::exists(path)) {
+      throw std::invalid_argument("--run: a co-design run's gains go with its gait library, and " +
+                                  path + " is missing: write it with ramone-gait-library --run " +
+                                  a.run_dir + " --out " + path + ", or give --gait-library");
     }
+    return {path, "--run"};
   }
+  return {run->gait_library_file, "--run"};
+}
+
+// Loads the library file (if any) into s->library, and checks a run's recorded library hash
+// against the library the episode runs on.
+void ResolveLibrary(const EpisodeArgs& a, const GaitLibrary& built_in, EpisodeSetup* s) {
+  const auto [library_path, library_flag] = LibraryPath(a, s->run);
   if (!library_path.empty()) {
-    s.library.emplace(Named(library_flag, [&] { return LoadGaitLibrary(library_path); }));
-    s.library_source = library_path;
+    s->library.emplace(Named(library_flag, [&] { return LoadGaitLibrary(library_path); }));
+    s->library_source = library_path;
   }
-  const GaitLibrary& library = s.library ? *s.library : built_in;
-  if (s.run && !s.run->codesign && !s.run->gait_library.empty() &&
-      s.run->gait_library != library.content_hash()) {
-    throw std::invalid_argument("--run: the run used gait library " + s.run->gait_library +
+  const GaitLibrary& library = s->library ? *s->library : built_in;
+  if (s->run && !s->run->codesign && !s->run->gait_library.empty() &&
+      s->run->gait_library != library.content_hash()) {
+    throw std::invalid_argument("--run: the run used gait library " + s->run->gait_library +
                                 ", the episode's library " +
-                                (s.library ? s.library_source : std::string("(built in)")) +
+                                (s->library ? s->library_source : std::string("(built in)")) +
                                 " is " + library.content_hash());
   }
-  if (s.run) {
-    s.model = Named("--run: its model", [&] { return sim::FromProto(s.run->model); });
+}
+
+// The model (the run's, --params over it) and the disturbance of --scenario into *s.
+void ResolveModel(const EpisodeArgs& a, EpisodeSetup* s) {
+  if (s->run) {
+    s->model = Named("--run: its model", [&] { return sim::FromProto(s->run->model); });
   }
   if (!a.params_path.empty()) {
-    s.model = Named("--params", [&] {
-      if (!s.run) return sim::LoadModelParams(a.params_path);
+    s->model = Named("--params", [&] {
+      if (!s->run) return sim::LoadModelParams(a.params_path);
       // The file's fields over the run's model.
-      pb::ModelParams merged = s.run->model;
+      pb::ModelParams merged = s->run->model;
       merged.MergeFrom(sim::ReadModelParamsFile(a.params_path));
       return sim::FromProto(merged);
     });
@@ -114,32 +117,37 @@ EpisodeSetup ResolveEpisodeArgs(const EpisodeArgs& a, const GaitLibrary& built_i
       const std::string error =
           wire::ParseTextproto(wire::ReadInputFile(a.scenario_path), &scenario);
       if (!error.empty()) throw std::invalid_argument(a.scenario_path + ": " + error);
-      s.model = ModelForScenario(s.model, scenario);
-      s.disturbance = DisturbanceFromScenario(scenario);
+      s->model = ModelForScenario(s->model, scenario);
+      s->disturbance = DisturbanceFromScenario(scenario);
       return 0;
     });
   }
-  s.speed = a.speed;
-  if (a.gains.empty() && !s.run) {
+}
+
+// The gains: --gains (hand, numbers, or the library's gait's), else the run's best.
+Gains ResolveGains(const EpisodeArgs& a, const GaitLibrary& library,
+                   const std::optional<RunInputs>& run) {
+  if (a.gains.empty() && !run) {
     throw std::invalid_argument("--gains is required (hand or k_fc,k_fp,k_hip,k_knee), or --run");
   }
-  if (a.gains == "library") {
-    // The gains a co-designed library's gait at this speed was designed with.
-    const Gait& g = library.ForSpeed(a.speed);
-    if (g.proto.gains_size() != kGainCount) {
-      throw std::invalid_argument("--gains library: the library's gait at " +
-                                  std::to_string(g.speed) + " m/s records no gains");
-    }
-    s.gains = GainsFromValues(std::span<const double>(g.proto.gains().data(), kGainCount));
-    Named("--gains library", [&] {
-      ValidateGains(s.gains);
-      return 0;
-    });
-  } else {
-    s.gains = a.gains.empty() ? s.run->gains : ParseGains(a.gains);
+  if (a.gains != "library") return a.gains.empty() ? run->gains : ParseGains(a.gains);
+  // The gains a co-designed library's gait at this speed was designed with.
+  const Gait& g = library.ForSpeed(a.speed);
+  if (g.proto.gains_size() != kGainCount) {
+    throw std::invalid_argument("--gains library: the library's gait at " +
+                                std::to_string(g.speed) + " m/s records no gains");
   }
-  // A run's episode section, each flag given over it.
-  pb::EpisodeConfig config = s.run ? s.run->episode : pb::EpisodeConfig{};
+  const Gains gains = GainsFromValues(std::span<const double>(g.proto.gains().data(), kGainCount));
+  Named("--gains library", [&] {
+    ValidateGains(gains);
+    return 0;
+  });
+  return gains;
+}
+
+// A run's episode section, each flag given over it.
+pb::EpisodeConfig EpisodeFromArgs(const EpisodeArgs& a, const std::optional<RunInputs>& run) {
+  pb::EpisodeConfig config = run ? run->episode : pb::EpisodeConfig{};
   if (a.duration) config.set_duration_s(*a.duration);
   if (a.start == "standing") config.set_start(pb::START_STANDING);
   if (a.start == "orbit") config.set_start(pb::START_ORBIT);
@@ -147,7 +155,25 @@ EpisodeSetup ResolveEpisodeArgs(const EpisodeArgs& a, const GaitLibrary& built_i
   if (a.start_push) config.set_start_push(*a.start_push);
   if (a.start_push_phase) config.set_start_push_phase(*a.start_push_phase);
   if (a.start_push_max_speed) config.set_start_push_max_speed(*a.start_push_max_speed);
-  s.params = ResolveEpisodeParams(config);
+  return config;
+}
+
+}  // namespace
+
+EpisodeSetup ResolveEpisodeArgs(const EpisodeArgs& a, const GaitLibrary& built_in) {
+  EpisodeSetup s;
+  Named("--speed", [&] {
+    wire::CheckValue("ramone.pb.Task.speed", a.speed, "speed");
+    return 0;
+  });
+  if (!a.run_dir.empty()) {
+    s.run = LoadRunInputs(a.run_dir, a.speed);
+  }
+  ResolveLibrary(a, built_in, &s);
+  ResolveModel(a, &s);
+  s.speed = a.speed;
+  s.gains = ResolveGains(a, s.library ? *s.library : built_in, s.run);
+  s.params = ResolveEpisodeParams(EpisodeFromArgs(a, s.run));
   wire::CheckControlPeriod(s.params.control_period_s, s.model.time_step,
                            "--control-period: episode.control_period_s");
   return s;
