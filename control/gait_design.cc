@@ -53,6 +53,55 @@ void Check(bool ok, const char* field) {
   if (!ok) throw std::invalid_argument(std::string("GaitDesign.") + field + " is out of range");
 }
 
+// The speed and the design's values but the step length (checked with the leg's geometry): finite,
+// and the speed, pitch, knees and swing knee peak in their ranges. Throws naming the field.
+void CheckInputs(const pb::GaitDesign& d, double speed) {
+  Check(std::isfinite(speed) && speed > 0.0, "speed");
+  Check(std::isfinite(d.pitch()) && std::abs(d.pitch()) < 1.0, "pitch");
+  Check(std::isfinite(d.stance_knee_start()) && d.stance_knee_start() < 0.0, "stance_knee_start");
+  Check(std::isfinite(d.stance_knee_mid()) && d.stance_knee_mid() < 0.0, "stance_knee_mid");
+  Check(std::isfinite(d.stance_knee_end()) && d.stance_knee_end() < 0.0, "stance_knee_end");
+  Check(std::isfinite(d.swing_knee_lift()), "swing_knee_lift");
+  Check(std::isfinite(d.swing_knee_peak()) && d.swing_knee_peak() > 0.05 &&
+            d.swing_knee_peak() < 0.95,
+        "swing_knee_peak");
+  Check(std::isfinite(d.swing_leg_shape()), "swing_leg_shape");
+  Check(std::isfinite(d.swing_leg_retraction()), "swing_leg_retraction");
+  Check(std::isfinite(d.initial_speed()), "initial_speed");
+}
+
+// A leg's state at s = 0 of its joints' curves, moving at s_dot, with the motors at the joints.
+void StartLeg(const pb::BezierCurve& hip, const pb::BezierCurve& knee, double s_dot,
+              pb::LegState* l) {
+  const Bezier bh(
+      {hip.control_points().data(), static_cast<std::size_t>(hip.control_points_size())});
+  const Bezier bk(
+      {knee.control_points().data(), static_cast<std::size_t>(knee.control_points_size())});
+  l->set_hip(bh.Value(0.0));
+  l->set_knee(bk.Value(0.0));
+  l->set_hip_rate(bh.Derivative(0.0) * s_dot);
+  l->set_knee_rate(bk.Derivative(0.0) * s_dot);
+  l->set_hip_motor(l->hip());
+  l->set_knee_motor(l->knee());
+  l->set_hip_motor_rate(l->hip_rate());
+  l->set_knee_motor_rate(l->knee_rate());
+}
+
+// The gait's initial state at s = 0 from its fitted curves: the hip moves on the circle about the
+// stance foot (gb: the stance leg's angle at s = 0, p0: the hip's offset from the foot).
+void SetInitialState(const pb::GaitDesign& d, const Leg& leg, double gb, double p0, pb::Gait* g) {
+  const double v = d.initial_speed();
+  const double h = leg.Length(d.stance_knee_start()) * std::cos(gb);
+  const double s_dot = v / d.step_length();
+  pb::GaitInitialState* init = g->mutable_initial();
+  init->set_pitch(d.pitch());
+  init->set_body_vx(v);
+  init->set_body_vy(-v * p0 / h);
+  init->set_pitch_rate(0.0);
+  StartLeg(g->stance_hip(), g->stance_knee(), s_dot, init->mutable_stance());
+  StartLeg(g->swing_hip(), g->swing_knee(), s_dot, init->mutable_swing());
+}
+
 }  // namespace
 
 pb::GaitDesign DefaultDesign(double speed) {
@@ -119,18 +168,7 @@ pb::GaitDesign DesignFromUnit(std::span<const double> unit, double speed) {
 }
 
 pb::Gait DesignGait(const sim::ModelParams& model, const pb::GaitDesign& d, double speed) {
-  Check(std::isfinite(speed) && speed > 0.0, "speed");
-  Check(std::isfinite(d.pitch()) && std::abs(d.pitch()) < 1.0, "pitch");
-  Check(std::isfinite(d.stance_knee_start()) && d.stance_knee_start() < 0.0, "stance_knee_start");
-  Check(std::isfinite(d.stance_knee_mid()) && d.stance_knee_mid() < 0.0, "stance_knee_mid");
-  Check(std::isfinite(d.stance_knee_end()) && d.stance_knee_end() < 0.0, "stance_knee_end");
-  Check(std::isfinite(d.swing_knee_lift()), "swing_knee_lift");
-  Check(std::isfinite(d.swing_knee_peak()) && d.swing_knee_peak() > 0.05 &&
-            d.swing_knee_peak() < 0.95,
-        "swing_knee_peak");
-  Check(std::isfinite(d.swing_leg_shape()), "swing_leg_shape");
-  Check(std::isfinite(d.swing_leg_retraction()), "swing_leg_retraction");
-  Check(std::isfinite(d.initial_speed()), "initial_speed");
+  CheckInputs(d, speed);
   const double L = d.step_length();
   Check(std::isfinite(L) && L > 0.0, "step_length");
 
@@ -174,31 +212,7 @@ pb::Gait DesignGait(const sim::ModelParams& model, const pb::GaitDesign& d, doub
   *g.mutable_swing_knee() = Fit(swing_knee);
   *g.mutable_design() = d;
 
-  // Initial state at s = 0: the hip moves on the circle about the stance foot.
-  const double v = d.initial_speed();
-  const double h = leg.Length(k0) * std::cos(gb);
-  const double s_dot = v / L;
-  pb::GaitInitialState* init = g.mutable_initial();
-  init->set_pitch(th);
-  init->set_body_vx(v);
-  init->set_body_vy(-v * p0 / h);
-  init->set_pitch_rate(0.0);
-  auto set_leg = [&](pb::LegState* l, const pb::BezierCurve& hip, const pb::BezierCurve& knee) {
-    const Bezier bh(
-        {hip.control_points().data(), static_cast<std::size_t>(hip.control_points_size())});
-    const Bezier bk(
-        {knee.control_points().data(), static_cast<std::size_t>(knee.control_points_size())});
-    l->set_hip(bh.Value(0.0));
-    l->set_knee(bk.Value(0.0));
-    l->set_hip_rate(bh.Derivative(0.0) * s_dot);
-    l->set_knee_rate(bk.Derivative(0.0) * s_dot);
-    l->set_hip_motor(l->hip());
-    l->set_knee_motor(l->knee());
-    l->set_hip_motor_rate(l->hip_rate());
-    l->set_knee_motor_rate(l->knee_rate());
-  };
-  set_leg(init->mutable_stance(), g.stance_hip(), g.stance_knee());
-  set_leg(init->mutable_swing(), g.swing_hip(), g.swing_knee());
+  SetInitialState(d, leg, gb, p0, &g);
   return g;
 }
 
