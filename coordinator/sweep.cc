@@ -12,8 +12,8 @@
 #include <vector>
 
 #include "control/episode_params.h"
-#include "control/gait_library.h"
 #include "control/gains.h"
+#include "control/gait_library.h"
 #include "control/scenario.h"
 #include "control/sim_gate.h"
 #include "coordinator/cmaes.h"
@@ -82,6 +82,72 @@ std::optional<pb::GaitLibrary> JobLibrary(const pb::JobConfig& job) {
                       ", the run used " + job.gait_library());
   }
   return lib;
+}
+
+// The incumbent's CSV rows: its m tasks from `first` on, each with its own cost.
+std::string IncumbentRows(double speed, std::int64_t generation, const std::vector<pb::Task>& tasks,
+                          const std::vector<pb::Result>& results, std::size_t first,
+                          std::size_t m) {
+  std::string rows;
+  for (std::size_t j = 0; j < m; ++j) {
+    const std::size_t at = first + j;
+    rows += CsvRow(speed, "incumbent", generation, 0, tasks[at], results[at], results[at].cost());
+  }
+  return rows;
+}
+
+const char* Walks(bool walking) { return walking ? "walks" : "does not walk"; }
+
+// The validation's log line.
+void LogValidation(double speed, const pb::RobustnessConfig& rc, const pb::Validation& val) {
+  int sens_walk = 0;
+  for (const auto& sc : val.sensitivity()) sens_walk += sc.episode().walking() ? 1 : 0;
+  spdlog::info(
+      "speed {:.3g}: validation walking best {}/{} hand {}/{}; {:.0f} s nominal best {} hand {}; "
+      "+-{:.0f} % single coordinates walking {}/{}{}",
+      speed, val.best().walking(), val.scenarios(), val.hand().walking(), val.scenarios(),
+      val.duration_s(), Walks(val.best_nominal().walking()), Walks(val.hand_nominal().walking()),
+      100 * rc.sensitivity_step(), sens_walk, val.sensitivity_size(),
+      rc.validate_from_standing()
+          ? fmt::format("; from standing best {} hand {}", Walks(val.best_standing().walking()),
+                        Walks(val.hand_standing().walking()))
+          : std::string());
+}
+
+// The CSV rows of a batch of one kind: index i, each with its own cost.
+std::string KindRows(double speed, const char* kind, const std::vector<pb::Task>& tasks,
+                     const std::vector<pb::Result>& results) {
+  std::string rows;
+  for (std::size_t i = 0; i < tasks.size(); ++i) {
+    rows += CsvRow(speed, kind, -1, static_cast<int>(i), tasks[i], results[i], results[i].cost());
+  }
+  return rows;
+}
+
+// A robot trial's trace into the run directory as the result arrives (coordinator/trace_store.h),
+// logged; a trace that cannot be stored is logged and dropped from the result.
+void StoreTrialTrace(const fs::path& out_dir, const pb::Task& task, uint32_t attempt,
+                     pb::Result* r) {
+  try {
+    const std::size_t wire_bytes = r->trace().samples().size() + r->trace().events().size();
+    if (StoreRobotTrace(out_dir, task.task_id(), attempt, r)) {
+      const pb::RobotTrace& t = r->trace();
+      spdlog::info(
+          "robot stage: trial {} (attempt {}) from {}: trace {} ({} rows{}; {} bytes, {} "
+          "compressed)",
+          task.task_id(), attempt, r->worker_id(), r->trace_file(), t.rows(),
+          t.row_stride() > 1 ? fmt::format(", every {}th sent", t.row_stride()) : std::string(),
+          t.samples_size() + t.events_size(), wire_bytes);
+    } else if (r->error().empty()) {
+      spdlog::warn("robot stage: trial {} (attempt {}) from {} came without a trace{}",
+                   task.task_id(), attempt, r->worker_id(),
+                   r->trace_file().empty() ? "" : " (the worker kept " + r->trace_file() + ")");
+    }
+  } catch (const std::exception& e) {
+    spdlog::error("robot stage: the trace of trial {} (attempt {}) from {} is not stored: {}",
+                  task.task_id(), attempt, r->worker_id(), e.what());
+    r->clear_trace();
+  }
 }
 
 }  // namespace
@@ -229,8 +295,7 @@ void Sweep::StartRobustStage(const std::vector<std::vector<double>>& points,
   for (const auto& x : points) {
     for (const auto& sc : scenarios) tasks.push_back(MakeTask(x, &sc));
   }
-  const auto results = evaluator_->EvaluateBatch(tasks);
-  if (results.size() != tasks.size()) throw std::runtime_error("evaluator returned a short batch");
+  const auto results = Evaluate(tasks);
   std::string rows;
   std::vector<pb::Result> aggs(points.size());
   std::vector<pb::ScenarioSummary> summaries(points.size());
@@ -254,8 +319,7 @@ void Sweep::StartRobustStage(const std::vector<std::vector<double>>& points,
   *cur->mutable_best() = aggs[pick];
   *cur->mutable_best_training() = summaries[pick];
   cur->set_search_walked(summaries[pick].walking() > 0);
-  AppendCsv(out_dir_ / kEvaluationsFile, rows);
-  state_.set_csv_bytes(fs::file_size(out_dir_ / kEvaluationsFile));
+  AppendRows(rows);
   cur->mutable_best_x()->CopyFrom(cur->start());
   cur->set_best_generation(-1);
   cur->set_best_scenario_set(0);
@@ -283,8 +347,7 @@ void Sweep::StartNominalStage(const std::vector<std::vector<double>>& points,
   } s{cur->speed()};
   std::vector<pb::Task> tasks;
   for (const auto& x : points) tasks.push_back(MakeTask(x));
-  const auto results = evaluator_->EvaluateBatch(tasks);
-  if (results.size() != tasks.size()) throw std::runtime_error("evaluator returned a short batch");
+  const auto results = Evaluate(tasks);
   std::string rows;
   for (std::size_t i = 0; i < tasks.size(); ++i) {
     rows +=
@@ -296,8 +359,7 @@ void Sweep::StartNominalStage(const std::vector<std::vector<double>>& points,
                                    r.episode().fell(), r.episode().mean_speed())
                      : std::string());
   }
-  AppendCsv(out_dir_ / kEvaluationsFile, rows);
-  state_.set_csv_bytes(fs::file_size(out_dir_ / kEvaluationsFile));
+  AppendRows(rows);
   if (c.evaluate_initial()) *cur->mutable_initial() = results.front();
   // The start (the last point) unless search.initial is strictly better.
   std::size_t pick = results.size() - 1;
@@ -474,18 +536,45 @@ bool Sweep::RunGeneration() {
 
 void Sweep::Restart(const std::string& reason) {
   const pb::JobConfig& c = state_.config();
-  const SearchSpace space(c.search());
   pb::StageResult* cur = state_.mutable_current();
   const double speed = cur->speed();
   const std::int64_t generation = cur->generations();  // the new search's first
   const int restart = cur->restarts_size() + 1;
-  const StageSettings next = SearchSettings(StageFor(c, state_.stage()), c.restart(), restart);
+  const RestartStarts starts = StartsOfRestart(speed);
+  // Under robust evaluation each point meets the new search's first scenario set, and so does
+  // the incumbent best (unless it was measured on that set), so that they compare on equal terms.
+  const std::vector<pb::Scenario> scenarios = SearchScenarios(generation);
+  const std::size_t m = c.has_robustness() ? scenarios.size() : 1;
+  std::vector<pb::Task> tasks = PointTasks(starts.points, scenarios);
+  const bool incumbent = AddIncumbentTasks(generation, scenarios, &tasks);
+  spdlog::info("speed {:.3g}: restart {}/{} ({}): {}; evaluating {} at this speed", speed, restart,
+               c.restart().max_restarts(), pb::RestartRule_Name(c.restart().rule()), reason,
+               starts.origins.size() == 2 ? starts.origins[0] + " and " + starts.origins[1]
+                                          : starts.origins[0]);
+  const std::vector<pb::Result> results = Evaluate(tasks);
 
-  // The new search's start: search.initial or the best of the nearest finished speed that walks
-  // there (ties: the one finished first), each evaluated at this speed.
-  std::vector<std::vector<double>> points{
-      std::vector<double>(c.search().initial().begin(), c.search().initial().end())};
-  std::vector<std::string> origins{"search.initial"};
+  const std::size_t n = starts.points.size();
+  if (incumbent) TakeIncumbent(results, n * m, m, generation);
+  const PointOutcomes o = Outcomes(results, n, m);
+  std::string rows;
+  for (std::size_t i = 0; i < n; ++i) {
+    for (std::size_t j = 0; j < m; ++j) {
+      rows += CsvRow(speed, "restart", generation, static_cast<int>(i), tasks[i * m + j],
+                     results[i * m + j], o.outcome[i].cost());
+    }
+  }
+  if (incumbent) rows += IncumbentRows(speed, generation, tasks, results, n * m, m);
+  AppendRows(rows);
+
+  const std::size_t pick = TakeRestartStart(starts.points, o, generation);
+  StartRestartedSearch(reason, starts, o, pick, m);
+}
+
+Sweep::RestartStarts Sweep::StartsOfRestart(double speed) const {
+  const pb::JobConfig& c = state_.config();
+  RestartStarts starts{
+      {std::vector<double>(c.search().initial().begin(), c.search().initial().end())},
+      {"search.initial"}};
   const pb::StageResult* from = nullptr;
   for (const auto& d : state_.done()) {
     if (!StageWalks(d)) continue;
@@ -493,17 +582,107 @@ void Sweep::Restart(const std::string& reason) {
   }
   if (from) {
     std::vector<double> x(from->best_x().begin(), from->best_x().end());
-    if (x != points.front()) {
-      points.push_back(std::move(x));
-      origins.push_back(fmt::format("the best of {:.3g} m/s", from->speed()));
+    if (x != starts.points.front()) {
+      starts.points.push_back(std::move(x));
+      starts.origins.push_back(fmt::format("the best of {:.3g} m/s", from->speed()));
     }
   }
-  // Under robust evaluation each point meets the new search's first scenario set, and so does
-  // the incumbent best (unless it was measured on that set), so that they compare on equal terms.
-  const bool robust = c.has_robustness();
-  const std::vector<pb::Scenario> scenarios =
-      robust ? TrainingScenarios(generation) : std::vector<pb::Scenario>{};
-  const std::size_t m = robust ? scenarios.size() : 1;
+  return starts;
+}
+
+Sweep::PointOutcomes Sweep::Outcomes(const std::vector<pb::Result>& results, std::size_t n,
+                                     std::size_t m) const {
+  const bool robust = state_.config().has_robustness();
+  PointOutcomes o{std::vector<pb::Result>(n), std::vector<pb::ScenarioSummary>(n),
+                  std::vector<int>(n, 0)};
+  for (std::size_t i = 0; i < n; ++i) {
+    if (robust) {
+      o.outcome[i] = Aggregate(results, i * m, m, &o.summaries[i]);
+      o.walking[i] = o.summaries[i].walking();
+    } else {
+      o.outcome[i] = results[i];
+      o.walking[i] = results[i].has_episode() && results[i].episode().walking() ? 1 : 0;
+    }
+    if (!o.outcome[i].error().empty() || std::isnan(o.outcome[i].cost())) {
+      o.outcome[i].set_cost(std::numeric_limits<double>::infinity());
+    }
+  }
+  return o;
+}
+
+std::size_t Sweep::TakeRestartStart(const std::vector<std::vector<double>>& points,
+                                    const PointOutcomes& o, std::int64_t generation) {
+  const bool robust = state_.config().has_robustness();
+  pb::StageResult* cur = state_.mutable_current();
+  // The neighbour's best unless search.initial is strictly better; either may become the
+  // stage's best.
+  const bool initial_better =
+      points.size() == 2 && (robust ? control::BetterSummary(o.summaries[0], o.summaries[1])
+                                    : Better(o.outcome[0], o.outcome[0].cost(), o.outcome[1]));
+  const std::size_t pick = points.size() == 2 && !initial_better ? 1 : 0;
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    const bool improves = robust ? control::BetterSummary(o.summaries[i], cur->best_training())
+                                 : Better(o.outcome[i], o.outcome[i].cost(), cur->best());
+    if (!improves) continue;
+    *cur->mutable_best() = o.outcome[i];
+    cur->mutable_best_x()->Assign(points[i].begin(), points[i].end());
+    if (robust) {
+      *cur->mutable_best_training() = o.summaries[i];
+      cur->set_best_generation(generation);
+      cur->set_best_scenario_set(generation);
+    }
+  }
+  cur->set_search_walked(o.walking[pick] > 0);
+  return pick;
+}
+
+void Sweep::StartRestartedSearch(const std::string& reason, const RestartStarts& starts,
+                                 const PointOutcomes& o, std::size_t pick, std::size_t m) {
+  const pb::JobConfig& c = state_.config();
+  const SearchSpace space(c.search());
+  pb::StageResult* cur = state_.mutable_current();
+  const double speed = cur->speed();
+  const std::int64_t generation = cur->generations();
+  const int restart = cur->restarts_size() + 1;
+  const StageSettings next = SearchSettings(StageFor(c, state_.stage()), c.restart(), restart);
+  const std::vector<double>& x = starts.points[pick];
+  const Eigen::VectorXd start =
+      Eigen::Map<const Eigen::VectorXd>(x.data(), static_cast<Eigen::Index>(x.size()));
+  const Cmaes es(next.params, space.FromBox(space.ToSearch(start)), next.sigma0, next.seed);
+  *state_.mutable_cmaes() = es.State();
+
+  pb::StageRestart* record = cur->add_restarts();
+  record->set_generation(static_cast<std::int32_t>(generation));
+  record->set_evaluations(static_cast<std::int32_t>(cur->evaluations()));
+  record->set_reason(reason);
+  record->set_origin(starts.origins[pick]);
+  record->mutable_start()->Assign(x.begin(), x.end());
+  if (std::isfinite(o.outcome[pick].cost())) record->set_start_cost(o.outcome[pick].cost());
+  record->set_start_walking(o.walking[pick]);
+  record->set_start_episodes(static_cast<std::int32_t>(m));
+  record->set_lambda(next.params.lambda);
+  record->set_mu(next.params.mu);
+  record->set_sigma0(next.sigma0);
+  spdlog::info(
+      "speed {:.3g}: restart {} from {} (cost {:.6g}, walking {}/{}{}), lambda {} mu {} sigma0 "
+      "{:.3g}, from the stage's generation {} ({} of {} evaluations used)",
+      speed, restart, starts.origins[pick], o.outcome[pick].cost(), o.walking[pick], m,
+      starts.points.size() == 2
+          ? fmt::format("; {}: cost {:.6g}, walking {}/{}", starts.origins[1 - pick],
+                        o.outcome[1 - pick].cost(), o.walking[1 - pick], m)
+          : std::string(),
+      next.params.lambda, next.params.mu, next.sigma0, generation, cur->evaluations(),
+      StageFor(c, state_.stage()).stop.max_evaluations);
+}
+
+std::vector<pb::Scenario> Sweep::SearchScenarios(std::int64_t generation) const {
+  return state_.config().has_robustness() ? TrainingScenarios(generation)
+                                          : std::vector<pb::Scenario>{};
+}
+
+std::vector<pb::Task> Sweep::PointTasks(const std::vector<std::vector<double>>& points,
+                                        const std::vector<pb::Scenario>& scenarios) {
+  const bool robust = state_.config().has_robustness();
   std::vector<pb::Task> tasks;
   for (const auto& x : points) {
     if (robust) {
@@ -512,95 +691,36 @@ void Sweep::Restart(const std::string& reason) {
       tasks.push_back(MakeTask(x));
     }
   }
-  const bool incumbent = robust && cur->best_scenario_set() != generation;
-  if (incumbent) {
-    const std::vector<double> x(cur->best_x().begin(), cur->best_x().end());
-    for (const auto& sc : scenarios) tasks.push_back(MakeTask(x, &sc));
-  }
-  spdlog::info("speed {:.3g}: restart {}/{} ({}): {}; evaluating {} at this speed", speed,
-               restart, c.restart().max_restarts(), pb::RestartRule_Name(c.restart().rule()),
-               reason, origins.size() == 2 ? origins[0] + " and " + origins[1] : origins[0]);
-  const std::vector<pb::Result> results = evaluator_->EvaluateBatch(tasks);
-  if (results.size() != tasks.size()) throw std::runtime_error("evaluator returned a short batch");
+  return tasks;
+}
 
-  std::string rows;
-  std::vector<pb::Result> outcome(points.size());  // robust: the aggregate over the scenarios
-  std::vector<pb::ScenarioSummary> summaries(points.size());
-  std::vector<int> walking(points.size(), 0);
-  if (incumbent) {
-    pb::ScenarioSummary summary;
-    *cur->mutable_best() = Aggregate(results, points.size() * m, m, &summary);
-    *cur->mutable_best_training() = summary;
-    cur->set_best_scenario_set(generation);
-  }
-  for (std::size_t i = 0; i < points.size(); ++i) {
-    if (robust) {
-      outcome[i] = Aggregate(results, i * m, m, &summaries[i]);
-      walking[i] = summaries[i].walking();
-    } else {
-      outcome[i] = results[i];
-      walking[i] = results[i].has_episode() && results[i].episode().walking() ? 1 : 0;
-    }
-    if (!outcome[i].error().empty() || std::isnan(outcome[i].cost())) {
-      outcome[i].set_cost(std::numeric_limits<double>::infinity());
-    }
-    for (std::size_t j = 0; j < m; ++j) {
-      rows += CsvRow(speed, "restart", generation, static_cast<int>(i), tasks[i * m + j],
-                     results[i * m + j], outcome[i].cost());
-    }
-  }
-  for (std::size_t j = 0; incumbent && j < m; ++j) {
-    const std::size_t at = points.size() * m + j;
-    rows += CsvRow(speed, "incumbent", generation, 0, tasks[at], results[at], results[at].cost());
-  }
+bool Sweep::AddIncumbentTasks(std::int64_t generation, const std::vector<pb::Scenario>& scenarios,
+                              std::vector<pb::Task>* tasks) {
+  const pb::StageResult& cur = state_.current();
+  if (!state_.config().has_robustness() || cur.best_scenario_set() == generation) return false;
+  const std::vector<double> x(cur.best_x().begin(), cur.best_x().end());
+  for (const auto& sc : scenarios) tasks->push_back(MakeTask(x, &sc));
+  return true;
+}
+
+void Sweep::TakeIncumbent(const std::vector<pb::Result>& results, std::size_t first, std::size_t m,
+                          std::int64_t generation) {
+  pb::StageResult* cur = state_.mutable_current();
+  pb::ScenarioSummary summary;
+  *cur->mutable_best() = Aggregate(results, first, m, &summary);
+  *cur->mutable_best_training() = summary;
+  cur->set_best_scenario_set(generation);
+}
+
+std::vector<pb::Result> Sweep::Evaluate(const std::vector<pb::Task>& tasks) {
+  std::vector<pb::Result> results = evaluator_->EvaluateBatch(tasks);
+  if (results.size() != tasks.size()) throw std::runtime_error("evaluator returned a short batch");
+  return results;
+}
+
+void Sweep::AppendRows(const std::string& rows) {
   AppendCsv(out_dir_ / kEvaluationsFile, rows);
   state_.set_csv_bytes(fs::file_size(out_dir_ / kEvaluationsFile));
-
-  // The neighbour's best unless search.initial is strictly better; either may become the
-  // stage's best.
-  const bool initial_better = points.size() == 2 &&
-                              (robust ? control::BetterSummary(summaries[0], summaries[1])
-                                      : Better(outcome[0], outcome[0].cost(), outcome[1]));
-  const std::size_t pick = points.size() == 2 && !initial_better ? 1 : 0;
-  for (std::size_t i = 0; i < points.size(); ++i) {
-    const bool improves = robust ? control::BetterSummary(summaries[i], cur->best_training())
-                                 : Better(outcome[i], outcome[i].cost(), cur->best());
-    if (!improves) continue;
-    *cur->mutable_best() = outcome[i];
-    cur->mutable_best_x()->Assign(points[i].begin(), points[i].end());
-    if (robust) {
-      *cur->mutable_best_training() = summaries[i];
-      cur->set_best_generation(generation);
-      cur->set_best_scenario_set(generation);
-    }
-  }
-  cur->set_search_walked(walking[pick] > 0);
-  const Eigen::VectorXd start = Eigen::Map<const Eigen::VectorXd>(
-      points[pick].data(), static_cast<Eigen::Index>(points[pick].size()));
-  const Cmaes es(next.params, space.FromBox(space.ToSearch(start)), next.sigma0, next.seed);
-  *state_.mutable_cmaes() = es.State();
-
-  pb::StageRestart* record = cur->add_restarts();
-  record->set_generation(static_cast<std::int32_t>(generation));
-  record->set_evaluations(static_cast<std::int32_t>(cur->evaluations()));
-  record->set_reason(reason);
-  record->set_origin(origins[pick]);
-  record->mutable_start()->Assign(points[pick].begin(), points[pick].end());
-  if (std::isfinite(outcome[pick].cost())) record->set_start_cost(outcome[pick].cost());
-  record->set_start_walking(walking[pick]);
-  record->set_start_episodes(static_cast<std::int32_t>(m));
-  record->set_lambda(next.params.lambda);
-  record->set_mu(next.params.mu);
-  record->set_sigma0(next.sigma0);
-  spdlog::info(
-      "speed {:.3g}: restart {} from {} (cost {:.6g}, walking {}/{}{}), lambda {} mu {} sigma0 "
-      "{:.3g}, from the stage's generation {} ({} of {} evaluations used)",
-      speed, restart, origins[pick], outcome[pick].cost(), walking[pick], m,
-      points.size() == 2 ? fmt::format("; {}: cost {:.6g}, walking {}/{}", origins[1 - pick],
-                                       outcome[1 - pick].cost(), walking[1 - pick], m)
-                         : std::string(),
-      next.params.lambda, next.params.mu, next.sigma0, generation, cur->evaluations(),
-      StageFor(c, state_.stage()).stop.max_evaluations);
 }
 
 void Sweep::CheckStopFlag() {
@@ -650,108 +770,94 @@ std::string Sweep::ProgressLine() const {
 }
 
 void Sweep::Validate() {
-  const pb::JobConfig& c = state_.config();
-  const pb::RobustnessConfig& rc = c.robustness();
+  const pb::RobustnessConfig& rc = state_.config().robustness();
   pb::StageResult* cur = state_.mutable_current();
   const double speed = cur->speed();
-  const std::vector<pb::Scenario> scenarios = control::DrawScenarios(
-      rc, c.seed(), speed, 0, rc.validation_scenarios(), control::ScenarioStream::kValidation);
-  const std::vector<double> best(cur->best_x().begin(), cur->best_x().end());
+  const ValidationBatch batch = ValidationTasks();
+  spdlog::info("speed {:.3g}: validating the best and the hand-tuned gains ({} episodes)", speed,
+               batch.tasks.size());
+  const std::vector<pb::Result> results = Evaluate(batch.tasks);
+  std::string rows;
+  for (std::size_t i = 0; i < batch.tasks.size(); ++i) {
+    rows += CsvRow(speed, batch.entries[i].kind, -1, batch.entries[i].index, batch.tasks[i],
+                   results[i], results[i].cost());
+  }
+  AppendRows(rows);
+  *cur->mutable_validation() = ValidationOf(rc, batch, results);
+  LogValidation(speed, rc, cur->validation());
+}
+
+Sweep::ValidationBatch Sweep::ValidationTasks() {
+  const pb::JobConfig& c = state_.config();
+  const pb::RobustnessConfig& rc = c.robustness();
+  const pb::StageResult& cur = state_.current();
+  ValidationBatch b;
+  b.scenarios = control::DrawScenarios(rc, c.seed(), cur.speed(), 0, rc.validation_scenarios(),
+                                       control::ScenarioStream::kValidation);
+  const std::vector<double> best(cur.best_x().begin(), cur.best_x().end());
   const std::vector<double> hand(c.search().initial().begin(), c.search().initial().end());
   const double long_s = rc.validation_duration_s();
-
   // One batch: best and hand on the held-out set, their nominal long and job-length episodes,
   // then each gain of the best alone x (1 -+ step) in the nominal long episode.
-  struct Entry {
-    const char* kind;
-    int index;
+  const auto add = [&](pb::Task t, const char* kind, int index) {
+    b.tasks.push_back(std::move(t));
+    b.entries.push_back({kind, index});
   };
-  std::vector<pb::Task> tasks;
-  std::vector<Entry> entries;
   for (int who = 0; who < 2; ++who) {
-    for (const auto& sc : scenarios) {
-      tasks.push_back(MakeTask(who == 0 ? best : hand, &sc));
-      entries.push_back({"validation", who});
+    for (const auto& sc : b.scenarios) {
+      add(MakeTask(who == 0 ? best : hand, &sc), "validation", who);
     }
   }
   for (int who = 0; who < 2; ++who) {
-    tasks.push_back(MakeTask(who == 0 ? best : hand, nullptr, long_s));
-    entries.push_back({"nominal", who});
+    add(MakeTask(who == 0 ? best : hand, nullptr, long_s), "nominal", who);
   }
-  for (int who = 0; who < 2; ++who) {
-    tasks.push_back(MakeTask(who == 0 ? best : hand));
-    entries.push_back({"episode", who});
-  }
+  for (int who = 0; who < 2; ++who) add(MakeTask(who == 0 ? best : hand), "episode", who);
   if (rc.validate_from_standing()) {
     for (int who = 0; who < 2; ++who) {
       pb::Task t = MakeTask(who == 0 ? best : hand, nullptr, long_s);
       t.mutable_episode()->set_start(pb::START_STANDING);
-      tasks.push_back(std::move(t));
-      entries.push_back({"standing", who});
+      add(std::move(t), "standing", who);
     }
   }
-  std::vector<std::pair<int, double>> cases;
   if (rc.sensitivity()) {
     for (int g = 0; g < static_cast<int>(best.size()); ++g) {
       for (double scale : {1.0 - rc.sensitivity_step(), 1.0 + rc.sensitivity_step()}) {
         std::vector<double> x = best;
         x[g] *= scale;
-        tasks.push_back(MakeTask(x, nullptr, long_s));
-        entries.push_back({"sensitivity", static_cast<int>(cases.size())});
-        cases.emplace_back(g, scale);
+        add(MakeTask(x, nullptr, long_s), "sensitivity", static_cast<int>(b.cases.size()));
+        b.cases.emplace_back(g, scale);
       }
     }
   }
-  spdlog::info("speed {:.3g}: validating the best and the hand-tuned gains ({} episodes)", speed,
-               tasks.size());
-  const std::vector<pb::Result> results = evaluator_->EvaluateBatch(tasks);
-  if (results.size() != tasks.size()) throw std::runtime_error("evaluator returned a short batch");
-  std::string rows;
-  for (std::size_t i = 0; i < tasks.size(); ++i) {
-    rows += CsvRow(speed, entries[i].kind, -1, entries[i].index, tasks[i], results[i],
-                   results[i].cost());
-  }
-  AppendCsv(out_dir_ / kEvaluationsFile, rows);
-  state_.set_csv_bytes(fs::file_size(out_dir_ / kEvaluationsFile));
+  return b;
+}
 
-  const std::size_t v = scenarios.size();
-  pb::Validation* val = cur->mutable_validation();
-  val->Clear();
-  val->set_scenarios(static_cast<int>(v));
-  val->set_duration_s(long_s);
-  *val->mutable_best() =
+pb::Validation Sweep::ValidationOf(const pb::RobustnessConfig& rc, const ValidationBatch& batch,
+                                   const std::vector<pb::Result>& results) {
+  const std::size_t v = batch.scenarios.size();
+  pb::Validation val;
+  val.set_scenarios(static_cast<int>(v));
+  val.set_duration_s(rc.validation_duration_s());
+  *val.mutable_best() =
       control::Summarize({results.begin(), results.begin() + static_cast<long>(v)});
-  *val->mutable_hand() = control::Summarize(
+  *val.mutable_hand() = control::Summarize(
       {results.begin() + static_cast<long>(v), results.begin() + static_cast<long>(2 * v)});
   std::size_t at = 2 * v;
-  *val->mutable_best_nominal() = results[at++].episode();
-  *val->mutable_hand_nominal() = results[at++].episode();
-  *val->mutable_best_episode() = results[at++].episode();
-  *val->mutable_hand_episode() = results[at++].episode();
+  *val.mutable_best_nominal() = results[at++].episode();
+  *val.mutable_hand_nominal() = results[at++].episode();
+  *val.mutable_best_episode() = results[at++].episode();
+  *val.mutable_hand_episode() = results[at++].episode();
   if (rc.validate_from_standing()) {
-    *val->mutable_best_standing() = results[at++].episode();
-    *val->mutable_hand_standing() = results[at++].episode();
+    *val.mutable_best_standing() = results[at++].episode();
+    *val.mutable_hand_standing() = results[at++].episode();
   }
-  int sens_walk = 0;
-  for (const auto& [g, scale] : cases) {
-    pb::SensitivityCase* sc = val->add_sensitivity();
+  for (const auto& [g, scale] : batch.cases) {
+    pb::SensitivityCase* sc = val.add_sensitivity();
     sc->set_gain(g);
     sc->set_scale(scale);
     *sc->mutable_episode() = results[at++].episode();
-    sens_walk += sc->episode().walking() ? 1 : 0;
   }
-  spdlog::info(
-      "speed {:.3g}: validation walking best {}/{} hand {}/{}; {:.0f} s nominal best {} hand {}; "
-      "+-{:.0f} % single coordinates walking {}/{}{}",
-      speed, val->best().walking(), v, val->hand().walking(), v, long_s,
-      val->best_nominal().walking() ? "walks" : "does not walk",
-      val->hand_nominal().walking() ? "walks" : "does not walk", 100 * rc.sensitivity_step(),
-      sens_walk, cases.size(),
-      rc.validate_from_standing()
-          ? fmt::format("; from standing best {} hand {}",
-                        val->best_standing().walking() ? "walks" : "does not walk",
-                        val->hand_standing().walking() ? "walks" : "does not walk")
-          : std::string());
+  return val;
 }
 
 pb::SweepCheckpoint Sweep::Run() {
@@ -792,100 +898,78 @@ pb::SweepCheckpoint Sweep::Run() {
 }
 
 void Sweep::ValidateOnRobot() {
-  const pb::JobConfig& c = state_.config();
-  const pb::RobotValidationConfig& rv = c.robot_validation();
   const pb::StageResult& d = state_.done(state_.robot_size());
-  const double speed = d.speed();
   const std::vector<double> gains(d.best_x().begin(), d.best_x().end());
   pb::RobotStageResult out;
-  out.set_speed(speed);
+  out.set_speed(d.speed());
   for (double g : gains) out.add_gains(g);
-  const auto next_id = [&] {
-    const std::uint64_t id = state_.next_task_id();
-    state_.set_next_task_id(id + 1);
-    return id;
-  };
-  const auto record = [&](const char* kind, const std::vector<pb::Task>& tasks,
-                          const std::vector<pb::Result>& results) {
-    if (results.size() != tasks.size())
-      throw std::runtime_error("evaluator returned a short batch");
-    std::string rows;
-    for (std::size_t i = 0; i < tasks.size(); ++i) {
-      rows += CsvRow(speed, kind, -1, static_cast<int>(i), tasks[i], results[i], results[i].cost());
-    }
-    AppendCsv(out_dir_ / kEvaluationsFile, rows);
-    state_.set_csv_bytes(fs::file_size(out_dir_ / kEvaluationsFile));
-  };
-
-  // 1. The sim-gate: exactly the robot's episode, in simulation.
-  const pb::SimGate settings = SimGateSettings(c, speed, gains);
-  const std::vector<pb::Scenario> scenarios = control::SimGateScenarios(settings);
-  std::vector<pb::Task> tasks{RobotStageTask(c, next_id(), speed, gains, nullptr, nullptr)};
-  for (const pb::Scenario& sc : scenarios) {
-    tasks.push_back(RobotStageTask(c, next_id(), speed, gains, &sc, nullptr));
-  }
-  spdlog::info("robot stage, speed {:.3g}: sim-gate, {} standing-start episodes in simulation",
-               speed, tasks.size());
-  std::vector<pb::Result> results = evaluator_->EvaluateBatch(tasks);
-  record("gate", tasks, results);
-  *out.mutable_sim_nominal() = results[0].episode();
-  *out.mutable_gate_scenarios() = control::Summarize({results.begin() + 1, results.end()});
-  *out.mutable_gate() = control::DecideSimGate(settings, out.sim_nominal(), out.gate_scenarios());
-  spdlog::info("robot stage, speed {:.3g}: sim-gate {}: {}", speed,
-               out.gate().passed() ? "passed" : "not passed", out.gate().evidence());
-
-  // 2. The robot's trials, only for gains that passed.
+  RunSimGate(gains, &out);
   if (!out.gate().passed()) {
     out.set_skipped("the sim-gate was not passed: " + out.gate().evidence());
     SummarizeTrials({}, &out);  // no trial: no measured means
   } else {
-    tasks.clear();
-    for (int i = 0; i < rv.trials(); ++i) {
-      tasks.push_back(RobotStageTask(c, next_id(), speed, gains, nullptr, &out.gate()));
-    }
-    spdlog::info("robot stage, speed {:.3g}: {} trials on the robot", speed, tasks.size());
-    // Every trial's trace, an aborted one's too, goes into the run directory as it arrives.
-    std::vector<pb::Result> aborted;
-    evaluator_->SetResultHook([&](const pb::Task& task, uint32_t attempt, pb::Result* r) {
-      try {
-        const std::size_t wire_bytes = r->trace().samples().size() + r->trace().events().size();
-        if (StoreRobotTrace(out_dir_, task.task_id(), attempt, r)) {
-          const pb::RobotTrace& t = r->trace();
-          spdlog::info(
-              "robot stage: trial {} (attempt {}) from {}: trace {} ({} rows{}; {} bytes, {} "
-              "compressed)",
-              task.task_id(), attempt, r->worker_id(), r->trace_file(), t.rows(),
-              t.row_stride() > 1 ? fmt::format(", every {}th sent", t.row_stride()) : std::string(),
-              t.samples_size() + t.events_size(), wire_bytes);
-        } else if (r->error().empty()) {
-          spdlog::warn("robot stage: trial {} (attempt {}) from {} came without a trace{}",
-                       task.task_id(), attempt, r->worker_id(),
-                       r->trace_file().empty() ? "" : " (the worker kept " + r->trace_file() + ")");
-        }
-      } catch (const std::exception& e) {
-        spdlog::error("robot stage: the trace of trial {} (attempt {}) from {} is not stored: {}",
-                      task.task_id(), attempt, r->worker_id(), e.what());
-        r->clear_trace();
-      }
-      if (r->aborted()) aborted.push_back(*r);
-    });
-    try {
-      results = evaluator_->EvaluateBatch(tasks);
-    } catch (...) {
-      evaluator_->SetResultHook(nullptr);
-      throw;
-    }
-    evaluator_->SetResultHook(nullptr);
-    record("robot", tasks, results);
-    SummarizeTrials(results, &out);
-    for (pb::Result& r : aborted) *out.add_aborted_trials() = std::move(r);
-    spdlog::info(
-        "robot stage, speed {:.3g}: {}/{} trials walking; CoT robot {:.4g} vs sim {:.4g}, speed "
-        "error robot {:+.3f} vs sim {:+.3f} m/s",
-        speed, out.trials_walking(), out.trials_size(), out.robot_cot_mean(),
-        out.sim_nominal().cot(), out.robot_speed_error_mean(), out.sim_nominal().speed_error());
+    RunRobotTrials(gains, &out);
   }
   *state_.add_robot() = out;
+}
+
+std::uint64_t Sweep::NextTaskId() {
+  const std::uint64_t id = state_.next_task_id();
+  state_.set_next_task_id(id + 1);
+  return id;
+}
+
+void Sweep::RunSimGate(const std::vector<double>& gains, pb::RobotStageResult* out) {
+  const pb::JobConfig& c = state_.config();
+  const double speed = out->speed();
+  const pb::SimGate settings = SimGateSettings(c, speed, gains);
+  const std::vector<pb::Scenario> scenarios = control::SimGateScenarios(settings);
+  std::vector<pb::Task> tasks{RobotStageTask(c, NextTaskId(), speed, gains, nullptr, nullptr)};
+  for (const pb::Scenario& sc : scenarios) {
+    tasks.push_back(RobotStageTask(c, NextTaskId(), speed, gains, &sc, nullptr));
+  }
+  spdlog::info("robot stage, speed {:.3g}: sim-gate, {} standing-start episodes in simulation",
+               speed, tasks.size());
+  const std::vector<pb::Result> results = Evaluate(tasks);
+  AppendRows(KindRows(speed, "gate", tasks, results));
+  *out->mutable_sim_nominal() = results[0].episode();
+  *out->mutable_gate_scenarios() = control::Summarize({results.begin() + 1, results.end()});
+  *out->mutable_gate() =
+      control::DecideSimGate(settings, out->sim_nominal(), out->gate_scenarios());
+  spdlog::info("robot stage, speed {:.3g}: sim-gate {}: {}", speed,
+               out->gate().passed() ? "passed" : "not passed", out->gate().evidence());
+}
+
+void Sweep::RunRobotTrials(const std::vector<double>& gains, pb::RobotStageResult* out) {
+  const pb::JobConfig& c = state_.config();
+  const double speed = out->speed();
+  std::vector<pb::Task> tasks;
+  for (int i = 0; i < c.robot_validation().trials(); ++i) {
+    tasks.push_back(RobotStageTask(c, NextTaskId(), speed, gains, nullptr, &out->gate()));
+  }
+  spdlog::info("robot stage, speed {:.3g}: {} trials on the robot", speed, tasks.size());
+  // Every trial's trace, an aborted one's too, goes into the run directory as it arrives.
+  std::vector<pb::Result> aborted;
+  evaluator_->SetResultHook([&](const pb::Task& task, uint32_t attempt, pb::Result* r) {
+    StoreTrialTrace(out_dir_, task, attempt, r);
+    if (r->aborted()) aborted.push_back(*r);
+  });
+  std::vector<pb::Result> results;
+  try {
+    results = Evaluate(tasks);
+  } catch (...) {
+    evaluator_->SetResultHook(nullptr);
+    throw;
+  }
+  evaluator_->SetResultHook(nullptr);
+  AppendRows(KindRows(speed, "robot", tasks, results));
+  SummarizeTrials(results, out);
+  for (pb::Result& r : aborted) *out->add_aborted_trials() = std::move(r);
+  spdlog::info(
+      "robot stage, speed {:.3g}: {}/{} trials walking; CoT robot {:.4g} vs sim {:.4g}, speed "
+      "error robot {:+.3f} vs sim {:+.3f} m/s",
+      speed, out->trials_walking(), out->trials_size(), out->robot_cot_mean(),
+      out->sim_nominal().cot(), out->robot_speed_error_mean(), out->sim_nominal().speed_error());
 }
 
 void Sweep::WriteCheckpoint(bool now) {

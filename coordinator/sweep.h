@@ -7,6 +7,7 @@
 #include <optional>
 #include <stdexcept>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "coordinator/checkpoint_store.h"
@@ -117,16 +118,83 @@ class Sweep {
   // 1, the stage's generation; under robust evaluation on the new search's first scenario set,
   // with the incumbent); recorded in StageResult.restarts and logged.
   void Restart(const std::string& reason);
+  // A restart's candidate starts and where each comes from: search.initial, and the best of the
+  // nearest finished speed that walks there (ties: the one finished first) unless it is
+  // search.initial.
+  struct RestartStarts {
+    std::vector<std::vector<double>> points;
+    std::vector<std::string> origins;
+  };
+  RestartStarts StartsOfRestart(double speed) const;
+  // A restart's evaluated starts: each one's result (robust: the aggregate over the scenario
+  // set; an error or a NaN cost is +infinity), its summary (robust) and walking episodes.
+  struct PointOutcomes {
+    std::vector<pb::Result> outcome;
+    std::vector<pb::ScenarioSummary> summaries;
+    std::vector<int> walking;
+  };
+  // The outcomes of n points of m tasks each from the start of results.
+  PointOutcomes Outcomes(const std::vector<pb::Result>& results, std::size_t n,
+                         std::size_t m) const;
+  // Picks the restart's start from its evaluated points (the neighbour's best unless
+  // search.initial is strictly better) and makes any point that beats the stage's best its best.
+  std::size_t TakeRestartStart(const std::vector<std::vector<double>>& points,
+                               const PointOutcomes& o, std::int64_t generation);
+  // The restarted search from points[pick] with the next restart's settings, its record in
+  // StageResult.restarts and its log line.
+  void StartRestartedSearch(const std::string& reason, const RestartStarts& starts,
+                            const PointOutcomes& o, std::size_t pick, std::size_t m);
   // STAGE_START_BETTER found search.initial better at this speed: it becomes the start.
   void TakeInitialAsStart(double start_cost, double initial_cost);
   // Robust evaluation: the stage's best and the hand-tuned gains on the held-out scenarios and
   // in the nominal episodes (StageResult.validation).
   void Validate();
+
+  // The validation's batch: the tasks in order, each one's CSV kind and index, the held-out
+  // scenarios and the sensitivity cases (gain, scale).
+  struct ValidationBatch {
+    struct Entry {
+      const char* kind;
+      int index;
+    };
+    std::vector<pb::Task> tasks;
+    std::vector<Entry> entries;
+    std::vector<pb::Scenario> scenarios;
+    std::vector<std::pair<int, double>> cases;
+  };
+  ValidationBatch ValidationTasks();
+  // StageResult.validation from the validation batch's results, in the batch's order.
+  static pb::Validation ValidationOf(const pb::RobustnessConfig& rc, const ValidationBatch& batch,
+                                     const std::vector<pb::Result>& results);
   // The robot stage (coordinator/robot_validation.h) for the next finished speed without one:
   // the sim-gate in simulation, then, when it passes, the robot's trials.
   void ValidateOnRobot();
+  // The robot stage's sim-gate for these gains at out->speed(): exactly the robot's episode, in
+  // simulation, and the gate's decision in *out.
+  void RunSimGate(const std::vector<double>& gains, pb::RobotStageResult* out);
+  // The robot's trials of gains that passed the sim-gate, their traces stored as they arrive.
+  void RunRobotTrials(const std::vector<double>& gains, pb::RobotStageResult* out);
+  std::uint64_t NextTaskId();
   // The training scenarios of a generation of the running stage.
   std::vector<pb::Scenario> TrainingScenarios(std::int64_t generation) const;
+  // A search generation's scenario set: its training scenarios under robust evaluation, else none.
+  std::vector<pb::Scenario> SearchScenarios(std::int64_t generation) const;
+  // The tasks of points in order: one per point, or under robust evaluation one per scenario.
+  std::vector<pb::Task> PointTasks(const std::vector<std::vector<double>>& points,
+                                   const std::vector<pb::Scenario>& scenarios);
+  // Under robust evaluation the incumbent best again on this generation's set, unless it was
+  // measured on it, so that the stage's best is chosen on common scenarios: its tasks after
+  // *tasks. Returns whether it added them.
+  bool AddIncumbentTasks(std::int64_t generation, const std::vector<pb::Scenario>& scenarios,
+                         std::vector<pb::Task>* tasks);
+  // The incumbent's aggregate over results[first .. first + m) becomes the stage's best, measured
+  // on the generation's set.
+  void TakeIncumbent(const std::vector<pb::Result>& results, std::size_t first, std::size_t m,
+                     std::int64_t generation);
+  // The evaluator's results of a batch; throws std::runtime_error on a short batch.
+  std::vector<pb::Result> Evaluate(const std::vector<pb::Task>& tasks);
+  // Appends rows to evaluations.csv and records its new length.
+  void AppendRows(const std::string& rows);
   // The aggregate of results[first .. first + count): cost = the mean cost, the first error.
   pb::Result Aggregate(const std::vector<pb::Result>& results, std::size_t first, std::size_t count,
                        pb::ScenarioSummary* summary) const;
