@@ -222,41 +222,59 @@ CLI::Validator Seconds() {
       "(0, 1e6] s");
 }
 
-int Run(const Options& o) {
+// What a run starts from: its resolved job, its directory and, resumed, its checkpoint.
+struct RunStart {
   pb::SweepCheckpoint checkpoint;
   pb::JobConfig job;
-  fs::path out = o.out;
-  if (!o.resume.empty()) {
-    if (!out.empty() && fs::weakly_canonical(out) != fs::weakly_canonical(o.resume)) {
-      throw coordinator::ConfigError("--out: a resumed run writes into its --resume directory");
-    }
-    out = o.resume;
-    checkpoint = coordinator::Sweep::LoadCheckpoint(out);
-    job = checkpoint.config();
-    coordinator::CheckGaitLibrary(job, Defaults().gait_library);
-    if (job.objective() == pb::OBJECTIVE_EPISODE && !job.has_gait_library()) {
-      spdlog::warn("the run's config records no gait library: it cannot be checked");
-    }
-    if (!o.config.empty()) {
-      const pb::JobConfig given =
-          coordinator::ResolveJobConfig(coordinator::LoadJobConfig(o.config), Defaults());
-      if (given.SerializeAsString() != job.SerializeAsString()) {
-        throw coordinator::ConfigError("--config: differs from the config of the run in --resume");
-      }
-    }
-    spdlog::info("resuming {} at stage {} of {}", out.string(), checkpoint.stage() + 1,
-                 job.speeds_size());
-  } else {
-    if (o.config.empty()) throw coordinator::ConfigError("--config is required (or --resume DIR)");
-    if (out.empty()) throw coordinator::ConfigError("--out is required");
-    job = coordinator::ResolveJobConfig(coordinator::LoadJobConfig(o.config), Defaults());
-    try {
-      wire::ValidateId(job.job_id(), "job_id");
-    } catch (const std::invalid_argument& e) {
-      throw coordinator::ConfigError(e.what());
-    }
-    CheckOutDir(out);
+  fs::path out;
+};
+
+// --resume DIR: the run's checkpoint, checked against this build and any --config given.
+RunStart ResumedRun(const Options& o) {
+  RunStart r;
+  if (!o.out.empty() && fs::weakly_canonical(o.out) != fs::weakly_canonical(o.resume)) {
+    throw coordinator::ConfigError("--out: a resumed run writes into its --resume directory");
   }
+  r.out = o.resume;
+  r.checkpoint = coordinator::Sweep::LoadCheckpoint(r.out);
+  r.job = r.checkpoint.config();
+  coordinator::CheckGaitLibrary(r.job, Defaults().gait_library);
+  if (r.job.objective() == pb::OBJECTIVE_EPISODE && !r.job.has_gait_library()) {
+    spdlog::warn("the run's config records no gait library: it cannot be checked");
+  }
+  if (!o.config.empty()) {
+    const pb::JobConfig given =
+        coordinator::ResolveJobConfig(coordinator::LoadJobConfig(o.config), Defaults());
+    if (given.SerializeAsString() != r.job.SerializeAsString()) {
+      throw coordinator::ConfigError("--config: differs from the config of the run in --resume");
+    }
+  }
+  spdlog::info("resuming {} at stage {} of {}", r.out.string(), r.checkpoint.stage() + 1,
+               r.job.speeds_size());
+  return r;
+}
+
+// --config and --out: the resolved job and a directory it may be written to.
+RunStart NewRun(const Options& o) {
+  RunStart r;
+  r.out = o.out;
+  if (o.config.empty()) throw coordinator::ConfigError("--config is required (or --resume DIR)");
+  if (r.out.empty()) throw coordinator::ConfigError("--out is required");
+  r.job = coordinator::ResolveJobConfig(coordinator::LoadJobConfig(o.config), Defaults());
+  try {
+    wire::ValidateId(r.job.job_id(), "job_id");
+  } catch (const std::invalid_argument& e) {
+    throw coordinator::ConfigError(e.what());
+  }
+  CheckOutDir(r.out);
+  return r;
+}
+
+int Run(const Options& o) {
+  const RunStart start = o.resume.empty() ? NewRun(o) : ResumedRun(o);
+  const pb::SweepCheckpoint& checkpoint = start.checkpoint;
+  const pb::JobConfig& job = start.job;
+  const fs::path& out = start.out;
   // Every check before anything is written: a refused command line changes nothing on disk.
   CheckEvaluatorOptions(o, job);
   coordinator::WorkerSpawner spawner;  // outlives the evaluator: workers stop after it
