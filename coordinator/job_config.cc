@@ -177,6 +177,286 @@ StageSettings Settings(const pb::CmaesConfig& cmaes, const pb::StopCriteria& sto
   return s;
 }
 
+// Speeds: the paper's order by default; each finite, > 0 and listed once; every override's speed
+// one of them.
+void ResolveSpeeds(pb::JobConfig* r) {
+  if (r->speeds_size() == 0) {
+    for (double v : kPaperSpeeds) r->add_speeds(v);
+  }
+  std::set<double> seen;
+  for (int i = 0; i < r->speeds_size(); ++i) {
+    const double v = r->speeds(i);
+    if (!std::isfinite(v) || !(v > 0))
+      throw ConfigError(fmt::format("speeds[{}] must be finite and > 0", i));
+    if (!seen.insert(v).second)
+      throw ConfigError(fmt::format("speeds[{}] = {} is listed twice", i, v));
+  }
+  for (int i = 0; i < r->speed_overrides_size(); ++i) {
+    if (!seen.count(r->speed_overrides(i).speed())) {
+      throw ConfigError(fmt::format("speed_overrides[{}].speed = {} is not one of speeds", i,
+                                    r->speed_overrides(i).speed()));
+    }
+  }
+}
+
+// An episode job's box: the hand-tuned gains and the gains' default bounds, and one scale per
+// co-designed parameter (1 within its default bounds), where the config gives none.
+void EpisodeBox(const JobDefaults& defaults, std::size_t design_scales, pb::SearchSpace* s) {
+  if (s->initial_size() == 0) {
+    if (defaults.episode_initial.size() != 4) {
+      throw ConfigError("search.initial: no hand-tuned gains known; give the four gains");
+    }
+    for (double v : defaults.episode_initial) s->add_initial(v);
+    for (std::size_t j = 0; j < design_scales; ++j) s->add_initial(1.0);
+  }
+  if (s->lower_size() == 0) {
+    for (double v : kDefaultGainLower) s->add_lower(v);
+    for (std::size_t j = 0; j < design_scales; ++j) s->add_lower(kDefaultScaleLower);
+  }
+  if (s->upper_size() == 0) {
+    for (double v : kDefaultGainUpper) s->add_upper(v);
+    for (std::size_t j = 0; j < design_scales; ++j) s->add_upper(kDefaultScaleUpper);
+  }
+  const int n_episode = static_cast<int>(4 + design_scales);
+  if (s->initial_size() != n_episode) {
+    throw ConfigError(design_scales > 0
+                          ? fmt::format("search.initial: a co-design job has the 4 gains and {} "
+                                        "design scales",
+                                        design_scales)
+                          : std::string("search.initial: the episode objective has 4 gains"));
+  }
+}
+
+// A gait design job's box: the unit box of control::DesignBoxFor, searched linearly; a candidate
+// outside it is evaluated at its projection and told a quadratic penalty.
+void DesignBox(pb::JobConfig* r) {
+  pb::SearchSpace* s = r->mutable_search();
+  if (s->initial_size() == 0) {
+    for (double v : DefaultDesignStart(r->speeds(0))) s->add_initial(std::clamp(v, 0.0, 1.0));
+  }
+  if (s->lower_size() == 0)
+    for (int j = 0; j < control::kDesignDim; ++j) s->add_lower(0.0);
+  if (s->upper_size() == 0)
+    for (int j = 0; j < control::kDesignDim; ++j) s->add_upper(1.0);
+  if (s->transform() == pb::TRANSFORM_UNSPECIFIED) s->set_transform(pb::TRANSFORM_LINEAR);
+  if (s->bound_handling() == pb::BOUND_HANDLING_UNSPECIFIED) {
+    s->set_bound_handling(pb::BOUND_PENALTY);
+    if (!s->has_bound_penalty()) s->set_bound_penalty(100.0);
+  }
+  if (s->initial_size() != control::kDesignDim) {
+    throw ConfigError(
+        fmt::format("search.initial: a gait design has {} parameters", control::kDesignDim));
+  }
+  if (!r->cmaes().has_sigma0()) r->mutable_cmaes()->set_sigma0(0.15);
+}
+
+// The search box: the gains' defaults for episodes (and a co-design's scales), the unit box for
+// gait design; analytic jobs must give theirs. Checked whole, against the gains' limits and the
+// objective.
+void ResolveSearch(pb::JobConfig* r, const JobDefaults& defaults) {
+  const bool episode = r->objective() == pb::OBJECTIVE_EPISODE;
+  const bool design = r->objective() == pb::OBJECTIVE_GAIT_DESIGN;
+  pb::SearchSpace* s = r->mutable_search();
+  // Co-design: the four gains and one scale per named design parameter (control/codesign.h).
+  std::size_t design_scales = 0;
+  if (r->has_codesign()) {
+    if (!episode) throw ConfigError("codesign: only the episode objective co-designs its gait");
+    try {
+      design_scales = control::CodesignFields(r->codesign()).size();
+    } catch (const std::invalid_argument& e) {
+      throw ConfigError(e.what());
+    }
+  }
+  if (episode) {
+    EpisodeBox(defaults, design_scales, s);
+  } else if (design) {
+    DesignBox(r);
+  } else if (s->initial_size() == 0 || s->lower_size() == 0 || s->upper_size() == 0) {
+    throw ConfigError(
+        "search.initial, search.lower and search.upper are required for analytic objectives");
+  }
+  if (s->transform() == pb::TRANSFORM_UNSPECIFIED) s->set_transform(pb::TRANSFORM_LOG);
+  if (s->bound_handling() == pb::BOUND_HANDLING_UNSPECIFIED)
+    s->set_bound_handling(pb::BOUND_TRANSFORM);
+  try {
+    SearchSpace check(*s);
+  } catch (const std::invalid_argument& e) {
+    throw ConfigError(e.what());
+  }
+  if (episode) {
+    // The gains' own limits (control/gains.h): a box past them would only send tasks that the
+    // workers refuse.
+    for (int j = 0; j < control::kGainCount; ++j) {
+      const control::GainField& g = control::kGainFields[static_cast<std::size_t>(j)];
+      if (!(s->upper(j) <= g.max)) {
+        throw ConfigError(fmt::format("search.upper[{}] = {} is above the limit of {}, {}", j,
+                                      s->upper(j), g.name, g.max));
+      }
+    }
+  }
+  if (!pb::Objective_IsValid(r->objective()))
+    throw ConfigError("objective is not a known objective");
+  if (r->objective() == pb::OBJECTIVE_ROSENBROCK && s->initial_size() < 2) {
+    throw ConfigError("search.initial: rosenbrock needs at least 2 dimensions");
+  }
+}
+
+// Strategy and stop settings of the job, then of every override, written out resolved.
+void ResolveStrategy(pb::JobConfig* r, const pb::JobConfig& config) {
+  const bool episode = r->objective() == pb::OBJECTIVE_EPISODE;
+  const int n = r->search().initial_size();
+  // Active CMA (the tutorial's default) for episode jobs unless the config says otherwise.
+  if (episode && !r->cmaes().has_active()) r->mutable_cmaes()->set_active(true);
+  StageSettings job = Settings(r->cmaes(), r->stop(), n, "");
+  r->mutable_cmaes()->set_sigma0(job.sigma0);
+  r->mutable_cmaes()->set_lambda(job.params.lambda);
+  r->mutable_cmaes()->set_mu(job.params.mu);
+  r->mutable_cmaes()->set_active(job.params.active);
+  *r->mutable_stop() = ResolvedStop(job.stop);
+  for (int i = 0; i < r->speed_overrides_size(); ++i) {
+    // An override's lambda without a mu: mu follows that lambda (floor(lambda / 2)) unless the
+    // job set mu itself; written into the override, as the job's resolved mu is into the job.
+    const pb::CmaesConfig& oc = r->speed_overrides(i).cmaes();
+    if (oc.has_lambda() && !oc.has_mu() && !config.cmaes().has_mu()) {
+      r->mutable_speed_overrides(i)->mutable_cmaes()->set_mu(CmaesParams::Make(n, oc.lambda()).mu);
+    }
+    pb::CmaesConfig c;
+    pb::StopCriteria st;
+    Merged(*r, r->speed_overrides(i).speed(), &c, &st);
+    Settings(c, st, n, fmt::format("speed_overrides[{}].", i));
+  }
+}
+
+// Each override's gait design (the gait design objective's only) and start (the search's
+// dimension, inside the box).
+void CheckOverrides(const pb::JobConfig& r) {
+  const bool design = r.objective() == pb::OBJECTIVE_GAIT_DESIGN;
+  const pb::SearchSpace& box = r.search();
+  const int n = box.initial_size();
+  for (int i = 0; i < r.speed_overrides_size(); ++i) {
+    const pb::SpeedOverride& o = r.speed_overrides(i);
+    if (!design && o.has_gait_design()) {
+      throw ConfigError(fmt::format(
+          "speed_overrides[{}].gait_design: only the gait design objective designs gaits", i));
+    }
+    if (o.start_size() == 0) continue;
+    if (o.start_size() != n) {
+      throw ConfigError(fmt::format("speed_overrides[{}].start has {} values, the search {}", i,
+                                    o.start_size(), n));
+    }
+    for (int j = 0; j < n; ++j) {
+      if (!(o.start(j) >= box.lower(j) && o.start(j) <= box.upper(j))) {
+        throw ConfigError(fmt::format(
+            "speed_overrides[{}].start[{}] = {} is outside the search box", i, j, o.start(j)));
+      }
+    }
+  }
+}
+
+// The episode and the model: the defaults with the config's fields over them, the model checked.
+void ResolveEpisodeAndModel(pb::JobConfig* r, const JobDefaults& defaults) {
+  pb::EpisodeConfig e = defaults.episode;
+  e.MergeFrom(r->episode());
+  *r->mutable_episode() = e;
+  pb::ModelParams m = defaults.model;
+  m.MergeFrom(r->model());
+  try {
+    wire::CheckModel(m, "model.");
+  } catch (const wire::RangeError& err) {
+    throw ConfigError(err.what());
+  }
+  if (defaults.check_model) {
+    try {
+      defaults.check_model(m);
+    } catch (const std::invalid_argument& err) {
+      throw ConfigError(std::string("model: ") + err.what());
+    }
+  }
+  *r->mutable_model() = m;
+}
+
+// The gait library: a job's own file (its hash recorded, and checked against a gait_library
+// given), else the built-in library's hash; neither for an analytic job.
+void ResolveGaitLibrary(pb::JobConfig* r, const JobDefaults& defaults) {
+  const bool episode = r->objective() == pb::OBJECTIVE_EPISODE;
+  const bool design = r->objective() == pb::OBJECTIVE_GAIT_DESIGN;
+  if (r->has_gait_library_file() && !(episode || design)) {
+    throw ConfigError(
+        "gait_library_file: only the episode objective and gait design use a gait library");
+  }
+  if (r->has_gait_library_file()) {
+    // The job's own library: its hash is what the run records and every task is checked by.
+    if (r->gait_library_file().empty()) throw ConfigError("gait_library_file must not be empty");
+    if (!defaults.library_hash) throw ConfigError("gait_library_file: cannot load gait libraries");
+    std::string hash;
+    try {
+      hash = defaults.library_hash(r->gait_library_file());
+    } catch (const std::exception& e) {
+      throw ConfigError("gait_library_file: " + r->gait_library_file() + ": " + e.what());
+    }
+    if (r->has_gait_library() && r->gait_library() != hash) {
+      throw ConfigError("gait_library: " + r->gait_library() + " is not the hash of " +
+                        r->gait_library_file() + " (" + hash + ")");
+    }
+    r->set_gait_library(hash);
+  } else if (episode || design) {
+    if (!r->has_gait_library() && !defaults.gait_library.empty()) {
+      r->set_gait_library(defaults.gait_library);
+    }
+    // Without a library of its own (a checkpoint's check of its config) there is nothing to
+    // compare; the resume compares with the build's library itself.
+    if (!defaults.gait_library.empty()) CheckGaitLibrary(*r, defaults.gait_library);
+  } else if (!design && r->has_model()) {
+    throw ConfigError("model: only the episode objective and gait design simulate a model");
+  } else if (r->has_gait_library()) {
+    throw ConfigError(
+        "gait_library: only the episode objective and gait design use a gait library");
+  }
+}
+
+// Robust evaluation (the episode objective's only) and the robot stage (the robot's own library
+// and four gains), resolved.
+void ResolveRobustStages(pb::JobConfig* r) {
+  const bool episode = r->objective() == pb::OBJECTIVE_EPISODE;
+  if (r->has_robustness()) {
+    if (!episode) throw ConfigError("robustness: only the episode objective has scenarios");
+    try {
+      *r->mutable_robustness() = control::ResolveRobustness(r->robustness());
+    } catch (const std::invalid_argument& err) {
+      throw ConfigError(err.what());
+    }
+  }
+  if (r->has_robot_validation() && (r->has_codesign() || r->has_gait_library_file())) {
+    throw ConfigError(
+        "robot_validation: the robot stage runs the robot's own gait library and four gains; "
+        "run a co-designed or other library there with a job of its own");
+  }
+  if (r->has_robot_validation()) {
+    try {
+      *r->mutable_robot_validation() = ResolveRobotValidation(r->robot_validation(), *r);
+    } catch (const std::invalid_argument& err) {
+      throw ConfigError(err.what());
+    }
+  }
+}
+
+// The restart rule, resolved; the largest population a restart would sample must be a valid
+// lambda.
+void ResolveRestartRule(pb::JobConfig* r) {
+  *r->mutable_restart() = ResolveRestart(r->restart());
+  for (int k = 0; k < r->speeds_size() && r->restart().rule() == pb::RESTART_IPOP; ++k) {
+    const StageSettings base = StageFor(*r, k);
+    const double lambda = base.params.lambda *
+                          std::pow(r->restart().population_factor(), r->restart().max_restarts());
+    if (lambda > 10000) {
+      throw ConfigError(
+          fmt::format("restart.max_restarts = {}: at speed {} the last restart would sample {:.0f} "
+                      "candidates a generation, more than 10000",
+                      r->restart().max_restarts(), r->speeds(k), std::floor(lambda)));
+    }
+  }
+}
+
 }  // namespace
 
 void CheckRanges(const google::protobuf::Message& m, const std::string& path) {
@@ -221,209 +501,17 @@ pb::JobConfig ResolveJobConfig(const pb::JobConfig& config, const JobDefaults& d
   if (r.objective() == pb::OBJECTIVE_UNSPECIFIED) r.set_objective(pb::OBJECTIVE_EPISODE);
   const bool episode = r.objective() == pb::OBJECTIVE_EPISODE;
   const bool design = r.objective() == pb::OBJECTIVE_GAIT_DESIGN;
-
-  // Speeds: the paper's order by default; each finite, > 0 and listed once.
-  if (r.speeds_size() == 0) {
-    for (double v : kPaperSpeeds) r.add_speeds(v);
-  }
-  std::set<double> seen;
-  for (int i = 0; i < r.speeds_size(); ++i) {
-    const double v = r.speeds(i);
-    if (!std::isfinite(v) || !(v > 0))
-      throw ConfigError(fmt::format("speeds[{}] must be finite and > 0", i));
-    if (!seen.insert(v).second)
-      throw ConfigError(fmt::format("speeds[{}] = {} is listed twice", i, v));
-  }
-  for (int i = 0; i < r.speed_overrides_size(); ++i) {
-    if (!seen.count(r.speed_overrides(i).speed())) {
-      throw ConfigError(fmt::format("speed_overrides[{}].speed = {} is not one of speeds", i,
-                                    r.speed_overrides(i).speed()));
-    }
-  }
-
-  // Search box: the gains' defaults for episodes; analytic jobs must give theirs.
-  pb::SearchSpace* s = r.mutable_search();
-  // Co-design: the four gains and one scale per named design parameter (control/codesign.h).
-  std::size_t design_scales = 0;
-  if (r.has_codesign()) {
-    if (!episode) throw ConfigError("codesign: only the episode objective co-designs its gait");
-    try {
-      design_scales = control::CodesignFields(r.codesign()).size();
-    } catch (const std::invalid_argument& e) {
-      throw ConfigError(e.what());
-    }
-  }
-  if (episode) {
-    if (s->initial_size() == 0) {
-      if (defaults.episode_initial.size() != 4) {
-        throw ConfigError("search.initial: no hand-tuned gains known; give the four gains");
-      }
-      for (double v : defaults.episode_initial) s->add_initial(v);
-      for (std::size_t j = 0; j < design_scales; ++j) s->add_initial(1.0);
-    }
-    if (s->lower_size() == 0) {
-      for (double v : kDefaultGainLower) s->add_lower(v);
-      for (std::size_t j = 0; j < design_scales; ++j) s->add_lower(kDefaultScaleLower);
-    }
-    if (s->upper_size() == 0) {
-      for (double v : kDefaultGainUpper) s->add_upper(v);
-      for (std::size_t j = 0; j < design_scales; ++j) s->add_upper(kDefaultScaleUpper);
-    }
-    const int n_episode = static_cast<int>(4 + design_scales);
-    if (s->initial_size() != n_episode) {
-      throw ConfigError(design_scales > 0
-                            ? fmt::format("search.initial: a co-design job has the 4 gains and {} "
-                                          "design scales",
-                                          design_scales)
-                            : std::string("search.initial: the episode objective has 4 gains"));
-    }
-  } else if (design) {
-    // The unit box of control::DesignBoxFor, searched linearly; a candidate outside it is
-    // evaluated at its projection and told a quadratic penalty.
-    if (s->initial_size() == 0) {
-      for (double v : DefaultDesignStart(r.speeds(0))) s->add_initial(std::clamp(v, 0.0, 1.0));
-    }
-    if (s->lower_size() == 0)
-      for (int j = 0; j < control::kDesignDim; ++j) s->add_lower(0.0);
-    if (s->upper_size() == 0)
-      for (int j = 0; j < control::kDesignDim; ++j) s->add_upper(1.0);
-    if (s->transform() == pb::TRANSFORM_UNSPECIFIED) s->set_transform(pb::TRANSFORM_LINEAR);
-    if (s->bound_handling() == pb::BOUND_HANDLING_UNSPECIFIED) {
-      s->set_bound_handling(pb::BOUND_PENALTY);
-      if (!s->has_bound_penalty()) s->set_bound_penalty(100.0);
-    }
-    if (s->initial_size() != control::kDesignDim) {
-      throw ConfigError(
-          fmt::format("search.initial: a gait design has {} parameters", control::kDesignDim));
-    }
-    if (!r.cmaes().has_sigma0()) r.mutable_cmaes()->set_sigma0(0.15);
-  } else if (s->initial_size() == 0 || s->lower_size() == 0 || s->upper_size() == 0) {
-    throw ConfigError(
-        "search.initial, search.lower and search.upper are required for analytic objectives");
-  }
-  if (s->transform() == pb::TRANSFORM_UNSPECIFIED) s->set_transform(pb::TRANSFORM_LOG);
-  if (s->bound_handling() == pb::BOUND_HANDLING_UNSPECIFIED)
-    s->set_bound_handling(pb::BOUND_TRANSFORM);
-  try {
-    SearchSpace check(*s);
-  } catch (const std::invalid_argument& e) {
-    throw ConfigError(e.what());
-  }
-  if (episode) {
-    // The gains' own limits (control/gains.h): a box past them would only send tasks that the
-    // workers refuse.
-    for (int j = 0; j < control::kGainCount; ++j) {
-      const control::GainField& g = control::kGainFields[static_cast<std::size_t>(j)];
-      if (!(s->upper(j) <= g.max)) {
-        throw ConfigError(fmt::format("search.upper[{}] = {} is above the limit of {}, {}", j,
-                                      s->upper(j), g.name, g.max));
-      }
-    }
-  }
-  if (!pb::Objective_IsValid(r.objective()))
-    throw ConfigError("objective is not a known objective");
-  if (r.objective() == pb::OBJECTIVE_ROSENBROCK && s->initial_size() < 2) {
-    throw ConfigError("search.initial: rosenbrock needs at least 2 dimensions");
-  }
-
-  // Strategy and stop settings of the job, then of every override, written out resolved.
-  const int n = s->initial_size();
-  // Active CMA (the tutorial's default) for episode jobs unless the config says otherwise.
-  if (episode && !r.cmaes().has_active()) r.mutable_cmaes()->set_active(true);
-  StageSettings job = Settings(r.cmaes(), r.stop(), n, "");
-  r.mutable_cmaes()->set_sigma0(job.sigma0);
-  r.mutable_cmaes()->set_lambda(job.params.lambda);
-  r.mutable_cmaes()->set_mu(job.params.mu);
-  r.mutable_cmaes()->set_active(job.params.active);
-  *r.mutable_stop() = ResolvedStop(job.stop);
-  for (int i = 0; i < r.speed_overrides_size(); ++i) {
-    // An override's lambda without a mu: mu follows that lambda (floor(lambda / 2)) unless the
-    // job set mu itself; written into the override, as the job's resolved mu is into the job.
-    const pb::CmaesConfig& oc = r.speed_overrides(i).cmaes();
-    if (oc.has_lambda() && !oc.has_mu() && !config.cmaes().has_mu()) {
-      r.mutable_speed_overrides(i)->mutable_cmaes()->set_mu(CmaesParams::Make(n, oc.lambda()).mu);
-    }
-    pb::CmaesConfig c;
-    pb::StopCriteria st;
-    Merged(r, r.speed_overrides(i).speed(), &c, &st);
-    Settings(c, st, n, fmt::format("speed_overrides[{}].", i));
-  }
+  ResolveSpeeds(&r);
+  ResolveSearch(&r, defaults);
+  ResolveStrategy(&r, config);
   if (design) {
     ResolveGaitDesignJob(&r, defaults);
   } else if (r.has_gait_design()) {
     throw ConfigError("gait_design: only the gait design objective designs gaits");
   }
-  for (int i = 0; i < r.speed_overrides_size(); ++i) {
-    const pb::SpeedOverride& o = r.speed_overrides(i);
-    if (!design && o.has_gait_design()) {
-      throw ConfigError(fmt::format(
-          "speed_overrides[{}].gait_design: only the gait design objective designs gaits", i));
-    }
-    if (o.start_size() == 0) continue;
-    if (o.start_size() != n) {
-      throw ConfigError(fmt::format("speed_overrides[{}].start has {} values, the search {}", i,
-                                    o.start_size(), n));
-    }
-    for (int j = 0; j < n; ++j) {
-      if (!(o.start(j) >= s->lower(j) && o.start(j) <= s->upper(j))) {
-        throw ConfigError(fmt::format(
-            "speed_overrides[{}].start[{}] = {} is outside the search box", i, j, o.start(j)));
-      }
-    }
-  }
-
-  if (episode || design) {
-    pb::EpisodeConfig e = defaults.episode;
-    e.MergeFrom(r.episode());
-    *r.mutable_episode() = e;
-    pb::ModelParams m = defaults.model;
-    m.MergeFrom(r.model());
-    try {
-      wire::CheckModel(m, "model.");
-    } catch (const wire::RangeError& err) {
-      throw ConfigError(err.what());
-    }
-    if (defaults.check_model) {
-      try {
-        defaults.check_model(m);
-      } catch (const std::invalid_argument& err) {
-        throw ConfigError(std::string("model: ") + err.what());
-      }
-    }
-    *r.mutable_model() = m;
-  }
-  if (r.has_gait_library_file() && !(episode || design)) {
-    throw ConfigError(
-        "gait_library_file: only the episode objective and gait design use a gait library");
-  }
-  if (r.has_gait_library_file()) {
-    // The job's own library: its hash is what the run records and every task is checked by.
-    if (r.gait_library_file().empty()) throw ConfigError("gait_library_file must not be empty");
-    if (!defaults.library_hash) throw ConfigError("gait_library_file: cannot load gait libraries");
-    std::string hash;
-    try {
-      hash = defaults.library_hash(r.gait_library_file());
-    } catch (const std::exception& e) {
-      throw ConfigError("gait_library_file: " + r.gait_library_file() + ": " + e.what());
-    }
-    if (r.has_gait_library() && r.gait_library() != hash) {
-      throw ConfigError("gait_library: " + r.gait_library() + " is not the hash of " +
-                        r.gait_library_file() + " (" + hash + ")");
-    }
-    r.set_gait_library(hash);
-  } else if (episode || design) {
-    if (!r.has_gait_library() && !defaults.gait_library.empty()) {
-      r.set_gait_library(defaults.gait_library);
-    }
-    // Without a library of its own (a checkpoint's check of its config) there is nothing to
-    // compare; the resume compares with the build's library itself.
-    if (!defaults.gait_library.empty()) CheckGaitLibrary(r, defaults.gait_library);
-  } else if (!design && r.has_model()) {
-    throw ConfigError("model: only the episode objective and gait design simulate a model");
-  } else if (r.has_gait_library()) {
-    throw ConfigError(
-        "gait_library: only the episode objective and gait design use a gait library");
-  }
+  CheckOverrides(r);
+  if (episode || design) ResolveEpisodeAndModel(&r, defaults);
+  ResolveGaitLibrary(&r, defaults);
   if (!r.has_evaluate_initial()) r.set_evaluate_initial(true);
   if (r.stage_start() == pb::STAGE_START_UNSPECIFIED) r.set_stage_start(pb::STAGE_START_NEIGHBOUR);
   if (r.stage_start() == pb::STAGE_START_BETTER && !r.evaluate_initial()) {
@@ -431,41 +519,8 @@ pb::JobConfig ResolveJobConfig(const pb::JobConfig& config, const JobDefaults& d
         "stage_start: STAGE_START_BETTER compares with search.initial, which needs "
         "evaluate_initial: true");
   }
-  if (r.has_robustness()) {
-    if (!episode) throw ConfigError("robustness: only the episode objective has scenarios");
-    try {
-      *r.mutable_robustness() = control::ResolveRobustness(r.robustness());
-    } catch (const std::invalid_argument& err) {
-      throw ConfigError(err.what());
-    }
-  }
-  if (r.has_robot_validation() && (r.has_codesign() || r.has_gait_library_file())) {
-    throw ConfigError(
-        "robot_validation: the robot stage runs the robot's own gait library and four gains; "
-        "run a co-designed or other library there with a job of its own");
-  }
-  if (r.has_robot_validation()) {
-    try {
-      *r.mutable_robot_validation() = ResolveRobotValidation(r.robot_validation(), r);
-    } catch (const std::invalid_argument& err) {
-      throw ConfigError(err.what());
-    }
-  }
-  if (r.has_restart()) {
-    *r.mutable_restart() = ResolveRestart(r.restart());
-    // The largest population a restart would sample must be a valid lambda.
-    for (int k = 0; k < r.speeds_size() && r.restart().rule() == pb::RESTART_IPOP; ++k) {
-      const StageSettings base = StageFor(r, k);
-      const double lambda =
-          base.params.lambda * std::pow(r.restart().population_factor(), r.restart().max_restarts());
-      if (lambda > 10000) {
-        throw ConfigError(fmt::format(
-            "restart.max_restarts = {}: at speed {} the last restart would sample {:.0f} "
-            "candidates a generation, more than 10000",
-            r.restart().max_restarts(), r.speeds(k), std::floor(lambda)));
-      }
-    }
-  }
+  ResolveRobustStages(&r);
+  if (r.has_restart()) ResolveRestartRule(&r);
   if (episode || design) CheckControlPeriods(r);
   CheckRanges(r);  // the defaults too
   return r;
