@@ -384,6 +384,27 @@ void Sweep::StartNominalStage(const std::vector<std::vector<double>>& points,
   }
 }
 
+// A generation's search, candidates, their tasks (m per candidate) and results.
+struct Sweep::Generation {
+  Cmaes& es;
+  const SearchSpace& space;
+  const std::vector<Candidate>& candidates;
+  const std::vector<pb::Task>& tasks;
+  const std::vector<pb::Result>& results;
+  double speed;
+  std::int64_t generation;
+  std::size_t m;  // tasks per candidate
+};
+
+// A generation's tally: its CSV rows, the candidates' costs (as measured, without what is added to
+// the told cost), their falls, errors (with the first error) and, robust, walking episodes.
+struct Sweep::GenerationTally {
+  std::string rows;
+  std::vector<double> costs;
+  int falls = 0, errors = 0, walking = 0;
+  std::string first_error;
+};
+
 bool Sweep::RunGeneration() {
   const pb::JobConfig& c = state_.config();
   const StageSettings s = RunningSearch(c, state_.stage(), state_.current());
@@ -400,127 +421,132 @@ bool Sweep::RunGeneration() {
   const bool robust = c.has_robustness();
   const std::int64_t generation = before + es.generation();
   const std::vector<Candidate> candidates = es.Ask();
-  const std::vector<pb::Scenario> scenarios =
-      robust ? TrainingScenarios(generation) : std::vector<pb::Scenario>{};
+  const std::vector<pb::Scenario> scenarios = SearchScenarios(generation);
   const std::size_t m = robust ? scenarios.size() : 1;
-  std::vector<pb::Task> tasks;
+  std::vector<std::vector<double>> points;
   for (const auto& cand : candidates) {
     const Eigen::VectorXd k = space.ToNatural(cand.x);
-    const std::vector<double> x(k.data(), k.data() + k.size());
-    if (robust) {
-      for (const auto& sc : scenarios) tasks.push_back(MakeTask(x, &sc));
-    } else {
-      tasks.push_back(MakeTask(x));
-    }
+    points.emplace_back(k.data(), k.data() + k.size());
   }
-  // The incumbent best again on this generation's set (unless it was measured on it), so
-  // that the stage's best is chosen on common scenarios, not on a lucky set.
-  const bool incumbent = robust && state_.current().best_scenario_set() != generation;
-  if (incumbent) {
-    const std::vector<double> x(state_.current().best_x().begin(), state_.current().best_x().end());
-    for (const auto& sc : scenarios) tasks.push_back(MakeTask(x, &sc));
-  }
-  const std::vector<pb::Result> results = evaluator_->EvaluateBatch(tasks);
-  if (results.size() != tasks.size()) throw std::runtime_error("evaluator returned a short batch");
+  std::vector<pb::Task> tasks = PointTasks(points, scenarios);
+  const bool incumbent = AddIncumbentTasks(generation, scenarios, &tasks);
+  const std::vector<pb::Result> results = Evaluate(tasks);
 
+  if (incumbent) TakeIncumbent(results, candidates.size() * m, m, generation);
+  GenerationTally tally;
+  const Generation g{es, space, candidates, tasks, results, s.speed, generation, m};
+  if (robust) {
+    TellRobust(g, &tally);
+  } else {
+    TellNominal(g, &tally);
+  }
+  if (incumbent) {
+    tally.rows += IncumbentRows(s.speed, generation, tasks, results, candidates.size() * m, m);
+  }
+  AppendRows(tally.rows);
   pb::StageResult* cur = state_.mutable_current();
-  std::string rows;
-  std::vector<double> costs;
-  int falls = 0, errors = 0, walking = 0;
-  std::string first_error;
-  if (incumbent) {
-    const std::size_t first = candidates.size() * m;
-    pb::ScenarioSummary summary;
-    const pb::Result agg = Aggregate(results, first, m, &summary);
-    *cur->mutable_best() = agg;
-    *cur->mutable_best_training() = summary;
-    cur->set_best_scenario_set(generation);
-  }
-  for (std::size_t i = 0; i < candidates.size(); ++i) {
-    if (robust) {
-      pb::ScenarioSummary summary;
-      const pb::Result agg = Aggregate(results, i * m, m, &summary);
-      falls += summary.falls();
-      walking += summary.walking();
-      errors += summary.errors();
-      for (std::size_t j = 0; j < m && first_error.empty(); ++j) {
-        first_error = results[i * m + j].error();
-      }
-      const double cost = agg.cost();
-      const double told =
-          cost + space.Penalty(candidates[i].x) + NotWalkingPenalty(c.robustness(), summary);
-      costs.push_back(cost);
-      for (std::size_t j = 0; j < m; ++j) {
-        rows += CsvRow(s.speed, "cma", generation, candidates[i].index, tasks[i * m + j],
-                       results[i * m + j], told);
-      }
-      if (summary.walking() > 0) cur->set_search_walked(true);
-      if (control::BetterSummary(summary, cur->best_training())) {
-        *cur->mutable_best() = agg;
-        *cur->mutable_best_training() = summary;
-        cur->mutable_best_x()->CopyFrom(tasks[i * m].x());
-        cur->set_best_generation(generation);
-        cur->set_best_scenario_set(generation);
-      }
-      es.Tell(candidates[i].generation, candidates[i].index, told);
-      continue;
-    }
-    const pb::Result& r = results[i];
-    double cost = r.cost();
-    if (!r.error().empty() || std::isnan(cost)) {
-      if (errors == 0) first_error = r.error().empty() ? "cost NaN" : r.error();
-      ++errors;
-      cost = std::numeric_limits<double>::infinity();
-    }
-    if (r.has_episode() && r.episode().fell()) ++falls;
-    const double told = cost + space.Penalty(candidates[i].x);
-    costs.push_back(cost);
-    rows += CsvRow(s.speed, "cma", generation, candidates[i].index, tasks[i], r, told);
-    if (r.has_episode() && r.episode().walking()) cur->set_search_walked(true);
-    if (Better(r, cost, cur->best())) {
-      *cur->mutable_best() = r;
-      cur->mutable_best_x()->CopyFrom(tasks[i].x());
-    }
-    es.Tell(candidates[i].generation, candidates[i].index, told);
-  }
-  if (incumbent) {
-    for (std::size_t j = 0; j < m; ++j) {
-      const std::size_t at = candidates.size() * m + j;
-      rows +=
-          CsvRow(s.speed, "incumbent", generation, 0, tasks[at], results[at], results[at].cost());
-    }
-  }
-  AppendCsv(out_dir_ / kEvaluationsFile, rows);
-  state_.set_csv_bytes(fs::file_size(out_dir_ / kEvaluationsFile));
   cur->set_evaluations(cur->evaluations() + static_cast<std::int64_t>(candidates.size()));
   cur->set_generations(before + es.generation());
 
   const double seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  spdlog::info(
-      "stage {}/{} speed {:.3g} gen {:4d}: best {:.6g} median {:.6g} (stage best {:.6g}{}) sigma "
-      "{:.4g} falls {}/{}{}{} | {:.1f} episodes/s | {}",
-      state_.stage() + 1, c.speeds_size(), s.speed, generation,
-      *std::min_element(costs.begin(), costs.end()), Median(costs), cur->best().cost(),
-      robust ? fmt::format(", walking {}/{}", cur->best_training().walking(),
-                           cur->best_training().scenarios())
-             : std::string(),
-      es.sigma(), falls, candidates.size() * m, robust ? fmt::format(" walking {}", walking) : "",
-      errors ? fmt::format(" errors {}", errors) : std::string(),
-      static_cast<double>(tasks.size()) / std::max(seconds, 1e-9), ProgressLine());
-  if (errors) {
-    spdlog::warn("speed {:.3g}: {} evaluations came back with an error, e.g. {}", s.speed, errors,
-                 first_error);
-  }
+  LogGeneration(tally, es, s.speed, generation, candidates.size() * m,
+                static_cast<double>(tasks.size()) / std::max(seconds, 1e-9));
   // Nothing of this stage has succeeded (its best is still an error): the job cannot run.
-  if (!cur->best().error().empty() && errors == static_cast<int>(candidates.size() * m)) {
+  if (!cur->best().error().empty() && tally.errors == static_cast<int>(candidates.size() * m)) {
     throw std::runtime_error(fmt::format(
         "speed {:.3g}: every evaluation of this stage came back with an error ({} so far), "
         "e.g. \"{}\"; stopping (results.json holds only the stages before it)",
-        s.speed, cur->evaluations(), first_error));
+        s.speed, cur->evaluations(), tally.first_error));
   }
-
   *state_.mutable_cmaes() = es.State();
+  return StopOrRestart(s, es);
+}
+
+void Sweep::TellRobust(const Generation& g, GenerationTally* tally) {
+  pb::StageResult* cur = state_.mutable_current();
+  const std::vector<pb::Result>& results = g.results;
+  const std::size_t m = g.m;
+  for (std::size_t i = 0; i < g.candidates.size(); ++i) {
+    const Candidate& cand = g.candidates[i];
+    pb::ScenarioSummary summary;
+    const pb::Result agg = Aggregate(results, i * m, m, &summary);
+    tally->falls += summary.falls();
+    tally->walking += summary.walking();
+    tally->errors += summary.errors();
+    for (std::size_t j = 0; j < m && tally->first_error.empty(); ++j) {
+      tally->first_error = results[i * m + j].error();
+    }
+    const double cost = agg.cost();
+    const double told =
+        cost + g.space.Penalty(cand.x) + NotWalkingPenalty(state_.config().robustness(), summary);
+    tally->costs.push_back(cost);
+    for (std::size_t j = 0; j < m; ++j) {
+      tally->rows += CsvRow(g.speed, "cma", g.generation, cand.index, g.tasks[i * m + j],
+                            results[i * m + j], told);
+    }
+    if (summary.walking() > 0) cur->set_search_walked(true);
+    if (control::BetterSummary(summary, cur->best_training())) {
+      *cur->mutable_best() = agg;
+      *cur->mutable_best_training() = summary;
+      cur->mutable_best_x()->CopyFrom(g.tasks[i * m].x());
+      cur->set_best_generation(g.generation);
+      cur->set_best_scenario_set(g.generation);
+    }
+    g.es.Tell(cand.generation, cand.index, told);
+  }
+}
+
+void Sweep::TellNominal(const Generation& g, GenerationTally* tally) {
+  pb::StageResult* cur = state_.mutable_current();
+  for (std::size_t i = 0; i < g.candidates.size(); ++i) {
+    const Candidate& cand = g.candidates[i];
+    const pb::Result& r = g.results[i];
+    double cost = r.cost();
+    if (!r.error().empty() || std::isnan(cost)) {
+      if (tally->errors == 0) tally->first_error = r.error().empty() ? "cost NaN" : r.error();
+      ++tally->errors;
+      cost = std::numeric_limits<double>::infinity();
+    }
+    if (r.has_episode() && r.episode().fell()) ++tally->falls;
+    const double told = cost + g.space.Penalty(cand.x);
+    tally->costs.push_back(cost);
+    tally->rows += CsvRow(g.speed, "cma", g.generation, cand.index, g.tasks[i], r, told);
+    if (r.has_episode() && r.episode().walking()) cur->set_search_walked(true);
+    if (Better(r, cost, cur->best())) {
+      *cur->mutable_best() = r;
+      cur->mutable_best_x()->CopyFrom(g.tasks[i].x());
+    }
+    g.es.Tell(cand.generation, cand.index, told);
+  }
+}
+
+void Sweep::LogGeneration(const GenerationTally& tally, const Cmaes& es, double speed,
+                          std::int64_t generation, std::size_t episodes,
+                          double episodes_per_second) const {
+  const pb::StageResult& cur = state_.current();
+  const bool robust = state_.config().has_robustness();
+  spdlog::info(
+      "stage {}/{} speed {:.3g} gen {:4d}: best {:.6g} median {:.6g} (stage best {:.6g}{}) sigma "
+      "{:.4g} falls {}/{}{}{} | {:.1f} episodes/s | {}",
+      state_.stage() + 1, state_.config().speeds_size(), speed, generation,
+      *std::min_element(tally.costs.begin(), tally.costs.end()), Median(tally.costs),
+      cur.best().cost(),
+      robust ? fmt::format(", walking {}/{}", cur.best_training().walking(),
+                           cur.best_training().scenarios())
+             : std::string(),
+      es.sigma(), tally.falls, episodes, robust ? fmt::format(" walking {}", tally.walking) : "",
+      tally.errors ? fmt::format(" errors {}", tally.errors) : std::string(), episodes_per_second,
+      ProgressLine());
+  if (tally.errors) {
+    spdlog::warn("speed {:.3g}: {} evaluations came back with an error, e.g. {}", speed,
+                 tally.errors, tally.first_error);
+  }
+}
+
+bool Sweep::StopOrRestart(const StageSettings& s, const Cmaes& es) {
+  const pb::JobConfig& c = state_.config();
+  pb::StageResult* cur = state_.mutable_current();
   std::optional<StopReason> stop = CheckStop(s.stop, es);
   if (const auto why = RestartReason(c, state_.stage(), *cur, es.generation(), stop)) {
     Restart(*why);

@@ -17,6 +17,9 @@
 
 namespace ramone::coordinator {
 
+class Cmaes;           // coordinator/cmaes.h
+struct StageSettings;  // coordinator/job_config.h
+
 // The paper's speed sweep ("Initialization of CMA"): one CMA-ES run per speed in the order of
 // config.speeds, stage k started from the best evaluated point of the finished stage whose speed
 // is nearest speeds[k] (ties: the one finished first), stage 0 from search.initial. With
@@ -103,7 +106,21 @@ class Sweep {
 
  private:
   void StartStage();
-  bool RunGeneration();            // true when the stage stopped
+  bool RunGeneration();  // true when the stage stopped
+  struct Generation;
+  struct GenerationTally;
+  // Tells the search a generation's costs (robust: each candidate's aggregate over the scenario
+  // set; nominal: an error or NaN is +infinity), with the bound penalty, in candidate order;
+  // takes a candidate that beats the stage's best as its best; tallies rows, falls and errors.
+  void TellRobust(const Generation& g, GenerationTally* tally);
+  void TellNominal(const Generation& g, GenerationTally* tally);
+  // The generation's log line (and a warning when evaluations came back with an error).
+  void LogGeneration(const GenerationTally& tally, const Cmaes& es, double speed,
+                     std::int64_t generation, std::size_t episodes,
+                     double episodes_per_second) const;
+  // After a generation told: restarts the search when the restart rule says so (false), or
+  // records and logs the stage's stop (true); false when the search goes on.
+  bool StopOrRestart(const StageSettings& s, const Cmaes& es);
   void WriteCheckpoint(bool now);  // now = false: only after checkpoint_period_
   void WriteResults() const;
   void CheckStopFlag();  // writes the checkpoint and throws Interrupted when asked to stop
