@@ -109,9 +109,10 @@ class Sweep {
   bool RunGeneration();  // true when the stage stopped
   struct Generation;
   struct GenerationTally;
-  // Tells the search a generation's costs (robust: each candidate's aggregate over the scenario
-  // set; nominal: an error or NaN is +infinity), with the bound penalty, in candidate order;
-  // takes a candidate that beats the stage's best as its best; tallies rows, falls and errors.
+  // Tells the search a generation's costs in candidate order (robust: each candidate's aggregate
+  // over the scenario set, + robustness.not_walking_penalty; nominal: an error or NaN is
+  // +infinity), with the bound penalty; a candidate that beats the stage's best becomes its
+  // best; tallies rows, falls and errors.
   void TellRobust(const Generation& g, GenerationTally* tally);
   void TellNominal(const Generation& g, GenerationTally* tally);
   // The generation's log line (and a warning when evaluations came back with an error).
