@@ -31,6 +31,9 @@ import threading
 import time
 
 SOURCE = os.path.abspath(os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", ".."))
+sys.path.insert(0, os.path.join(SOURCE, "tests", "integration"))
+from cluster_util import TestNetwork  # noqa: E402  (the netns test's hosts)
+
 CLUSTER_XML = os.path.join(SOURCE, "deploy", "cyclonedds", "cluster.xml")
 JOBS = {"analytic": (os.path.join(SOURCE, "deploy", "jobs", "analytic-rosenbrock.textproto"),
                      "analytic-rosenbrock", "analytic"),
@@ -39,60 +42,6 @@ JOBS = {"analytic": (os.path.join(SOURCE, "deploy", "jobs", "analytic-rosenbrock
 PREFIX = "ramone-cb-"
 SUBNET = "10.78.0"
 TICK = os.sysconf("SC_CLK_TCK")
-
-
-def ip(*args, check_rc=True):
-    p = subprocess.run(["ip", *args], capture_output=True, text=True)
-    if check_rc and p.returncode != 0:
-        raise RuntimeError(f"ip {' '.join(args)}: {p.stderr.strip()}")
-    return p.stdout
-
-
-class Network:
-    """A switch namespace with a bridge, and hosts "c" (10.78.0.1) and h0..h{n-1}."""
-
-    def __init__(self, hosts):
-        self.tag = f"{PREFIX}{os.getpid()}"
-        self.hosts = ["c"] + [f"h{i}" for i in range(hosts)]
-        self.created = []
-
-    def ns(self, host):
-        return f"{self.tag}-{host}"
-
-    def addr(self, host):
-        return f"{SUBNET}.{self.hosts.index(host) + 1}"
-
-    def up(self):
-        sw = self.ns("sw")
-        ip("netns", "add", sw)
-        self.created.append(sw)
-        ip("-n", sw, "link", "add", "br0", "type", "bridge")
-        ip("-n", sw, "link", "set", "br0", "up")
-        for k, host in enumerate(self.hosts):
-            ns = self.ns(host)
-            ip("netns", "add", ns)
-            self.created.append(ns)
-            ip("-n", ns, "link", "set", "lo", "up")
-            port = f"cb{os.getpid() % 10000}p{k}"  # at most 15 characters
-            ip("-n", sw, "link", "add", port, "type", "veth", "peer", "name", "eth0", "netns", ns)
-            ip("-n", sw, "link", "set", port, "master", "br0", "up")
-            ip("-n", ns, "addr", "add", f"{self.addr(host)}/24", "dev", "eth0")
-            ip("-n", ns, "link", "set", "eth0", "up")
-
-    def down(self):
-        for ns in reversed(self.created):
-            ip("netns", "del", ns, check_rc=False)
-        self.created = []
-
-    def bytes(self, host):
-        out = subprocess.run(["ip", "netns", "exec", self.ns(host), "cat",
-                              "/sys/class/net/eth0/statistics/rx_bytes",
-                              "/sys/class/net/eth0/statistics/tx_bytes"],
-                             capture_output=True, text=True).stdout.split()
-        return sum(int(x) for x in out)
-
-    def exec_prefix(self, host):
-        return ["ip", "netns", "exec", self.ns(host)]
 
 
 def environ(net, host):
@@ -238,7 +187,7 @@ def main():
     if args.per_host > 30:
         sys.exit("cluster_bench: --per-host at most 30 (cluster.xml's MaxAutoParticipantIndex 32)")
     tmp = tempfile.mkdtemp(prefix="ramone-cluster-")
-    net = Network(args.hosts)
+    net = TestNetwork(PREFIX, SUBNET, ["c"] + [f"h{i}" for i in range(args.hosts)])
     procs = []
     signal.signal(signal.SIGTERM, lambda *_: sys.exit("cluster_bench: terminated"))
     rows = []

@@ -17,79 +17,22 @@ import signal
 import subprocess
 import sys
 
-from cluster_util import CLUSTER_XML, SECURE_XML, make_certs, start, start_worker, stop
+from cluster_util import (CLUSTER_XML, SECURE_XML, TestNetwork, ip, make_certs, start,
+                          start_worker, stop)
 from harness import check, final_counts, main
 
 JOB_ID = "analytic-rosenbrock"
 PREFIX = "ramone-nt-"
 SUBNET = "10.77.0"
-HOSTS = {"c": 1, "w1": 2, "w2": 3}
+HOSTS = ["c", "w1", "w2"]  # 10.77.0.1-3
 
 
-def ip(*args, check_rc=True):
-    p = subprocess.run(["ip", *args], capture_output=True, text=True)
-    if check_rc and p.returncode != 0:
-        raise AssertionError(f"ip {' '.join(args)}: {p.stderr.strip()}")
-    return p.stdout
-
-
-def remove_stale():
-    """Namespaces of earlier runs whose test process is gone."""
-    for line in ip("netns", "list").splitlines():
-        name = line.split()[0] if line.strip() else ""
-        if not name.startswith(PREFIX):
-            continue
-        pid = name[len(PREFIX):].split("-")[0]
-        if pid.isdigit() and not os.path.exists(f"/proc/{pid}"):
-            ip("netns", "del", name, check_rc=False)
-
-
-class Network:
-    def __init__(self):
-        self.tag = f"{PREFIX}{os.getpid()}"
-        self.created = []
-
-    def ns(self, host):
-        return f"{self.tag}-{host}"
-
-    def port(self, host):
-        # veth names: at most 15 characters
-        return f"rt{os.getpid() % 100000}{host}"
-
-    def up(self):
-        sw = self.ns("sw")
-        ip("netns", "add", sw)
-        self.created.append(sw)
-        ip("-n", sw, "link", "add", "br0", "type", "bridge")
-        ip("-n", sw, "link", "set", "br0", "up")
-        for host, n in HOSTS.items():
-            ns = self.ns(host)
-            ip("netns", "add", ns)
-            self.created.append(ns)
-            ip("-n", ns, "link", "set", "lo", "up")
-            ip("-n", sw, "link", "add", self.port(host), "type", "veth", "peer", "name", "eth0",
-               "netns", ns)
-            ip("-n", sw, "link", "set", self.port(host), "master", "br0", "up")
-            ip("-n", ns, "addr", "add", f"{SUBNET}.{n}/24", "dev", "eth0")
-            ip("-n", ns, "link", "set", "eth0", "up")
-        # The bridge has STP off (ip's default), so its ports forward at once; DDS discovery
-        # repeats its announcements anyway.
-
-    def down(self):
-        for ns in reversed(self.created):
-            ip("netns", "del", ns, check_rc=False)
-        self.created = []
-
-    def exec_prefix(self, host):
-        return ["ip", "netns", "exec", self.ns(host)]
-
-
-def host_environ(host, domain, certs=None, identity=None):
+def host_environ(host, net, certs=None, identity=None):
     e = dict(os.environ)
     e["CYCLONEDDS_URI"] = "file://" + CLUSTER_XML
     e["RAMONE_DDS_INTERFACE"] = "eth0"
     if host != "c":
-        e["RAMONE_DDS_PEER"] = f"{SUBNET}.{HOSTS['c']}"
+        e["RAMONE_DDS_PEER"] = net.addr("c")
     else:
         e.pop("RAMONE_DDS_PEER", None)
     for k in ("RAMONE_DDS_CERTS", "RAMONE_DDS_IDENTITY", "RAMONE_DDS_MULTICAST"):
@@ -103,13 +46,13 @@ def host_environ(host, domain, certs=None, identity=None):
 
 def run(env, net, out, cut=False, certs=None):
     workers = {h: start_worker(env, f"{h}-{out}", JOB_ID,
-                               host_environ(h, env.domain, certs, f"{h}-{out}"),
+                               host_environ(h, net, certs, f"{h}-{out}"),
                                prefix=net.exec_prefix(h)) for h in ("w1", "w2")}
     coord = start(env, [*net.exec_prefix("c"), *env.coordinator_args(out, "--min-workers", "2")],
-                  out + ".log", host_environ("c", env.domain, certs, "coordinator"))
+                  out + ".log", host_environ("c", net, certs, "coordinator"))
     if cut:
         env.wait_rows(out, 1500)
-        ip("-n", net.ns("sw"), "link", "set", net.port("w2"), "down")
+        net.set_link("w2", up=False)
         print(f"{out}: w2's link down after {env.csv_rows(out)} evaluations")
     check(coord.wait(timeout=180) == 0, f"coordinator failed:\n{env.log(out + '.log')}")
     log = env.log(out + ".log")
@@ -122,8 +65,7 @@ def run(env, net, out, cut=False, certs=None):
 
 def test(env):
     ref_json, ref_csv = env.reference()
-    net = Network()
-    env.network = net
+    net = env.network
     net.up()
     log = run(env, net, "hosts")
     check(env.read("hosts", "results.json") == ref_json, "results.json differs across hosts")
@@ -141,7 +83,7 @@ def test(env):
     print(f"w2 cut off mid-run: identical; {counts}")
 
     # The same hosts with DDS Security (cluster.xml + secure.xml), w2's link up again.
-    ip("-n", net.ns("sw"), "link", "set", net.port("w2"), "up")
+    net.set_link("w2", up=True)
     certs = make_certs(env, "certs", "w1-secure", "w2-secure")
     log = run(env, net, "secure", certs=certs)
     check("secure.xml" in log, "the coordinator ran without secure.xml")
@@ -166,14 +108,14 @@ def skip_reason():
 def with_network(env):
     # SIGTERM (ctest's timeout, a user) unwinds through main()'s cleanup like a failure.
     signal.signal(signal.SIGTERM, lambda *_: sys.exit("netns_test: terminated"))
-    remove_stale()
+    env.network = TestNetwork(PREFIX, SUBNET, HOSTS)
+    env.network.remove_stale()
     try:
         test(env)
     finally:
         env.cleanup()  # processes first: they live in the namespaces
-        if hasattr(env, "network"):
-            env.network.down()
-        left = [l for l in ip("netns", "list").splitlines() if f"{PREFIX}{os.getpid()}-" in l]
+        env.network.down()
+        left = env.network.left_behind()
         check(not left, f"namespaces left behind: {left}")
 
 
