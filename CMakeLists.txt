@@ -53,6 +53,8 @@ function(ramone_layer target folder)
   endif()
 endfunction()
 
+include(cmake/precompiled_headers.cmake)
+
 enable_testing()
 include(GoogleTest)
 
@@ -62,3 +64,7 @@ add_subdirectory(control)
 add_subdirectory(worker)
 add_subdirectory(coordinator)
 add_subdirectory(tests)
+
+if(RAMONE_PCH)
+  ramone_use_pch(${PROJECT_SOURCE_DIR})
+endif()

@@ -20,3 +20,8 @@ ramone_warnings(dds_bench)
 add_executable(robot_loop_bench robot_loop_bench.cc)
 target_link_libraries(robot_loop_bench PRIVATE ramone_worker_robot ramone_gaits CLI11::CLI11)
 ramone_warnings(robot_loop_bench)
+
+# CMA-ES convergence on the analytic functions (docs/benchmarks.md, docs/robustness.md).
+add_executable(ramone-cma-bench cma_bench.cc)
+target_link_libraries(ramone-cma-bench PRIVATE ramone_cmaes ramone_worker_analytic CLI11::CLI11)
+ramone_warnings(ramone-cma-bench)

@@ -2,7 +2,7 @@ foreach(unit local_evaluator cmaes median stop_criteria search_space job_config 
     results_writer checkpoint_store robot_validation trace_store restart_rule
     sweep)
   ramone_test(${unit}_test SOURCES ${unit}_test.cc
-              LIBRARIES ramone_coordinator_eval ramone_cmaes ramone_worker_analytic ramone_control)
+              LIBRARIES ramone_coordinator_eval ramone_sweep ramone_worker_analytic ramone_control)
 endforeach()
 
 ramone_test(coordinator_main_test SOURCES coordinator_main_test.cc LIBRARIES ramone_proto

@@ -6,10 +6,10 @@ foreach(unit protocol emulator udp_robot paced_robot supervisor trial_limiter tr
 endforeach()
 
 # The robot worker's own run of the sim-gate (the sim backend and control/sim_gate.h), checked
-# against the gate the coordinator's robot stage records for a resolved job (ramone_cmaes: the
-# test's, not the worker's).
+# against the gate the coordinator's robot stage records for a resolved job (ramone_job_config:
+# the test's, not the worker's).
 ramone_test(trial_gate_test SOURCES trial_gate_test.cc
-            LIBRARIES ramone_worker_robot ramone_cmaes ramone_gaits)
+            LIBRARIES ramone_worker_robot ramone_job_config ramone_gaits)
 
 # The monotonic clock and absolute sleeps the 1 kHz loop is paced by.
 ramone_test(clock_test SOURCES clock_test.cc LIBRARIES ramone_robot)
