@@ -16,6 +16,7 @@
 #include "worker/robot/trial_limits.h"
 #include "worker/robot/trial_trace.h"
 #include "worker/robot/udp_robot.h"
+#include "worker/task_check.h"
 
 namespace ramone::worker {
 
@@ -53,11 +54,11 @@ struct RobotBackendOptions {
 //
 // Every task is hostile until checked. Per task, in order (a refusal is logged and comes back
 // as Result.error "refused: ...", cost +inf; the robot is not touched):
-//   1. the task is checked like the simulation backend's (objective, four finite non-negative
-//      gains, a finite speed > 0, a resolved episode);
-//   2. the worker's own trial limits (robot/trial_limits.h, options.trial_limits): speed,
+//   1. the worker's own trial limits (robot/trial_limits.h, options.trial_limits): speed,
 //      gains, duration, stall time, fall rules (min hip height, max pitch) and walking rules;
-//      and no task.scenario (that is a simulation's);
+//   2. the check every backend makes (worker/task_check.h's CheckTask, the simulation backend's
+//      too): OBJECTIVE_EPISODE, every number against the range table, no co-design, the four
+//      gains within their ranges, a resolved episode; and no task.scenario (a simulation's);
 //   3. the episode must start standing (EpisodeConfig.start = START_STANDING), except against a
 //      confirmed emulator, which may be placed on the gait's orbit (used by tests); its control
 //      period must be the robot's;
@@ -101,6 +102,27 @@ class RobotBackend final : public Backend {
   void set_trial_running_hook(std::function<void(bool)> hook) { trial_running_ = std::move(hook); }
 
  private:
+  // A task that passed every check: what its trial runs.
+  struct Trial {
+    CheckedTask checked;
+    bool standing = true;  // a standing start (else the gait's orbit: a confirmed emulator)
+    robot::GateVerdict verdict;
+    sim::RobotState start;
+  };
+  // "" with *trial filled when the task may run (steps 1-4 above), else why it is refused.
+  std::string Check(const pb::Task& task, Trial* trial);
+  // Waits while the trials-per-hour cap is reached (step 5; an emergency stop ends the wait).
+  void WaitForTrialSlot();
+  // Asks the robot to reset to the start and the operator to confirm (step 6): "" when the trial
+  // may start, else why it is aborted (an emergency stop, a failed reset, the operator).
+  std::string ResetAndConfirm(const pb::Task& task, const Trial& trial);
+  // Runs the trial's episode (step 7), recording its trace.
+  pb::EpisodeResult RunTrial(const pb::Task& task, const Trial& trial);
+  // The trial's log line: its result, cycle timing and link statistics.
+  void LogTrial(const pb::Task& task, const pb::EpisodeResult& episode) const;
+  // The trial's trace into *result (within max_trace_bytes) and into trace_dir.
+  void KeepTrace(const pb::Task& task, const pb::EpisodeResult& episode, pb::Result* result);
+
   RobotBackendOptions options_;
   robot::UdpRobot link_;
   robot::PacedRobot paced_;
