@@ -6,7 +6,8 @@
 
 #include "control/episode_params.h"
 #include "control/gains.h"
-#include "proto/ramone.pb.h"
+#include "proto/gait.pb.h"
+#include "proto/job.pb.h"
 #include "sim/simulation.h"
 
 namespace ramone::control {

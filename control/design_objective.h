@@ -6,7 +6,8 @@
 #include "control/episode_params.h"
 #include "control/gains.h"
 #include "control/gait_library.h"
-#include "proto/ramone.pb.h"
+#include "proto/episode.pb.h"
+#include "proto/job.pb.h"
 #include "sim/simulation.h"
 #include "sim/state.h"
 

@@ -3,7 +3,7 @@
 #include <cstdint>
 
 #include "control/robot_interface.h"
-#include "proto/ramone.pb.h"
+#include "proto/scenario.pb.h"
 #include "sim/model_params.h"
 #include "sim/simulation.h"
 #include "sim/state.h"

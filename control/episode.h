@@ -1,11 +1,11 @@
 #pragma once
 
-#include "control/episode_params.h"
 #include "control/disturbance.h"
+#include "control/episode_params.h"
 #include "control/gait_library.h"
 #include "control/hzd_controller.h"
 #include "control/robot_interface.h"
-#include "proto/ramone.pb.h"
+#include "proto/episode.pb.h"
 #include "sim/simulation.h"
 #include "sim/trace_writer.h"
 

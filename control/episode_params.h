@@ -2,7 +2,7 @@
 
 #include <cstdint>
 
-#include "proto/ramone.pb.h"
+#include "proto/episode.pb.h"
 
 namespace ramone::control {
 

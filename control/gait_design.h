@@ -4,7 +4,7 @@
 #include <span>
 #include <vector>
 
-#include "proto/ramone.pb.h"
+#include "proto/gait.pb.h"
 #include "sim/model_params.h"
 
 namespace ramone::control {

@@ -4,7 +4,7 @@
 #include <vector>
 
 #include "control/bezier.h"
-#include "proto/ramone.pb.h"
+#include "proto/gait.pb.h"
 #include "sim/model_params.h"
 #include "sim/state.h"
 

@@ -3,7 +3,6 @@
 #include "control/gains.h"
 #include "control/gait_library.h"
 #include "control/robot_interface.h"
-#include "proto/ramone.pb.h"
 #include "sim/model_params.h"
 #include "sim/state.h"
 

@@ -7,6 +7,8 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "proto/job.pb.h"
+#include "proto/results.pb.h"
 #include "proto/textproto.h"
 
 namespace ramone::control {

@@ -5,7 +5,8 @@
 #include <vector>
 
 #include "control/gains.h"
-#include "proto/ramone.pb.h"
+#include "proto/episode.pb.h"
+#include "proto/model.pb.h"
 
 namespace ramone::control {
 

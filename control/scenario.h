@@ -3,7 +3,8 @@
 #include <cstdint>
 #include <vector>
 
-#include "proto/ramone.pb.h"
+#include "proto/scenario.pb.h"
+#include "proto/task.pb.h"
 
 namespace ramone::control {
 

@@ -2,7 +2,7 @@
 
 #include "control/episode_log.h"
 #include "control/episode_params.h"
-#include "proto/ramone.pb.h"
+#include "proto/episode.pb.h"
 
 namespace ramone::control {
 

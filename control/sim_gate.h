@@ -2,7 +2,10 @@
 
 #include <vector>
 
-#include "proto/ramone.pb.h"
+#include "proto/episode.pb.h"
+#include "proto/job.pb.h"
+#include "proto/scenario.pb.h"
+#include "proto/task.pb.h"
 
 namespace ramone::control {
 

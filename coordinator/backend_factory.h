@@ -1,7 +1,7 @@
 #pragma once
 
 #include "coordinator/local_evaluator.h"
-#include "proto/ramone.pb.h"
+#include "proto/job.pb.h"
 
 namespace ramone::coordinator {
 

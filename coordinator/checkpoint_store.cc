@@ -22,7 +22,7 @@ namespace fs = std::filesystem;
 // checkpoint.pb: two integrity fields first, then the body (a serialised SweepCheckpoint). They
 // are SweepCheckpoint fields 30 and 31 on the wire (fixed64: the body's length and FNV-1a 64
 // hash), so the whole file still parses as a SweepCheckpoint; the numbers are kept free in
-// proto/ramone.proto for them.
+// proto/checkpoint.proto for them.
 constexpr std::size_t kIntegrityBytes = 20;
 constexpr unsigned char kTagBodyBytes[2] = {0xf1, 0x01};  // field 30, wire type 1 (fixed64)
 constexpr unsigned char kTagBodyHash[2] = {0xf9, 0x01};   // field 31, wire type 1

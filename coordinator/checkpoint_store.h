@@ -3,7 +3,7 @@
 #include <filesystem>
 #include <string>
 
-#include "proto/ramone.pb.h"
+#include "proto/checkpoint.pb.h"
 
 namespace ramone::coordinator {
 

@@ -5,7 +5,7 @@
 #include <vector>
 
 #include "control/rng.h"
-#include "proto/ramone.pb.h"
+#include "proto/checkpoint.pb.h"
 
 namespace ramone::coordinator {
 

@@ -17,7 +17,8 @@
 #include "proto/dds_channel.h"
 #include "proto/dds_participant.h"
 #include "proto/dds_waitset.h"
-#include "proto/ramone.pb.h"
+#include "proto/job.pb.h"
+#include "proto/task.pb.h"
 
 namespace ramone::coordinator {
 

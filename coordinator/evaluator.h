@@ -5,7 +5,7 @@
 #include <utility>
 #include <vector>
 
-#include "proto/ramone.pb.h"
+#include "proto/task.pb.h"
 
 namespace ramone::coordinator {
 

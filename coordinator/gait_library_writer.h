@@ -3,7 +3,8 @@
 #include <string>
 
 #include "control/gait_library.h"
-#include "proto/ramone.pb.h"
+#include "proto/checkpoint.pb.h"
+#include "proto/gait.pb.h"
 
 namespace ramone::coordinator {
 

@@ -12,8 +12,11 @@
 #include "coordinator/cmaes.h"
 #include "coordinator/search_space.h"
 #include "coordinator/stop_criteria.h"
+#include "proto/episode.pb.h"
 #include "proto/field_ranges.h"
-#include "proto/ramone.pb.h"
+#include "proto/gait.pb.h"
+#include "proto/job.pb.h"
+#include "proto/model.pb.h"
 
 namespace ramone::coordinator {
 

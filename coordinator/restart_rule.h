@@ -6,7 +6,8 @@
 
 #include "coordinator/job_config.h"
 #include "coordinator/stop_criteria.h"
-#include "proto/ramone.pb.h"
+#include "proto/checkpoint.pb.h"
+#include "proto/job.pb.h"
 
 namespace ramone::coordinator {
 

@@ -16,6 +16,7 @@
 #include "control/gains.h"
 #include "control/gait_design.h"
 #include "proto/deterministic_bytes.h"
+#include "proto/results.pb.h"
 #include "spdlog/fmt/fmt.h"
 
 namespace ramone::coordinator {

@@ -4,7 +4,16 @@
 #include <filesystem>
 #include <string>
 
-#include "proto/ramone.pb.h"
+#include "proto/checkpoint.pb.h"
+#include "proto/job.pb.h"
+#include "proto/task.pb.h"
+
+// proto/results.proto's messages are declared only: a unit that builds or reads them includes
+// "proto/results.pb.h" itself, so a change to results.json's shape recompiles just those units.
+namespace ramone::pb {
+class ResultsFile;
+class RobotStageResults;
+}  // namespace ramone::pb
 
 namespace ramone::coordinator {
 
@@ -23,7 +32,7 @@ std::string CsvRow(double speed, const char* kind, std::int64_t generation, int 
 // Appends `text` to the file; throws std::runtime_error when it cannot.
 void AppendCsv(const std::filesystem::path& path, const std::string& text);
 
-// results.json: pb::ResultsFile (proto/ramone.proto) of a checkpoint's finished stages, sorted by
+// results.json: pb::ResultsFile (proto/results.proto) of a checkpoint's finished stages, sorted by
 // speed, and of its robot stage (the keys in docs/optimiser.md).
 pb::ResultsFile Results(const pb::SweepCheckpoint& state);
 pb::RobotStageResults RobotResults(const pb::RobotStageResult& r);

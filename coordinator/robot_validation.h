@@ -4,7 +4,11 @@
 #include <string>
 #include <vector>
 
-#include "proto/ramone.pb.h"
+#include "proto/checkpoint.pb.h"
+#include "proto/episode.pb.h"
+#include "proto/job.pb.h"
+#include "proto/scenario.pb.h"
+#include "proto/task.pb.h"
 
 namespace ramone::coordinator {
 

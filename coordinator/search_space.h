@@ -3,7 +3,7 @@
 #include <Eigen/Dense>
 #include <vector>
 
-#include "proto/ramone.pb.h"
+#include "proto/job.pb.h"
 
 namespace ramone::coordinator {
 

@@ -5,7 +5,7 @@
 #include <string>
 
 #include "coordinator/cmaes.h"
-#include "proto/ramone.pb.h"
+#include "proto/job.pb.h"
 
 namespace ramone::coordinator {
 

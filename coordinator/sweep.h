@@ -12,7 +12,12 @@
 #include "coordinator/checkpoint_store.h"
 #include "coordinator/evaluator.h"
 #include "coordinator/results_writer.h"
-#include "proto/ramone.pb.h"
+#include "proto/checkpoint.pb.h"
+#include "proto/episode.pb.h"
+#include "proto/gait.pb.h"
+#include "proto/job.pb.h"
+#include "proto/scenario.pb.h"
+#include "proto/task.pb.h"
 
 namespace ramone::coordinator {
 

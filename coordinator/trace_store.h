@@ -3,7 +3,7 @@
 #include <cstdint>
 #include <filesystem>
 
-#include "proto/ramone.pb.h"
+#include "proto/task.pb.h"
 
 namespace ramone::coordinator {
 

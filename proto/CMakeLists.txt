@@ -1,6 +1,10 @@
-# ramone.proto: the one schema for wire messages, configs, checkpoints and results.
-add_library(ramone_proto STATIC ramone.proto deterministic_bytes.cc field_ranges.cc textproto.cc
-  zlib_codec.cc)
+# The schema for wire messages, configs, checkpoints and results, one file per layer (each
+# imports the ones below it), all in package ramone.pb. A unit includes the generated headers of
+# the messages it names ("proto/task.pb.h"), so a change to results.proto recompiles only the
+# units that name a results.json message.
+add_library(ramone_proto STATIC model.proto gait.proto episode.proto scenario.proto job.proto
+  task.proto checkpoint.proto results.proto
+  deterministic_bytes.cc field_ranges.cc textproto.cc zlib_codec.cc)
 protobuf_generate(TARGET ramone_proto LANGUAGE cpp)
 target_include_directories(ramone_proto PUBLIC ${CMAKE_CURRENT_BINARY_DIR} ${CMAKE_BINARY_DIR})
 target_link_libraries(ramone_proto PUBLIC protobuf::libprotobuf PRIVATE ZLIB::ZLIB spdlog::spdlog)

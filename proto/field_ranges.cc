@@ -27,7 +27,7 @@ constexpr int kMaxDim = 100;           // search dimensions (C is n x n)
 constexpr int kMaxSpeeds = 100;
 constexpr double kMaxGain = 1e4;  // any gain (per gain: control::kGainFields' limits)
 
-// One row per numeric field (see field_ranges.h). Model: SI units as in proto/ramone.proto;
+// One row per numeric field (see field_ranges.h). Model: SI units as in proto/model.proto;
 // the bounds keep a model physical (positive masses, lengths and inertias a few times RAMone's
 // at most, a stable step) rather than tight around RAMone.
 const FieldRange kFieldRanges[] = {

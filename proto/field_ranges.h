@@ -8,7 +8,8 @@
 #include <string>
 #include <vector>
 
-#include "proto/ramone.pb.h"
+#include "proto/model.pb.h"
+#include "proto/task.pb.h"
 
 namespace ramone::wire {
 

@@ -2,7 +2,7 @@
 
 #include <string>
 
-#include "proto/ramone.pb.h"
+#include "proto/model.pb.h"
 
 namespace ramone::sim {
 

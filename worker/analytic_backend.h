@@ -2,7 +2,7 @@
 
 #include <span>
 
-#include "proto/ramone.pb.h"
+#include "proto/task.pb.h"
 #include "worker/backend.h"
 
 namespace ramone::worker {

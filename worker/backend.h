@@ -4,7 +4,7 @@
 #include <limits>
 #include <memory>
 
-#include "proto/ramone.pb.h"
+#include "proto/task.pb.h"
 
 namespace ramone::worker {
 

@@ -1,6 +1,6 @@
 #pragma once
 
-#include "proto/ramone.pb.h"
+#include "proto/task.pb.h"
 #include "worker/backend.h"
 
 namespace ramone::worker {

@@ -10,7 +10,7 @@
 #include <utility>
 #include <vector>
 
-#include "proto/ramone.pb.h"
+#include "proto/task.pb.h"
 #include "worker/backend.h"
 
 namespace ramone::worker {

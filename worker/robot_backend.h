@@ -6,7 +6,8 @@
 #include <string>
 
 #include "control/gait_library.h"
-#include "proto/ramone.pb.h"
+#include "proto/episode.pb.h"
+#include "proto/task.pb.h"
 #include "sim/model_params.h"
 #include "worker/backend.h"
 #include "worker/robot/paced_robot.h"

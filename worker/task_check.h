@@ -2,7 +2,7 @@
 
 #include "control/episode_params.h"
 #include "control/gains.h"
-#include "proto/ramone.pb.h"
+#include "proto/task.pb.h"
 
 namespace ramone::worker {
 

@@ -7,7 +7,7 @@
 #include "proto/dds_channel.h"
 #include "proto/dds_participant.h"
 #include "proto/dds_waitset.h"
-#include "proto/ramone.pb.h"
+#include "proto/task.pb.h"
 #include "worker/backend.h"
 #include "worker/backend_pool.h"
 

@@ -133,7 +133,7 @@ data:
     # With the paper sweep's restart rule (paper-sweep-restart.textproto): a speed whose search has
     # not walked after 5 generations, or stops before it walks, searches again with twice the
     # population from the better of the hand-tuned gains and the nearest walking speed's best.
-    # proto-file: proto/ramone.proto
+    # proto-file: proto/job.proto
     # proto-message: ramone.pb.JobConfig
     job_id: "quick-sweep"
     seed: 1

@@ -6,6 +6,8 @@
 #include <limits>
 #include <string>
 
+#include "proto/results.pb.h"
+
 namespace ramone::coordinator {
 namespace {
 

@@ -19,6 +19,7 @@
 #include "coordinator/checkpoint_store.h"
 #include "control/scenario.h"
 #include "spdlog/fmt/fmt.h"
+#include "proto/results.pb.h"
 #include "proto/textproto.h"
 #include "worker/analytic_backend.h"
 

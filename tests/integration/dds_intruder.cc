@@ -34,7 +34,7 @@
 #include "proto/dds_channel.h"
 #include "proto/dds_config.h"
 #include "proto/dds_participant.h"
-#include "proto/ramone.pb.h"
+#include "proto/task.pb.h"
 
 namespace {
 std::atomic<bool> g_stop{false};  // SIGINT / SIGTERM: stop and print the counts

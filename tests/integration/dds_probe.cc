@@ -38,7 +38,7 @@
 #include "proto/dds_check.h"
 #include "proto/dds_config.h"
 #include "proto/dds_participant.h"
-#include "proto/ramone.pb.h"
+#include "proto/task.pb.h"
 
 namespace {
 

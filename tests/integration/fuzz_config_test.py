@@ -15,6 +15,7 @@ The runs that go through are cheap: the shipped configs are first cut to two spe
 evaluations per speed and 0.3 s episodes, and evaluated in-process. Arguments (after the
 harness's): the repository's root. RAMONE_FUZZ_SEED and RAMONE_FUZZ_CASES override the seed (1)
 and the number of cases (200)."""
+import glob
 import json
 import os
 import random
@@ -48,11 +49,12 @@ def cheap(text):
 
 def field_names(root):
     names = set()
-    with open(os.path.join(root, "proto", "ramone.proto")) as f:
-        for line in f:
-            m = re.match(r"\s*(?:optional |repeated )?[\w.]+ (\w+) = \d+;", line)
-            if m:
-                names.add(m.group(1))
+    for path in sorted(glob.glob(os.path.join(root, "proto", "*.proto"))):
+        with open(path) as f:
+            for line in f:
+                m = re.match(r"\s*(?:optional |repeated )?[\w.]+ (\w+) = \d+;", line)
+                if m:
+                    names.add(m.group(1))
     return names
 
 

@@ -29,7 +29,8 @@
 #include "proto/dds_channel.h"
 #include "proto/dds_config.h"
 #include "proto/dds_participant.h"
-#include "proto/ramone.pb.h"
+#include "proto/job.pb.h"
+#include "proto/task.pb.h"
 #include "sim/model_params.h"
 
 namespace {

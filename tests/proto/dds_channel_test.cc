@@ -8,7 +8,8 @@
 #include <thread>
 
 #include "proto/dds_waitset.h"
-#include "proto/ramone.pb.h"
+#include "proto/job.pb.h"
+#include "proto/task.pb.h"
 #include "tests/proto/test_domain.h"
 
 namespace ramone::wire {

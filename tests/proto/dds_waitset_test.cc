@@ -8,7 +8,7 @@
 
 #include "proto/dds_channel.h"
 #include "proto/dds_check.h"
-#include "proto/ramone.pb.h"
+#include "proto/task.pb.h"
 #include "tests/proto/test_domain.h"
 
 namespace ramone::wire {

@@ -2,7 +2,7 @@
 
 #include <gtest/gtest.h>
 
-#include "proto/ramone.pb.h"
+#include "proto/model.pb.h"
 
 namespace ramone::wire {
 namespace {

@@ -10,7 +10,7 @@
 #include <string>
 #include <utility>
 
-#include "proto/ramone.pb.h"
+#include "proto/task.pb.h"
 
 namespace ramone::wire {
 namespace {

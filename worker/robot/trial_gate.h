@@ -6,7 +6,9 @@
 #include <vector>
 
 #include "control/gait_library.h"
-#include "proto/ramone.pb.h"
+#include "proto/episode.pb.h"
+#include "proto/scenario.pb.h"
+#include "proto/task.pb.h"
 #include "sim/model_params.h"
 #include "worker/robot/trial_limits.h"
 #include "worker/sim_backend.h"

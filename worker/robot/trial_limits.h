@@ -3,7 +3,7 @@
 #include <string>
 
 #include "control/gains.h"
-#include "proto/ramone.pb.h"
+#include "proto/task.pb.h"
 
 namespace ramone::robot {
 

@@ -6,7 +6,7 @@
 #include <vector>
 
 #include "control/robot_interface.h"
-#include "proto/ramone.pb.h"
+#include "proto/task.pb.h"
 #include "sim/model_params.h"
 #include "worker/robot/supervisor.h"
 
