@@ -9,7 +9,7 @@
 
 #include "coordinator/evaluator.h"
 #include "coordinator/worker_table.h"
-#include "proto/ramone.pb.h"
+#include "proto/task.pb.h"
 
 namespace ramone::coordinator {
 

@@ -9,7 +9,8 @@
 #include <vector>
 
 #include "coordinator/worker_binding.h"
-#include "proto/ramone.pb.h"
+#include "proto/job.pb.h"
+#include "proto/task.pb.h"
 
 namespace ramone::coordinator {
 
