@@ -5,11 +5,13 @@
 #   ramone_pch_test     the product's and GoogleTest
 #   ramone_pch_cli      the product's and CLI11
 # and every C++ target of the project reuses one of them: a target that links GoogleTest the
-# test header, one that links CLI11 the CLI header, every other the product header. Their
+# test header, one that links CLI11 the CLI header, every other the product header (a target
+# compiled without the project's warnings, generated code, precompiles its own). Their
 # compile definitions (spdlog's) are added to every user, since GCC refuses a precompiled header
-# built with a macro that the unit does not define; CMake's -Winvalid-pch says when it refuses one, so
-# under RAMONE_WERROR a header that stopped matching fails the build instead of silently costing
-# the parse again. Eigen is left out: its 20 units gain less than a larger header costs the rest.
+# built with a macro that the unit does not define; CMake's -Winvalid-pch says when it refuses
+# one, so under RAMONE_WERROR a header that stopped matching fails the build instead of silently
+# costing the parse again. Eigen is left out: its few units gain less than a larger header costs
+# the rest.
 #
 # With RAMONE_PCH=OFF every unit parses its headers itself (e.g. to check that each file
 # includes what it uses). ccache caches units that use a precompiled header only with the
