@@ -1,7 +1,7 @@
 #pragma once
 
 #include "control/start_push.h"
-#include "proto/ramone.pb.h"
+#include "proto/episode.pb.h"
 
 namespace ramone::control {
 

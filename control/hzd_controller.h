@@ -4,7 +4,6 @@
 #include "control/gait_library.h"
 #include "control/robot_interface.h"
 #include "control/start_push.h"
-#include "proto/ramone.pb.h"
 #include "sim/model_params.h"
 #include "sim/state.h"
 
