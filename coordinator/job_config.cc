@@ -203,7 +203,7 @@ void ResolveSpeeds(pb::JobConfig* r) {
 // co-designed parameter (1 within its default bounds), where the config gives none.
 void EpisodeBox(const JobDefaults& defaults, std::size_t design_scales, pb::SearchSpace* s) {
   if (s->initial_size() == 0) {
-    if (defaults.episode_initial.size() != 4) {
+    if (defaults.episode_initial.size() != static_cast<std::size_t>(control::kGainCount)) {
       throw ConfigError("search.initial: no hand-tuned gains known; give the four gains");
     }
     for (double v : defaults.episode_initial) s->add_initial(v);
