@@ -64,8 +64,12 @@ pb::GaitLibrary LibraryFromCodesignRun(const pb::SweepCheckpoint& run, const pb:
         control::ScaledDesign(from.proto.design(), c.codesign(), x.subspan(control::kGainCount));
     pb::Gait g = control::CodesignGait(&sim, design, gains, v, params);
     for (double value : x.first(control::kGainCount)) g.add_gains(value);
-    spdlog::info("{:.2f} m/s: replaces the {:.2f} m/s gait; orbit episode cost {:.4f}, CoT {:.4f}",
-                 v, from.speed, g.design_cost(), g.design_cot());
+    // design_cost and design_cot are of the episode that found the orbit, from the design's
+    // constructed state; the run's nominal episode starts on the orbit and scores differently.
+    spdlog::info(
+        "{:.2f} m/s: replaces the {:.2f} m/s gait; the episode that found its orbit (from the "
+        "constructed state) cost {:.4f}, CoT {:.4f}",
+        v, from.speed, g.design_cost(), g.design_cot());
     gaits[SpeedKey(v)] = g;
   }
   pb::GaitLibrary lib;
