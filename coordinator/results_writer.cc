@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <cmath>
 #include <fstream>
+#include <limits>
 #include <memory>
 #include <span>
 #include <stdexcept>
@@ -39,24 +40,114 @@ void SetFinite(double v, Setter set) {
   if (std::isfinite(v)) set(v);
 }
 
-// An episode's outcome (only the cost for an analytic result).
+using google::protobuf::FieldDescriptor;
+using google::protobuf::Message;
+using google::protobuf::Reflection;
+
+// Copies element `i` of `f` in `from` (i < 0: the singular value) into `t` of `to`, converting
+// between the integer widths; a singular double that is not finite is left unset.
+void CopyScalar(const Message& from, const FieldDescriptor* f, int i, Message* to,
+                const FieldDescriptor* t) {
+  const Reflection& fr = *from.GetReflection();
+  const Reflection& tr = *to->GetReflection();
+  const bool rep = i >= 0;
+  auto integer = [&]() -> std::int64_t {
+    switch (f->cpp_type()) {
+      case FieldDescriptor::CPPTYPE_INT32:
+        return rep ? fr.GetRepeatedInt32(from, f, i) : fr.GetInt32(from, f);
+      case FieldDescriptor::CPPTYPE_INT64:
+        return rep ? fr.GetRepeatedInt64(from, f, i) : fr.GetInt64(from, f);
+      default:
+        throw std::logic_error("results.json: " + f->full_name() + " is not an integer");
+    }
+  };
+  switch (t->cpp_type()) {
+    case FieldDescriptor::CPPTYPE_DOUBLE:
+      if (rep) {
+        tr.AddDouble(to, t, fr.GetRepeatedDouble(from, f, i));
+      } else {
+        SetFinite(fr.GetDouble(from, f), [&](double v) { tr.SetDouble(to, t, v); });
+      }
+      return;
+    case FieldDescriptor::CPPTYPE_BOOL: {
+      const bool v = rep ? fr.GetRepeatedBool(from, f, i) : fr.GetBool(from, f);
+      rep ? tr.AddBool(to, t, v) : tr.SetBool(to, t, v);
+      return;
+    }
+    case FieldDescriptor::CPPTYPE_STRING: {
+      std::string v = rep ? fr.GetRepeatedString(from, f, i) : fr.GetString(from, f);
+      rep ? tr.AddString(to, t, std::move(v)) : tr.SetString(to, t, std::move(v));
+      return;
+    }
+    case FieldDescriptor::CPPTYPE_ENUM: {
+      const int v = rep ? fr.GetRepeatedEnumValue(from, f, i) : fr.GetEnumValue(from, f);
+      rep ? tr.AddEnumValue(to, t, v) : tr.SetEnumValue(to, t, v);
+      return;
+    }
+    case FieldDescriptor::CPPTYPE_INT32: {
+      const std::int64_t v = integer();
+      if (v < std::numeric_limits<std::int32_t>::min() ||
+          v > std::numeric_limits<std::int32_t>::max()) {
+        throw std::range_error("results.json: " + f->full_name() + " does not fit " +
+                               t->full_name());
+      }
+      const auto n = static_cast<std::int32_t>(v);
+      rep ? tr.AddInt32(to, t, n) : tr.SetInt32(to, t, n);
+      return;
+    }
+    case FieldDescriptor::CPPTYPE_INT64: {
+      const std::int64_t v = integer();
+      rep ? tr.AddInt64(to, t, v) : tr.SetInt64(to, t, v);
+      return;
+    }
+    default:
+      throw std::logic_error("results.json: " + t->full_name() + " has no scalar copy");
+  }
+}
+
+bool IntegerType(const FieldDescriptor* f) {
+  return f->cpp_type() == FieldDescriptor::CPPTYPE_INT32 ||
+         f->cpp_type() == FieldDescriptor::CPPTYPE_INT64;
+}
+
+}  // namespace
+
+void DeriveScalars(const Message& from, Message* to) {
+  const auto* source = from.GetDescriptor();
+  const auto* view = to->GetDescriptor();
+  const Reflection& fr = *from.GetReflection();
+  for (int n = 0; n < view->field_count(); ++n) {
+    const FieldDescriptor* t = view->field(n);
+    const FieldDescriptor* f = source->FindFieldByName(t->name());
+    if (f == nullptr || t->cpp_type() == FieldDescriptor::CPPTYPE_MESSAGE ||
+        f->cpp_type() == FieldDescriptor::CPPTYPE_MESSAGE) {
+      continue;
+    }
+    const bool same_type = f->cpp_type() == t->cpp_type() && f->enum_type() == t->enum_type();
+    if (f->is_repeated() != t->is_repeated() || !(same_type || (IntegerType(f) && IntegerType(t)))) {
+      throw std::logic_error("results.json: " + t->full_name() + " and " + f->full_name() +
+                             " share a name but not a type");
+    }
+    if (f->is_repeated()) {
+      for (int i = 0; i < fr.FieldSize(from, f); ++i) CopyScalar(from, f, i, to, t);
+    } else if (!f->has_presence() || fr.HasField(from, f)) {
+      CopyScalar(from, f, -1, to, t);
+    }
+  }
+}
+
+namespace {
+
+// An episode's outcome (only the cost for an analytic result): the episode's figures, the
+// result's cost; an abort's reason only for an aborted trial.
 pb::EpisodeOutcome Outcome(const pb::Result& r) {
   pb::EpisodeOutcome o;
+  if (r.has_episode()) {
+    DeriveScalars(r.episode(), &o);
+    if (!r.episode().aborted()) o.clear_abort_reason();
+  }
+  o.clear_cost();
   SetFinite(r.cost(), [&](double v) { o.set_cost(v); });
-  if (!r.has_episode()) return o;
-  const pb::EpisodeResult& e = r.episode();
-  SetFinite(e.cot(), [&](double v) { o.set_cot(v); });
-  SetFinite(e.mean_speed(), [&](double v) { o.set_mean_speed(v); });
-  SetFinite(e.speed_error(), [&](double v) { o.set_speed_error(v); });
-  o.set_fell(e.fell());
-  o.set_walking(e.walking());
-  o.set_steps(e.steps());
-  o.set_scuffs(e.scuffs());
-  o.set_fall_reason(e.fall_reason());
-  SetFinite(e.energy_j(), [&](double v) { o.set_energy_j(v); });
-  SetFinite(e.distance_m(), [&](double v) { o.set_distance_m(v); });
-  o.set_aborted(e.aborted());
-  if (e.aborted()) o.set_abort_reason(e.abort_reason());
   return o;
 }
 
@@ -69,22 +160,11 @@ pb::EpisodeOutcome Outcome(const pb::EpisodeResult& e) {
 
 pb::SummaryResults Summary(const pb::ScenarioSummary& s) {
   pb::SummaryResults o;
-  o.set_scenarios(s.scenarios());
-  o.set_walking(s.walking());
+  DeriveScalars(s, &o);
   o.set_walking_fraction(s.walking() / static_cast<double>(std::max(1, s.scenarios())));
-  o.set_falls(s.falls());
-  o.set_errors(s.errors());
-  SetFinite(s.cost_mean(), [&](double v) { o.set_cost_mean(v); });
-  SetFinite(s.cot_mean(), [&](double v) { o.set_cot_mean(v); });
-  SetFinite(s.cot_p90(), [&](double v) { o.set_cot_p90(v); });
-  SetFinite(s.abs_speed_error_mean(), [&](double v) { o.set_abs_speed_error_mean(v); });
-  SetFinite(s.abs_speed_error_p90(), [&](double v) { o.set_abs_speed_error_p90(v); });
-  o.set_scuffs(s.scuffs());
-  o.set_steps(s.steps());
   return o;
 }
 
-// The robust part of a stage's entry.
 // The name of coordinate `i` of an episode job's point: a gain's, then a co-design parameter's.
 std::string CoordinateName(const pb::JobConfig& c, int i) {
   if (i >= 0 && i < control::kGainCount) {
@@ -95,10 +175,11 @@ std::string CoordinateName(const pb::JobConfig& c, int i) {
   return "?";
 }
 
+// The robust part of a stage's entry.
 pb::RobustResults Robust(const pb::StageResult& d, const pb::JobConfig& c) {
   const pb::Validation& v = d.validation();
   pb::RobustResults o;
-  o.set_best_generation(static_cast<std::int32_t>(d.best_generation()));
+  DeriveScalars(d, &o);
   *o.mutable_training() = Summary(d.best_training());
   if (d.has_initial_training()) *o.mutable_hand_training() = Summary(d.initial_training());
   o.set_validation_scenarios(v.scenarios());
@@ -109,12 +190,9 @@ pb::RobustResults Robust(const pb::StageResult& d, const pb::JobConfig& c) {
   *o.mutable_hand_nominal() = Outcome(v.hand_nominal());
   for (const pb::SensitivityCase& sc : v.sensitivity()) {
     pb::SensitivityResults* s = o.add_sensitivity();
+    DeriveScalars(sc.episode(), s);
     s->set_gain(CoordinateName(c, sc.gain()));
     SetFinite(sc.scale(), [&](double x) { s->set_scale(x); });
-    s->set_walking(sc.episode().walking());
-    s->set_fell(sc.episode().fell());
-    SetFinite(sc.episode().fall_time(), [&](double x) { s->set_fall_time(x); });
-    SetFinite(sc.episode().cot(), [&](double x) { s->set_cot(x); });
   }
   if (v.has_best_standing()) *o.mutable_standing() = Outcome(v.best_standing());
   if (v.has_hand_standing()) *o.mutable_hand_standing() = Outcome(v.hand_standing());
@@ -150,7 +228,7 @@ pb::SpeedResults Speed(const pb::StageResult& d, const pb::JobConfig& c) {
   const bool episode = c.objective() == pb::OBJECTIVE_EPISODE;
   const int k = c.codesign().parameters_size();
   pb::SpeedResults o;
-  SetFinite(d.speed(), [&](double v) { o.set_speed(v); });
+  DeriveScalars(d, &o);
   *o.mutable_gains() = Gains(d, episode, k);
   if (episode && k > 0 && d.best_x_size() == control::kGainCount + k) {
     for (int j = 0; j < k; ++j) {
@@ -163,17 +241,8 @@ pb::SpeedResults Speed(const pb::StageResult& d, const pb::JobConfig& c) {
   const bool robust = d.has_validation();
   pb::Result b = d.best();
   if (robust) *b.mutable_episode() = d.validation().best_episode();
-  const pb::EpisodeOutcome best = Outcome(b);
-  if (best.has_cost()) o.set_cost(best.cost());
-  if (best.has_cot()) o.set_cot(best.cot());
-  if (best.has_mean_speed()) o.set_mean_speed(best.mean_speed());
-  if (best.has_speed_error()) o.set_speed_error(best.speed_error());
-  if (best.has_fell()) o.set_fell(best.fell());
-  if (best.has_walking()) o.set_walking(best.walking());
-  o.set_evaluations(static_cast<std::int32_t>(d.evaluations()));
-  o.set_generations(static_cast<std::int32_t>(d.generations()));
+  DeriveScalars(Outcome(b), &o);
   o.set_stop(d.stop_name());
-  o.set_stop_reason(d.stop_reason());
   if (robust) {
     *o.mutable_hand_tuned() = Outcome(d.validation().hand_episode());
     *o.mutable_robust() = Robust(d, c);
@@ -187,9 +256,9 @@ pb::SpeedResults Speed(const pb::StageResult& d, const pb::JobConfig& c) {
 // One robot trial: who ran it, its trace files and its episode.
 pb::RobotTrialResults Trial(const pb::Result& t) {
   pb::RobotTrialResults o;
+  DeriveScalars(t, &o);
   o.set_worker(t.worker_id());
   o.set_trace(t.trace_file());
-  o.set_error(t.error());
   *o.mutable_episode() = Outcome(t.episode());
   const std::string& f = t.trace_file();
   if (f.size() > 4 && f.compare(f.size() - 4, 4, ".csv") == 0) {
@@ -206,19 +275,14 @@ pb::RobotTrialResults Trial(const pb::Result& t) {
 
 pb::RobotStageResults RobotResults(const pb::RobotStageResult& r) {
   pb::RobotStageResults o;
-  SetFinite(r.speed(), [&](double v) { o.set_speed(v); });
-  for (double v : r.gains()) o.add_gains(v);
+  DeriveScalars(r, &o);
+  if (r.skipped().empty()) o.clear_skipped();
   pb::RobotGateResults* g = o.mutable_gate();
-  g->set_passed(r.gate().passed());
-  g->set_evidence(r.gate().evidence());
+  DeriveScalars(r.gate(), g);
   g->set_scenarios(r.gate_scenarios().scenarios());
   g->set_scenarios_walking(r.gate_scenarios().walking());
   *o.mutable_sim() = Outcome(r.sim_nominal());
-  if (!r.skipped().empty()) o.set_skipped(r.skipped());
   o.set_trials_run(r.trials_size());
-  o.set_trials_walking(r.trials_walking());
-  SetFinite(r.robot_cot_mean(), [&](double v) { o.set_robot_cot_mean(v); });
-  SetFinite(r.robot_speed_error_mean(), [&](double v) { o.set_robot_speed_error_mean(v); });
   SetFinite(r.sim_nominal().cot(), [&](double v) { o.set_sim_cot(v); });
   SetFinite(r.sim_nominal().speed_error(), [&](double v) { o.set_sim_speed_error(v); });
   for (const pb::Result& t : r.trials()) *o.add_trials() = Trial(t);

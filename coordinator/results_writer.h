@@ -10,6 +10,10 @@
 
 // proto/results.proto's messages are declared only: a unit that builds or reads them includes
 // "proto/results.pb.h" itself, so a change to results.json's shape recompiles just those units.
+namespace google::protobuf {
+class Message;
+}  // namespace google::protobuf
+
 namespace ramone::pb {
 class ResultsFile;
 class RobotStageResults;
@@ -34,10 +38,21 @@ void AppendCsv(const std::filesystem::path& path, const std::string& text);
 
 // results.json: pb::ResultsFile (proto/results.proto) of a checkpoint's finished stages, sorted by
 // speed, and of its robot stage (the keys in docs/optimiser.md).
+// Each view message is derived from the run's own results (pb::Result, pb::EpisodeResult,
+// pb::ScenarioSummary, pb::StageResult, pb::RobotStageResult) by DeriveScalars: a figure added to
+// both a result and its view appears in results.json without a line of copying; what the view
+// renames, computes or nests is filled by hand.
 pb::ResultsFile Results(const pb::SweepCheckpoint& state);
 pb::RobotStageResults RobotResults(const pb::RobotStageResult& r);
 // Results(state) printed by Protobuf's JSON printer (proto field names, indented, the gains' keys
 // sorted); throws std::runtime_error when the printer refuses.
 std::string ResultsJson(const pb::SweepCheckpoint& state);
+
+// Sets each scalar field (singular or repeated) of the view `to` from the field of the same name
+// in `from`: a singular double only when finite (absent: no value), a field with presence only
+// when set in `from`, an int64 count into an int32 one. A field `from` lacks, and a message field
+// on either side, is left to the caller. Throws std::logic_error for a shared name whose types
+// differ (a schema mistake) and std::range_error for an integer that does not fit.
+void DeriveScalars(const google::protobuf::Message& from, google::protobuf::Message* to);
 
 }  // namespace ramone::coordinator

@@ -85,7 +85,7 @@ void SummarizeTrials(const std::vector<pb::Result>& trials, pb::RobotStageResult
   double cot = 0.0, err = 0.0;
   for (const pb::Result& r : trials) {
     *out->add_trials() = r;
-    if (r.error().empty() && !r.aborted() && r.episode().walking()) {
+    if (r.error().empty() && !r.episode().aborted() && r.episode().walking()) {
       ++walking;
       cot += r.episode().cot();
       err += r.episode().speed_error();

@@ -194,7 +194,7 @@ void Scheduler::Accept(pb::Result result, const Evaluator::ResultHook& hook) {
     return;
   }
   const pb::Task& task = (*b.tasks)[a.index];
-  if (result.aborted()) {
+  if (result.episode().aborted()) {
     // A robot trial that was aborted has no cost: assign the task again (up to max_attempts,
     // after which the job stops as for an unanswered task).
     ++counts_.aborted;

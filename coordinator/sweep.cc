@@ -987,7 +987,7 @@ void Sweep::RunRobotTrials(const std::vector<double>& gains, pb::RobotStageResul
   std::vector<pb::Result> aborted;
   evaluator_->SetResultHook([&](const pb::Task& task, uint32_t attempt, pb::Result* r) {
     StoreTrialTrace(out_dir_, task, attempt, r);
-    if (r->aborted()) aborted.push_back(*r);
+    if (r->episode().aborted()) aborted.push_back(*r);
   });
   std::vector<pb::Result> results;
   try {

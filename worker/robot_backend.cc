@@ -291,7 +291,6 @@ pb::Result RobotBackend::Evaluate(const pb::Task& task) {
   }
   // An aborted trial: no cost, to be run again.
   auto aborted = [&](const std::string& why) {
-    result.set_aborted(true);
     result.mutable_episode()->set_aborted(true);
     result.mutable_episode()->set_abort_reason(why);
     result.set_cost(std::numeric_limits<double>::infinity());

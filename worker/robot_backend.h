@@ -72,8 +72,8 @@ struct RobotBackendOptions {
 //      prompt (TrialPrompt: the trial, its limits and the gate's evidence; auto_confirm: a
 //      confirmed emulator only);
 //   7. the episode runs; a supervisor stop, a link loss, an e-stop or the operator declining
-//      makes the result aborted (Result.aborted, episode.aborted and abort_reason; cost
-//      +infinity, never a score) for the coordinator to assign again.
+//      makes the result aborted (episode.aborted and abort_reason; cost +infinity,
+//      never a score) for the coordinator to assign again.
 // Each trial's trace and events (aborted trials included) travel back in Result.trace for the
 // coordinator to write into its run directory, and with trace_dir are also written there as
 // trial_<task>_<attempt>.csv and _events.csv.

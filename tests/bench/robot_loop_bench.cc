@@ -83,7 +83,7 @@ int main(int argc, char** argv) {
       std::printf(
           "trial %d: %s, %zu cycles, start error median %.1f us, p99 %.1f us, max %.1f us, %llu "
           "overruns; %d steps, CoT %.4f, speed %.3f m/s\n",
-          i + 1, r.aborted() ? ("aborted: " + r.episode().abort_reason()).c_str()
+          i + 1, r.episode().aborted() ? ("aborted: " + r.episode().abort_reason()).c_str()
                  : r.error().empty() ? (r.episode().walking() ? "walking" : "not walking")
                                      : r.error().c_str(),
           ct.start_error_s.size(), ct.Median() * 1e6, ct.Percentile(99) * 1e6, ct.Max() * 1e6,

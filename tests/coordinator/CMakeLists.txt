@@ -4,6 +4,8 @@ foreach(unit local_evaluator cmaes median stop_criteria search_space job_config 
   ramone_test(${unit}_test SOURCES ${unit}_test.cc
               LIBRARIES ramone_coordinator_eval ramone_sweep ramone_worker_analytic ramone_control)
 endforeach()
+# results_writer_test reads the committed co-design run (docs/codesign/).
+target_compile_definitions(results_writer_test PRIVATE RAMONE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 ramone_test(coordinator_main_test SOURCES coordinator_main_test.cc LIBRARIES ramone_proto
             NEEDS RAMONE_COORDINATOR_BIN=ramone-coordinator)

@@ -3,13 +3,82 @@
 #include <google/protobuf/util/json_util.h>
 #include <gtest/gtest.h>
 
+#include <fstream>
+#include <iterator>
 #include <limits>
+#include <stdexcept>
 #include <string>
 
+#include "coordinator/checkpoint_store.h"
 #include "proto/results.pb.h"
 
 namespace ramone::coordinator {
 namespace {
+
+std::string ReadFile(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw std::runtime_error("cannot read " + path);
+  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+}
+
+// The committed co-design run's results.json is its checkpoint's view, byte for byte: the view
+// derived from the results (DeriveScalars) prints what the hand copies printed.
+TEST(ResultsWriter, TheCommittedCodesignResultsAreTheirCheckpointsView) {
+  const std::string dir = std::string(RAMONE_SOURCE_DIR) + "/docs/codesign/";
+  pb::SweepCheckpoint state;
+  ASSERT_EQ(DecodeCheckpoint(ReadFile(dir + "checkpoint.pb"), &state), "");
+  ASSERT_EQ(state.done_size(), 10);
+  EXPECT_EQ(ResultsJson(state), ReadFile(dir + "results.json"));
+}
+
+// Every figure of an episode reaches its view by name; a reason only when there is one.
+TEST(ResultsWriter, AnEpisodesViewHasEveryFigureOfTheSameName) {
+  pb::EpisodeResult e;
+  e.set_cost(2.5);
+  e.set_fell(true);
+  e.set_walking(false);
+  e.set_cot(0.3);
+  e.set_mean_speed(0.41);
+  e.set_speed_error(0.01);
+  e.set_steps(9);
+  e.set_scuffs(2);
+  e.set_fall_reason("pitch");
+  e.set_energy_j(12.0);
+  e.set_distance_m(2.9);
+  e.set_abort_reason("left over");
+  pb::EpisodeOutcome o;
+  DeriveScalars(e, &o);
+  const auto* view = pb::EpisodeOutcome::descriptor();
+  for (int i = 0; i < view->field_count(); ++i) {
+    const auto* f = view->field(i);
+    EXPECT_NE(pb::EpisodeResult::descriptor()->FindFieldByName(f->name()), nullptr)
+        << "EpisodeOutcome." << f->name() << " has no figure of its name in EpisodeResult";
+    EXPECT_TRUE(o.GetReflection()->HasField(o, f)) << f->name();
+  }
+  EXPECT_EQ(o.steps(), 9);
+  EXPECT_EQ(o.fall_reason(), "pitch");
+  EXPECT_DOUBLE_EQ(o.distance_m(), 2.9);
+}
+
+// Integers narrow into the view's int32 and refuse what does not fit; a shared name whose types
+// differ is a schema mistake, named.
+TEST(ResultsWriter, DeriveScalarsNarrowsCountsAndRefusesMismatchedTypes) {
+  pb::StageResult d;
+  d.set_best_generation(12);
+  pb::RobustResults r;
+  DeriveScalars(d, &r);
+  EXPECT_EQ(r.best_generation(), 12);
+  d.set_best_generation(int64_t{1} << 40);
+  EXPECT_THROW(DeriveScalars(d, &r), std::range_error);
+  pb::SensitivityCase sc;  // gain: an index, where the view's gain is a name
+  pb::SensitivityResults s;
+  try {
+    DeriveScalars(sc, &s);
+    ADD_FAILURE() << "no error for SensitivityCase.gain";
+  } catch (const std::logic_error& e) {
+    EXPECT_NE(std::string(e.what()).find("SensitivityResults.gain"), std::string::npos) << e.what();
+  }
+}
 
 TEST(ResultsWriter, CsvHeaderNamesTheGainsOrTheCoordinates) {
   pb::JobConfig episode;
@@ -135,7 +204,6 @@ TEST(ResultsWriter, RobotTrialsListTheirTraceFilesAbortedOnesToo) {
   pb::Result* a = r.add_aborted_trials();
   *a = *t;
   a->set_trace_file("robot-traces/trial_12_0.csv");
-  a->set_aborted(true);
   a->mutable_episode()->set_aborted(true);
   a->mutable_episode()->set_abort_reason("Read: timeout: no fresh state");
   const pb::RobotStageResults o = RobotResults(r);

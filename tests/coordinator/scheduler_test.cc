@@ -100,7 +100,7 @@ class SchedulerTest : public ::testing::Test {
     r.set_worker_id(sent.worker_id());
     r.set_job_id(sent.job_id());
     r.set_cost(sent.x(0));
-    r.set_aborted(aborted);
+    r.mutable_episode()->set_aborted(aborted);
     scheduler_.Accept(r, [this](const pb::Task& task, uint32_t attempt, pb::Result*) {
       hooked_.emplace_back(task.task_id(), attempt);
     });

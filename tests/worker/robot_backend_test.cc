@@ -191,7 +191,7 @@ TEST_F(RobotBackendTest, ForgedTasksAreRefusedAndNoTrialStarts) {
     EXPECT_EQ(r.error().rfind("refused: ", 0), 0u) << r.error();
     EXPECT_NE(r.error().find(c.says), std::string::npos) << r.error();
     EXPECT_TRUE(std::isinf(r.cost()));
-    EXPECT_FALSE(r.aborted());
+    EXPECT_FALSE(r.episode().aborted());
   }
   EXPECT_EQ(backend.trials(), 0);
   EXPECT_EQ(backend.gate().gates_simulated(), 1);  // only the ungated gains were simulated
@@ -229,7 +229,7 @@ TEST_F(RobotBackendTest, EmulatorPrivilegesNeedTheCommandLineTheAddressAndTheHan
   EXPECT_NE(orbit.error().find("must start standing"), std::string::npos) << orbit.error();
   const pb::Result r = robot.Evaluate(GatedTask(7.0, pb::START_STANDING));
   ASSERT_TRUE(r.error().empty()) << r.error();
-  EXPECT_TRUE(r.aborted());
+  EXPECT_TRUE(r.episode().aborted());
   EXPECT_EQ(r.episode().abort_reason(), "the operator declined the trial");
   ASSERT_EQ(asked.size(), 1u);
   const std::string& text = asked[0];
@@ -290,7 +290,7 @@ TEST_F(RobotBackendTest, EmulatorTrialMatchesTheSimulation) {
   const pb::Task task = GatedTask(2.0, pb::START_ORBIT);
   const pb::Result r = backend.Evaluate(task);
   ASSERT_TRUE(r.error().empty()) << r.error();
-  ASSERT_FALSE(r.aborted()) << r.episode().abort_reason();
+  ASSERT_FALSE(r.episode().aborted()) << r.episode().abort_reason();
   EXPECT_EQ(backend.gate().gates_simulated(), 1);
   sim::Simulation sim{sim::ModelParams{}};
   const pb::EpisodeResult s =
@@ -336,7 +336,7 @@ TEST_F(RobotBackendTest, WatchdogStopsTheMotorsWithinItsWindowAndTheTrialIsRunAg
   RobotBackend backend(o);
   const pb::Task task = GatedTask(1.0, pb::START_ORBIT);
   const pb::Result first = backend.Evaluate(task);
-  ASSERT_TRUE(first.aborted()) << "the blackout did not abort the trial";
+  ASSERT_TRUE(first.episode().aborted()) << "the blackout did not abort the trial";
   EXPECT_TRUE(first.episode().aborted());
   EXPECT_TRUE(std::isinf(first.cost()));
   ASSERT_FALSE(backend.supervisor().events().empty());
@@ -357,7 +357,7 @@ TEST_F(RobotBackendTest, WatchdogStopsTheMotorsWithinItsWindowAndTheTrialIsRunAg
   pb::Task again = task;
   again.set_attempt(1);
   const pb::Result second = backend.Evaluate(again);
-  ASSERT_FALSE(second.aborted()) << second.episode().abort_reason();
+  ASSERT_FALSE(second.episode().aborted()) << second.episode().abort_reason();
   EXPECT_TRUE(std::isfinite(second.cost()));
   EXPECT_EQ(backend.trials(), 2);
   EXPECT_EQ(backend.gate().gates_simulated(), 1);  // the verdict was remembered
@@ -372,7 +372,7 @@ TEST_F(RobotBackendTest, LimitViolationStopsTheMotorsAtOnce) {
   o.limits.max_pitch_rad = 0.01;
   RobotBackend backend(o);
   const pb::Result r = backend.Evaluate(GatedTask(1.0, pb::START_ORBIT));
-  ASSERT_TRUE(r.aborted()) << r.error();
+  ASSERT_TRUE(r.episode().aborted()) << r.error();
   EXPECT_NE(r.episode().abort_reason().find("pitch limit"), std::string::npos);
   ASSERT_EQ(backend.supervisor().events().size(), 1u);
   EXPECT_EQ(backend.supervisor().events()[0].kind, robot::SafetyEventKind::kPitchLimit);
@@ -399,7 +399,7 @@ TEST_F(RobotBackendTest, EmergencyStopAbortsTheTrial) {
   });
   const pb::Result r = backend.Evaluate(GatedTask(2.0, pb::START_ORBIT));
   if (presser.joinable()) presser.join();
-  ASSERT_TRUE(r.aborted()) << r.error();
+  ASSERT_TRUE(r.episode().aborted()) << r.error();
   EXPECT_NE(r.episode().abort_reason().find("emergency stop"), std::string::npos)
       << r.episode().abort_reason();
   ASSERT_FALSE(backend.supervisor().events().empty());
@@ -409,7 +409,7 @@ TEST_F(RobotBackendTest, EmergencyStopAbortsTheTrial) {
   EXPECT_GE(emu->stats().disables, 1u);
   backend.set_trial_running_hook(nullptr);
   const pb::Result next = backend.Evaluate(GatedTask(2.0, pb::START_ORBIT));
-  EXPECT_TRUE(next.aborted());
+  EXPECT_TRUE(next.episode().aborted());
   EXPECT_EQ(next.episode().abort_reason(), "emergency stop engaged");
   EXPECT_EQ(emu->stats().enables, 1u);
 }
