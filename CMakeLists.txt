@@ -54,6 +54,7 @@ function(ramone_layer target folder)
 endfunction()
 
 include(cmake/precompiled_headers.cmake)
+include(cmake/front_end_optimisation.cmake)
 
 enable_testing()
 include(GoogleTest)
@@ -67,4 +68,7 @@ add_subdirectory(tests)
 
 if(RAMONE_PCH)
   ramone_use_pch(${PROJECT_SOURCE_DIR})
+endif()
+if(RAMONE_FRONT_END_O1)
+  ramone_front_end_optimisation(${PROJECT_SOURCE_DIR})
 endif()

@@ -101,6 +101,18 @@ function(ramone_test name)
   endif()
 endfunction()
 
+# ramone_test_costs(<ctest name> <s> ...): the longest tests' usual run times on 2 cores, set in
+# the folder that declares them. ctest starts the costliest tests first, and a fresh build has no
+# timing history of its own (build/Testing/Temporary/CTestCostData.txt): without these the
+# longest ones, declared last, would start last and finish alone.
+function(ramone_test_costs)
+  set(args ${ARGN})
+  while(args)
+    list(POP_FRONT args name cost)
+    set_tests_properties(${name} PROPERTIES COST ${cost})
+  endwhile()
+endfunction()
+
 foreach(dir sim control worker coordinator proto integration bench)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt)
     add_subdirectory(${dir})

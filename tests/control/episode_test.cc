@@ -23,6 +23,10 @@ namespace {
 std::atomic<long> g_allocations{0};
 }  // namespace
 
+// GCC's -Wmismatched-new-delete takes the free() below, inlined into a delete of memory from the
+// operator new above, for a mismatch: both use malloc's heap.
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wmismatched-new-delete"
 void* operator new(std::size_t n) {
   g_allocations.fetch_add(1, std::memory_order_relaxed);
   if (void* p = std::malloc(n == 0 ? 1 : n)) return p;
@@ -30,6 +34,7 @@ void* operator new(std::size_t n) {
 }
 void operator delete(void* p) noexcept { std::free(p); }
 void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+#pragma GCC diagnostic pop
 
 namespace ramone::control {
 namespace {

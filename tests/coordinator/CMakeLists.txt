@@ -16,6 +16,7 @@ ramone_test(backend_factory_test SOURCES backend_factory_test.cc
 ramone_test(dds_evaluator_test SOURCES dds_evaluator_test.cc
             LIBRARIES ramone_coordinator_dds ramone_worker_service ramone_worker_analytic
             DDS_DOMAIN TIMEOUT 120)
+ramone_test_costs(coordinator.dds_evaluator_test 13)
 
 # Spawning real ramone-worker processes.
 ramone_test(worker_spawner_test SOURCES worker_spawner_test.cc LIBRARIES ramone_coordinator_dds

@@ -3,6 +3,7 @@
 #include <google/protobuf/util/json_util.h>
 #include <gtest/gtest.h>
 
+#include <filesystem>
 #include <fstream>
 #include <iterator>
 #include <limits>
@@ -15,20 +16,20 @@
 namespace ramone::coordinator {
 namespace {
 
-std::string ReadFile(const std::string& path) {
+std::string ReadFile(const std::filesystem::path& path) {
   std::ifstream in(path, std::ios::binary);
-  if (!in) throw std::runtime_error("cannot read " + path);
+  if (!in) throw std::runtime_error("cannot read " + path.string());
   return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
 }
 
 // The committed co-design run's results.json is its checkpoint's view, byte for byte: the view
 // derived from the results (DeriveScalars) prints what the hand copies printed.
 TEST(ResultsWriter, TheCommittedCodesignResultsAreTheirCheckpointsView) {
-  const std::string dir = std::string(RAMONE_SOURCE_DIR) + "/docs/codesign/";
+  const std::filesystem::path dir = std::filesystem::path(RAMONE_SOURCE_DIR) / "docs" / "codesign";
   pb::SweepCheckpoint state;
-  ASSERT_EQ(DecodeCheckpoint(ReadFile(dir + "checkpoint.pb"), &state), "");
+  ASSERT_EQ(DecodeCheckpoint(ReadFile(dir / "checkpoint.pb"), &state), "");
   ASSERT_EQ(state.done_size(), 10);
-  EXPECT_EQ(ResultsJson(state), ReadFile(dir + "results.json"));
+  EXPECT_EQ(ResultsJson(state), ReadFile(dir / "results.json"));
 }
 
 // Every figure of an episode reaches its view by name; a reason only when there is one.

@@ -66,3 +66,10 @@ ramone_test(offtraining_test COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/offtraining_tes
 # options exist (its --help), every path written exists, no prose counts tests or lines.
 ramone_test(docs_test COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/docs_test.py
             ${PROJECT_SOURCE_DIR} $<TARGET_FILE_DIR:ramone-coordinator>)
+
+ramone_test_costs(integration.fuzz_config_test 56 integration.robot_validation_test 32
+                  integration.slurm_test 15 integration.misbehaving_peers_test 14
+                  integration.netns_test 13 integration.restart_workers_test 10
+                  integration.report_test 9 integration.codesign_workers_test 8
+                  integration.worker_failure_test 8 integration.robot_forged_task_test 8
+                  integration.robust_workers_test 8)
