@@ -6,7 +6,7 @@
 #include <optional>
 #include <string>
 
-#include "proto/dds_channel.h"
+#include "proto/participant_key.h"
 
 namespace ramone::coordinator {
 

@@ -12,13 +12,10 @@
 
 #include "dds/dds.h"
 #include "proto/dds_participant.h"
+#include "proto/participant_key.h"
 #include "proto/writer_quota.h"
 
 namespace ramone::wire {
-
-// The GUID of a domain participant (dds_guid_t): who sent a sample, as DDS discovery (and, with
-// DDS Security, the authentication handshake) established it, not as the sample claims.
-using ParticipantKey = std::array<uint8_t, 16>;
 
 // One sample taken from a channel, envelope fields copied out.
 //   has_data == false: no sample but a change of the worker's instance (its writer
