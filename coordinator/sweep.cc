@@ -298,11 +298,9 @@ void Sweep::StartRobustStage(const std::vector<std::vector<double>>& points,
   pb::StageResult* cur = state_.mutable_current();
   const double speed = cur->speed();
   const std::vector<pb::Scenario> scenarios = TrainingScenarios(0);
-  const std::size_t m = scenarios.size();
+  const std::size_t m = SetSize(scenarios);
   std::vector<pb::Task> tasks;
-  for (const auto& x : points) {
-    for (const auto& sc : scenarios) tasks.push_back(MakeTask(x, &sc));
-  }
+  for (const auto& x : points) AddSetTasks(x, scenarios, &tasks);
   const auto results = Evaluate(tasks);
   std::string rows;
   std::vector<pb::Result> aggs(points.size());
@@ -422,7 +420,7 @@ bool Sweep::RunGeneration() {
   const std::int64_t generation = before + es.generation();
   const std::vector<Candidate> candidates = es.Ask();
   const std::vector<pb::Scenario> scenarios = SearchScenarios(generation);
-  const std::size_t m = robust ? scenarios.size() : 1;
+  const std::size_t m = robust ? SetSize(scenarios) : 1;
   std::vector<std::vector<double>> points;
   for (const auto& cand : candidates) {
     const Eigen::VectorXd k = space.ToNatural(cand.x);
@@ -579,7 +577,7 @@ void Sweep::Restart(const std::string& reason) {
   // Under robust evaluation each point meets the new search's first scenario set, and so does
   // the incumbent best (unless it was measured on that set), so that they compare on equal terms.
   const std::vector<pb::Scenario> scenarios = SearchScenarios(generation);
-  const std::size_t m = c.has_robustness() ? scenarios.size() : 1;
+  const std::size_t m = c.has_robustness() ? SetSize(scenarios) : 1;
   std::vector<pb::Task> tasks = PointTasks(starts.points, scenarios);
   const bool incumbent = AddIncumbentTasks(generation, scenarios, &tasks);
   spdlog::info("speed {:.3g}: restart {}/{} ({}): {}; evaluating {} at this speed", speed, restart,
@@ -721,7 +719,7 @@ std::vector<pb::Task> Sweep::PointTasks(const std::vector<std::vector<double>>& 
   std::vector<pb::Task> tasks;
   for (const auto& x : points) {
     if (robust) {
-      for (const auto& sc : scenarios) tasks.push_back(MakeTask(x, &sc));
+      AddSetTasks(x, scenarios, &tasks);
     } else {
       tasks.push_back(MakeTask(x));
     }
@@ -734,8 +732,22 @@ bool Sweep::AddIncumbentTasks(std::int64_t generation, const std::vector<pb::Sce
   const pb::StageResult& cur = state_.current();
   if (!state_.config().has_robustness() || cur.best_scenario_set() == generation) return false;
   const std::vector<double> x(cur.best_x().begin(), cur.best_x().end());
-  for (const auto& sc : scenarios) tasks->push_back(MakeTask(x, &sc));
+  AddSetTasks(x, scenarios, tasks);
   return true;
+}
+
+std::size_t Sweep::SetSize(const std::vector<pb::Scenario>& scenarios) const {
+  return scenarios.size() + (state_.config().robustness().train_from_standing() ? 1 : 0);
+}
+
+void Sweep::AddSetTasks(const std::vector<double>& x, const std::vector<pb::Scenario>& scenarios,
+                        std::vector<pb::Task>* tasks) {
+  for (const auto& sc : scenarios) tasks->push_back(MakeTask(x, &sc));
+  if (state_.config().robustness().train_from_standing()) {
+    pb::Task t = MakeTask(x);
+    t.mutable_episode()->set_start(pb::START_STANDING);
+    tasks->push_back(std::move(t));
+  }
 }
 
 void Sweep::TakeIncumbent(const std::vector<pb::Result>& results, std::size_t first, std::size_t m,

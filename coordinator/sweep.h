@@ -202,7 +202,12 @@ class Sweep {
   std::vector<pb::Scenario> TrainingScenarios(std::int64_t generation) const;
   // A search generation's scenario set: its training scenarios under robust evaluation, else none.
   std::vector<pb::Scenario> SearchScenarios(std::int64_t generation) const;
-  // The tasks of points in order: one per point, or under robust evaluation one per scenario.
+  // A robust point's tasks: one per scenario, then with robustness.train_from_standing the
+  // nominal episode from standing; SetSize is how many that is for `scenarios`.
+  std::size_t SetSize(const std::vector<pb::Scenario>& scenarios) const;
+  void AddSetTasks(const std::vector<double>& x, const std::vector<pb::Scenario>& scenarios,
+                   std::vector<pb::Task>* tasks);
+  // The tasks of points in order: one per point, or under robust evaluation one per set task.
   std::vector<pb::Task> PointTasks(const std::vector<std::vector<double>>& points,
                                    const std::vector<pb::Scenario>& scenarios);
   // Under robust evaluation the incumbent best again on this generation's set, unless it was

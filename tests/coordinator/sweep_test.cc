@@ -179,7 +179,8 @@ class FakeEpisodes final : public Evaluator {
       const double friction = t.has_scenario() ? t.scenario().friction() : 1.0;
       const auto at = optimum.find(t.speed());
       const double d = std::abs(std::log(t.x(0) / (at == optimum.end() ? 1.0 : at->second)));
-      const bool walks = d < 0.5 * friction;
+      const bool walks =
+          d < 0.5 * friction && !(standing_falls && t.episode().start() == pb::START_STANDING);
       pb::EpisodeResult* e = r.mutable_episode();
       e->set_walking(walks);
       e->set_fell(!walks);
@@ -198,6 +199,7 @@ class FakeEpisodes final : public Evaluator {
   std::vector<std::vector<pb::Task>> batches;
   std::map<double, double> optimum;  // speed -> the best x(0) there (1 where not listed)
   bool flat_falls = false;           // every fall costs the same: a plateau
+  bool standing_falls = false;       // every episode from standing falls
 };
 
 pb::JobConfig RobustJob() {
@@ -322,6 +324,64 @@ TEST(SweepTest, NotWalkingPenaltyIsAddedToTheToldCostPerScenario) {
     if (walking < 4) ++penalised;
   }
   EXPECT_GT(penalised, 0);  // the case is exercised
+  fs::remove_all(dir);
+}
+
+// robustness.train_from_standing: each set (candidates', the incumbent's, the start's) is the
+// scenarios plus the nominal episode from standing, which counts in the told mean and penalty.
+TEST(SweepTest, TrainFromStandingAddsTheStandingEpisodeToEverySet) {
+  const fs::path dir = TempDir("robust_standing");
+  FakeEpisodes eval;
+  eval.standing_falls = true;
+  pb::JobConfig job = RobustJob();
+  job.mutable_robustness()->set_not_walking_penalty(40);
+  job.mutable_robustness()->set_train_from_standing(true);
+  Sweep(job, dir, &eval).Run();
+  int standing = 0;
+  for (const auto& batch : eval.batches) {
+    int in_sets = 0, from_standing = 0, nominal = 0;
+    for (const auto& t : batch) {
+      if (t.has_scenario()) {
+        ++in_sets;
+      } else if (t.episode().start() == pb::START_STANDING) {
+        ++from_standing;
+      } else {
+        ++nominal;
+      }
+    }
+    if (nominal > 0) continue;  // the validation's batch (held-out set, nominal episodes)
+    EXPECT_EQ(in_sets, 4 * from_standing) << "a set is the 4 scenarios and one from standing";
+    standing += from_standing;
+  }
+  EXPECT_GT(standing, 0);
+  std::istringstream csv(Slurp(dir / "evaluations.csv"));
+  std::string line;
+  std::getline(csv, line);
+  std::vector<std::string> header;
+  for (std::stringstream h(line); std::getline(h, line, ',');) header.push_back(line);
+  const auto column = [&](const std::string& name) {
+    return static_cast<std::size_t>(std::find(header.begin(), header.end(), name) - header.begin());
+  };
+  const std::size_t cost = column("cost"), told = column("told_cost"), walk = column("walking");
+  std::map<std::string, std::vector<std::vector<std::string>>> candidates;
+  while (std::getline(csv, line)) {
+    std::vector<std::string> f;
+    for (std::stringstream r(line); std::getline(r, line, ',');) f.push_back(line);
+    if (f[1] == "cma") candidates[f[0] + "/" + f[2] + "/" + f[3]].push_back(f);
+  }
+  ASSERT_FALSE(candidates.empty());
+  for (const auto& [key, rows] : candidates) {
+    SCOPED_TRACE(key);
+    ASSERT_EQ(rows.size(), 5u);
+    double mean = 0;
+    int walking = 0;
+    for (const auto& f : rows) {
+      mean += std::stod(f[cost]) / 5;
+      walking += f[walk] == "1" ? 1 : 0;
+    }
+    EXPECT_LE(walking, 4);  // the standing episode falls here
+    EXPECT_NEAR(std::stod(rows[0][told]), mean + 40.0 * (5 - walking) / 5, 1e-9);
+  }
   fs::remove_all(dir);
 }
 
