@@ -282,6 +282,29 @@ TEST(SweepTest, RobustGenerationsAreLambdaTimesMTasksOnSharedScenarios) {
   fs::remove_all(dir);
 }
 
+// evaluations.csv's rows of the cma candidates, by candidate (speed/generation/index).
+struct CandidateRows {
+  std::vector<std::string> header;
+  std::map<std::string, std::vector<std::vector<std::string>>> candidates;
+  std::size_t column(const std::string& name) const {
+    return static_cast<std::size_t>(std::find(header.begin(), header.end(), name) - header.begin());
+  }
+};
+
+CandidateRows ReadCandidateRows(const fs::path& dir) {
+  CandidateRows out;
+  std::istringstream csv(Slurp(dir / "evaluations.csv"));
+  std::string line;
+  std::getline(csv, line);
+  for (std::stringstream h(line); std::getline(h, line, ',');) out.header.push_back(line);
+  while (std::getline(csv, line)) {
+    std::vector<std::string> f;
+    for (std::stringstream r(line); std::getline(r, line, ',');) f.push_back(line);
+    if (f[1] == "cma") out.candidates[f[0] + "/" + f[2] + "/" + f[3]].push_back(f);
+  }
+  return out;
+}
+
 // robustness.not_walking_penalty: what CMA-ES is told for a candidate is its mean cost plus the
 // penalty times its share of scenarios that do not walk; the reported cost is the mean alone.
 TEST(SweepTest, NotWalkingPenaltyIsAddedToTheToldCostPerScenario) {
@@ -290,24 +313,11 @@ TEST(SweepTest, NotWalkingPenaltyIsAddedToTheToldCostPerScenario) {
   pb::JobConfig job = RobustJob();
   job.mutable_robustness()->set_not_walking_penalty(40);
   Sweep(job, dir, &eval).Run();
-  std::istringstream csv(Slurp(dir / "evaluations.csv"));
-  std::string line;
-  std::getline(csv, line);
-  std::vector<std::string> header;
-  for (std::stringstream h(line); std::getline(h, line, ',');) header.push_back(line);
-  const auto column = [&](const std::string& name) {
-    return static_cast<std::size_t>(std::find(header.begin(), header.end(), name) - header.begin());
-  };
-  const std::size_t cost = column("cost"), told = column("told_cost"), walk = column("walking");
-  ASSERT_LT(walk, header.size());
-  // Per cma candidate (speed, generation, index): costs, walking count and the told cost.
-  std::map<std::string, std::vector<std::vector<std::string>>> candidates;
-  while (std::getline(csv, line)) {
-    std::vector<std::string> f;
-    for (std::stringstream r(line); std::getline(r, line, ',');) f.push_back(line);
-    if (f[1] != "cma") continue;
-    candidates[f[0] + "/" + f[2] + "/" + f[3]].push_back(f);
-  }
+  const CandidateRows rows_of = ReadCandidateRows(dir);
+  const auto& candidates = rows_of.candidates;
+  const std::size_t cost = rows_of.column("cost"), told = rows_of.column("told_cost"),
+                    walk = rows_of.column("walking");
+  ASSERT_LT(walk, rows_of.header.size());
   ASSERT_FALSE(candidates.empty());
   int penalised = 0;
   for (const auto& [key, rows] : candidates) {
@@ -354,21 +364,10 @@ TEST(SweepTest, TrainFromStandingAddsTheStandingEpisodeToEverySet) {
     standing += from_standing;
   }
   EXPECT_GT(standing, 0);
-  std::istringstream csv(Slurp(dir / "evaluations.csv"));
-  std::string line;
-  std::getline(csv, line);
-  std::vector<std::string> header;
-  for (std::stringstream h(line); std::getline(h, line, ',');) header.push_back(line);
-  const auto column = [&](const std::string& name) {
-    return static_cast<std::size_t>(std::find(header.begin(), header.end(), name) - header.begin());
-  };
-  const std::size_t cost = column("cost"), told = column("told_cost"), walk = column("walking");
-  std::map<std::string, std::vector<std::vector<std::string>>> candidates;
-  while (std::getline(csv, line)) {
-    std::vector<std::string> f;
-    for (std::stringstream r(line); std::getline(r, line, ',');) f.push_back(line);
-    if (f[1] == "cma") candidates[f[0] + "/" + f[2] + "/" + f[3]].push_back(f);
-  }
+  const CandidateRows rows_of = ReadCandidateRows(dir);
+  const auto& candidates = rows_of.candidates;
+  const std::size_t cost = rows_of.column("cost"), told = rows_of.column("told_cost"),
+                    walk = rows_of.column("walking");
   ASSERT_FALSE(candidates.empty());
   for (const auto& [key, rows] : candidates) {
     SCOPED_TRACE(key);
