@@ -44,7 +44,8 @@ pb::GaitDesign ScaledDesign(const pb::GaitDesign& base, const pb::CodesignConfig
   const auto* r = out.GetReflection();
   for (std::size_t j = 0; j < fields.size(); ++j) {
     if (!std::isfinite(scales[j]) || !(scales[j] > 0)) {
-      throw std::invalid_argument("codesign: the scale of " + config.parameters(static_cast<int>(j)) +
+      throw std::invalid_argument("codesign: the scale of " +
+                                  config.parameters(static_cast<int>(j)) +
                                   " must be finite and > 0");
     }
     const auto* f = d->FindFieldByNumber(fields[j]);

@@ -33,7 +33,7 @@ struct EpisodeSetup {
   EpisodeParams params;
   sim::ModelParams model;
   Disturbance disturbance;
-  std::optional<RunInputs> run;  // what --run read (its gains, episode section and model)
+  std::optional<RunInputs> run;        // what --run read (its gains, episode section and model)
   std::optional<GaitLibrary> library;  // the library loaded from a file; none: the built-in one
   std::string library_source;          // where `library` came from (for the log)
 };
@@ -50,7 +50,8 @@ struct EpisodeSetup {
 // file, else with --run the run's own (a co-design run's DIR/gaits.textproto, the file a job
 // named), else `built_in`; a run's recorded library hash must be that library's (a co-design
 // run's gains go with the library written from it and are not checked against the hash).
-// "--gains library" takes the gains that library's gait at --speed records. Throws std::invalid_argument naming the flag and the field
+// "--gains library" takes the gains that library's gait at --speed records. Throws
+// std::invalid_argument naming the flag and the field
 // ("--params: main_body_mass = -1 is outside (0, 100] kg").
 EpisodeSetup ResolveEpisodeArgs(const EpisodeArgs& args, const GaitLibrary& built_in);
 

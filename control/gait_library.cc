@@ -157,7 +157,7 @@ GaitLibrary ParseGaitLibrary(const std::string& text, const std::string& what) {
   const std::string error = wire::ParseTextproto(text, &proto);
   if (!error.empty()) {
     throw std::invalid_argument("cannot parse gait library " + what +
-                             " as ramone.pb.GaitLibrary: " + error);
+                                " as ramone.pb.GaitLibrary: " + error);
   }
   return GaitLibrary(proto);
 }

@@ -34,7 +34,8 @@ std::string Speed(double v) {
 }  // namespace
 
 RunInputs LoadRunInputs(const fs::path& dir, double speed) {
-  if (!fs::is_directory(dir)) throw std::invalid_argument("--run: " + dir.string() + " is not a directory");
+  if (!fs::is_directory(dir))
+    throw std::invalid_argument("--run: " + dir.string() + " is not a directory");
   const fs::path config_path = dir / "config.textproto";
   const fs::path results_path = dir / "results.json";
 
@@ -59,7 +60,8 @@ RunInputs LoadRunInputs(const fs::path& dir, double speed) {
   pb::ResultsFile results;
   google::protobuf::util::JsonParseOptions options;
   options.ignore_unknown_fields = true;  // a newer run's fields
-  if (const auto status = google::protobuf::util::JsonStringToMessage(Read(results_path), &results, options);
+  if (const auto status =
+          google::protobuf::util::JsonStringToMessage(Read(results_path), &results, options);
       !status.ok()) {
     throw std::invalid_argument("--run: " + results_path.string() + ": " + status.ToString());
   }
@@ -73,8 +75,8 @@ RunInputs LoadRunInputs(const fs::path& dir, double speed) {
     std::string listed;
     for (double v : out.speeds) listed += (listed.empty() ? "" : ", ") + Speed(v);
     throw std::invalid_argument("--run: " + results_path.string() + " has no finished speed " +
-                                Speed(speed) + " m/s (it has: " +
-                                (listed.empty() ? "none" : listed) + ")");
+                                Speed(speed) +
+                                " m/s (it has: " + (listed.empty() ? "none" : listed) + ")");
   }
   out.speed = at->speed();
   const auto& fields = at->gains().struct_value().fields();

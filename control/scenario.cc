@@ -118,7 +118,8 @@ std::vector<pb::Scenario> DrawScenarios(const pb::RobustnessConfig& c, std::uint
                                         ScenarioStream stream) {
   std::vector<pb::Scenario> out;
   out.reserve(count);
-  for (int i = 0; i < count; ++i) out.push_back(DrawScenario(c, seed, speed, generation, i, stream));
+  for (int i = 0; i < count; ++i)
+    out.push_back(DrawScenario(c, seed, speed, generation, i, stream));
   return out;
 }
 

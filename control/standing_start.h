@@ -41,14 +41,14 @@ namespace ramone::control {
 // and the push's acceleration with both feet on the ground, delta the spring deflection that
 // carries u_ff (so the joints, not the motors, reach the references).
 struct StandingStartParams {
-  double handover_phase = 0.3;   // s_h, phase of the first step at the hand-over
-  double push_distance = 0.04;   // m, hip travel of the push
-  double rear_offset = 0.05;     // m, rear foot behind the standing hip
-  double handover_speed = 1.3;   // v_h as a multiple of the gait's speed
+  double handover_phase = 0.3;  // s_h, phase of the first step at the hand-over
+  double push_distance = 0.04;  // m, hip travel of the push
+  double rear_offset = 0.05;    // m, rear foot behind the standing hip
+  double handover_speed = 1.3;  // v_h as a multiple of the gait's speed
   double settle_s = 0.3;
   double handover_timeout_s = 0.5;
-  double min_knee_bend = 0.3;  // rad: no leg straighter than this during the start-up
-  bool feed_forward = true;    // u_ff and delta as above (false: plain motor position loops)
+  double min_knee_bend = 0.3;     // rad: no leg straighter than this during the start-up
+  bool feed_forward = true;       // u_ff and delta as above (false: plain motor position loops)
   double max_direct_speed = 0.9;  // m/s: the fastest desired speed started without a ramp
   double ramp_step = 0.05;        // m/s of desired speed more per step on the ramp
 };

@@ -10,8 +10,8 @@
 
 #include "control/codesign.h"
 #include "control/design_objective.h"
-#include "control/gains.h"
 #include "control/episode_params.h"
+#include "control/gains.h"
 #include "control/gait_design.h"
 #include "control/gait_library.h"
 #include "coordinator/job_config.h"
@@ -35,13 +35,13 @@ void SetFigures(pb::Gait* g, const pb::EpisodeResult& e) {
 pb::GaitLibrary LibraryFromCodesignRun(const pb::SweepCheckpoint& run, const pb::GaitLibrary* keep,
                                        const control::GaitLibrary& built_in) {
   const pb::JobConfig& c = run.config();
-  const control::GaitLibrary base = c.has_gait_library_file()
-                                        ? control::LoadGaitLibrary(c.gait_library_file())
-                                        : built_in;
+  const control::GaitLibrary base =
+      c.has_gait_library_file() ? control::LoadGaitLibrary(c.gait_library_file()) : built_in;
   if (c.has_gait_library() && c.gait_library() != base.content_hash()) {
-    throw std::invalid_argument("the run used gait library " + c.gait_library() + ", " +
-                                (c.has_gait_library_file() ? c.gait_library_file() : "this build's") +
-                                " is " + base.content_hash());
+    throw std::invalid_argument(
+        "the run used gait library " + c.gait_library() + ", " +
+        (c.has_gait_library_file() ? c.gait_library_file() : "this build's") + " is " +
+        base.content_hash());
   }
   const sim::ModelParams model = sim::FromProto(c.model());
   const control::EpisodeParams params = control::ResolveEpisodeParams(c.episode());

@@ -22,8 +22,8 @@ namespace ramone::coordinator {
 // control::CodesignGait of its best point on the run's model (the gait its nominal episodes ran),
 // the best gains recorded in the gait's `gains`; with `keep`, keep's gaits stand at the speeds the
 // run did not finish (a second pass over some speeds on top of a first pass's library).
-// Throws std::invalid_argument when the run is not a gait design or co-design run, has no finished speed,
-// names another library than built_in, or a best design cannot be built.
+// Throws std::invalid_argument when the run is not a gait design or co-design run, has no finished
+// speed, names another library than built_in, or a best design cannot be built.
 pb::GaitLibrary LibraryFromRun(const pb::SweepCheckpoint& run, const pb::GaitLibrary* keep,
                                const control::GaitLibrary& built_in);
 

@@ -49,11 +49,12 @@ std::int64_t EvaluationsBefore(const pb::StageResult& current) {
 }
 
 StageSettings RunningSearch(const pb::JobConfig& resolved, int k, const pb::StageResult& current) {
-  StageSettings s = SearchSettings(StageFor(resolved, k), resolved.restart(),
-                                   current.restarts_size());
+  StageSettings s =
+      SearchSettings(StageFor(resolved, k), resolved.restart(), current.restarts_size());
   // A restart is made only while the stage's budgets hold a generation of the new search, so
   // these stay >= 1.
-  s.stop.max_evaluations = std::max<std::int64_t>(1, s.stop.max_evaluations - EvaluationsBefore(current));
+  s.stop.max_evaluations =
+      std::max<std::int64_t>(1, s.stop.max_evaluations - EvaluationsBefore(current));
   if (s.stop.max_generations > 0) {
     s.stop.max_generations =
         std::max<std::int64_t>(1, s.stop.max_generations - GenerationsBefore(current));

@@ -124,7 +124,8 @@ void DeriveScalars(const Message& from, Message* to) {
       continue;
     }
     const bool same_type = f->cpp_type() == t->cpp_type() && f->enum_type() == t->enum_type();
-    if (f->is_repeated() != t->is_repeated() || !(same_type || (IntegerType(f) && IntegerType(t)))) {
+    if (f->is_repeated() != t->is_repeated() ||
+        !(same_type || (IntegerType(f) && IntegerType(t)))) {
       throw std::logic_error("results.json: " + t->full_name() + " and " + f->full_name() +
                              " share a name but not a type");
     }
@@ -232,8 +233,7 @@ pb::SpeedResults Speed(const pb::StageResult& d, const pb::JobConfig& c) {
   *o.mutable_gains() = Gains(d, episode, k);
   if (episode && k > 0 && d.best_x_size() == control::kGainCount + k) {
     for (int j = 0; j < k; ++j) {
-      (*o.mutable_design_scales())[c.codesign().parameters(j)] =
-          d.best_x(control::kGainCount + j);
+      (*o.mutable_design_scales())[c.codesign().parameters(j)] = d.best_x(control::kGainCount + j);
     }
   }
   // Robust stages: the figures of the nominal episode of the job's length (validation), the

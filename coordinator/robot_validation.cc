@@ -1,10 +1,10 @@
 #include "coordinator/robot_validation.h"
 
-#include "control/episode_params.h"
-
 #include <cmath>
 #include <limits>
 #include <stdexcept>
+
+#include "control/episode_params.h"
 
 namespace ramone::coordinator {
 namespace {

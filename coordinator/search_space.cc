@@ -53,7 +53,7 @@ SearchSpace::SearchSpace(const pb::SearchSpace& c) {
     throw std::invalid_argument("search.bound_handling is not a known bound handling");
   }
   handling_ = c.bound_handling() == pb::BOUND_HANDLING_UNSPECIFIED ? pb::BOUND_TRANSFORM
-                                                                    : c.bound_handling();
+                                                                   : c.bound_handling();
   if (handling_ != pb::BOUND_PENALTY) {
     if (c.has_bound_penalty()) {
       throw std::invalid_argument(

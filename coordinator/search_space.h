@@ -38,7 +38,7 @@ class SearchSpace {
  public:
   // Throws std::invalid_argument naming the field: lower/upper/initial sizes must agree (n >= 1),
   // lo < hi, finite, lo > 0 for LOG, initial inside [lo, hi], step_scale empty or n entries in
-// (0, 10]; BOUND_PENALTY needs
+  // (0, 10]; BOUND_PENALTY needs
   // bound_penalty finite and in (0, 1e12]; the other handlings refuse a bound_penalty (it would
   // do nothing). An unset bound_handling is BOUND_TRANSFORM.
   explicit SearchSpace(const pb::SearchSpace& config);
@@ -63,7 +63,7 @@ class SearchSpace {
 
   bool log_ = true;
   pb::BoundHandling handling_ = pb::BOUND_TRANSFORM;
-  Eigen::VectorXd al_, au_;  // BOUND_TRANSFORM's margins
+  Eigen::VectorXd al_, au_;                  // BOUND_TRANSFORM's margins
   Eigen::VectorXd lower_, upper_, initial_;  // natural units
   Eigen::VectorXd lo_x_, hi_x_;              // search units
   Eigen::VectorXd step_scale_;               // search.step_scale, all 1 when empty

@@ -59,8 +59,9 @@ double KneeSpringTorque(const ActuatorParams& a, const KneeSpring& s, double phi
   const double b2 = a.spring_damping;
   const double d = alpha - phi;
   const double d_dot = alpha_dot - phi_dot;
-  const double b = Logistic(-d_dot, s.sigma) * ((b1 - b2) * Logistic(s.small_deflection - d, s.sigma) + b2) +
-                   Logistic(d_dot, s.sigma) * b2;
+  const double b =
+      Logistic(-d_dot, s.sigma) * ((b1 - b2) * Logistic(s.small_deflection - d, s.sigma) + b2) +
+      Logistic(d_dot, s.sigma) * b2;
   return -k1 * d + (k1 - k2) * Softplus(d - s.small_deflection, s.sigma) - b * d_dot;
 }
 

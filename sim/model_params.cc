@@ -108,7 +108,9 @@ pb::ModelParams ToProto(const ModelParams& p) {
   return m;
 }
 
-ModelParams LoadModelParams(const std::string& path) { return FromProto(ReadModelParamsFile(path)); }
+ModelParams LoadModelParams(const std::string& path) {
+  return FromProto(ReadModelParamsFile(path));
+}
 
 pb::ModelParams ReadModelParamsFile(const std::string& path) {
   const std::string text = wire::ReadInputFile(path);

@@ -24,7 +24,7 @@ struct ActuatorParams {
 
   double stall_torque() const { return motor_power / no_load_speed; }
   double torque_limit() const { return c_lim * motor_power / no_load_speed; }  // N m
-  double speed_limit() const { return no_load_speed * (1.0 - c_lim); }        // rad/s
+  double speed_limit() const { return no_load_speed * (1.0 - c_lim); }         // rad/s
 };
 
 // The knee's series spring (source: AB_Dynamics::ComputeJointForces, series-elastic branch).

@@ -130,9 +130,9 @@ SimBackend::CodesignEntry& SimBackend::CodesignFor(const pb::Task& task,
     throw std::invalid_argument("the library's gait at " + std::to_string(base.speed) +
                                 " m/s records no design to co-design from");
   }
-  const pb::GaitDesign design = control::ScaledDesign(
-      base.proto.design(), task.codesign(),
-      std::span<const double>(task.x().data() + control::kGainCount, k));
+  const pb::GaitDesign design =
+      control::ScaledDesign(base.proto.design(), task.codesign(),
+                            std::span<const double>(task.x().data() + control::kGainCount, k));
   try {
     e.gait = control::GaitFromProto(
         control::CodesignGait(nominal, design, e.gains, task.speed(), params));
@@ -183,8 +183,8 @@ pb::Result SimBackend::Evaluate(const pb::Task& task) {
         result.set_cost(kInfeasibleDesignCost);
       }
       if (result.infeasible().empty()) {
-        const control::DesignScore s = control::ScoreGait(
-            sim, gait, task.speed(), params, disturbance, scoring, false, &library);
+        const control::DesignScore s = control::ScoreGait(sim, gait, task.speed(), params,
+                                                          disturbance, scoring, false, &library);
         *result.mutable_episode() = s.episode;
         result.set_clearance_m(s.clearance);
         result.set_cost(s.score);

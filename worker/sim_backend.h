@@ -98,7 +98,7 @@ class SimBackend final : public Backend {
     std::string key;  // what the gait is a function of, serialised deterministically
     control::Gains gains;
     control::Gait gait;
-    std::string infeasible;  // non-empty: the design cannot be built (why)
+    std::string infeasible;                           // non-empty: the design cannot be built (why)
     std::unique_ptr<control::GaitLibrary> with_gait;  // the library with the gait (standing)
     std::uint64_t last_use = 0;
   };

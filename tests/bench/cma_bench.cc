@@ -5,10 +5,10 @@
 // evaluation with f <= ftarget; percentiles are over the successful runs.
 //
 // With --lower/--upper (sphere or ellipsoid) the search is boxed through
-// coordinator::SearchSpace (linear coordinates) with --bound-handling transform|reflect|penalty: each
-// point is evaluated where the bound handling maps it, CMA-ES is told f plus the penalty (0 for
-// the others), and success is f - f_box <= ftarget where f_box = f(clip(optimum)) is the optimum
-// in the box (exact for these separable functions). The JSON then adds the median condition
+// coordinator::SearchSpace (linear coordinates) with --bound-handling transform|reflect|penalty:
+// each point is evaluated where the bound handling maps it, CMA-ES is told f plus the penalty (0
+// for the others), and success is f - f_box <= ftarget where f_box = f(clip(optimum)) is the
+// optimum in the box (exact for these separable functions). The JSON then adds the median condition
 // number of C at the end of the runs.
 #include <CLI/CLI.hpp>
 #include <algorithm>

@@ -5,14 +5,13 @@
 //   robot_loop_bench [--trials N] [--duration S] [--speed V]
 // The robot backend runs each trial's sim-gate itself first: a trial too short to walk from
 // standing within the speed tolerance (2 s at 0.4 m/s) is refused and measures nothing.
+#include <CLI/CLI.hpp>
 #include <algorithm>
 #include <atomic>
 #include <cstdio>
 #include <memory>
 #include <thread>
 #include <vector>
-
-#include <CLI/CLI.hpp>
 
 #include "control/episode_params.h"
 #include "control/gait_library.h"
@@ -83,9 +82,10 @@ int main(int argc, char** argv) {
       std::printf(
           "trial %d: %s, %zu cycles, start error median %.1f us, p99 %.1f us, max %.1f us, %llu "
           "overruns; %d steps, CoT %.4f, speed %.3f m/s\n",
-          i + 1, r.episode().aborted() ? ("aborted: " + r.episode().abort_reason()).c_str()
-                 : r.error().empty() ? (r.episode().walking() ? "walking" : "not walking")
-                                     : r.error().c_str(),
+          i + 1,
+          r.episode().aborted() ? ("aborted: " + r.episode().abort_reason()).c_str()
+          : r.error().empty()   ? (r.episode().walking() ? "walking" : "not walking")
+                                : r.error().c_str(),
           ct.start_error_s.size(), ct.Median() * 1e6, ct.Percentile(99) * 1e6, ct.Max() * 1e6,
           static_cast<unsigned long long>(ct.overruns), r.episode().steps(), r.episode().cot(),
           r.episode().mean_speed());

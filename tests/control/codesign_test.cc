@@ -47,8 +47,7 @@ TEST(CodesignTest, ScalesMultiplyOnlyTheNamedFields) {
   const pb::GaitDesign same = ScaledDesign(base, Config({"pitch"}), std::vector{1.0});
   EXPECT_EQ(same.SerializeAsString(), base.SerializeAsString());
   EXPECT_THROW(ScaledDesign(base, Config({"pitch"}), std::vector{0.0}), std::invalid_argument);
-  EXPECT_THROW(ScaledDesign(base, Config({"pitch"}), std::vector{1.0, 1.0}),
-               std::invalid_argument);
+  EXPECT_THROW(ScaledDesign(base, Config({"pitch"}), std::vector{1.0, 1.0}), std::invalid_argument);
 }
 
 TEST(CodesignTest, TheGaitStartsOnItsOwnOrbit) {

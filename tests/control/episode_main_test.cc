@@ -1,4 +1,5 @@
 // ramone-episode as a user runs it: JSON keys, determinism, exit codes for bad input.
+#include <google/protobuf/text_format.h>
 #include <gtest/gtest.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -11,8 +12,6 @@
 #include <regex>
 #include <string>
 #include <utility>
-
-#include <google/protobuf/text_format.h>
 
 #include "control/gait_library.h"
 
@@ -81,8 +80,9 @@ TEST(EpisodeMain, BadInputExitsTwo) {
 // start push (2.5 rad per unit deficit, phase 0.5, up to 0.75 m/s) and results.json.
 const std::string kRobustRun = std::string(RAMONE_SOURCE_DIR) + "/docs/robust-sweep";
 // Its 0.7 m/s gains as results.json holds them (17 significant digits).
-const char* const kRobust07 = "0.10086768424239052,0.07931535582276819,85.52503306109264,"
-                              "82.07036301813595";
+const char* const kRobust07 =
+    "0.10086768424239052,0.07931535582276819,85.52503306109264,"
+    "82.07036301813595";
 
 TEST(EpisodeMain, ARunsBestGainsWalkWithTheRunsOwnEpisodeSettings) {
   // The run's 0.7 m/s gains from standing for 30 s, with its start push: they walk.

@@ -23,7 +23,9 @@ fs::path RunDir(const std::string& config, const std::string& results) {
 }
 
 constexpr const char* kConfig = R"pb(
-  job_id: "r" objective: OBJECTIVE_EPISODE gait_library: "fnv1a64:0123456789abcdef"
+  job_id: "r"
+  objective: OBJECTIVE_EPISODE
+  gait_library: "fnv1a64:0123456789abcdef"
   episode { duration_s: 7 start: START_STANDING control_period_s: 0.001 start_push: 2.5 }
   model { main_body_mass: 7.0 }
 )pb";

@@ -138,8 +138,8 @@ TEST(ScenarioTest, SummaryCountsAndPercentiles) {
   EXPECT_EQ(s.scuffs(), 12);
   EXPECT_EQ(s.steps(), 110);
   EXPECT_NEAR(s.cost_mean(), (145.0 + 200.0) / 11, 1e-12);
-  EXPECT_NEAR(s.cot_mean(), 0.55, 1e-12);          // walking only
-  EXPECT_NEAR(s.cot_p90(), 0.91, 1e-12);           // 0.9 + 0.1 * (1.0 - 0.9)
+  EXPECT_NEAR(s.cot_mean(), 0.55, 1e-12);  // walking only
+  EXPECT_NEAR(s.cot_p90(), 0.91, 1e-12);   // 0.9 + 0.1 * (1.0 - 0.9)
   EXPECT_NEAR(s.abs_speed_error_mean(), 0.045, 1e-12);
   rs.back().set_error("boom");
   EXPECT_TRUE(std::isinf(Summarize(rs).cost_mean()));

@@ -120,7 +120,8 @@ TEST(StandingStartTest, TheRampOnlyChangesSpeedsAboveTheDirectStart) {
     b0.clear_wall_time();
     EXPECT_EQ(a0.SerializeAsString(), b0.SerializeAsString()) << v;
   }
-  const pb::EpisodeResult direct = RunEpisode(&sim, lib.ForSpeed(1.0), HandTunedGains(), 1.0, params);
+  const pb::EpisodeResult direct =
+      RunEpisode(&sim, lib.ForSpeed(1.0), HandTunedGains(), 1.0, params);
   EXPECT_FALSE(direct.walking());
   EXPECT_TRUE(direct.fell());
 }

@@ -563,7 +563,7 @@ TEST(DdsEvaluator, AReadersMatchWakesItAndATaskOutWithNothingDueDoesNot) {
   std::cout << "wake-ups with a task out, no event: " << idle << " (" << before
             << " before, from start to the task sent)\n";
   EXPECT_EQ(idle, 0u);
-  EXPECT_LE(before, 2u);  // the status's and the match's
+  EXPECT_LE(before, 2u);                  // the status's and the match's
   EXPECT_LE(eval.wakeups(), before + 1);  // and the stop's
   EXPECT_EQ(error, "dds: stopped");
 }

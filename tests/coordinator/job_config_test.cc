@@ -5,9 +5,9 @@
 
 #include <cmath>
 #include <filesystem>
-#include <stdexcept>
 #include <fstream>
 #include <optional>
+#include <stdexcept>
 #include <string>
 
 #include "control/gait_design.h"

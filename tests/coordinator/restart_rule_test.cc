@@ -9,12 +9,13 @@ namespace {
 
 pb::JobConfig Job(const std::string& restart) {
   return ResolveJobConfig(ParseJobConfig(R"pb(
-                                           job_id: "restart"
-                                           speeds: [ 0.4, 0.7 ]
-                                           search { initial: [ 0.5, 0.3, 100, 100 ] }
-                                           cmaes { lambda: 8 mu: 4 sigma0: 0.3 }
-                                           stop { max_evaluations: 200 }
-                                         )pb" + restart,
+                                               job_id: "restart"
+                                               speeds: [ 0.4, 0.7 ]
+                                               search { initial: [ 0.5, 0.3, 100, 100 ] }
+                                               cmaes { lambda: 8 mu: 4 sigma0: 0.3 }
+                                               stop { max_evaluations: 200 }
+                                             )pb" +
+                                             restart,
                                          "restart"),
                           {});
 }
@@ -112,8 +113,8 @@ TEST(RestartRuleTest, TriggersOnASearchThatHasNotWalkedAndOnlyThen) {
   EXPECT_TRUE(RestartReason(job, 1, Stage(3, 200 - 16, false), 3, none));
   // Off: never.
   EXPECT_FALSE(RestartReason(Job(""), 1, Stage(30, 240, false), 30, tol));
-  EXPECT_FALSE(RestartReason(Job("restart { rule: RESTART_NONE }"), 1, Stage(30, 240, false), 30,
-                             tol));
+  EXPECT_FALSE(
+      RestartReason(Job("restart { rule: RESTART_NONE }"), 1, Stage(30, 240, false), 30, tol));
 }
 
 }  // namespace

@@ -68,7 +68,7 @@ TEST(SearchSpaceTest, TransformIsPycmasBoundTransform) {
   EXPECT_EQ(b(0.5), 0.5);
   EXPECT_EQ(b(0.05), 0.05);
   EXPECT_EQ(b(0.9), 0.9);
-  EXPECT_NEAR(b(-0.05), 0.0, 1e-15);             // lo - a_l maps onto the bound
+  EXPECT_NEAR(b(-0.05), 0.0, 1e-15);              // lo - a_l maps onto the bound
   EXPECT_NEAR(b(0.0), 0.05 * 0.05 / 0.2, 1e-15);  // (x - lo + a_l)^2 / (4 a_l)
   EXPECT_NEAR(b(-0.1), b(0.0), 1e-15);            // mirrored at lo - a_l
   EXPECT_NEAR(b(1.1), 1.0, 1e-15);                // hi + a_u

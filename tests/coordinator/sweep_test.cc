@@ -14,13 +14,13 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "control/scenario.h"
+#include "coordinator/checkpoint_store.h"
 #include "coordinator/job_config.h"
 #include "coordinator/local_evaluator.h"
-#include "coordinator/checkpoint_store.h"
-#include "control/scenario.h"
-#include "spdlog/fmt/fmt.h"
 #include "proto/results.pb.h"
 #include "proto/textproto.h"
+#include "spdlog/fmt/fmt.h"
 #include "worker/analytic_backend.h"
 
 namespace ramone::coordinator {
@@ -827,7 +827,10 @@ pb::JobConfig RestartJob(bool robust, bool restart) {
                                        cmaes { sigma0: 0.3 lambda: 6 }
                                        stop { max_evaluations: 60 }
                                        episode { duration_s: 2 }
-                                       speed_overrides { speed: 0.7 start: [ 0.01, 0.3, 100, 100 ] }
+                                       speed_overrides {
+                                         speed: 0.7
+                                         start: [ 0.01, 0.3, 100, 100 ]
+                                       }
                                      )pb",
                                      "restart");
   if (restart) {

@@ -142,8 +142,8 @@ int main(int argc, char** argv) {
       for (const auto& r : results.Take<pb::Result>()) {
         if (!r.has_data || !r.parsed || pending.erase(r.body.task_id()) == 0) continue;
         std::printf("result %llu aborted=%d error=%s\n",
-                    static_cast<unsigned long long>(r.body.task_id()), r.body.episode().aborted() ? 1 : 0,
-                    r.body.error().c_str());
+                    static_cast<unsigned long long>(r.body.task_id()),
+                    r.body.episode().aborted() ? 1 : 0, r.body.error().c_str());
         std::fflush(stdout);
       }
       std::this_thread::sleep_for(std::chrono::milliseconds(20));

@@ -46,7 +46,8 @@ TEST(DdsConfig, KeepsAnExplicitUri) {
 TEST(DdsConfig, RefusesAUriWithoutANetworkConfig) {
   // The security layer alone would leave Cyclone on its built-in default (every interface).
   const std::string secure =
-      "file://" + (std::filesystem::path(FindLoopbackConfig()).parent_path() / "secure.xml").string();
+      "file://" +
+      (std::filesystem::path(FindLoopbackConfig()).parent_path() / "secure.xml").string();
   setenv("CYCLONEDDS_URI", secure.c_str(), 1);
   EXPECT_THROW(UseLoopbackConfigByDefault(), std::runtime_error);
   setenv("CYCLONEDDS_URI", "file:///somewhere/else.xml", 1);

@@ -62,8 +62,7 @@ TEST(Textproto, TheFirstErrorNamesItsLineAndColumn) {
 }
 
 TEST(Textproto, ReadsAFileByteForByteAndLeavesTheTextAloneWhenItCannot) {
-  const fs::path dir =
-      fs::temp_directory_path() / ("ramone-textproto-" + std::to_string(getpid()));
+  const fs::path dir = fs::temp_directory_path() / ("ramone-textproto-" + std::to_string(getpid()));
   fs::create_directories(dir);
   const std::string bytes("slots: 1\n\0\r\n\xff end", 17);
   {

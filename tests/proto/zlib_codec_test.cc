@@ -15,8 +15,8 @@ std::string CsvText(int rows) {
   std::mt19937 rng(3);
   std::uniform_real_distribution<double> u(-1.0, 1.0);
   for (int i = 0; i < rows; ++i) {
-    s += std::to_string(i * 0.001) + "," + std::to_string(u(rng)) + "," +
-         std::to_string(u(rng)) + "\n";
+    s += std::to_string(i * 0.001) + "," + std::to_string(u(rng)) + "," + std::to_string(u(rng)) +
+         "\n";
   }
   return s;
 }

@@ -260,10 +260,10 @@ TEST_F(RobotBackendTest, EmulatorOnTheCommandLineNeedsTheHandshakesFlag) {
       robot::RobotInfo info;  // flags 0: a robot
       info.torque_constant = {6.0, 6.8, 6.0, 6.8};
       std::uint8_t out[robot::kMaxPacketSize];
-      const std::size_t m = robot::Encode(
-          {robot::kProtocolVersion, robot::MessageType::kHelloReply, 1, h.sequence,
-           static_cast<std::uint64_t>(robot::MonotonicNs()), h.session},
-          info, out);
+      const std::size_t m =
+          robot::Encode({robot::kProtocolVersion, robot::MessageType::kHelloReply, 1, h.sequence,
+                         static_cast<std::uint64_t>(robot::MonotonicNs()), h.session},
+                        info, out);
       fake.SendTo(from, out, m);
     }
   });

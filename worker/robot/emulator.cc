@@ -9,8 +9,8 @@
 #include <string>
 
 #include "control/drive_electrics.h"
-#include "worker/robot/clock.h"
 #include "sim/standing.h"
+#include "worker/robot/clock.h"
 
 namespace ramone::robot {
 namespace {

@@ -9,10 +9,10 @@
 #include <string>
 
 #include "control/sim_robot.h"
-#include "worker/robot/protocol.h"
-#include "worker/robot/udp_socket.h"
 #include "sim/model_params.h"
 #include "sim/simulation.h"
+#include "worker/robot/protocol.h"
+#include "worker/robot/udp_socket.h"
 
 namespace ramone::robot {
 
@@ -51,14 +51,14 @@ void Validate(const EmulatorConfig& config);
 // Counters, for logs and tests.
 struct EmulatorStats {
   std::uint64_t states_sent = 0;
-  std::uint64_t states_lost = 0;   // by `loss` or the blackout
-  std::uint64_t commands = 0;      // commands applied
-  std::uint64_t packets_lost = 0;  // incoming packets dropped by `loss`
-  std::uint64_t malformed = 0;     // incoming packets of the session that failed to decode
-  std::uint64_t foreign = 0;       // packets from another address or of another session
-  std::uint64_t empty = 0;         // zero-length datagrams (from anyone; otherwise ignored)
-  std::uint64_t replayed = 0;      // session packets not newer than the last accepted
-  std::uint64_t sessions = 0;      // sessions opened by a HELLO
+  std::uint64_t states_lost = 0;       // by `loss` or the blackout
+  std::uint64_t commands = 0;          // commands applied
+  std::uint64_t packets_lost = 0;      // incoming packets dropped by `loss`
+  std::uint64_t malformed = 0;         // incoming packets of the session that failed to decode
+  std::uint64_t foreign = 0;           // packets from another address or of another session
+  std::uint64_t empty = 0;             // zero-length datagrams (from anyone; otherwise ignored)
+  std::uint64_t replayed = 0;          // session packets not newer than the last accepted
+  std::uint64_t sessions = 0;          // sessions opened by a HELLO
   std::uint64_t hellos_refused = 0;    // HELLO while enabled (the current client keeps it)
   std::uint64_t enables_refused = 0;   // ENABLE while the watchdog is latched
   std::uint64_t commands_ignored = 0;  // COMMAND while disabled or latched
@@ -77,12 +77,12 @@ struct EmulatorStats {
 // datagrams (at most kMaxDatagramsPerPeriod) with the robot's rules of
 // docs/robot-protocol.md: a HELLO opens a session (its id and sender) and is answered with
 // RobotInfo, unless the motors are on (enabled, watchdog not tripped: then it is refused and
-// the current client keeps the stream); ENABLE, DISABLE, RESET and COMMAND count only from the session's sender, with its
-// id and a sequence newer than the last accepted (SessionFilter); anything else is counted
-// and dropped, empty datagrams included. Then, while enabled, it holds the latest command's
-// currents as torques u = k_t I for steps_per_period physics steps and sends a State: the
-// model's readings (control::SimRobot) with noise, currents of the torques applied after the
-// motor limits, the bus current of the model's electrical power. Its own watchdog: once no
+// the current client keeps the stream); ENABLE, DISABLE, RESET and COMMAND count only from the
+// session's sender, with its id and a sequence newer than the last accepted (SessionFilter);
+// anything else is counted and dropped, empty datagrams included. Then, while enabled, it holds the
+// latest command's currents as torques u = k_t I for steps_per_period physics steps and sends a
+// State: the model's readings (control::SimRobot) with noise, currents of the torques applied after
+// the motor limits, the bus current of the model's electrical power. Its own watchdog: once no
 // command arrived for command_timeout_s the motors are off and kFlagWatchdog is set, latched
 // (commands and ENABLE are refused) until a RESET. While disabled, and after ENABLE until the
 // first command arrives, the model is frozen (the robot on its stand; a trial placed in

@@ -20,9 +20,9 @@
 #include <exception>
 #include <string>
 
-#include "worker/robot/emulator.h"
 #include "proto/field_ranges.h"
 #include "sim/model_params.h"
+#include "worker/robot/emulator.h"
 
 namespace {
 

@@ -8,8 +8,8 @@
 #include <memory>
 #include <random>
 
-#include "worker/robot/clock.h"
 #include "sim/kinematics.h"
+#include "worker/robot/clock.h"
 
 namespace ramone::robot {
 namespace {

@@ -7,9 +7,9 @@
 
 #include "control/drive_electrics.h"
 #include "control/robot_interface.h"
+#include "sim/model_params.h"
 #include "worker/robot/protocol.h"
 #include "worker/robot/udp_socket.h"
-#include "sim/model_params.h"
 
 namespace ramone::robot {
 

@@ -60,7 +60,7 @@ TEST(Clock, TryRealtimePrioritySaysWhetherTheThreadIsNowFifo) {
       EXPECT_EQ(policy, policy_before);
       EXPECT_EQ(now.sched_priority, before.sched_priority);
     }
-    EXPECT_FALSE(TryRealtimePriority(0));    // outside 1..99 for SCHED_FIFO
+    EXPECT_FALSE(TryRealtimePriority(0));  // outside 1..99 for SCHED_FIFO
     EXPECT_FALSE(TryRealtimePriority(100));
   });
   t.join();

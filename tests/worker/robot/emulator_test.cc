@@ -5,8 +5,8 @@
 #include <stdexcept>
 
 #include "control/drive_electrics.h"
-#include "worker/robot/clock.h"
 #include "sim/standing.h"
+#include "worker/robot/clock.h"
 
 namespace ramone::robot {
 namespace {

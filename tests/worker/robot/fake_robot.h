@@ -21,11 +21,11 @@
 #include <vector>
 
 #include "control/drive_electrics.h"
+#include "sim/model_params.h"
+#include "sim/standing.h"
 #include "worker/robot/clock.h"
 #include "worker/robot/protocol.h"
 #include "worker/robot/udp_socket.h"
-#include "sim/model_params.h"
-#include "sim/standing.h"
 
 namespace ramone::robot::testing {
 

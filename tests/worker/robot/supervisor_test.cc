@@ -1,5 +1,4 @@
 #include "worker/robot/supervisor.h"
-#include "worker/robot/udp_robot.h"
 
 #include <gtest/gtest.h>
 
@@ -18,6 +17,7 @@
 #include "control/sim_robot.h"
 #include "control/standing_start.h"
 #include "sim/standing.h"
+#include "worker/robot/udp_robot.h"
 
 namespace ramone::robot {
 namespace {
@@ -161,7 +161,8 @@ TEST_F(SupervisorTest, BoundsComeFromTheModel) {
   bad.joint_rate_factor = std::nan("");
   EXPECT_THROW(BoundsFor(model, bad), std::invalid_argument);
   // The link's current clamp: the torque limit's current at 48 V, times current_factor.
-  const std::array<double, 4> amps = DefaultMaxCurrents(model, control::kNominalBusVoltage, l.current_factor);
+  const std::array<double, 4> amps =
+      DefaultMaxCurrents(model, control::kNominalBusVoltage, l.current_factor);
   EXPECT_DOUBLE_EQ(amps[0], 1.25 * model.hip.torque_limit() / kt[0]);
   EXPECT_DOUBLE_EQ(amps[1], 1.25 * model.knee.torque_limit() / kt[1]);
 }

@@ -9,10 +9,10 @@
 #include <thread>
 
 #include "control/drive_electrics.h"
-#include "worker/robot/clock.h"
-#include "worker/robot/emulator.h"
 #include "sim/kinematics.h"
 #include "sim/standing.h"
+#include "worker/robot/clock.h"
+#include "worker/robot/emulator.h"
 
 namespace ramone::robot {
 namespace {
