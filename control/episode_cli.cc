@@ -8,6 +8,7 @@
 #include <utility>
 #include <vector>
 
+#include "control/scenario.h"
 #include "proto/field_ranges.h"
 #include "proto/textproto.h"
 
@@ -97,7 +98,26 @@ void ResolveLibrary(const EpisodeArgs& a, const GaitLibrary& built_in, EpisodeSe
   }
 }
 
-// The model (the run's, --params over it) and the disturbance of --scenario into *s.
+// The run's held-out validation scenario a.validation_scenario at its speed.
+pb::Scenario ValidationScenario(const EpisodeArgs& a, const std::optional<RunInputs>& run) {
+  if (!run) throw std::invalid_argument("needs --run (the run whose validation it draws)");
+  if (!a.scenario_path.empty()) throw std::invalid_argument("excludes --scenario");
+  if (!run->robustness) {
+    throw std::invalid_argument(a.run_dir + " is not a robust job's run: it has no validation set");
+  }
+  const pb::RobustnessConfig rc = ResolveRobustness(*run->robustness);
+  const int n = *a.validation_scenario;
+  if (n < 0 || n >= rc.validation_scenarios()) {
+    throw std::invalid_argument(std::to_string(n) + " is not one of the run's " +
+                                std::to_string(rc.validation_scenarios()) +
+                                " validation scenarios (0 ... " +
+                                std::to_string(rc.validation_scenarios() - 1) + ")");
+  }
+  return DrawScenario(rc, run->seed, run->speed, 0, n, ScenarioStream::kValidation);
+}
+
+// The model (the run's, --params over it) and the disturbance of --scenario or of the run's
+// validation scenario into *s.
 void ResolveModel(const EpisodeArgs& a, EpisodeSetup* s) {
   if (s->run) {
     s->model = Named("--run: its model", [&] { return sim::FromProto(s->run->model); });
@@ -112,13 +132,21 @@ void ResolveModel(const EpisodeArgs& a, EpisodeSetup* s) {
     });
   }
   if (!a.scenario_path.empty()) {
-    Named("--scenario", [&] {
+    s->scenario = Named("--scenario", [&] {
       pb::Scenario scenario;
       const std::string error =
           wire::ParseTextproto(wire::ReadInputFile(a.scenario_path), &scenario);
       if (!error.empty()) throw std::invalid_argument(a.scenario_path + ": " + error);
-      s->model = ModelForScenario(s->model, scenario);
-      s->disturbance = DisturbanceFromScenario(scenario);
+      return scenario;
+    });
+  }
+  if (a.validation_scenario) {
+    s->scenario = Named("--validation-scenario", [&] { return ValidationScenario(a, s->run); });
+  }
+  if (s->scenario) {
+    Named(a.validation_scenario ? "--validation-scenario" : "--scenario", [&] {
+      s->model = ModelForScenario(s->model, *s->scenario);
+      s->disturbance = DisturbanceFromScenario(*s->scenario);
       return 0;
     });
   }

@@ -23,6 +23,8 @@ struct EpisodeArgs {
   std::string params_path;    // pb.ModelParams textproto
   std::string scenario_path;  // pb.Scenario textproto
   std::string library_path;   // pb.GaitLibrary textproto (--gait-library); empty: see below
+  // With --run: the index of its held-out validation scenario to run; none: not one.
+  std::optional<int> validation_scenario;
   std::optional<double> start_push, start_push_phase, start_push_max_speed;
 };
 
@@ -33,9 +35,11 @@ struct EpisodeSetup {
   EpisodeParams params;
   sim::ModelParams model;
   Disturbance disturbance;
-  std::optional<RunInputs> run;        // what --run read (its gains, episode section and model)
-  std::optional<GaitLibrary> library;  // the library loaded from a file; none: the built-in one
-  std::string library_source;          // where `library` came from (for the log)
+  std::optional<RunInputs> run;          // what --run read (its gains, episode section and model)
+  std::optional<pb::Scenario> scenario;  // the scenario the episode runs under (--scenario, or
+                                         // the run's validation scenario); none: nominal
+  std::optional<GaitLibrary> library;    // the library loaded from a file; none: the built-in one
+  std::string library_source;            // where `library` came from (for the log)
 };
 
 // Checks the whole command line and resolves it, touching nothing on disk: the files read with
@@ -50,7 +54,11 @@ struct EpisodeSetup {
 // file, else with --run the run's own (a co-design run's DIR/gaits.textproto, the file a job
 // named), else `built_in`; a run's recorded library hash must be that library's (a co-design
 // run's gains go with the library written from it and are not checked against the hash).
-// "--gains library" takes the gains that library's gait at --speed records. Throws
+// "--gains library" takes the gains that library's gait at --speed records.
+// --validation-scenario N (with --run of a robust job, not with --scenario) runs the run's
+// held-out validation scenario N at --speed, drawn again from its seed and robustness section as
+// its validation drew it (DrawScenario, generation 0 of the validation stream), in the run's
+// episode: the episode the run's validation ran for its best gains. Throws
 // std::invalid_argument naming the flag and the field
 // ("--params: main_body_mass = -1 is outside (0, 100] kg").
 EpisodeSetup ResolveEpisodeArgs(const EpisodeArgs& args, const GaitLibrary& built_in);

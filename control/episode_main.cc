@@ -42,6 +42,10 @@ void AddOptions(CLI::App* app, ramone::control::EpisodeArgs* a, std::string* tra
   app->add_option("--scenario", a->scenario_path,
                   "pb.Scenario textproto: run the episode under these perturbed conditions (the "
                   "robust evaluation's model and disturbance), e.g. one validation scenario");
+  app->add_option("--validation-scenario", a->validation_scenario,
+                  "with --run of a robust job: run its held-out validation scenario N at --speed "
+                  "(0 ... validation_scenarios - 1): the episode its validation ran for the best "
+                  "gains");
   app->add_option("--start-push", a->start_push,
                   "the controller's start push, rad per unit of relative speed deficit (default 0: "
                   "off; EpisodeConfig.start_push)");
@@ -67,6 +71,10 @@ void LogSetup(const ramone::control::EpisodeArgs& a, const ramone::control::Epis
         a.gains.empty() ? "" : " (--gains)", setup.params.duration_s,
         setup.params.start == ramone::pb::START_STANDING ? "standing" : "the orbit",
         setup.params.start_push.gain, setup.params.control_period_s);
+  }
+  if (a.validation_scenario) {
+    spdlog::info("validation scenario {}: {}", *a.validation_scenario,
+                 setup.scenario->ShortDebugString());
   }
 }
 

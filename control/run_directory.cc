@@ -55,6 +55,8 @@ RunInputs LoadRunInputs(const fs::path& dir, double speed) {
   out.gait_library = job.gait_library();
   out.gait_library_file = job.gait_library_file();
   out.codesign = job.has_codesign();
+  out.seed = job.seed();
+  if (job.has_robustness()) out.robustness = job.robustness();
 
   // The finished speeds and their best gains.
   pb::ResultsFile results;

@@ -127,6 +127,50 @@ TEST(EpisodeMain, ARunWithoutTheSpeedOrAFileExitsTwo) {
   }
 }
 
+TEST(EpisodeMain, AValidationScenarioIsTheScenarioItLogsDrawnAgain) {
+  // The scenario the log names, given back as --scenario, is the same episode; and it is not the
+  // nominal one. (That the drawn set is the run's own, scripts/validation-cases checks against
+  // results.json: integration.validation_cases_test.)
+  const Output drawn =
+      Episode("--run " + kRobustRun + " --speed 0.2 --validation-scenario 3 --duration 3", true);
+  ASSERT_EQ(drawn.exit_code, 0) << drawn.out;
+  std::smatch m;
+  ASSERT_TRUE(std::regex_search(drawn.out, m, std::regex("validation scenario 3: ([^\n]*)")))
+      << drawn.out;
+  const std::string file = ::testing::TempDir() + "validation_scenario_3.textproto";
+  std::ofstream(file) << m[1] << "\n";
+  const Output given =
+      Episode("--run " + kRobustRun + " --speed 0.2 --scenario " + file + " --duration 3");
+  const Output again =
+      Episode("--run " + kRobustRun + " --speed 0.2 --validation-scenario 3 --duration 3");
+  ASSERT_EQ(given.exit_code, 0);
+  EXPECT_EQ(WithoutWallTime(again.out), WithoutWallTime(given.out));
+  const Output nominal = Episode("--run " + kRobustRun + " --speed 0.2 --duration 3");
+  EXPECT_NE(WithoutWallTime(again.out), WithoutWallTime(nominal.out));
+}
+
+TEST(EpisodeMain, AValidationScenarioNeedsARobustRunAndAnIndexOfItsSet) {
+  const std::string scenario = ::testing::TempDir() + "nominal_scenario.textproto";
+  std::ofstream(scenario) << "main_body_mass_scale: 1\n";
+  const std::pair<std::string, std::string> cases[] = {
+      {"--gains hand --validation-scenario 0", "needs --run"},
+      {"--run " + kRobustRun + " --validation-scenario 64", "64 is not one of the run's 64"},
+      {"--run " + kRobustRun + " --validation-scenario -1", "-1 is not one of"},
+      {"--run " + kRobustRun + " --validation-scenario 1 --scenario " + scenario,
+       "excludes --scenario"},
+      {"--run " + std::string(RAMONE_SOURCE_DIR) + "/docs/paper-sweep --validation-scenario 0",
+       "is not a robust job's run"},
+  };
+  for (const auto& [args, word] : cases) {
+    const Output r = Episode("--speed 0.4 " + args, true);
+    EXPECT_EQ(r.exit_code, 2) << args << "\n" << r.out;
+    EXPECT_NE(r.out.find("ramone-episode: --validation-scenario: "), std::string::npos)
+        << args << "\n"
+        << r.out;
+    EXPECT_NE(r.out.find(word), std::string::npos) << args << "\n" << r.out;
+  }
+}
+
 // A representative sample of the range table's refusals as a user meets them (every field is
 // walked in-process by episode_cli_test): exit 2, the field named, nothing written.
 TEST(EpisodeMain, OutOfRangeNumbersAndUnreadableFilesExitTwoNamingThem) {

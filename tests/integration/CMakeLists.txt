@@ -62,6 +62,11 @@ ramone_test(offtraining_test COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/offtraining_tes
             ${PROJECT_SOURCE_DIR} $<TARGET_FILE_DIR:ramone-episode>
             ${CMAKE_CURRENT_BINARY_DIR}/offtraining_test)
 
+# scripts/validation-cases on the committed robust sweep at 0.2 m/s: results.json's count.
+ramone_test(validation_cases_test COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/validation_cases_test.py
+            ${PROJECT_SOURCE_DIR} $<TARGET_FILE_DIR:ramone-episode>
+            ${CMAKE_CURRENT_BINARY_DIR}/validation_cases_test)
+
 # README.md and docs/ against the build and the tree: every build/bin command's program and
 # options exist (its --help), every path written exists, no prose counts tests or lines.
 ramone_test(docs_test COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/docs_test.py
@@ -69,7 +74,8 @@ ramone_test(docs_test COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/
 
 ramone_test_costs(integration.fuzz_config_test 56 integration.robot_validation_test 32
                   integration.slurm_test 15 integration.misbehaving_peers_test 14
-                  integration.netns_test 13 integration.restart_workers_test 10
+                  integration.netns_test 13 integration.validation_cases_test 11
+                  integration.restart_workers_test 10
                   integration.report_test 9 integration.codesign_workers_test 8
                   integration.worker_failure_test 8 integration.robot_forged_task_test 8
                   integration.robust_workers_test 8)
