@@ -33,7 +33,7 @@ std::vector<int> CodesignFields(const pb::CodesignConfig& config) {
 }
 
 pb::GaitDesign ScaledDesign(const pb::GaitDesign& base, const pb::CodesignConfig& config,
-                            std::span<const double> scales) {
+                            std::span<const double> scales, const StartPush& episode_push) {
   const std::vector<int> fields = CodesignFields(config);
   if (scales.size() != fields.size()) {
     throw std::invalid_argument("codesign: " + std::to_string(fields.size()) +
@@ -49,7 +49,19 @@ pb::GaitDesign ScaledDesign(const pb::GaitDesign& base, const pb::CodesignConfig
                                   " must be finite and > 0");
     }
     const auto* f = d->FindFieldByNumber(fields[j]);
-    r->SetDouble(&out, f, r->GetDouble(out, f) * scales[j]);
+    double value = r->GetDouble(out, f);
+    if (value == 0.0 && f->number() == pb::GaitDesign::kStartPushFieldNumber) {
+      value = episode_push.gain;
+      if (!(value > 0.0)) {
+        throw std::invalid_argument(
+            "codesign: start_push scales the episode's start push, which is off "
+            "(episode.start_push = 0)");
+      }
+    }
+    if (value == 0.0 && f->number() == pb::GaitDesign::kStartPushPhaseFieldNumber) {
+      value = episode_push.phase;
+    }
+    r->SetDouble(&out, f, value * scales[j]);
   }
   return out;
 }

@@ -27,10 +27,14 @@ namespace ramone::control {
 // for no names.
 std::vector<int> CodesignFields(const pb::CodesignConfig& config);
 
-// The base design with its named fields scaled. Throws std::invalid_argument unless `scales`
-// has one finite, positive value per parameter.
+// The base design with its named fields scaled. start_push and start_push_phase, which a
+// library's design leaves at 0 (the episode's), scale the episode's push (`episode_push`, the
+// task's EpisodeParams::start_push) when the base's is 0: so a co-design that searches them
+// starts at the job's start push and the gait carries its own (pb.Gait.start_push). Throws
+// std::invalid_argument unless `scales` has one finite, positive value per parameter, and when
+// start_push is searched with the episode's push off.
 pb::GaitDesign ScaledDesign(const pb::GaitDesign& base, const pb::CodesignConfig& config,
-                            std::span<const double> scales);
+                            std::span<const double> scales, const StartPush& episode_push);
 
 // The gait a co-design point stands for at `speed` on `sim`'s model (the nominal model: the gait
 // is a property of the point, not of a scenario): control::DesignGait of the design, then one

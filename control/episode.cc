@@ -136,7 +136,9 @@ class EpisodeControllers {
         desired_speed_(desired_speed),
         start_gait_(StartGait(gait, library, desired_speed, params)),
         ramp_speed_(&start_gait_ == &gait ? desired_speed : StandingStartSpeed(desired_speed)),
-        walking_(model, start_gait_, gains, ramp_speed_, {.start_push = params.start_push}) {
+        walking_(model, start_gait_, gains, ramp_speed_,
+                 {.start_push = WithGaitStartPush(params.start_push, start_gait_.start_push,
+                                                  start_gait_.start_push_phase)}) {
     walking_.Reset(s, 0);
     if (params.start == pb::START_STANDING) {
       startup_.emplace(model, PlanStandingStart(model, start_gait_), gains);

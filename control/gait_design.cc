@@ -211,6 +211,8 @@ pb::Gait DesignGait(const sim::ModelParams& model, const pb::GaitDesign& d, doub
   *g.mutable_swing_hip() = Fit(swing_hip);
   *g.mutable_swing_knee() = Fit(swing_knee);
   *g.mutable_design() = d;
+  g.set_start_push(d.start_push());
+  g.set_start_push_phase(d.start_push_phase());
 
   SetInitialState(d, leg, gb, p0, &g);
   return g;

@@ -31,6 +31,8 @@ namespace ramone::control {
 //
 // The initial state: joint angles at s = 0, motors at the joints, hip speed initial_speed
 // along the circle about the stance foot, joint rates B'(0) * initial_speed / L.
+// The design's start_push and start_push_phase are copied into the gait as they are (they shape
+// no curve, and are not among the ten values a gait design job searches).
 //
 // Throws std::invalid_argument naming the field when the design is out of range (step
 // length <= 0 or unreachable, peak outside (0, 1), non-finite values, speed <= 0).

@@ -78,6 +78,14 @@ Gait GaitFromProto(const pb::Gait& p) {
   g.hip_offset_start = p.hip_offset_start();
   CheckFinite(p.pitch(), "pitch");
   g.pitch = p.pitch();
+  if (!(p.start_push() >= 0.0 && p.start_push() <= 5.0)) {
+    throw std::invalid_argument("Gait.start_push must be in [0, 5] rad per unit deficit");
+  }
+  if (!(p.start_push_phase() >= 0.0 && p.start_push_phase() <= 1.0)) {
+    throw std::invalid_argument("Gait.start_push_phase must be in [0, 1]");
+  }
+  g.start_push = p.start_push();
+  g.start_push_phase = p.start_push_phase();
   g.stance_hip = CurveFromProto(p.stance_hip(), "stance_hip");
   g.stance_knee = CurveFromProto(p.stance_knee(), "stance_knee");
   g.swing_hip = CurveFromProto(p.swing_hip(), "swing_hip");

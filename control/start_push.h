@@ -20,4 +20,10 @@ struct StartPush {
   double Amplitude(double desired_speed, double start_speed, double orbit_speed) const;
 };
 
+// The push of an episode that starts on a gait with a start push of its own (pb.Gait.start_push
+// and start_push_phase, each 0 for the episode's): the gait's gain replaces the episode's and
+// applies at any desired speed (a gait's push is for its own speed); the gait's phase replaces
+// the episode's.
+StartPush WithGaitStartPush(const StartPush& episode, double gait_gain, double gait_phase);
+
 }  // namespace ramone::control

@@ -60,8 +60,8 @@ pb::GaitLibrary LibraryFromCodesignRun(const pb::SweepCheckpoint& run, const pb:
     const std::span<const double> x(d.best_x().data(), d.best_x().size());
     const control::Gains gains = control::GainsFromValues(x.first(control::kGainCount));
     const control::Gait& from = base.ForSpeed(v);
-    const pb::GaitDesign design =
-        control::ScaledDesign(from.proto.design(), c.codesign(), x.subspan(control::kGainCount));
+    const pb::GaitDesign design = control::ScaledDesign(
+        from.proto.design(), c.codesign(), x.subspan(control::kGainCount), params.start_push);
     pb::Gait g = control::CodesignGait(&sim, design, gains, v, params);
     for (double value : x.first(control::kGainCount)) g.add_gains(value);
     // design_cost and design_cot are of the episode that found the orbit, from the design's

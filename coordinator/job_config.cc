@@ -266,6 +266,13 @@ void ResolveSearch(pb::JobConfig* r, const JobDefaults& defaults) {
     } catch (const std::invalid_argument& e) {
       throw ConfigError(e.what());
     }
+    for (const std::string& name : r->codesign().parameters()) {
+      if (name == "start_push" && !(r->episode().start_push() > 0.0)) {
+        throw ConfigError(
+            "codesign.parameters: start_push scales the episode's start push, which is off: set "
+            "episode.start_push > 0");
+      }
+    }
   }
   if (episode) {
     EpisodeBox(defaults, design_scales, s);

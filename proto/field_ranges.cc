@@ -37,7 +37,7 @@ const FieldRange kFieldRanges[] = {
     {"ramone.pb.JobConfig.speed_overrides", 0, 0, false, kMaxSpeeds},  // count only
     {"ramone.pb.SpeedOverride.speed", kSpeedLo, kSpeedHi, false, 0, "m/s"},
     {"ramone.pb.SpeedOverride.start", -1e12, 1e12, false, kMaxDim},
-    {"ramone.pb.CodesignConfig.parameters", 0, 0, false, 10},  // count only: pb.GaitDesign's ten
+    {"ramone.pb.CodesignConfig.parameters", 0, 0, false, 12},  // count only: pb.GaitDesign's 12
     {"ramone.pb.GaitDesignConfig.gains", 0, kMaxGain, false, 4},
     {"ramone.pb.GaitDesignConfig.not_walking_penalty", 0, 1e6},
     {"ramone.pb.GaitDesignConfig.min_clearance_m", 0, 0.5, false, 0, "m"},

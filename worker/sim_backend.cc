@@ -130,9 +130,9 @@ SimBackend::CodesignEntry& SimBackend::CodesignFor(const pb::Task& task,
     throw std::invalid_argument("the library's gait at " + std::to_string(base.speed) +
                                 " m/s records no design to co-design from");
   }
-  const pb::GaitDesign design =
-      control::ScaledDesign(base.proto.design(), task.codesign(),
-                            std::span<const double>(task.x().data() + control::kGainCount, k));
+  const pb::GaitDesign design = control::ScaledDesign(
+      base.proto.design(), task.codesign(),
+      std::span<const double>(task.x().data() + control::kGainCount, k), params.start_push);
   try {
     e.gait = control::GaitFromProto(
         control::CodesignGait(nominal, design, e.gains, task.speed(), params));

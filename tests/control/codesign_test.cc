@@ -38,16 +38,46 @@ TEST(CodesignTest, ParametersAreGaitDesignFieldsEachOnce) {
 TEST(CodesignTest, ScalesMultiplyOnlyTheNamedFields) {
   const pb::GaitDesign base = DefaultDesign(0.4);
   const pb::GaitDesign d =
-      ScaledDesign(base, Config({"stance_knee_mid", "step_length"}), std::vector{1.2, 0.9});
+      ScaledDesign(base, Config({"stance_knee_mid", "step_length"}), std::vector{1.2, 0.9}, {});
   EXPECT_EQ(d.stance_knee_mid(), base.stance_knee_mid() * 1.2);
   EXPECT_EQ(d.step_length(), base.step_length() * 0.9);
   EXPECT_EQ(d.pitch(), base.pitch());
   EXPECT_EQ(d.swing_knee_lift(), base.swing_knee_lift());
   // Scale 1 is the base itself.
-  const pb::GaitDesign same = ScaledDesign(base, Config({"pitch"}), std::vector{1.0});
+  const pb::GaitDesign same = ScaledDesign(base, Config({"pitch"}), std::vector{1.0}, {});
   EXPECT_EQ(same.SerializeAsString(), base.SerializeAsString());
-  EXPECT_THROW(ScaledDesign(base, Config({"pitch"}), std::vector{0.0}), std::invalid_argument);
-  EXPECT_THROW(ScaledDesign(base, Config({"pitch"}), std::vector{1.0, 1.0}), std::invalid_argument);
+  EXPECT_THROW(ScaledDesign(base, Config({"pitch"}), std::vector{0.0}, {}), std::invalid_argument);
+  EXPECT_THROW(ScaledDesign(base, Config({"pitch"}), std::vector{1.0, 1.0}, {}),
+               std::invalid_argument);
+}
+
+TEST(CodesignTest, TheStartPushScalesTheEpisodesWhenTheDesignHasNone) {
+  const pb::GaitDesign base = DefaultGaitLibrary().ForSpeed(0.1).proto.design();
+  ASSERT_EQ(base.start_push(), 0.0);
+  const StartPush episode{.gain = 2.5, .phase = 0.5, .max_speed = 0.75};
+  const pb::CodesignConfig c = Config({"pitch", "start_push", "start_push_phase"});
+  const pb::GaitDesign d = ScaledDesign(base, c, std::vector{1.0, 1.2, 1.5}, episode);
+  EXPECT_DOUBLE_EQ(d.start_push(), 3.0);
+  EXPECT_DOUBLE_EQ(d.start_push_phase(), 0.75);
+  EXPECT_EQ(d.pitch(), base.pitch());
+  // A design with its own push scales that one.
+  pb::GaitDesign own = base;
+  own.set_start_push(2.0);
+  EXPECT_DOUBLE_EQ(ScaledDesign(own, c, std::vector{1.0, 1.2, 1.0}, episode).start_push(), 2.4);
+  // With the episode's push off there is nothing to scale.
+  EXPECT_THROW(ScaledDesign(base, c, std::vector{1.0, 1.2, 1.0}, StartPush{}),
+               std::invalid_argument);
+  // The gait carries the design's push, and a library gait checks its range.
+  const sim::ModelParams model;
+  pb::Gait g = DesignGait(model, d, 0.1);
+  EXPECT_DOUBLE_EQ(g.start_push(), 3.0);
+  EXPECT_DOUBLE_EQ(g.start_push_phase(), 0.75);
+  EXPECT_DOUBLE_EQ(GaitFromProto(g).start_push, 3.0);
+  g.set_start_push(5.5);
+  EXPECT_THROW(GaitFromProto(g), std::invalid_argument);
+  g.set_start_push(3.0);
+  g.set_start_push_phase(1.5);
+  EXPECT_THROW(GaitFromProto(g), std::invalid_argument);
 }
 
 TEST(CodesignTest, TheGaitStartsOnItsOwnOrbit) {

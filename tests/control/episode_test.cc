@@ -282,6 +282,30 @@ TEST_F(EpisodeTest, StartPushRescuesASlowStartAndLeavesTheOrbitAlone) {
   EXPECT_EQ(off.energy_j(), stalled.energy_j());
 }
 
+TEST_F(EpisodeTest, AGaitsOwnStartPushIsTheEpisodesPushForThatGait) {
+  const Gains g = HandTunedGains();
+  Disturbance slow;
+  slow.initial_speed_scale = 0.65;
+  // The 0.4 m/s gait with the push of its own that the episode would otherwise give it.
+  pb::Gait own_proto = Gait04().proto;
+  own_proto.set_start_push(2.5);
+  own_proto.set_start_push_phase(0.5);
+  const Gait own = GaitFromProto(own_proto);
+  EpisodeParams pushing = params;
+  pushing.start_push = {.gain = 2.5, .phase = 0.5, .max_speed = 0.75};
+  const pb::EpisodeResult by_episode = RunEpisode(&sim, Gait04(), g, 0.4, pushing, slow);
+  const pb::EpisodeResult by_gait = RunEpisode(&sim, own, g, 0.4, params, slow);
+  EXPECT_TRUE(by_gait.walking()) << by_gait.fall_reason();
+  EXPECT_EQ(by_gait.cost(), by_episode.cost());
+  EXPECT_EQ(by_gait.energy_j(), by_episode.energy_j());
+  // Above the episode's maximum speed for its own push, the gait's still pushes.
+  pushing.start_push.max_speed = 0.3;
+  const pb::EpisodeResult gait_over_episode = RunEpisode(&sim, own, g, 0.4, pushing, slow);
+  EXPECT_EQ(gait_over_episode.cost(), by_episode.cost());
+  const pb::EpisodeResult none = RunEpisode(&sim, Gait04(), g, 0.4, params, slow);
+  EXPECT_TRUE(none.fell());
+}
+
 TEST_F(EpisodeTest, HardBackwardPushFalls) {
   Disturbance d;
   d.push_time = 1.0;

@@ -23,5 +23,24 @@ TEST(StartPushTest, OffByDefaultAboveItsMaximumSpeedAndWithoutAnOrbitSpeed) {
   EXPECT_EQ(push.Amplitude(0.4, 0.0, 0.0), 0.0);
 }
 
+TEST(StartPushTest, AGaitsOwnPushReplacesTheEpisodesAtAnySpeed) {
+  const StartPush episode{.gain = 2.5, .phase = 0.5, .max_speed = 0.75};
+  // 0: the episode's, as it is.
+  const StartPush same = WithGaitStartPush(episode, 0.0, 0.0);
+  EXPECT_EQ(same.gain, 2.5);
+  EXPECT_EQ(same.phase, 0.5);
+  EXPECT_EQ(same.max_speed, 0.75);
+  // The gait's gain applies above the episode's maximum speed too, and with the episode's off.
+  const StartPush own = WithGaitStartPush(StartPush{}, 4.0, 0.8);
+  EXPECT_EQ(own.gain, 4.0);
+  EXPECT_EQ(own.phase, 0.8);
+  EXPECT_EQ(own.Amplitude(1.0, 0.0, 0.4), 2.0);
+  // A phase alone keeps the episode's gain and its maximum speed.
+  const StartPush phase = WithGaitStartPush(episode, 0.0, 0.8);
+  EXPECT_EQ(phase.gain, 2.5);
+  EXPECT_EQ(phase.phase, 0.8);
+  EXPECT_EQ(phase.Amplitude(0.8, 0.0, 0.4), 0.0);
+}
+
 }  // namespace
 }  // namespace ramone::control

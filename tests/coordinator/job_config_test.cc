@@ -390,6 +390,14 @@ TEST(JobConfigTest, CodesignExtendsTheSearchByOneScalePerParameter) {
       "objective: OBJECTIVE_SPHERE search { initial: [1, 1] lower: [0.5, 0.5] upper: [2, 2] } "
       "codesign { parameters: [\"pitch\"] }",
       "codesign");
+  // The start push is searched as a scale of the episode's: with the episode's off, refused.
+  ExpectError("codesign { parameters: [\"pitch\", \"start_push\"] }", "episode.start_push > 0");
+  const pb::JobConfig push = ResolveJobConfig(
+      ParseJobConfig("episode { start_push: 2.5 } codesign { parameters: [\"start_push\", "
+                     "\"start_push_phase\"] }",
+                     "job"),
+      Hand());
+  EXPECT_EQ(push.search().initial_size(), 6);
 }
 
 TEST(JobConfigTest, AGaitLibraryFileIsHashedAndRecorded) {

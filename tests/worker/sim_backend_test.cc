@@ -356,8 +356,8 @@ TEST(SimBackendTest, CodesignTasksScoreWhatADirectRunScores) {
   pb::CodesignConfig cc;
   cc.add_parameters("step_length");
   cc.add_parameters("pitch");
-  const pb::GaitDesign design =
-      control::ScaledDesign(lib->ForSpeed(0.4).proto.design(), cc, std::vector<double>{0.95, 1.1});
+  const pb::GaitDesign design = control::ScaledDesign(lib->ForSpeed(0.4).proto.design(), cc,
+                                                      std::vector<double>{0.95, 1.1}, {});
   EXPECT_DOUBLE_EQ(design.step_length(), 0.95 * lib->ForSpeed(0.4).proto.design().step_length());
   sim::Simulation nominal(model);
   const control::EpisodeParams params = control::FromTaskProto(t.episode());
