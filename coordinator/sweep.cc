@@ -299,8 +299,7 @@ void Sweep::StartRobustStage(const std::vector<std::vector<double>>& points,
   const double speed = cur->speed();
   const std::vector<pb::Scenario> scenarios = TrainingScenarios(0);
   const std::size_t m = SetSize(scenarios);
-  std::vector<pb::Task> tasks;
-  for (const auto& x : points) AddSetTasks(x, scenarios, &tasks);
+  const std::vector<pb::Task> tasks = PointTasks(points, scenarios);
   const auto results = Evaluate(tasks);
   std::string rows;
   std::vector<pb::Result> aggs(points.size());
