@@ -62,6 +62,11 @@ ramone_test(offtraining_test COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/offtraining_tes
             ${PROJECT_SOURCE_DIR} $<TARGET_FILE_DIR:ramone-episode>
             ${CMAKE_CURRENT_BINARY_DIR}/offtraining_test)
 
+# scripts/codesign-config's stage starts from a hand-written results.json, with and without
+# --design.
+ramone_test(codesign_config_test COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/codesign_config_test.py
+            ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/codesign_config_test)
+
 # scripts/validation-cases on the committed robust sweep at 0.2 m/s: results.json's count.
 ramone_test(validation_cases_test COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/validation_cases_test.py
             ${PROJECT_SOURCE_DIR} $<TARGET_FILE_DIR:ramone-episode>
