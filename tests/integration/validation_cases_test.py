@@ -3,7 +3,7 @@
 the run's own validation set.
 
 Its walking count must equal results.json's (56 of 64 at 0.2 m/s), each failing scenario gets a
-row, and the script exits 1 when results.json reports another count (a copy of the run with the
+row saying how it ended (its falls and stalls are results.json's falls), and the script exits 1 when results.json reports another count (a copy of the run with the
 count changed) and 2 for a run without a validation.
 
 Usage: validation_cases_test.py SOURCE_DIR BIN_DIR WORK_DIR
@@ -11,6 +11,7 @@ Usage: validation_cases_test.py SOURCE_DIR BIN_DIR WORK_DIR
 
 import json
 import os
+import re
 import shutil
 import subprocess
 import sys
@@ -46,6 +47,15 @@ def main():
     rows = [line for line in out.stdout.splitlines()
             if line.startswith("| ") and not line.startswith("| scenario")]
     check(len(rows) == scenarios - walking, f"{len(rows)} failure rows:\n{out.stdout}")
+    # How each ended: a fall names the verdict's reason, a stall (a fall to the verdict) says so,
+    # and together they are results.json's falls.
+    ended = [r.split("|")[2].strip() for r in rows]
+    forms = re.compile(r"(stalls at [0-9.]+ s|falls at [0-9.]+ s \(.+\)|too fast|too slow|"
+                       r"\d+ steps|feet not alternating)$")
+    check(all(forms.match(e) for e in ended), f"a result cell of no known form: {ended}")
+    falls = sum(1 for e in ended if e.startswith(("falls", "stalls")))
+    check(falls == reported["falls"],
+          f"{falls} falls and stalls listed, results.json: {reported}")
 
     # A copy whose results.json reports one more walking scenario: exit 1, the difference named.
     copy = os.path.join(work, "robust-sweep-copy")
