@@ -4,8 +4,8 @@
 Without --design every stage starts at its speed's gains and the library's design (each scale
 1); with --design at the results' design scales as well, in the order the template names its
 parameters, a parameter the results did not search at 1. A speed the template does not list is
-left out; --design on results without design scales, and a template that already has
-speed_overrides, exit 2.
+left out; --design on results without design scales or with a scale the template does not
+name, and a template that already has speed_overrides, exit 2.
 
 Usage: codesign_config_test.py SOURCE_DIR WORK_DIR
 """
@@ -70,6 +70,13 @@ def main():
     check("its best scales" in open(out).read(), "--design's comment does not say so")
 
     with open(results, "w") as f:
+        json.dump({"speeds": [{"speed": 0.2, "gains": gains,
+                               "design_scales": dict(scales, swing_leg_retraction=0.9)}]}, f)
+    r, _ = run("--design")
+    check(r.returncode == 2 and "swing_leg_retraction" in r.stderr,
+          f"--design with a scale the template does not name: exit {r.returncode}: {r.stderr}")
+
+    with open(results, "w") as f:
         json.dump({"speeds": [{"speed": 0.2, "gains": gains}]}, f)
     r, _ = run("--design")
     check(r.returncode == 2 and "design_scales" in r.stderr,
@@ -80,7 +87,7 @@ def main():
     r, _ = run()
     check(r.returncode == 2 and "speed_overrides" in r.stderr,
           f"a template with speed_overrides: exit {r.returncode}: {r.stderr}")
-    print("codesign-config: starts from gains, from design scales, and both refusals")
+    print("codesign-config: starts from gains, from design scales, and its refusals")
 
 
 if __name__ == "__main__":
