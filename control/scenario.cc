@@ -70,9 +70,15 @@ pb::RobustnessConfig ResolveRobustness(const pb::RobustnessConfig& config) {
   if (!r.has_validation_duration_s()) r.set_validation_duration_s(30.0);
   if (!r.has_sensitivity()) r.set_sensitivity(true);
   if (!r.has_sensitivity_step()) r.set_sensitivity_step(0.05);
+  if (r.selection_scenarios() > 0 && !r.has_selection_points()) r.set_selection_points(8);
 
   // Every value, defaults included, against its row of the range table (min <= max too).
   wire::CheckRanges(r, "robustness.");
+  if (r.has_selection_points() && r.selection_scenarios() == 0) {
+    throw wire::RangeError(
+        "robustness.selection_points: the final selection is off; set "
+        "robustness.selection_scenarios > 0 or leave selection_points out");
+  }
   return r;
 }
 

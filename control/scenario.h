@@ -19,15 +19,18 @@ namespace ramone::control {
 //   x[0.85, 1.15]; initial pitch +-0.05 rad; a push in half the scenarios at t in [1, 5] s of
 //   [0.05, 0.1] s and [3, 10] N either way; encoder noise std [0.0002, 0.001] rad and rate noise
 //   [0.01, 0.05] rad/s; a one-step sensor delay in half the scenarios; 64 validation scenarios,
-//   a 30 s nominal validation episode, the +-5 % sensitivity test on. The reasoning is in
+//   a 30 s nominal validation episode, the +-5 % sensitivity test on; the final selection off
+//   (selection_scenarios unset), and with it on 8 selection_points. The reasoning is in
 //   deploy/jobs/robust-sweep.textproto.
+// selection_points without selection_scenarios > 0 is refused (it would do nothing).
 // Ranges: the rows of RobustnessConfig in the one range table (proto/field_ranges.h; e.g.
 // scenarios 1..256, time steps within the model's time step range); min <= max everywhere.
 pb::RobustnessConfig ResolveRobustness(const pb::RobustnessConfig& config);
 
-// Which set a scenario belongs to: the training sets (one per generation) or the held-out
-// validation set of a speed. Each is its own stream of draws.
-enum class ScenarioStream : std::uint64_t { kTraining = 1, kValidation = 2 };
+// Which set a scenario belongs to: the training sets (one per generation), the held-out
+// validation set of a speed, or the final selection's set of a speed
+// (RobustnessConfig.selection_scenarios). Each is its own stream of draws.
+enum class ScenarioStream : std::uint64_t { kTraining = 1, kValidation = 2, kSelection = 3 };
 
 // Scenario `index` of (seed, speed, generation, stream), a pure function of them: its own
 // Rng (control/rng.h) is seeded by splitmix64-mixing the job seed, the stream, the speed's
@@ -35,7 +38,8 @@ enum class ScenarioStream : std::uint64_t { kTraining = 1, kValidation = 2 };
 // resolved config (mass, stiffness, damping, friction, time step, initial speed, pitch, push
 // yes/no, time, duration, force, sign, encoder noise, rate noise, delay yes/no, noise seed).
 // Every candidate of a generation gets the same scenarios (common random numbers); the next
-// generation gets fresh ones. The validation set uses generation 0 of its stream.
+// generation gets fresh ones. The validation and selection sets use generation 0 of their
+// streams.
 pb::Scenario DrawScenario(const pb::RobustnessConfig& resolved, std::uint64_t seed, double speed,
                           std::int64_t generation, int index, ScenarioStream stream);
 

@@ -11,8 +11,10 @@ target_link_libraries(ramone_cmaes PUBLIC ramone_scenarios ramone_proto Eigen3::
 ramone_layer(ramone_cmaes coordinator)
 ramone_warnings(ramone_cmaes)
 
-# The job config resolved (defaults, overrides, ranges) with its restart rule and robot stage.
-add_library(ramone_job_config STATIC job_config.cc restart_rule.cc robot_validation.cc)
+# The job config resolved (defaults, overrides, ranges) with its restart rule, robot stage and
+# final selection rule.
+add_library(ramone_job_config STATIC job_config.cc restart_rule.cc robot_validation.cc
+            final_selection.cc)
 target_link_libraries(ramone_job_config PUBLIC ramone_cmaes PRIVATE ramone_control)
 ramone_warnings(ramone_job_config)
 

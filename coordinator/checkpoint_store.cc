@@ -8,6 +8,7 @@
 #include <system_error>
 
 #include "coordinator/cmaes.h"
+#include "coordinator/final_selection.h"
 #include "coordinator/job_config.h"
 #include "coordinator/restart_rule.h"
 #include "coordinator/results_writer.h"
@@ -113,6 +114,37 @@ std::string StagesProblem(const pb::SweepCheckpoint& c) {
                        c.stage());
   }
   return "";
+}
+
+// The stages' records of the final selection (RobustnessConfig.selection_scenarios): no best
+// points while it is off, else at most selection_points, each of the search's dimension; a
+// selection only of a stage whose search stopped, its pick one of those points. An empty
+// string, or what is wrong.
+std::string SelectionProblem(const pb::SweepCheckpoint& c) {
+  const pb::JobConfig& job = c.config();
+  const int keep = SelectionOn(job.robustness()) ? job.robustness().selection_points() : 0;
+  const int n = job.search().initial_size();
+  const auto problem = [&](const pb::StageResult& s, const std::string& which) -> std::string {
+    if (s.best_points_size() > keep) {
+      return fmt::format("{} records {} best points, the config keeps {}", which,
+                         s.best_points_size(), keep);
+    }
+    for (const pb::BestPoint& p : s.best_points()) {
+      if (p.x_size() != n) {
+        return fmt::format("{} records a best point of {} values, the search has {}", which,
+                           p.x_size(), n);
+      }
+    }
+    if (s.has_selection() && (s.stop_name().empty() || s.selection().pick() < 0 ||
+                              s.selection().pick() >= s.best_points_size())) {
+      return which + " has a final selection that does not belong to it";
+    }
+    return "";
+  };
+  for (int k = 0; k < c.done_size(); ++k) {
+    if (std::string p = problem(c.done(k), fmt::format("done[{}]", k)); !p.empty()) return p;
+  }
+  return c.has_current() ? problem(c.current(), "the running stage") : "";
 }
 
 // The running stage's CMA-ES state (none, or one of the stage's running search with its
@@ -233,6 +265,7 @@ pb::SweepCheckpoint LoadCheckpoint(const fs::path& dir) {
   check(ConfigProblem(c.config(), ReadRunFile(config_path, wire::kMaxInputBytes), config_path));
   check(StagesProblem(c));
   check(SearchProblem(c));
+  check(SelectionProblem(c));
   check(CsvProblem(c, ReadRunFile(dir / kEvaluationsFile, wire::kMaxRunFileBytes)));
   return c;
 }

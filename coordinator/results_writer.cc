@@ -176,6 +176,23 @@ std::string CoordinateName(const pb::JobConfig& c, int i) {
   return "?";
 }
 
+// The final selection of a stage: its pick, and every recorded best point with its summaries.
+pb::SelectionResults Selection(const pb::StageResult& d) {
+  pb::SelectionResults o;
+  DeriveScalars(d.selection(), &o);
+  for (const pb::BestPoint& p : d.best_points()) {
+    pb::SelectionCandidateResults* c = o.add_candidates();
+    DeriveScalars(p, c);
+    *c->mutable_training() = Summary(p.training());
+    *c->mutable_selection() = Summary(p.selection());
+  }
+  const int pick = d.selection().pick();
+  if (pick >= 0 && pick < d.best_points_size()) {
+    *o.mutable_picked() = Summary(d.best_points(pick).selection());
+  }
+  return o;
+}
+
 // The robust part of a stage's entry.
 pb::RobustResults Robust(const pb::StageResult& d, const pb::JobConfig& c) {
   const pb::Validation& v = d.validation();
@@ -197,6 +214,7 @@ pb::RobustResults Robust(const pb::StageResult& d, const pb::JobConfig& c) {
   }
   if (v.has_best_standing()) *o.mutable_standing() = Outcome(v.best_standing());
   if (v.has_hand_standing()) *o.mutable_hand_standing() = Outcome(v.hand_standing());
+  if (d.has_selection()) *o.mutable_selection() = Selection(d);
   return o;
 }
 

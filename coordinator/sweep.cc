@@ -18,6 +18,7 @@
 #include "control/sim_gate.h"
 #include "coordinator/cmaes.h"
 #include "coordinator/durable_file.h"
+#include "coordinator/final_selection.h"
 #include "coordinator/job_config.h"
 #include "coordinator/median.h"
 #include "coordinator/restart_rule.h"
@@ -120,6 +121,31 @@ void LogValidation(double speed, const pb::RobustnessConfig& rc, const pb::Valid
           ? fmt::format("; from standing best {} hand {}", Walks(val.best_standing().walking()),
                         Walks(val.hand_standing().walking()))
           : std::string());
+}
+
+// "generation 12", or "the start" for the stage's start point (-1).
+std::string BestFrom(std::int64_t generation) {
+  return generation < 0 ? std::string("the start") : fmt::format("generation {}", generation);
+}
+
+// The final selection's log lines: one per point, then the pick (`last`: the generation of the
+// stage's best before the selection).
+void LogSelection(double speed, const pb::StageResult& cur, std::int64_t last) {
+  for (int i = 0; i < cur.best_points_size(); ++i) {
+    const pb::BestPoint& p = cur.best_points(i);
+    spdlog::info(
+        "speed {:.3g}: selection point {} (best from {}): walking {}/{} mean cost {:.6g}; on its "
+        "training set walking {}/{} mean cost {:.6g}",
+        speed, i, BestFrom(p.generation()), p.selection().walking(), p.selection().scenarios(),
+        p.selection().cost_mean(), p.training().walking(), p.training().scenarios(),
+        p.training().cost_mean());
+  }
+  const pb::Selection& s = cur.selection();
+  spdlog::info("speed {:.3g}: selection picks point {} (best from {}){}", speed, s.pick(),
+               BestFrom(s.generation()),
+               s.pick() + 1 == cur.best_points_size()
+                   ? std::string(", the stage's last best")
+                   : fmt::format(" over the stage's last best (from {})", BestFrom(last)));
 }
 
 // The CSV rows of a batch of one kind: index i, each with its own cost.
@@ -331,6 +357,7 @@ void Sweep::StartRobustStage(const std::vector<std::vector<double>>& points,
   if (!cur->best().error().empty() || std::isnan(cur->best().cost())) {
     cur->mutable_best()->set_cost(std::numeric_limits<double>::infinity());
   }
+  NoteBest();
 }
 
 void Sweep::TakeInitialAsStart(double start_cost, double initial_cost) {
@@ -489,6 +516,7 @@ void Sweep::TellRobust(const Generation& g, GenerationTally* tally) {
       cur->mutable_best_x()->CopyFrom(g.tasks[i * m].x());
       cur->set_best_generation(g.generation);
       cur->set_best_scenario_set(g.generation);
+      NoteBest();
     }
     g.es.Tell(cand.generation, cand.index, told);
   }
@@ -662,6 +690,7 @@ std::size_t Sweep::TakeRestartStart(const std::vector<std::vector<double>>& poin
       *cur->mutable_best_training() = o.summaries[i];
       cur->set_best_generation(generation);
       cur->set_best_scenario_set(generation);
+      NoteBest();
     }
   }
   cur->set_search_walked(o.walking[pick] > 0);
@@ -756,6 +785,12 @@ void Sweep::TakeIncumbent(const std::vector<pb::Result>& results, std::size_t fi
   *cur->mutable_best() = Aggregate(results, first, m, &summary);
   *cur->mutable_best_training() = summary;
   cur->set_best_scenario_set(generation);
+  NoteBest();
+}
+
+void Sweep::NoteBest() {
+  const pb::RobustnessConfig& rc = state_.config().robustness();
+  if (SelectionOn(rc)) RecordBestPoint(rc.selection_points(), state_.mutable_current());
 }
 
 std::vector<pb::Result> Sweep::Evaluate(const std::vector<pb::Task>& tasks) {
@@ -813,6 +848,40 @@ std::string Sweep::ProgressLine() const {
                          : fmt::format("at most {}s left", whole);
   }
   return fmt::format("evaluations {}/{}, {}", done, total, left);
+}
+
+void Sweep::Select() {
+  const pb::JobConfig& c = state_.config();
+  const pb::RobustnessConfig& rc = c.robustness();
+  pb::StageResult* cur = state_.mutable_current();
+  const double speed = cur->speed();
+  // Every recorded point on the same scenarios of the selection stream, in one batch.
+  const std::vector<pb::Scenario> scenarios = control::DrawScenarios(
+      rc, c.seed(), speed, 0, rc.selection_scenarios(), control::ScenarioStream::kSelection);
+  const std::size_t m = SetSize(scenarios);
+  std::vector<std::vector<double>> points;
+  for (const pb::BestPoint& p : cur->best_points()) points.emplace_back(p.x().begin(), p.x().end());
+  const std::vector<pb::Task> tasks = PointTasks(points, scenarios);
+  spdlog::info(
+      "speed {:.3g}: final selection among the stage's last {} best points on {} "
+      "selection scenarios ({} episodes)",
+      speed, points.size(), scenarios.size(), tasks.size());
+  const std::vector<pb::Result> results = Evaluate(tasks);
+  std::string rows;
+  std::vector<pb::ScenarioSummary> summaries(points.size());
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    const auto first = results.begin() + static_cast<std::ptrdiff_t>(i * m);
+    summaries[i] = control::Summarize({first, first + static_cast<std::ptrdiff_t>(m)});
+    for (std::size_t j = 0; j < m; ++j) {
+      const std::size_t at = i * m + j;
+      rows += CsvRow(speed, "selection", -1, static_cast<int>(i), tasks[at], results[at],
+                     results[at].cost());
+    }
+  }
+  AppendRows(rows);
+  const std::int64_t last = cur->best_generation();
+  TakeSelection(summaries, static_cast<int>(scenarios.size()), cur);
+  LogSelection(speed, *cur, last);
 }
 
 void Sweep::Validate() {
@@ -921,6 +990,12 @@ pb::SweepCheckpoint Sweep::Run() {
         // The validation is a long batch: a stop asked for during the last generation is
         // honoured before it, at a checkpoint that holds the finished search.
         CheckStopFlag();
+        if (SelectionOn(state_.config().robustness()) && !state_.current().has_selection()) {
+          Select();
+          // Kept: a resumed run goes on with the validation of the point picked.
+          WriteCheckpoint(true);
+          CheckStopFlag();
+        }
         Validate();
       }
       *state_.add_done() = state_.current();

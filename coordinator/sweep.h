@@ -42,6 +42,13 @@ struct StageSettings;  // coordinator/job_config.h
 // restarted with a larger population (Restart); the stage's generations, scenario sets, best
 // and budget run on across its searches, and StageResult.restarts records each restart.
 //
+// With robustness.selection_scenarios (coordinator/final_selection.h) a robust stage records its
+// last selection_points distinct best points (StageResult.best_points) and, after its search
+// stops and before its validation, runs them all on the same scenarios of the selection stream;
+// the pick becomes the stage's best (what the validation, results.json, the gait library and
+// the next stage's start use). A checkpoint follows the selection, so a resumed run validates
+// the same pick; a run stopped during the selection runs it again, identically.
+//
 // Files in `out_dir`:
 //   evaluations.csv  one row per evaluation, appended as results arrive
 //   config.textproto the resolved config, written when a new run starts
@@ -169,6 +176,14 @@ class Sweep {
                             const PointOutcomes& o, std::size_t pick, std::size_t m);
   // STAGE_START_BETTER found search.initial better at this speed: it becomes the start.
   void TakeInitialAsStart(double start_cost, double initial_cost);
+  // RobustnessConfig.selection_scenarios: the stage's best as it is now, in its best points
+  // (coordinator/final_selection.h); nothing when the selection is off.
+  void NoteBest();
+  // The final selection (before the validation): every recorded best point on the same
+  // selection scenarios (ScenarioStream::kSelection; kind "selection" in evaluations.csv, index
+  // the point's), one task per (point, scenario) in one batch; the pick becomes the stage's best
+  // (StageResult.selection) and is logged with every point.
+  void Select();
   // Robust evaluation: the stage's best and the hand-tuned gains on the held-out scenarios and
   // in the nominal episodes (StageResult.validation).
   void Validate();

@@ -132,6 +132,8 @@ const FieldRange kFieldRanges[] = {
     {"ramone.pb.RobustnessConfig.validation_duration_s", 0, kMaxEpisode, kOpen, 0, "s"},
     {"ramone.pb.RobustnessConfig.sensitivity_step", 0, 0.5, kOpen},
     {"ramone.pb.RobustnessConfig.not_walking_penalty", 0, 1e6},
+    {"ramone.pb.RobustnessConfig.selection_scenarios", 0, 4096},
+    {"ramone.pb.RobustnessConfig.selection_points", 1, 256},
     // ... and one episode's draw from them (control/disturbance.h). A ground scale is e^[-5, 5].
     {"ramone.pb.Scenario.index", 0, 4095},
     {"ramone.pb.Scenario.main_body_mass_scale", 0, 10, kOpen},

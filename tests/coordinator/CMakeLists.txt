@@ -1,6 +1,6 @@
 foreach(unit local_evaluator cmaes median stop_criteria search_space job_config durable_file
     results_writer checkpoint_store robot_validation trace_store restart_rule
-    sweep)
+    final_selection sweep)
   ramone_test(${unit}_test SOURCES ${unit}_test.cc
               LIBRARIES ramone_coordinator_eval ramone_sweep ramone_worker_analytic ramone_control)
 endforeach()

@@ -287,6 +287,28 @@ TEST(JobConfigTest, RobustnessIsResolvedAndChecked) {
       "robustness");
 }
 
+TEST(JobConfigTest, TheFinalSelectionIsResolvedAndBadValuesRefusedNamingTheField) {
+  // Off unless asked for: nothing is added to a config without it.
+  const pb::JobConfig off = ResolveJobConfig(ParseJobConfig("robustness { }", "job"), Hand());
+  EXPECT_FALSE(off.robustness().has_selection_scenarios());
+  EXPECT_FALSE(off.robustness().has_selection_points());
+  const pb::JobConfig on =
+      ResolveJobConfig(ParseJobConfig("robustness { selection_scenarios: 32 }", "job"), Hand());
+  EXPECT_EQ(on.robustness().selection_scenarios(), 32);
+  EXPECT_EQ(on.robustness().selection_points(), 8);
+  EXPECT_EQ(ResolveJobConfig(on, Hand()).SerializeAsString(), on.SerializeAsString());
+  ExpectError("robustness { selection_scenarios: -1 }",
+              "robustness.selection_scenarios = -1 is outside [0, 4096]");
+  ExpectError("robustness { selection_scenarios: 16 selection_points: -2 }",
+              "robustness.selection_points = -2 is outside [1, 256]");
+  ExpectError("robustness { selection_scenarios: 16 selection_points: 0 }",
+              "robustness.selection_points = 0");
+  // A number of points without the selection would do nothing.
+  ExpectError("robustness { selection_points: 4 }", "robustness.selection_points");
+  ExpectError("robustness { selection_scenarios: 0 selection_points: 4 }",
+              "robustness.selection_scenarios > 0");
+}
+
 }  // namespace
 }  // namespace ramone::coordinator
 

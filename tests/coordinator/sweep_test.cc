@@ -11,6 +11,7 @@
 #include <fstream>
 #include <limits>
 #include <map>
+#include <set>
 #include <sstream>
 #include <stdexcept>
 
@@ -1010,6 +1011,349 @@ TEST(SweepTest, ARestartedStageResumesToIdenticalFiles) {
     }
     fs::remove_all(ref);
   }
+}
+
+// RobustJob() with the final selection on: six generations a speed, 6 selection scenarios.
+pb::JobConfig SelectionJob(int points) {
+  pb::JobConfig job = RobustJob();
+  job.mutable_stop()->set_max_evaluations(36);
+  job.mutable_robustness()->set_selection_scenarios(6);
+  job.mutable_robustness()->set_selection_points(points);
+  return ResolveJobConfig(job, {});
+}
+
+// FakeEpisodes, except that in a final selection's batch (its tasks carry scenarios of the
+// selection stream) every episode of the batch's last point falls: the stage's last best is then
+// never the pick when there is another point to pick. Keeps every batch's results.
+class LastPointFallsInTheSelection final : public Evaluator {
+ public:
+  explicit LastPointFallsInTheSelection(const pb::JobConfig& job) {
+    for (double v : job.speeds()) {
+      for (const pb::Scenario& sc : control::DrawScenarios(job.robustness(), job.seed(), v, 0,
+                                                           job.robustness().selection_scenarios(),
+                                                           control::ScenarioStream::kSelection)) {
+        selection_.insert(sc.SerializeAsString());
+      }
+    }
+  }
+  bool InSelection(const pb::Task& t) const {
+    return t.has_scenario() && selection_.count(t.scenario().SerializeAsString()) > 0;
+  }
+  std::vector<pb::Result> EvaluateBatch(const std::vector<pb::Task>& tasks) override {
+    std::vector<pb::Result> out = inner.EvaluateBatch(tasks);
+    for (std::size_t i = 0; i < tasks.size(); ++i) {
+      if (!InSelection(tasks[i])) continue;
+      if (!std::equal(tasks[i].x().begin(), tasks[i].x().end(), tasks.back().x().begin(),
+                      tasks.back().x().end())) {
+        continue;
+      }
+      pb::EpisodeResult* e = out[i].mutable_episode();
+      e->set_walking(false);
+      e->set_fell(true);
+      e->set_cost(150);
+      out[i].set_cost(150);
+    }
+    results.push_back(out);
+    return out;
+  }
+  FakeEpisodes inner;
+  std::vector<std::vector<pb::Result>> results;
+
+ private:
+  std::set<std::string> selection_;
+};
+
+bool SameX(const pb::Task& t, const google::protobuf::RepeatedField<double>& x) {
+  return std::equal(t.x().begin(), t.x().end(), x.begin(), x.end());
+}
+
+// The selection's batch at each speed: every recorded best point on the same selection
+// scenarios, and its pick the BetterSummary winner there (ties: the later point); the pick is
+// what the validation ran, what results.json and the next speed's start carry.
+TEST(SweepTest, TheFinalSelectionPicksTheBestOfTheStagesBestPointsOnItsOwnScenarios) {
+  const fs::path dir = TempDir("selection");
+  const pb::JobConfig job = SelectionJob(3);
+  EXPECT_EQ(job.robustness().selection_points(), 3);
+  LastPointFallsInTheSelection eval(job);
+  const pb::SweepCheckpoint done = Sweep(job, dir, &eval).Run();
+  ASSERT_EQ(done.done_size(), 2);
+  const auto& batches = eval.inner.batches;
+  int picked_earlier = 0;
+  std::size_t selection_rows = 0;
+  for (const pb::StageResult& d : done.done()) {
+    SCOPED_TRACE(d.speed());
+    const int n = d.best_points_size();
+    ASSERT_GE(n, 1);
+    ASSERT_LE(n, 3);
+    ASSERT_TRUE(d.has_selection());
+    // Exactly one batch of selection tasks at this speed: n points x 6 scenarios, point-major.
+    std::size_t at = batches.size();
+    for (std::size_t b = 0; b < batches.size(); ++b) {
+      if (batches[b][0].speed() != d.speed() || !eval.InSelection(batches[b][0])) continue;
+      EXPECT_EQ(at, batches.size()) << "a second selection batch";
+      at = b;
+    }
+    ASSERT_LT(at + 1, batches.size());
+    const auto& tasks = batches[at];
+    ASSERT_EQ(tasks.size(), static_cast<std::size_t>(n) * 6);
+    std::vector<pb::ScenarioSummary> summaries;
+    for (int i = 0; i < n; ++i) {
+      std::vector<pb::Result> part;
+      for (int j = 0; j < 6; ++j) {
+        const pb::Task& t = tasks[static_cast<std::size_t>(i * 6 + j)];
+        EXPECT_TRUE(eval.InSelection(t));
+        EXPECT_TRUE(SameX(t, d.best_points(i).x()));
+        EXPECT_EQ(t.scenario().index(), static_cast<std::uint32_t>(j));
+        EXPECT_EQ(t.scenario().SerializeAsString(),
+                  tasks[static_cast<std::size_t>(j)].scenario().SerializeAsString());
+        part.push_back(eval.results[at][static_cast<std::size_t>(i * 6 + j)]);
+      }
+      summaries.push_back(control::Summarize(part));
+      EXPECT_EQ(d.best_points(i).selection().SerializeAsString(),
+                summaries.back().SerializeAsString());
+    }
+    // The winner, by the order of stage bests; a later point wins ties.
+    int pick = 0;
+    for (int i = 1; i < n; ++i) {
+      if (!control::BetterSummary(summaries[static_cast<std::size_t>(pick)],
+                                  summaries[static_cast<std::size_t>(i)])) {
+        pick = i;
+      }
+    }
+    EXPECT_EQ(d.selection().pick(), pick);
+    if (n > 1) {
+      EXPECT_LT(pick, n - 1);  // the last point fell every selection episode
+      ++picked_earlier;
+    }
+    EXPECT_EQ(d.selection().scenarios(), 6);
+    EXPECT_EQ(d.selection().generation(), d.best_points(pick).generation());
+    EXPECT_EQ(d.best_generation(), d.best_points(pick).generation());
+    EXPECT_EQ(d.best_training().SerializeAsString(),
+              d.best_points(pick).training().SerializeAsString());
+    EXPECT_TRUE(std::equal(d.best_x().begin(), d.best_x().end(), d.best_points(pick).x().begin(),
+                           d.best_points(pick).x().end()));
+    // The next batch is the validation, of the pick.
+    const auto& val = batches[at + 1];
+    ASSERT_EQ(val.size(), 2u * 10 + 2 + 2 + 8);
+    EXPECT_TRUE(SameX(val[0], d.best_x()));
+    EXPECT_TRUE(SameX(val[20], d.best_x()));
+    EXPECT_FALSE(eval.InSelection(val[0]));
+    selection_rows += tasks.size();
+  }
+  EXPECT_GT(picked_earlier, 0) << "no stage had a point to pick over its last best";
+  // The second speed starts from the first one's pick.
+  EXPECT_TRUE(std::equal(done.done(1).start().begin(), done.done(1).start().end(),
+                         done.done(0).best_x().begin(), done.done(0).best_x().end()));
+
+  const std::string csv = Slurp(dir / "evaluations.csv");
+  std::size_t rows = 0;
+  for (std::size_t p = csv.find(",selection,"); p != std::string::npos;
+       p = csv.find(",selection,", p + 1)) {
+    ++rows;
+  }
+  EXPECT_EQ(rows, selection_rows);
+  pb::ResultsFile results;
+  const std::string json = Slurp(dir / "results.json");
+  ASSERT_TRUE(google::protobuf::util::JsonStringToMessage(json, &results).ok()) << json;
+  ASSERT_EQ(results.speeds_size(), 2);
+  for (int k = 0; k < 2; ++k) {
+    const pb::StageResult& d = done.done(k);  // speeds 0.4 and 0.5: the same order
+    const pb::SelectionResults& s = results.speeds(k).robust().selection();
+    EXPECT_EQ(s.scenarios(), 6);
+    EXPECT_EQ(s.pick(), d.selection().pick());
+    EXPECT_EQ(s.generation(), d.best_generation());
+    EXPECT_EQ(results.speeds(k).robust().best_generation(), d.best_generation());
+    EXPECT_EQ(s.picked().walking(), d.best_points(s.pick()).selection().walking());
+    ASSERT_EQ(s.candidates_size(), d.best_points_size());
+    for (int i = 0; i < s.candidates_size(); ++i) {
+      const pb::SelectionCandidateResults& c = s.candidates(i);
+      EXPECT_EQ(c.generation(), d.best_points(i).generation());
+      EXPECT_EQ(c.x_size(), 4);
+      EXPECT_EQ(c.selection().scenarios(), 6);
+      EXPECT_TRUE(c.selection().has_walking());
+      EXPECT_TRUE(c.selection().has_cost_mean());
+      EXPECT_TRUE(c.training().has_walking());
+    }
+    EXPECT_EQ(results.speeds(k).gains().struct_value().fields().at("k_fc").number_value(),
+              d.best_x(0));
+  }
+  EXPECT_NO_THROW(Sweep::LoadCheckpoint(dir));
+  fs::remove_all(dir);
+}
+
+// selection_points bounds the records to the most recent distinct best points: the stage's
+// records with 2 kept are the last 2 of its records with all of them kept.
+TEST(SweepTest, TheFinalSelectionKeepsTheLastSelectionPointsBestPoints) {
+  std::vector<pb::SweepCheckpoint> runs;
+  for (int points : {2, 256}) {
+    const fs::path dir = TempDir("selection_points" + std::to_string(points));
+    FakeEpisodes eval;
+    runs.push_back(Sweep(SelectionJob(points), dir, &eval).Run());
+    fs::remove_all(dir);
+  }
+  // The first stage is the same run up to its selection.
+  const pb::StageResult& kept = runs[0].done(0);
+  const pb::StageResult& all = runs[1].done(0);
+  ASSERT_GT(all.best_points_size(), 2) << "the stage's best changed too rarely to test the bound";
+  ASSERT_EQ(kept.best_points_size(), 2);
+  std::set<std::vector<double>> distinct;
+  for (int i = 0; i < all.best_points_size(); ++i) {
+    distinct.insert({all.best_points(i).x().begin(), all.best_points(i).x().end()});
+  }
+  EXPECT_EQ(distinct.size(), static_cast<std::size_t>(all.best_points_size()));
+  EXPECT_EQ(all.best_points(0).generation(), -1);  // the stage's start point
+  for (int i = 0; i < 2; ++i) {
+    pb::BestPoint a = kept.best_points(i), b = all.best_points(all.best_points_size() - 2 + i);
+    a.clear_selection();
+    b.clear_selection();
+    EXPECT_EQ(a.SerializeAsString(), b.SerializeAsString()) << i;
+  }
+  // Generations in the order the points became best.
+  for (int i = 1; i < all.best_points_size(); ++i) {
+    EXPECT_LE(all.best_points(i - 1).generation(), all.best_points(i).generation());
+  }
+}
+
+// Killed at every batch, the selection's among them, or stopped right after the selection, a
+// run resumes to the files of an uninterrupted one; a checkpoint with more best points than the
+// config keeps is refused.
+TEST(SweepTest, ARunWithTheFinalSelectionResumesToIdenticalFiles) {
+  const pb::JobConfig job = SelectionJob(3);
+  const fs::path ref = TempDir("selection_ref");
+  int batches = 0;
+  int selection_batch = -1;
+  {
+    LastPointFallsInTheSelection eval(job);
+    Sweep(job, ref, &eval).Run();
+    batches = static_cast<int>(eval.inner.batches.size());
+    for (int b = 0; b < batches && selection_batch < 0; ++b) {
+      if (eval.InSelection(eval.inner.batches[static_cast<std::size_t>(b)][0])) selection_batch = b;
+    }
+  }
+  ASSERT_GT(selection_batch, 0);
+  for (int kill_at = 1; kill_at < batches; ++kill_at) {
+    const fs::path dir = TempDir("selection_resume" + std::to_string(kill_at));
+    {
+      LastPointFallsInTheSelection eval(job);
+      DyingEvaluator dying(&eval, kill_at);
+      Sweep sweep(job, dir, &dying);
+      sweep.SetCheckpointPeriod(std::chrono::milliseconds(0));
+      EXPECT_THROW(sweep.Run(), std::runtime_error);
+    }
+    LastPointFallsInTheSelection eval(job);
+    Sweep(Sweep::LoadCheckpoint(dir), dir, &eval).Run();
+    EXPECT_EQ(Slurp(dir / "evaluations.csv"), Slurp(ref / "evaluations.csv")) << kill_at;
+    EXPECT_EQ(Slurp(dir / "results.json"), Slurp(ref / "results.json")) << kill_at;
+    fs::remove_all(dir);
+  }
+  // Stopped by the flag during the selection's batch: the checkpoint holds the pick, and the
+  // resumed run starts with the validation.
+  const fs::path dir = TempDir("selection_stop");
+  {
+    std::atomic<int> flag{0};
+    LastPointFallsInTheSelection eval(job);
+    SignallingEvaluator signalling(&eval, &flag, selection_batch + 1);
+    Sweep sweep(job, dir, &signalling);
+    sweep.SetStopFlag(&flag);
+    EXPECT_THROW(sweep.Run(), Interrupted);
+    const pb::SweepCheckpoint c = Sweep::LoadCheckpoint(dir);
+    ASSERT_EQ(c.done_size(), 0);
+    EXPECT_TRUE(c.current().has_selection());
+    // More best points than the config keeps.
+    pb::SweepCheckpoint bad = c;
+    *bad.mutable_current()->add_best_points() = c.current().best_points(0);
+    const std::string good = Slurp(dir / "checkpoint.pb");
+    ExpectRefused(dir, CheckpointBytes(bad), "best points beyond selection_points");
+    std::ofstream(dir / "checkpoint.pb", std::ios::binary | std::ios::trunc) << good;
+  }
+  LastPointFallsInTheSelection eval(job);
+  Sweep(Sweep::LoadCheckpoint(dir), dir, &eval).Run();
+  ASSERT_FALSE(eval.inner.batches.empty());
+  EXPECT_EQ(eval.inner.batches[0].size(), 2u * 10 + 2 + 2 + 8);
+  EXPECT_EQ(Slurp(dir / "evaluations.csv"), Slurp(ref / "evaluations.csv"));
+  EXPECT_EQ(Slurp(dir / "results.json"), Slurp(ref / "results.json"));
+  fs::remove_all(dir);
+  fs::remove_all(ref);
+}
+
+// A co-design job's points are the gains and the design scales: the selection's tasks carry
+// every coordinate and the co-design section, as the validation's do.
+TEST(SweepTest, TheFinalSelectionRunsCodesignPointsWithTheirDesign) {
+  pb::JobConfig job = ParseJobConfig(R"pb(
+                                       job_id: "codesign"
+                                       seed: 5
+                                       speeds: [ 0.4 ]
+                                       search { initial: [ 0.5, 0.3, 100, 100, 1.0, 1.0 ] }
+                                       codesign { parameters: [ "step_length", "pitch" ] }
+                                       cmaes { sigma0: 0.5 lambda: 6 }
+                                       stop { max_evaluations: 30 }
+                                       episode { duration_s: 2 }
+                                       robustness {
+                                         scenarios: 3
+                                         validation_scenarios: 4
+                                         validation_duration_s: 3
+                                         selection_scenarios: 5
+                                       }
+                                     )pb",
+                                     "codesign");
+  job = ResolveJobConfig(job, {});
+  EXPECT_EQ(job.robustness().selection_points(), 8);  // the default
+  const fs::path dir = TempDir("selection_codesign");
+  LastPointFallsInTheSelection eval(job);
+  const pb::SweepCheckpoint done = Sweep(job, dir, &eval).Run();
+  const pb::StageResult& d = done.done(0);
+  ASSERT_TRUE(d.has_selection());
+  int selection_tasks = 0;
+  for (const auto& batch : eval.inner.batches) {
+    for (const pb::Task& t : batch) {
+      if (!eval.InSelection(t)) continue;
+      ++selection_tasks;
+      EXPECT_EQ(t.x_size(), 6);
+      EXPECT_TRUE(t.has_codesign());
+      EXPECT_EQ(t.codesign().parameters_size(), 2);
+    }
+  }
+  EXPECT_EQ(selection_tasks, d.best_points_size() * 5);
+  EXPECT_EQ(d.best_x_size(), 6);
+  for (const pb::BestPoint& p : d.best_points()) EXPECT_EQ(p.x_size(), 6);
+  pb::ResultsFile results;
+  const std::string json = Slurp(dir / "results.json");
+  ASSERT_TRUE(google::protobuf::util::JsonStringToMessage(json, &results).ok()) << json;
+  EXPECT_EQ(results.speeds(0).design_scales().at("pitch"), d.best_x(5));
+  EXPECT_EQ(results.speeds(0).robust().selection().candidates(0).x_size(), 6);
+  fs::remove_all(dir);
+}
+
+// Off (selection_scenarios 0 or unset), a run is the run without the selection: the same files,
+// no best points recorded, no selection batch.
+TEST(SweepTest, WithoutTheFinalSelectionARunIsUnchanged) {
+  pb::JobConfig zero = RobustJob();
+  zero.mutable_robustness()->set_selection_scenarios(0);
+  zero = ResolveJobConfig(zero, {});
+  EXPECT_FALSE(zero.robustness().has_selection_points());
+  EXPECT_FALSE(RobustJob().robustness().has_selection_scenarios());
+  EXPECT_FALSE(RobustJob().robustness().has_selection_points());
+  const fs::path a = TempDir("selection_unset"), b = TempDir("selection_zero");
+  FakeEpisodes ea, eb;
+  const pb::SweepCheckpoint unset = Sweep(RobustJob(), a, &ea).Run();
+  const pb::SweepCheckpoint off = Sweep(zero, b, &eb).Run();
+  EXPECT_EQ(Slurp(a / "evaluations.csv"), Slurp(b / "evaluations.csv"));
+  EXPECT_EQ(Slurp(a / "results.json"), Slurp(b / "results.json"));
+  EXPECT_EQ(ea.batches.size(), eb.batches.size());
+  ASSERT_EQ(off.done_size(), unset.done_size());
+  for (int k = 0; k < off.done_size(); ++k) {
+    EXPECT_EQ(off.done(k).best_points_size(), 0);
+    EXPECT_FALSE(off.done(k).has_selection());
+    EXPECT_EQ(WithoutClocks(off), WithoutClocks([&] {
+                pb::SweepCheckpoint c = unset;
+                *c.mutable_config() = off.config();
+                return c;
+              }()));
+  }
+  EXPECT_EQ(Slurp(a / "evaluations.csv").find(",selection,"), std::string::npos);
+  EXPECT_EQ(Slurp(a / "results.json").find("\"selection\""), std::string::npos);
+  fs::remove_all(a);
+  fs::remove_all(b);
 }
 
 }  // namespace
