@@ -63,6 +63,15 @@ TEST(FinalSelectionTest, KeepsTheLastDistinctBestPoints) {
   EXPECT_EQ(FirstCoordinates(stage), (std::vector<double>{0.7, 0.9, 0.8}));
   EXPECT_EQ(stage.best_points(2).generation(), 6);
 
+  // Two candidates of one generation that beat the best one after the other: one record, the
+  // later, so a generation takes one of the kept places.
+  Best(&stage, 1.1, 7, 7);
+  RecordBestPoint(3, &stage);
+  Best(&stage, 1.2, 7, 7);
+  RecordBestPoint(3, &stage);
+  EXPECT_EQ(FirstCoordinates(stage), (std::vector<double>{0.9, 0.8, 1.2}));
+  EXPECT_EQ(stage.best_points(2).generation(), 7);
+
   EXPECT_THROW(RecordBestPoint(0, &stage), std::invalid_argument);
 }
 
