@@ -61,6 +61,14 @@ pb::GaitDesign ScaledDesign(const pb::GaitDesign& base, const pb::CodesignConfig
     if (value == 0.0 && f->number() == pb::GaitDesign::kStartPushPhaseFieldNumber) {
       value = episode_push.phase;
     }
+    if (value == 0.0 && f->number() == pb::GaitDesign::kStartLeanFieldNumber) {
+      value = episode_push.lean;
+      if (!(value > 0.0)) {
+        throw std::invalid_argument(
+            "codesign: start_lean scales the episode's start lean, which is off "
+            "(episode.start_lean = 0)");
+      }
+    }
     r->SetDouble(&out, f, value * scales[j]);
   }
   return out;

@@ -27,12 +27,13 @@ namespace ramone::control {
 // for no names.
 std::vector<int> CodesignFields(const pb::CodesignConfig& config);
 
-// The base design with its named fields scaled. start_push and start_push_phase, which a
-// library's design leaves at 0 (the episode's), scale the episode's push (`episode_push`, the
-// task's EpisodeParams::start_push) when the base's is 0: so a co-design that searches them
-// starts at the job's start push and the gait carries its own (pb.Gait.start_push). Throws
-// std::invalid_argument unless `scales` has one finite, positive value per parameter, and when
-// start_push is searched with the episode's push off.
+// The base design with its named fields scaled. start_push, start_push_phase and start_lean,
+// which a library's design leaves at 0 (the episode's), scale the episode's push
+// (`episode_push`, the task's EpisodeParams::start_push) when the base's is 0: so a co-design
+// that searches them starts at the job's start push and the gait carries its own
+// (pb.Gait.start_push, start_lean). Throws std::invalid_argument unless `scales` has one finite,
+// positive value per parameter, and when start_push or start_lean is searched with the
+// episode's off.
 pb::GaitDesign ScaledDesign(const pb::GaitDesign& base, const pb::CodesignConfig& config,
                             std::span<const double> scales, const StartPush& episode_push);
 

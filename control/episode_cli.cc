@@ -183,6 +183,7 @@ pb::EpisodeConfig EpisodeFromArgs(const EpisodeArgs& a, const std::optional<RunI
   if (a.start_push) config.set_start_push(*a.start_push);
   if (a.start_push_phase) config.set_start_push_phase(*a.start_push_phase);
   if (a.start_push_max_speed) config.set_start_push_max_speed(*a.start_push_max_speed);
+  if (a.start_lean) config.set_start_lean(*a.start_lean);
   return config;
 }
 

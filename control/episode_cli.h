@@ -25,7 +25,7 @@ struct EpisodeArgs {
   std::string library_path;   // pb.GaitLibrary textproto (--gait-library); empty: see below
   // With --run: the index of its held-out validation scenario to run; none: not one.
   std::optional<int> validation_scenario;
-  std::optional<double> start_push, start_push_phase, start_push_max_speed;
+  std::optional<double> start_push, start_push_phase, start_push_max_speed, start_lean;
 };
 
 // What the episode runs.

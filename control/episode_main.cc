@@ -52,6 +52,9 @@ void AddOptions(CLI::App* app, ramone::control::EpisodeArgs* a, std::string* tra
   app->add_option("--start-push-phase", a->start_push_phase, "phase by which the push fades (0.5)");
   app->add_option("--start-push-max-speed", a->start_push_max_speed,
                   "desired speed above which there is no push, m/s (default 0)");
+  app->add_option("--start-lean", a->start_lean,
+                  "the start push's forward lean of the main body, rad per unit of relative speed "
+                  "deficit (default 0: off; EpisodeConfig.start_lean)");
   app->add_option("--gait-library", a->library_path,
                   "pb.GaitLibrary textproto to run instead of the built-in library (e.g. a "
                   "co-designed one, docs/codesign.md)");
@@ -66,11 +69,12 @@ void LogSetup(const ramone::control::EpisodeArgs& a, const ramone::control::Epis
     const ramone::control::Gains& g = setup.gains;
     spdlog::info(
         "{}'s best gains at {:g} m/s: k_fc {:.6g}, k_fp {:.6g}, k_hip {:.6g}, k_knee {:.6g}{}; "
-        "{:g} s from {}, start push {:g}, control period {:g} s",
+        "{:g} s from {}, start push {:g}, lean {:g}, control period {:g} s",
         a.run_dir, setup.run->speed, g.k_fc, g.k_fp, g.k_hip, g.k_knee,
         a.gains.empty() ? "" : " (--gains)", setup.params.duration_s,
         setup.params.start == ramone::pb::START_STANDING ? "standing" : "the orbit",
-        setup.params.start_push.gain, setup.params.control_period_s);
+        setup.params.start_push.gain, setup.params.start_push.lean,
+        setup.params.control_period_s);
   }
   if (a.validation_scenario) {
     spdlog::info("validation scenario {}: {}", *a.validation_scenario,

@@ -29,6 +29,8 @@ void HzdController::Reset(const Sensors& sensors, int stance_leg) {
   step_speed_ = desired_speed_;
   phase_ = 0.0;
   push_ = params_.start_push.Amplitude(desired_speed_, sensors.q_dot.x, gait_->initial.body_vx());
+  lean_ = params_.start_push.LeanAmplitude(desired_speed_, sensors.q_dot.x,
+                                           gait_->initial.body_vx());
 }
 
 void HzdController::Reset(const Sensors& sensors, int stance_leg, double p_td) {
@@ -62,6 +64,7 @@ bool HzdController::Update(const Sensors& sensors, sim::ActuatorArray* u) {
     step_start_x_ = x;
     touchdown = true;
     push_ = 0.0;
+    lean_ = 0.0;
     if (next_gait_ != nullptr) {
       // The step that begins walks the next gait.
       gait_ = next_gait_;
@@ -87,9 +90,13 @@ bool HzdController::Update(const Sensors& sensors, sim::ActuatorArray* u) {
   const bool pushing = push_ > 0.0 && sc < push_phase;
   const double push = pushing ? push_ * (1.0 - sc / push_phase) : 0.0;
   const double push_rate = pushing && inside > 0.0 ? -push_ / push_phase : 0.0;
+  const bool leaning = lean_ > 0.0 && sc < push_phase;
+  const double lean = leaning ? lean_ * (1.0 - sc / push_phase) : 0.0;
+  const double lean_rate = leaning && inside > 0.0 ? -lean_ / push_phase : 0.0;
   const double fp = gains_.k_fp * (step_speed_ - desired_speed_);
-  const double pitch_error = params_.pitch_feedback * (sensors.q.pitch - gait_->pitch);
-  const double pitch_rate = params_.pitch_feedback * sensors.q_dot.pitch;
+  // The pitch target is the gait's, leaned forward (negative) by the start push's lean.
+  const double pitch_error = params_.pitch_feedback * (sensors.q.pitch - (gait_->pitch - lean));
+  const double pitch_rate = params_.pitch_feedback * (sensors.q_dot.pitch + lean_rate * s_dot);
   sim::ActuatorArray r{}, r_dot{};
   r[sim::ActuatorIndex(st, sim::kHip)] = gait_->stance_hip.Value(s) + pitch_error;
   r[sim::ActuatorIndex(st, sim::kKnee)] = gait_->stance_knee.Value(s);

@@ -25,6 +25,7 @@ struct ControllerParams {
 //   p = x_hip - x_foot[st],  s = (p - p_td) / max(p_end - p_td, min_phase_span * L)
 //   s_dot = x_hip_dot / max(p_end - p_td, min_phase_span * L)
 //   stance hip   r = B_sh(s) + c (theta - theta_g)        theta_g: the gait's pitch
+//                  (leaned forward by the start push in the first step, control/start_push.h)
 //   stance knee  r = B_sk(s)
 //   swing hip    r = B_wh(s) - c (theta - theta_g) + k_fp (v - v_des) s
 //                                                           v: mean hip speed of the last step
@@ -86,7 +87,8 @@ class HzdController {
   double step_start_x_ = 0.0;
   double step_speed_ = 0.0;
   double phase_ = 0.0;
-  double push_ = 0.0;  // rad, the start push's amplitude; 0 after the first touchdown
+  double push_ = 0.0;  // rad, the start push's knee amplitude; 0 after the first touchdown
+  double lean_ = 0.0;  // rad, the start push's lean amplitude; 0 after the first touchdown
 };
 
 }  // namespace ramone::control

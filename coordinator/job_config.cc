@@ -272,6 +272,11 @@ void ResolveSearch(pb::JobConfig* r, const JobDefaults& defaults) {
             "codesign.parameters: start_push scales the episode's start push, which is off: set "
             "episode.start_push > 0");
       }
+      if (name == "start_lean" && !(r->episode().start_lean() > 0.0)) {
+        throw ConfigError(
+            "codesign.parameters: start_lean scales the episode's start lean, which is off: set "
+            "episode.start_lean > 0");
+      }
     }
   }
   if (episode) {

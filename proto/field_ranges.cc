@@ -76,6 +76,7 @@ const FieldRange kFieldRanges[] = {
     // 0: one model time step; else a whole number of model steps besides (CheckControlPeriod).
     {"ramone.pb.EpisodeConfig.control_period_s", 0, 0.1, false, 0, "s"},
     {"ramone.pb.EpisodeConfig.start_push", 0, 5, false, 0, "rad"},
+    {"ramone.pb.EpisodeConfig.start_lean", 0, 2, false, 0, "rad"},
     {"ramone.pb.EpisodeConfig.start_push_phase", 0, 1, kOpen},
     {"ramone.pb.EpisodeConfig.start_push_max_speed", 0, 2, false, 0, "m/s"},
 

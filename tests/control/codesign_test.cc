@@ -80,6 +80,37 @@ TEST(CodesignTest, TheStartPushScalesTheEpisodesWhenTheDesignHasNone) {
   EXPECT_THROW(GaitFromProto(g), std::invalid_argument);
 }
 
+TEST(CodesignTest, TheStartLeanScalesTheEpisodesWhenTheDesignHasNone) {
+  const pb::GaitDesign base = DefaultGaitLibrary().ForSpeed(0.1).proto.design();
+  ASSERT_EQ(base.start_lean(), 0.0);
+  const StartPush episode{.gain = 2.5, .phase = 0.5, .max_speed = 0.75, .lean = 1.0};
+  const pb::CodesignConfig c = Config({"pitch", "start_lean"});
+  const pb::GaitDesign d = ScaledDesign(base, c, std::vector{1.0, 0.6}, episode);
+  EXPECT_DOUBLE_EQ(d.start_lean(), 0.6);
+  EXPECT_EQ(d.start_push(), 0.0);  // not searched: the episode's
+  pb::GaitDesign own = base;
+  own.set_start_lean(0.5);
+  EXPECT_DOUBLE_EQ(ScaledDesign(own, c, std::vector{1.0, 2.0}, episode).start_lean(), 1.0);
+  // With the episode's lean off there is nothing to scale.
+  StartPush no_lean = episode;
+  no_lean.lean = 0.0;
+  try {
+    ScaledDesign(base, c, std::vector{1.0, 0.6}, no_lean);
+    FAIL() << "start_lean scaled with the episode's lean off";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("episode.start_lean"), std::string::npos) << e.what();
+  }
+  // The gait carries the design's lean, and a library gait checks its range.
+  const sim::ModelParams model;
+  pb::Gait g = DesignGait(model, d, 0.1);
+  EXPECT_DOUBLE_EQ(g.start_lean(), 0.6);
+  EXPECT_DOUBLE_EQ(GaitFromProto(g).start_lean, 0.6);
+  g.set_start_lean(2.5);
+  EXPECT_THROW(GaitFromProto(g), std::invalid_argument);
+  g.set_start_lean(-0.1);
+  EXPECT_THROW(GaitFromProto(g), std::invalid_argument);
+}
+
 TEST(CodesignTest, TheGaitStartsOnItsOwnOrbit) {
   const sim::ModelParams model;
   sim::Simulation sim(model);

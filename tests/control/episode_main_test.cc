@@ -102,6 +102,28 @@ TEST(EpisodeMain, ARunsBestGainsWalkWithTheRunsOwnEpisodeSettings) {
   EXPECT_NE(no_push.out.find("\"fell\": true"), std::string::npos) << no_push.out;
 }
 
+// The committed co-design's 0.1 m/s gait (docs/codesign-push-m16), whose orbit slows from 0.2
+// m/s at touchdown to 0.05 m/s over the stance foot: from a start at 0.88 of the orbit's speed its
+// own start push (the knee) does not carry the hip over the foot, the hip rolls back and the
+// main body pitches over backwards before the first touchdown. The start lean (1 rad per unit
+// deficit, the main body 0.12 rad further forward at the start) carries it over and it walks.
+TEST(EpisodeMain, TheStartLeanCarriesASlowStartOverTheStanceFoot) {
+  const std::string run = std::string(RAMONE_SOURCE_DIR) + "/docs/codesign-push-m16";
+  const std::string scenario = testing::TempDir() + "/slow_start.textproto";
+  {
+    std::ofstream f(scenario);
+    f << "initial_speed_scale: 0.88\n";
+  }
+  const std::string common = "--run " + run + " --speed 0.1 --scenario " + scenario;
+  const Output plain = Episode(common);
+  ASSERT_EQ(plain.exit_code, 0);
+  EXPECT_NE(plain.out.find("\"fell\": true"), std::string::npos) << plain.out;
+  EXPECT_NE(plain.out.find("\"steps\": 0"), std::string::npos) << plain.out;
+  const Output leaned = Episode(common + " --start-lean 1");
+  ASSERT_EQ(leaned.exit_code, 0);
+  EXPECT_NE(leaned.out.find("\"walking\": true"), std::string::npos) << leaned.out;
+}
+
 TEST(EpisodeMain, AnOptionGivenWithRunOverridesItsPart) {
   // --gains over the run's gains, --start-push over its push: the run's other settings stay.
   const Output a = Episode("--run " + kRobustRun + " --speed 0.4 --gains hand --duration 3");

@@ -39,21 +39,34 @@ TEST(EpisodeParams, StartPushFieldsAndTheirRanges) {
   push.set_start_push(2.5);
   push.set_start_push_phase(0.4);
   push.set_start_push_max_speed(0.75);
+  push.set_start_lean(1.2);
   const EpisodeParams q = ResolveEpisodeParams(push);
   EXPECT_EQ(q.start_push.gain, 2.5);
   EXPECT_EQ(q.start_push.phase, 0.4);
   EXPECT_EQ(q.start_push.max_speed, 0.75);
+  EXPECT_EQ(q.start_push.lean, 1.2);
+  EXPECT_EQ(ResolveEpisodeParams(pb::EpisodeConfig{}).start_push.lean, 0.0);  // off by default
+  // A task carries the lean, 0 included; a config shows it when it is on.
+  EXPECT_EQ(FromTaskProto(ToTaskProto(q)).start_push.lean, 1.2);
+  EXPECT_TRUE(ToTaskProto(EpisodeParams{}).has_start_lean());
+  EXPECT_FALSE(ToProto(EpisodeParams{}).has_start_lean());
+  EpisodeParams lean_only;
+  lean_only.start_push.lean = 0.9;
+  EXPECT_EQ(ResolveEpisodeParams(ToProto(lean_only)).start_push.lean, 0.9);
   for (const auto& [field, value] : {std::pair<const char*, double>{"start_push", -1.0},
                                      {"start_push", 6.0},
                                      {"start_push_phase", 0.0},
                                      {"start_push_phase", 1.5},
                                      {"start_push_max_speed", -0.1},
-                                     {"start_push_max_speed", std::nan("")}}) {
+                                     {"start_push_max_speed", std::nan("")},
+                                     {"start_lean", -0.1},
+                                     {"start_lean", 2.5}}) {
     pb::EpisodeConfig bad;
     const std::string name = field;
     if (name == "start_push") bad.set_start_push(value);
     if (name == "start_push_phase") bad.set_start_push_phase(value);
     if (name == "start_push_max_speed") bad.set_start_push_max_speed(value);
+    if (name == "start_lean") bad.set_start_lean(value);
     try {
       ResolveEpisodeParams(bad);
       FAIL() << name << " = " << value << " accepted";

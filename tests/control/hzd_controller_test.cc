@@ -127,5 +127,66 @@ TEST_F(HzdControllerTest, TouchdownSwapsLegsAndFootPlacementFollowsSpeedError) {
   EXPECT_NEAR(u[sim::ActuatorIndex(0, sim::kHip)], 100.0 * offset, 1e-6);
 }
 
+TEST_F(HzdControllerTest, TheStartLeanMovesThePitchTargetForwardInTheFirstStepOnly) {
+  // A start at half the orbit's speed: deficit d = 0.5, lean amplitude 0.8 x 0.5 = 0.4 rad,
+  // fading to nothing by phase 0.5. Knee push off.
+  const double slow = 0.5 * gait.initial.body_vx();
+  const ControllerParams leaning{.start_push = {.phase = 0.5, .max_speed = 1.0, .lean = 0.8}};
+  HzdController plain(model, gait, {0.0, 0.0, 100.0, 100.0}, 0.4);
+  HzdController leaned(model, gait, {0.0, 0.0, 100.0, 100.0}, 0.4, leaning);
+  plain.Reset(OnReference(gait, 0.0, slow), 0);
+  leaned.Reset(OnReference(gait, 0.0, slow), 0);
+  sim::ActuatorArray u0{}, u1{};
+  for (double s : {0.0, 0.25, 0.6}) {
+    const Sensors x = OnReference(gait, s, 0.0);
+    plain.Update(x, &u0);
+    leaned.Update(x, &u1);
+    // The body at the gait's pitch is behind the leaned target: the stance hip reference rises by
+    // the lean (it pitches the body forward), the swing hip's falls by it (the swing leg keeps
+    // its angle to a body at the target); the knees are untouched.
+    const double lean = s < 0.5 ? 0.4 * (1.0 - s / 0.5) : 0.0;
+    EXPECT_NEAR(u1[sim::ActuatorIndex(0, sim::kHip)] - u0[sim::ActuatorIndex(0, sim::kHip)],
+                100.0 * lean, 1e-9)
+        << "s = " << s;
+    EXPECT_NEAR(u1[sim::ActuatorIndex(1, sim::kHip)] - u0[sim::ActuatorIndex(1, sim::kHip)],
+                -100.0 * lean, 1e-9)
+        << "s = " << s;
+    EXPECT_NEAR(u1[sim::ActuatorIndex(0, sim::kKnee)], u0[sim::ActuatorIndex(0, sim::kKnee)], 1e-12);
+    EXPECT_NEAR(u1[sim::ActuatorIndex(1, sim::kKnee)], u0[sim::ActuatorIndex(1, sim::kKnee)], 1e-12);
+  }
+  // On the orbit's own speed there is no deficit and no lean.
+  HzdController on_orbit(model, gait, {0.0, 0.0, 100.0, 100.0}, 0.4, leaning);
+  on_orbit.Reset(OnReference(gait, 0.0, gait.initial.body_vx()), 0);
+  plain.Reset(OnReference(gait, 0.0, gait.initial.body_vx()), 0);
+  plain.Update(OnReference(gait, 0.1, 0.0), &u0);
+  on_orbit.Update(OnReference(gait, 0.1, 0.0), &u1);
+  for (int i = 0; i < sim::kNumActuators; ++i) EXPECT_EQ(u1[i], u0[i]);
+}
+
+TEST_F(HzdControllerTest, TheStartLeanEndsAtTheFirstTouchdown) {
+  const ControllerParams leaning{.start_push = {.phase = 1.0, .max_speed = 1.0, .lean = 0.8}};
+  HzdController plain(model, gait, {0.0, 0.0, 100.0, 100.0}, 0.4);
+  HzdController leaned(model, gait, {0.0, 0.0, 100.0, 100.0}, 0.4, leaning);
+  const Sensors start = OnReference(gait, 0.0, 0.0);
+  plain.Reset(start, 0);
+  leaned.Reset(start, 0);
+  Sensors td = OnReference(gait, 1.0, 0.4);
+  td.time = 0.5;
+  td.contact[1] = true;
+  td.foot[1] = {gait.step_length, 0.0282};
+  sim::ActuatorArray u0{}, u1{};
+  ASSERT_TRUE(plain.Update(td, &u0));
+  ASSERT_TRUE(leaned.Update(td, &u1));
+  // The next step, early (where a phase-1 lean would still act in the first step).
+  Sensors y = OnReference(gait, 0.2, 0.0, 1);
+  y.foot[1] = {gait.step_length, 0.0282};
+  y.q.x += gait.step_length;
+  y.foot[0] = {y.q.x - 0.1, 0.05};
+  y.time = 0.7;
+  plain.Update(y, &u0);
+  leaned.Update(y, &u1);
+  for (int i = 0; i < sim::kNumActuators; ++i) EXPECT_EQ(u1[i], u0[i]) << "actuator " << i;
+}
+
 }  // namespace
 }  // namespace ramone::control

@@ -26,20 +26,40 @@ TEST(StartPushTest, OffByDefaultAboveItsMaximumSpeedAndWithoutAnOrbitSpeed) {
 TEST(StartPushTest, AGaitsOwnPushReplacesTheEpisodesAtAnySpeed) {
   const StartPush episode{.gain = 2.5, .phase = 0.5, .max_speed = 0.75};
   // 0: the episode's, as it is.
-  const StartPush same = WithGaitStartPush(episode, 0.0, 0.0);
+  const StartPush same = WithGaitStartPush(episode, 0.0, 0.0, 0.0);
   EXPECT_EQ(same.gain, 2.5);
   EXPECT_EQ(same.phase, 0.5);
   EXPECT_EQ(same.max_speed, 0.75);
   // The gait's gain applies above the episode's maximum speed too, and with the episode's off.
-  const StartPush own = WithGaitStartPush(StartPush{}, 4.0, 0.8);
+  const StartPush own = WithGaitStartPush(StartPush{}, 4.0, 0.8, 0.0);
   EXPECT_EQ(own.gain, 4.0);
   EXPECT_EQ(own.phase, 0.8);
   EXPECT_EQ(own.Amplitude(1.0, 0.0, 0.4), 2.0);
   // A phase alone keeps the episode's gain and its maximum speed.
-  const StartPush phase = WithGaitStartPush(episode, 0.0, 0.8);
+  const StartPush phase = WithGaitStartPush(episode, 0.0, 0.8, 0.0);
   EXPECT_EQ(phase.gain, 2.5);
   EXPECT_EQ(phase.phase, 0.8);
   EXPECT_EQ(phase.Amplitude(0.8, 0.0, 0.4), 0.0);
+}
+
+TEST(StartPushTest, TheLeanIsItsGainTimesTheSameDeficitAndOnWithoutTheKneePush) {
+  const StartPush push{.gain = 0.0, .phase = 0.5, .max_speed = 0.75, .lean = 1.2};
+  EXPECT_DOUBLE_EQ(push.Deficit(0.4, 0.3, 0.4), 0.25);
+  EXPECT_DOUBLE_EQ(push.LeanAmplitude(0.4, 0.3, 0.4), 1.2 * 0.25);
+  EXPECT_EQ(push.Amplitude(0.4, 0.3, 0.4), 0.0);  // the knee push stays off
+  EXPECT_EQ(push.LeanAmplitude(0.4, 0.0, 0.4), 0.6);  // clamped at half the lean
+  EXPECT_EQ(push.LeanAmplitude(0.4, 0.5, 0.4), 0.0);  // faster than the orbit
+  EXPECT_EQ(push.LeanAmplitude(0.8, 0.0, 0.4), 0.0);  // above max_speed
+  EXPECT_EQ(StartPush{}.LeanAmplitude(0.4, 0.0, 0.4), 0.0);
+}
+
+TEST(StartPushTest, AGaitsOwnLeanReplacesTheEpisodesAtAnySpeed) {
+  const StartPush episode{.gain = 2.5, .phase = 0.5, .max_speed = 0.75, .lean = 1.0};
+  EXPECT_EQ(WithGaitStartPush(episode, 0.0, 0.0, 0.0).lean, 1.0);
+  const StartPush own = WithGaitStartPush(episode, 0.0, 0.0, 0.4);
+  EXPECT_EQ(own.lean, 0.4);
+  EXPECT_EQ(own.gain, 2.5);
+  EXPECT_DOUBLE_EQ(own.LeanAmplitude(1.0, 0.0, 0.4), 0.2);  // above the episode's 0.75 m/s
 }
 
 }  // namespace

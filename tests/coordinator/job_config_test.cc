@@ -398,6 +398,13 @@ TEST(JobConfigTest, CodesignExtendsTheSearchByOneScalePerParameter) {
                      "job"),
       Hand());
   EXPECT_EQ(push.search().initial_size(), 6);
+  // So is the start lean.
+  ExpectError("episode { start_push: 2.5 } codesign { parameters: [\"start_lean\"] }",
+              "episode.start_lean > 0");
+  const pb::JobConfig lean = ResolveJobConfig(
+      ParseJobConfig("episode { start_lean: 1 } codesign { parameters: [\"start_lean\"] }", "job"),
+      Hand());
+  EXPECT_EQ(lean.search().initial_size(), 5);
 }
 
 TEST(JobConfigTest, AGaitLibraryFileIsHashedAndRecorded) {
