@@ -137,9 +137,9 @@ class EpisodeControllers {
         start_gait_(StartGait(gait, library, desired_speed, params)),
         ramp_speed_(&start_gait_ == &gait ? desired_speed : StandingStartSpeed(desired_speed)),
         walking_(model, start_gait_, gains, ramp_speed_,
-                 {.start_push = WithGaitStartPush(params.start_push, start_gait_.start_push,
-                                                  start_gait_.start_push_phase,
-                                                  start_gait_.start_lean)}) {
+                 {.start_push =
+                      WithGaitStartPush(params.start_push, start_gait_.start_push,
+                                        start_gait_.start_push_phase, start_gait_.start_lean)}) {
     walking_.Reset(s, 0);
     if (params.start == pb::START_STANDING) {
       startup_.emplace(model, PlanStandingStart(model, start_gait_), gains);

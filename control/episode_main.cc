@@ -73,8 +73,7 @@ void LogSetup(const ramone::control::EpisodeArgs& a, const ramone::control::Epis
         a.run_dir, setup.run->speed, g.k_fc, g.k_fp, g.k_hip, g.k_knee,
         a.gains.empty() ? "" : " (--gains)", setup.params.duration_s,
         setup.params.start == ramone::pb::START_STANDING ? "standing" : "the orbit",
-        setup.params.start_push.gain, setup.params.start_push.lean,
-        setup.params.control_period_s);
+        setup.params.start_push.gain, setup.params.start_push.lean, setup.params.control_period_s);
   }
   if (a.validation_scenario) {
     spdlog::info("validation scenario {}: {}", *a.validation_scenario,

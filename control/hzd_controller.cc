@@ -29,8 +29,8 @@ void HzdController::Reset(const Sensors& sensors, int stance_leg) {
   step_speed_ = desired_speed_;
   phase_ = 0.0;
   push_ = params_.start_push.Amplitude(desired_speed_, sensors.q_dot.x, gait_->initial.body_vx());
-  lean_ = params_.start_push.LeanAmplitude(desired_speed_, sensors.q_dot.x,
-                                           gait_->initial.body_vx());
+  lean_ =
+      params_.start_push.LeanAmplitude(desired_speed_, sensors.q_dot.x, gait_->initial.body_vx());
 }
 
 void HzdController::Reset(const Sensors& sensors, int stance_leg, double p_td) {

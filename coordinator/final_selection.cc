@@ -35,9 +35,9 @@ void RecordBestPoint(int keep, pb::StageResult* stage) {
   }
   // One record per generation: a later candidate of the same generation that beat the one
   // before it on the same set replaces that one's record.
-  const bool same_generation = !points->empty() && stage->best_generation() >= 0 &&
-                               points->Get(points->size() - 1).generation() ==
-                                   stage->best_generation();
+  const bool same_generation =
+      !points->empty() && stage->best_generation() >= 0 &&
+      points->Get(points->size() - 1).generation() == stage->best_generation();
   pb::BestPoint& p = same_generation ? *points->Mutable(points->size() - 1) : *points->Add();
   *p.mutable_x() = stage->best_x();
   p.set_generation(stage->best_generation());

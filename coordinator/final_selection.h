@@ -27,8 +27,8 @@ bool SelectionOn(const pb::RobustnessConfig& resolved);
 // (the same x) that record takes its best, training summary and scenario set (the incumbent
 // measured on a later set); otherwise an earlier record of the same x is dropped and the best
 // is appended (or replaces the last record when that one became best in the same generation:
-// one record per generation), and the oldest records beyond `keep` are dropped. Throws std::invalid_argument
-// for keep < 1.
+// one record per generation), and the oldest records beyond `keep` are dropped. Throws
+// std::invalid_argument for keep < 1.
 void RecordBestPoint(int keep, pb::StageResult* stage);
 
 // The pick among the points' summaries on the selection scenarios (in best_points' order): the

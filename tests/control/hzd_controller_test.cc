@@ -151,8 +151,10 @@ TEST_F(HzdControllerTest, TheStartLeanMovesThePitchTargetForwardInTheFirstStepOn
     EXPECT_NEAR(u1[sim::ActuatorIndex(1, sim::kHip)] - u0[sim::ActuatorIndex(1, sim::kHip)],
                 -100.0 * lean, 1e-9)
         << "s = " << s;
-    EXPECT_NEAR(u1[sim::ActuatorIndex(0, sim::kKnee)], u0[sim::ActuatorIndex(0, sim::kKnee)], 1e-12);
-    EXPECT_NEAR(u1[sim::ActuatorIndex(1, sim::kKnee)], u0[sim::ActuatorIndex(1, sim::kKnee)], 1e-12);
+    EXPECT_NEAR(u1[sim::ActuatorIndex(0, sim::kKnee)], u0[sim::ActuatorIndex(0, sim::kKnee)],
+                1e-12);
+    EXPECT_NEAR(u1[sim::ActuatorIndex(1, sim::kKnee)], u0[sim::ActuatorIndex(1, sim::kKnee)],
+                1e-12);
   }
   // On the orbit's own speed there is no deficit and no lean.
   HzdController on_orbit(model, gait, {0.0, 0.0, 100.0, 100.0}, 0.4, leaning);

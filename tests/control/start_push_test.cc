@@ -46,7 +46,7 @@ TEST(StartPushTest, TheLeanIsItsGainTimesTheSameDeficitAndOnWithoutTheKneePush) 
   const StartPush push{.gain = 0.0, .phase = 0.5, .max_speed = 0.75, .lean = 1.2};
   EXPECT_DOUBLE_EQ(push.Deficit(0.4, 0.3, 0.4), 0.25);
   EXPECT_DOUBLE_EQ(push.LeanAmplitude(0.4, 0.3, 0.4), 1.2 * 0.25);
-  EXPECT_EQ(push.Amplitude(0.4, 0.3, 0.4), 0.0);  // the knee push stays off
+  EXPECT_EQ(push.Amplitude(0.4, 0.3, 0.4), 0.0);      // the knee push stays off
   EXPECT_EQ(push.LeanAmplitude(0.4, 0.0, 0.4), 0.6);  // clamped at half the lean
   EXPECT_EQ(push.LeanAmplitude(0.4, 0.5, 0.4), 0.0);  // faster than the orbit
   EXPECT_EQ(push.LeanAmplitude(0.8, 0.0, 0.4), 0.0);  // above max_speed

@@ -42,6 +42,8 @@ void Validate(const TrialLimits& l) {
           "--min-hip-height must be finite and > 0");
   Require(Finite(l.max_pitch_rad) && l.max_pitch_rad > 0 && l.max_pitch_rad < 3.14159,
           "--max-pitch must be in (0, pi)");
+  Require(Finite(l.max_start_lean) && l.max_start_lean >= 0 && l.max_start_lean <= 2,
+          "--max-start-lean must be in [0, 2] rad per unit deficit");
   Require(l.min_steps >= 1, "--min-steps must be >= 1");
   Require(Finite(l.max_speed_tolerance) && l.max_speed_tolerance > 0,
           "--max-speed-tolerance must be finite and > 0");
@@ -66,8 +68,10 @@ std::string TrialLimitsRefusal(const TrialLimits& l, const pb::Task& task) {
   }
   const pb::EpisodeConfig& e = task.episode();
   if (!e.has_duration_s() || !e.has_stall_time_s() || !e.has_min_hip_height_m() ||
-      !e.has_max_pitch_rad() || !e.has_min_steps() || !e.has_speed_tolerance()) {
-    return "task.episode is not resolved (duration, stall, fall and walking rules must be set)";
+      !e.has_max_pitch_rad() || !e.has_min_steps() || !e.has_speed_tolerance() ||
+      !e.has_start_lean()) {
+    return "task.episode is not resolved (duration, stall, fall and walking rules and the start "
+           "lean must be set)";
   }
   why =
       Outside(e.duration_s(), 1e-9, l.max_duration_s, "episode.duration_s", " s", "--max-duration");
@@ -80,6 +84,9 @@ std::string TrialLimitsRefusal(const TrialLimits& l, const pb::Task& task) {
   if (!why.empty()) return why;
   why = Outside(e.max_pitch_rad(), 1e-9, l.max_pitch_rad, "episode.max_pitch_rad", " rad",
                 "--max-pitch");
+  if (!why.empty()) return why;
+  why = Outside(e.start_lean(), 0.0, l.max_start_lean, "episode.start_lean", " rad",
+                "--max-start-lean");
   if (!why.empty()) return why;
   if (e.min_steps() < l.min_steps) {
     return fmt::format("episode.min_steps {} is below {} (--min-steps)", e.min_steps(),

@@ -28,6 +28,10 @@ struct TrialLimits {
   double max_stall_time_s = 3.0;   // episode.stall_time_s in (0, max_stall_time_s]
   double min_hip_height_m = 0.20;  // episode.min_hip_height_m >= this (the fall rule's floor)
   double max_pitch_rad = 0.9;      // episode.max_pitch_rad in (0, max_pitch_rad]
+  // episode.start_lean in [0, max_start_lean] rad per unit of relative speed deficit: the first
+  // step's pitch target leans at most max_start_lean / 2 rad further forward (the deficit is
+  // clamped at 0.5, control/start_push.h), 0.5 rad by default.
+  double max_start_lean = 1.0;
   // The walking verdict the gate is judged by: episode.min_steps >= min_steps and
   // episode.speed_tolerance <= max_speed_tolerance (so that a task cannot make any gait "walk").
   int min_steps = 6;
@@ -43,8 +47,8 @@ struct TrialLimits {
 // [0, 1], scenario counts outside [0, 4096]).
 void Validate(const TrialLimits& limits);
 
-// "" when the task's speed, gains and episode (fall, stall and walking rules, duration) are
-// within `limits`, else what is outside, naming the field and the limit, e.g.
+// "" when the task's speed, gains and episode (fall, stall and walking rules, duration, start
+// lean) are within `limits`, else what is outside, naming the field and the limit, e.g.
 // "task.speed 50 m/s is outside [0.1, 1] (--max-speed)". Needs the four gains (control::kGainCount)
 // and a resolved episode (every field set: control::FromTaskProto's rule); a missing field is a
 // refusal too.

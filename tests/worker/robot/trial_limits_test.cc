@@ -54,6 +54,11 @@ TEST(TrialLimitsTest, OutOfRangeTasksAreRefusedNeverClipped) {
        "episode.min_hip_height_m"},
       {"pitch 3 rad", [](pb::Task* t) { t->mutable_episode()->set_max_pitch_rad(3.0); },
        "episode.max_pitch_rad"},
+      {"lean 2 rad", [](pb::Task* t) { t->mutable_episode()->set_start_lean(2.0); },
+       "episode.start_lean 2 rad"},
+      {"negative lean", [](pb::Task* t) { t->mutable_episode()->set_start_lean(-0.5); },
+       "episode.start_lean"},
+      {"no lean", [](pb::Task* t) { t->mutable_episode()->clear_start_lean(); }, "not resolved"},
       {"gains 1e300", [](pb::Task* t) { t->set_x(2, 1e300); }, "task.x k_hip 1e+300"},
       {"k_fc 5", [](pb::Task* t) { t->set_x(0, 5.0); }, "task.x k_fc"},
       {"negative k_fp", [](pb::Task* t) { t->set_x(1, -0.1); }, "task.x k_fp"},
@@ -98,6 +103,7 @@ TEST(TrialLimitsTest, BadLimitsThrowNamingTheOption) {
   bad([](TrialLimits* l) { l->max_stall_time_s = -1; }, "--max-stall-time");
   bad([](TrialLimits* l) { l->min_hip_height_m = 0; }, "--min-hip-height");
   bad([](TrialLimits* l) { l->max_pitch_rad = std::nan(""); }, "--max-pitch");
+  bad([](TrialLimits* l) { l->max_start_lean = 3.0; }, "--max-start-lean");
   bad([](TrialLimits* l) { l->min_gate_walking = 1.5; }, "--gate-min-walking");
 }
 
