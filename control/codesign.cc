@@ -3,6 +3,7 @@
 #include <cmath>
 #include <set>
 #include <stdexcept>
+#include <string>
 
 #include "control/design_objective.h"
 #include "control/gait_design.h"
@@ -32,6 +33,25 @@ std::vector<int> CodesignFields(const pb::CodesignConfig& config) {
   return fields;
 }
 
+namespace {
+
+// What a design's start push field at 0 stands for: the episode's gain, phase or lean
+// (`episode_push`), which a scale then multiplies; 0 for any other field. Throws
+// std::invalid_argument for the gain or the lean when the episode's is off.
+double EpisodesValue(int field, const std::string& name, const StartPush& episode_push) {
+  if (field == pb::GaitDesign::kStartPushPhaseFieldNumber) return episode_push.phase;
+  const bool gain = field == pb::GaitDesign::kStartPushFieldNumber;
+  if (!gain && field != pb::GaitDesign::kStartLeanFieldNumber) return 0.0;
+  const double value = gain ? episode_push.gain : episode_push.lean;
+  if (!(value > 0.0)) {
+    throw std::invalid_argument("codesign: " + name + " scales the episode's " + name +
+                                ", which is off (episode." + name + " = 0)");
+  }
+  return value;
+}
+
+}  // namespace
+
 pb::GaitDesign ScaledDesign(const pb::GaitDesign& base, const pb::CodesignConfig& config,
                             std::span<const double> scales, const StartPush& episode_push) {
   const std::vector<int> fields = CodesignFields(config);
@@ -50,25 +70,7 @@ pb::GaitDesign ScaledDesign(const pb::GaitDesign& base, const pb::CodesignConfig
     }
     const auto* f = d->FindFieldByNumber(fields[j]);
     double value = r->GetDouble(out, f);
-    if (value == 0.0 && f->number() == pb::GaitDesign::kStartPushFieldNumber) {
-      value = episode_push.gain;
-      if (!(value > 0.0)) {
-        throw std::invalid_argument(
-            "codesign: start_push scales the episode's start push, which is off "
-            "(episode.start_push = 0)");
-      }
-    }
-    if (value == 0.0 && f->number() == pb::GaitDesign::kStartPushPhaseFieldNumber) {
-      value = episode_push.phase;
-    }
-    if (value == 0.0 && f->number() == pb::GaitDesign::kStartLeanFieldNumber) {
-      value = episode_push.lean;
-      if (!(value > 0.0)) {
-        throw std::invalid_argument(
-            "codesign: start_lean scales the episode's start lean, which is off "
-            "(episode.start_lean = 0)");
-      }
-    }
+    if (value == 0.0) value = EpisodesValue(f->number(), f->name(), episode_push);
     r->SetDouble(&out, f, value * scales[j]);
   }
   return out;

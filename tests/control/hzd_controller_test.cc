@@ -32,6 +32,26 @@ Sensors OnReference(const Gait& g, double s, double speed, int stance = 0) {
   return x;
 }
 
+// The first step's end: the swing foot (leg 1) lands a step ahead at s = 1, `time` s in.
+Sensors FirstTouchdown(const Gait& g, double time) {
+  Sensors x = OnReference(g, 1.0, 0.4);
+  x.time = time;
+  x.contact[1] = true;
+  x.foot[1] = {g.step_length, 0.0282};
+  return x;
+}
+
+// The second step at phase s, `time` s in: leg 1 in stance where it landed, leg 0's foot in the
+// air `behind` m behind the hip.
+Sensors SecondStep(const Gait& g, double s, double time, double behind) {
+  Sensors y = OnReference(g, s, 0.0, 1);
+  y.foot[1] = {g.step_length, 0.0282};
+  y.q.x += g.step_length;
+  y.foot[0] = {y.q.x - behind, 0.05};
+  y.time = time;
+  return y;
+}
+
 class HzdControllerTest : public ::testing::Test {
  protected:
   sim::ModelParams model;
@@ -108,21 +128,12 @@ TEST_F(HzdControllerTest, TouchdownSwapsLegsAndFootPlacementFollowsSpeedError) {
   x.foot[1] = {0.1, 0.0282};
   EXPECT_FALSE(c.Update(x, &u));
   // The swing foot lands ahead at s = 1 after 0.5 s: the step's speed is L / 0.5 s.
-  x = OnReference(gait, 1.0, 0.4);
-  x.time = 0.5;
-  x.contact[1] = true;
-  x.foot[1] = {gait.step_length, 0.0282};
-  EXPECT_TRUE(c.Update(x, &u));
+  EXPECT_TRUE(c.Update(FirstTouchdown(gait, 0.5), &u));
   EXPECT_EQ(c.stance_leg(), 1);
   EXPECT_NEAR(c.last_step_speed(), gait.step_length / 0.5, 1e-12);
   EXPECT_NEAR(c.phase(), 0.0, 1e-9);
   // In the new step, leg 0 swings; at s = 1 its hip reference is offset by k_fp (v - v_des).
-  Sensors y = OnReference(gait, 1.0, 0.0, 1);
-  y.foot[1] = {gait.step_length, 0.0282};
-  y.q.x += gait.step_length;
-  y.foot[0] = {y.q.x - 0.05, 0.05};
-  y.time = 0.9;
-  c.Update(y, &u);
+  c.Update(SecondStep(gait, 1.0, 0.9, 0.05), &u);
   const double offset = 0.5 * (gait.step_length / 0.5 - 0.4);
   EXPECT_NEAR(u[sim::ActuatorIndex(0, sim::kHip)], 100.0 * offset, 1e-6);
 }
@@ -172,19 +183,11 @@ TEST_F(HzdControllerTest, TheStartLeanEndsAtTheFirstTouchdown) {
   const Sensors start = OnReference(gait, 0.0, 0.0);
   plain.Reset(start, 0);
   leaned.Reset(start, 0);
-  Sensors td = OnReference(gait, 1.0, 0.4);
-  td.time = 0.5;
-  td.contact[1] = true;
-  td.foot[1] = {gait.step_length, 0.0282};
   sim::ActuatorArray u0{}, u1{};
-  ASSERT_TRUE(plain.Update(td, &u0));
-  ASSERT_TRUE(leaned.Update(td, &u1));
+  ASSERT_TRUE(plain.Update(FirstTouchdown(gait, 0.5), &u0));
+  ASSERT_TRUE(leaned.Update(FirstTouchdown(gait, 0.5), &u1));
   // The next step, early (where a phase-1 lean would still act in the first step).
-  Sensors y = OnReference(gait, 0.2, 0.0, 1);
-  y.foot[1] = {gait.step_length, 0.0282};
-  y.q.x += gait.step_length;
-  y.foot[0] = {y.q.x - 0.1, 0.05};
-  y.time = 0.7;
+  const Sensors y = SecondStep(gait, 0.2, 0.7, 0.1);
   plain.Update(y, &u0);
   leaned.Update(y, &u1);
   for (int i = 0; i < sim::kNumActuators; ++i) EXPECT_EQ(u1[i], u0[i]) << "actuator " << i;
