@@ -35,6 +35,9 @@ void HzdController::Reset(const Sensors& sensors, int stance_leg) {
 
 void HzdController::Reset(const Sensors& sensors, int stance_leg, double p_td) {
   Reset(sensors, stance_leg);
+  // The lean's deficit is against the orbit's speed at touchdown; a step taken over mid-way (the
+  // standing start's hand-over) is past the vault it is for.
+  lean_ = 0.0;
   p_td_ = p_td;
   phase_ = (sensors.q.x - sensors.foot[stance_leg].x - p_td_) /
            std::max(gait_->hip_offset_end() - p_td_, params_.min_phase_span * gait_->step_length);

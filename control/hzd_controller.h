@@ -51,7 +51,8 @@ class HzdController {
   // Starts a step with `stance_leg` in stance, from the sensors at the episode's start.
   void Reset(const Sensors& sensors, int stance_leg);
   // The same, continuing a step already under way: p_td is given (the standing start's
-  // hand-over, control/standing_start.h), so the phase starts where the gait has the hip.
+  // hand-over, control/standing_start.h), so the phase starts where the gait has the hip. No
+  // start lean in such a step (control/start_push.h).
   void Reset(const Sensors& sensors, int stance_leg, double p_td);
 
   // Computes the four motor commands from this step's sensors (the robot interface's: it reads

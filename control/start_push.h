@@ -10,6 +10,9 @@ namespace ramone::control {
 // only, in two parts (each off at 0):
 //   knee  the trailing (swing) knee extends early:  swing knee r += gain d (1 - s / phase)
 //   lean  the main body leans further forward:      pitch target -= lean d (1 - s / phase)
+//         only when the first step starts at its touchdown (an orbit start), not at a standing
+//         start's hand-over mid-step, where d compares the hand-over's speed with the orbit's
+//         at touchdown and the vault is already under way.
 // The lean moves the main body's centre of mass (0.14 m above the hip) ahead over the stance
 // foot, where the vault over it is decided: at 0.1 m/s the orbit's hip slows from 0.2 m/s at
 // touchdown to 0.05 m/s over the foot, and a start at 0.91 of its speed rolls back

@@ -176,6 +176,21 @@ TEST_F(HzdControllerTest, TheStartLeanMovesThePitchTargetForwardInTheFirstStepOn
   for (int i = 0; i < sim::kNumActuators; ++i) EXPECT_EQ(u1[i], u0[i]);
 }
 
+TEST_F(HzdControllerTest, AStepTakenOverMidWayHasNoStartLean) {
+  // The standing start's hand-over: Reset with p_td, slower than the orbit. The knee push still
+  // acts; the lean does not.
+  const ControllerParams leaning{.start_push = {.phase = 1.0, .max_speed = 1.0, .lean = 0.8}};
+  HzdController plain(model, gait, {0.0, 0.0, 100.0, 100.0}, 0.4);
+  HzdController leaned(model, gait, {0.0, 0.0, 100.0, 100.0}, 0.4, leaning);
+  const Sensors handover = OnReference(gait, 0.3, 0.0);
+  plain.Reset(handover, 0, gait.hip_offset_start);
+  leaned.Reset(handover, 0, gait.hip_offset_start);
+  sim::ActuatorArray u0{}, u1{};
+  plain.Update(OnReference(gait, 0.4, 0.0), &u0);
+  leaned.Update(OnReference(gait, 0.4, 0.0), &u1);
+  for (int i = 0; i < sim::kNumActuators; ++i) EXPECT_EQ(u1[i], u0[i]) << "actuator " << i;
+}
+
 TEST_F(HzdControllerTest, TheStartLeanEndsAtTheFirstTouchdown) {
   const ControllerParams leaning{.start_push = {.phase = 1.0, .max_speed = 1.0, .lean = 0.8}};
   HzdController plain(model, gait, {0.0, 0.0, 100.0, 100.0}, 0.4);
