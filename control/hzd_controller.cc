@@ -90,28 +90,32 @@ bool HzdController::Update(const Sensors& sensors, sim::ActuatorArray* u) {
   const double sc = std::clamp(s, 0.0, 1.0);
   const double bump_rate = 6.75 * (2.0 * sc - 3.0 * sc * sc) * inside;
   const double push_phase = std::max(params_.start_push.phase, 1e-6);
-  const bool pushing = push_ > 0.0 && sc < push_phase;
-  const double push = pushing ? push_ * (1.0 - sc / push_phase) : 0.0;
-  const double push_rate = pushing && inside > 0.0 ? -push_ / push_phase : 0.0;
-  const bool leaning = lean_ > 0.0 && sc < push_phase;
-  const double lean = leaning ? lean_ * (1.0 - sc / push_phase) : 0.0;
-  const double lean_rate = leaning && inside > 0.0 ? -lean_ / push_phase : 0.0;
+  // Each part of the start push fades linearly from its amplitude to 0 by push_phase.
+  struct Fade {
+    double value = 0.0, rate = 0.0;  // rate: d value / ds
+  };
+  const auto fade = [&](double amplitude) {
+    if (!(amplitude > 0.0 && sc < push_phase)) return Fade{};
+    return Fade{amplitude * (1.0 - sc / push_phase), inside > 0.0 ? -amplitude / push_phase : 0.0};
+  };
+  const Fade push = fade(push_), lean = fade(lean_);
   const double fp = gains_.k_fp * (step_speed_ - desired_speed_);
   // The pitch target is the gait's, leaned forward (negative) by the start push's lean.
-  const double pitch_error = params_.pitch_feedback * (sensors.q.pitch - (gait_->pitch - lean));
-  const double pitch_rate = params_.pitch_feedback * (sensors.q_dot.pitch + lean_rate * s_dot);
+  const double pitch_error =
+      params_.pitch_feedback * (sensors.q.pitch - (gait_->pitch - lean.value));
+  const double pitch_rate = params_.pitch_feedback * (sensors.q_dot.pitch + lean.rate * s_dot);
   sim::ActuatorArray r{}, r_dot{};
   r[sim::ActuatorIndex(st, sim::kHip)] = gait_->stance_hip.Value(s) + pitch_error;
   r[sim::ActuatorIndex(st, sim::kKnee)] = gait_->stance_knee.Value(s);
   r[sim::ActuatorIndex(sw, sim::kHip)] = gait_->swing_hip.Value(s) - pitch_error + fp * sc;
   r[sim::ActuatorIndex(sw, sim::kKnee)] =
-      gait_->swing_knee.Value(s) - gains_.k_fc * ClearanceBump(s) + push;
+      gait_->swing_knee.Value(s) - gains_.k_fc * ClearanceBump(s) + push.value;
   r_dot[sim::ActuatorIndex(st, sim::kHip)] = gait_->stance_hip.Derivative(s) * s_dot + pitch_rate;
   r_dot[sim::ActuatorIndex(st, sim::kKnee)] = gait_->stance_knee.Derivative(s) * s_dot;
   r_dot[sim::ActuatorIndex(sw, sim::kHip)] =
       (gait_->swing_hip.Derivative(s) + fp * inside) * s_dot - pitch_rate;
   r_dot[sim::ActuatorIndex(sw, sim::kKnee)] =
-      (gait_->swing_knee.Derivative(s) - gains_.k_fc * bump_rate + push_rate) * s_dot;
+      (gait_->swing_knee.Derivative(s) - gains_.k_fc * bump_rate + push.rate) * s_dot;
 
   // Motor position loops.
   for (int leg = 0; leg < sim::kNumLegs; ++leg) {

@@ -266,16 +266,15 @@ void ResolveSearch(pb::JobConfig* r, const JobDefaults& defaults) {
     } catch (const std::invalid_argument& e) {
       throw ConfigError(e.what());
     }
+    // The start push's gain and lean are searched as scales of the episode's field of the same
+    // name (control/codesign.h): with that one off there is nothing to scale.
+    const pb::EpisodeConfig& e = r->episode();
     for (const std::string& name : r->codesign().parameters()) {
-      if (name == "start_push" && !(r->episode().start_push() > 0.0)) {
-        throw ConfigError(
-            "codesign.parameters: start_push scales the episode's start push, which is off: set "
-            "episode.start_push > 0");
-      }
-      if (name == "start_lean" && !(r->episode().start_lean() > 0.0)) {
-        throw ConfigError(
-            "codesign.parameters: start_lean scales the episode's start lean, which is off: set "
-            "episode.start_lean > 0");
+      if (name != "start_push" && name != "start_lean") continue;
+      const auto* f = e.GetDescriptor()->FindFieldByName(name);
+      if (!(e.GetReflection()->GetDouble(e, f) > 0.0)) {
+        throw ConfigError("codesign.parameters: " + name + " scales the episode's " + name +
+                          ", which is off: set episode." + name + " > 0");
       }
     }
   }
