@@ -33,16 +33,33 @@ std::vector<int> CodesignFields(const pb::CodesignConfig& config) {
   return fields;
 }
 
+bool ScalesAnEpisodeSwitch(std::string_view design_field) {
+  return design_field == "start_push" || design_field == "start_lean" ||
+         design_field == "step_recovery";
+}
+
 namespace {
 
-// What a design's start push field at 0 stands for: the episode's gain, phase or lean
+// What a design's start push field at 0 stands for: the episode's gain, phase, lean or recovery
 // (`episode_push`), which a scale then multiplies; 0 for any other field. Throws
-// std::invalid_argument for the gain or the lean when the episode's is off.
+// std::invalid_argument for a ScalesAnEpisodeSwitch field when the episode's is off.
 double EpisodesValue(int field, const std::string& name, const StartPush& episode_push) {
-  if (field == pb::GaitDesign::kStartPushPhaseFieldNumber) return episode_push.phase;
-  const bool gain = field == pb::GaitDesign::kStartPushFieldNumber;
-  if (!gain && field != pb::GaitDesign::kStartLeanFieldNumber) return 0.0;
-  const double value = gain ? episode_push.gain : episode_push.lean;
+  double value = 0.0;
+  switch (field) {
+    case pb::GaitDesign::kStartPushPhaseFieldNumber:
+      return episode_push.phase;
+    case pb::GaitDesign::kStartPushFieldNumber:
+      value = episode_push.gain;
+      break;
+    case pb::GaitDesign::kStartLeanFieldNumber:
+      value = episode_push.lean;
+      break;
+    case pb::GaitDesign::kStepRecoveryFieldNumber:
+      value = episode_push.recovery;
+      break;
+    default:
+      return 0.0;
+  }
   if (!(value > 0.0)) {
     throw std::invalid_argument("codesign: " + name + " scales the episode's " + name +
                                 ", which is off (episode." + name + " = 0)");

@@ -2,6 +2,7 @@
 
 #include <span>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "control/episode_params.h"
@@ -27,13 +28,18 @@ namespace ramone::control {
 // for no names.
 std::vector<int> CodesignFields(const pb::CodesignConfig& config);
 
-// The base design with its named fields scaled. start_push, start_push_phase and start_lean,
-// which a library's design leaves at 0 (the episode's), scale the episode's push
+// Whether a searched pb::GaitDesign field scales a part of the episode's start push that the
+// episode must switch on (the pb::EpisodeConfig field of the same name > 0): start_push,
+// start_lean and step_recovery. (start_push_phase has a default, 0.5, to scale.)
+bool ScalesAnEpisodeSwitch(std::string_view design_field);
+
+// The base design with its named fields scaled. start_push, start_push_phase, start_lean and
+// step_recovery, which a library's design leaves at 0 (the episode's), scale the episode's push
 // (`episode_push`, the task's EpisodeParams::start_push) when the base's is 0: so a co-design
 // that searches them starts at the job's start push and the gait carries its own
-// (pb.Gait.start_push, start_lean). Throws std::invalid_argument unless `scales` has one finite,
-// positive value per parameter, and when start_push or start_lean is searched with the
-// episode's off.
+// (pb.Gait.start_push, start_lean, step_recovery). Throws std::invalid_argument unless `scales`
+// has one finite, positive value per parameter, and when a ScalesAnEpisodeSwitch field is
+// searched with the episode's off.
 pb::GaitDesign ScaledDesign(const pb::GaitDesign& base, const pb::CodesignConfig& config,
                             std::span<const double> scales, const StartPush& episode_push);
 

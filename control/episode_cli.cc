@@ -113,7 +113,8 @@ pb::Scenario ValidationScenario(const EpisodeArgs& a, const std::optional<RunInp
                                 " validation scenarios (0 ... " +
                                 std::to_string(rc.validation_scenarios() - 1) + ")");
   }
-  return DrawScenario(rc, run->seed, run->speed, 0, n, ScenarioStream::kValidation);
+  return DrawScenario(rc, a.validation_seed.value_or(run->seed), run->speed, 0, n,
+                      ScenarioStream::kValidation);
 }
 
 // The model (the run's, --params over it) and the disturbance of --scenario or of the run's
@@ -184,6 +185,7 @@ pb::EpisodeConfig EpisodeFromArgs(const EpisodeArgs& a, const std::optional<RunI
   if (a.start_push_phase) config.set_start_push_phase(*a.start_push_phase);
   if (a.start_push_max_speed) config.set_start_push_max_speed(*a.start_push_max_speed);
   if (a.start_lean) config.set_start_lean(*a.start_lean);
+  if (a.step_recovery) config.set_step_recovery(*a.step_recovery);
   return config;
 }
 

@@ -1,5 +1,6 @@
 #pragma once
 
+#include <cstdint>
 #include <optional>
 #include <string>
 
@@ -25,7 +26,12 @@ struct EpisodeArgs {
   std::string library_path;   // pb.GaitLibrary textproto (--gait-library); empty: see below
   // With --run: the index of its held-out validation scenario to run; none: not one.
   std::optional<int> validation_scenario;
-  std::optional<double> start_push, start_push_phase, start_push_max_speed, start_lean;
+  // With validation_scenario: draw it for this job seed instead of the run's, a scenario of the
+  // same distributions that no stage of the run saw (a development set that leaves the
+  // held-out set for the final check).
+  std::optional<std::uint64_t> validation_seed;
+  std::optional<double> start_push, start_push_phase, start_push_max_speed, start_lean,
+      step_recovery;
 };
 
 // What the episode runs.

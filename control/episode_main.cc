@@ -46,6 +46,11 @@ void AddOptions(CLI::App* app, ramone::control::EpisodeArgs* a, std::string* tra
                   "with --run of a robust job: run its held-out validation scenario N at --speed "
                   "(0 ... validation_scenarios - 1): the episode its validation ran for the best "
                   "gains");
+  app->add_option("--validation-seed", a->validation_seed,
+                  "with --validation-scenario: draw scenario N for this job seed instead of the "
+                  "run's, from the same distributions (a development set apart from the run's "
+                  "held-out one)")
+      ->needs("--validation-scenario");
   app->add_option("--start-push", a->start_push,
                   "the controller's start push, rad per unit of relative speed deficit (default 0: "
                   "off; EpisodeConfig.start_push)");
@@ -55,6 +60,9 @@ void AddOptions(CLI::App* app, ramone::control::EpisodeArgs* a, std::string* tra
   app->add_option("--start-lean", a->start_lean,
                   "the start push's forward lean of the main body, rad per unit of relative speed "
                   "deficit (default 0: off; EpisodeConfig.start_lean)");
+  app->add_option("--step-recovery", a->step_recovery,
+                  "the start push's share at every later touchdown, on that touchdown's relative "
+                  "speed error (default 0: off; EpisodeConfig.step_recovery)");
   app->add_option("--gait-library", a->library_path,
                   "pb.GaitLibrary textproto to run instead of the built-in library (e.g. a "
                   "co-designed one, docs/codesign.md)");
@@ -69,11 +77,12 @@ void LogSetup(const ramone::control::EpisodeArgs& a, const ramone::control::Epis
     const ramone::control::Gains& g = setup.gains;
     spdlog::info(
         "{}'s best gains at {:g} m/s: k_fc {:.6g}, k_fp {:.6g}, k_hip {:.6g}, k_knee {:.6g}{}; "
-        "{:g} s from {}, start push {:g}, lean {:g}, control period {:g} s",
+        "{:g} s from {}, start push {:g}, lean {:g}, recovery {:g}, control period {:g} s",
         a.run_dir, setup.run->speed, g.k_fc, g.k_fp, g.k_hip, g.k_knee,
         a.gains.empty() ? "" : " (--gains)", setup.params.duration_s,
         setup.params.start == ramone::pb::START_STANDING ? "standing" : "the orbit",
-        setup.params.start_push.gain, setup.params.start_push.lean, setup.params.control_period_s);
+        setup.params.start_push.gain, setup.params.start_push.lean,
+        setup.params.start_push.recovery, setup.params.control_period_s);
   }
   if (a.validation_scenario) {
     spdlog::info("validation scenario {}: {}", *a.validation_scenario,

@@ -23,6 +23,7 @@ EpisodeParams Overlay(EpisodeParams p, const pb::EpisodeConfig& c) {
   if (c.has_start_push_phase()) p.start_push.phase = c.start_push_phase();
   if (c.has_start_push_max_speed()) p.start_push.max_speed = c.start_push_max_speed();
   if (c.has_start_lean()) p.start_push.lean = c.start_lean();
+  if (c.has_step_recovery()) p.start_push.recovery = c.step_recovery();
   // Resolved, the start is one of the two: unspecified is the orbit.
   if (c.has_start()) {
     p.start = c.start() == pb::START_STANDING ? pb::START_STANDING : pb::START_ORBIT;
@@ -31,12 +32,13 @@ EpisodeParams Overlay(EpisodeParams p, const pb::EpisodeConfig& c) {
   return p;
 }
 
-// The start push's four fields.
+// The start push's five fields.
 void SetStartPush(const StartPush& push, pb::EpisodeConfig* c) {
   c->set_start_push(push.gain);
   c->set_start_push_phase(push.phase);
   c->set_start_push_max_speed(push.max_speed);
   c->set_start_lean(push.lean);
+  c->set_step_recovery(push.recovery);
 }
 
 }  // namespace
@@ -57,7 +59,9 @@ pb::EpisodeConfig ToProto(const EpisodeParams& p) {
   c.set_max_pitch_rad(p.max_pitch_rad);
   if (p.start == pb::START_STANDING) c.set_start(pb::START_STANDING);
   if (p.control_period_s > 0.0) c.set_control_period_s(p.control_period_s);
-  if (p.start_push.gain > 0.0 || p.start_push.lean > 0.0) SetStartPush(p.start_push, &c);
+  if (p.start_push.gain > 0.0 || p.start_push.lean > 0.0 || p.start_push.recovery > 0.0) {
+    SetStartPush(p.start_push, &c);
+  }
   return c;
 }
 

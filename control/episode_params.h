@@ -39,7 +39,7 @@ pb::EpisodeConfig ToTaskProto(const EpisodeParams& params);
 EpisodeParams FromTaskProto(const pb::EpisodeConfig& episode);
 
 // The params as a config that resolves to them: every field set, except `start` at START_ORBIT,
-// `control_period_s` at 0 (one model step) and the push with start_push.gain and lean 0, which
+// `control_period_s` at 0 (one model step) and the push with start_push.gain, lean and recovery 0, which
 // are left unset because unset means them.
 // ToProto(EpisodeParams{}) is the coordinator's default episode section.
 pb::EpisodeConfig ToProto(const EpisodeParams& params);

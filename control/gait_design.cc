@@ -214,6 +214,7 @@ pb::Gait DesignGait(const sim::ModelParams& model, const pb::GaitDesign& d, doub
   g.set_start_push(d.start_push());
   g.set_start_push_phase(d.start_push_phase());
   g.set_start_lean(d.start_lean());
+  g.set_step_recovery(d.step_recovery());
 
   SetInitialState(d, leg, gb, p0, &g);
   return g;

@@ -87,9 +87,13 @@ Gait GaitFromProto(const pb::Gait& p) {
   if (!(p.start_lean() >= 0.0 && p.start_lean() <= 2.0)) {
     throw std::invalid_argument("Gait.start_lean must be in [0, 2] rad per unit deficit");
   }
+  if (!(p.step_recovery() >= 0.0 && p.step_recovery() <= 2.0)) {
+    throw std::invalid_argument("Gait.step_recovery must be in [0, 2]");
+  }
   g.start_push = p.start_push();
   g.start_push_phase = p.start_push_phase();
   g.start_lean = p.start_lean();
+  g.step_recovery = p.step_recovery();
   g.stance_hip = CurveFromProto(p.stance_hip(), "stance_hip");
   g.stance_knee = CurveFromProto(p.stance_knee(), "stance_knee");
   g.swing_hip = CurveFromProto(p.swing_hip(), "swing_hip");

@@ -21,9 +21,10 @@ struct Gait {
   double step_length = 0.0;       // m
   double hip_offset_start = 0.0;  // m
   double pitch = 0.0;             // rad, main body pitch the references hold
-  double start_push = 0.0;        // the gait's own start push gain, phase and lean; 0: the
-  double start_push_phase = 0.0;  // episode's
+  double start_push = 0.0;        // the gait's own start push gain, phase, lean and
+  double start_push_phase = 0.0;  // step recovery; 0: the episode's
   double start_lean = 0.0;
+  double step_recovery = 0.0;
   Bezier stance_hip, stance_knee, swing_hip, swing_knee;
   pb::GaitInitialState initial;
   pb::Gait proto;  // the source, for the record
@@ -33,8 +34,8 @@ struct Gait {
 
 // Validates and evaluates one pb::Gait. Throws std::invalid_argument naming the field: speed
 // and step_length must be finite and > 0, hip_offset_start finite, every curve 2..10 finite
-// control points, the initial state finite, start_push in [0, 5], start_push_phase in [0, 1]
-// and start_lean in [0, 2].
+// control points, the initial state finite, start_push in [0, 5], start_push_phase in [0, 1],
+// start_lean and step_recovery in [0, 2].
 Gait GaitFromProto(const pb::Gait& proto);
 
 // The robot placed at the start of a step of `gait`: `stance_leg` is the gait's stance leg,

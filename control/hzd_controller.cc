@@ -66,8 +66,6 @@ bool HzdController::Update(const Sensors& sensors, sim::ActuatorArray* u) {
     step_start_time_ = sensors.time;
     step_start_x_ = x;
     touchdown = true;
-    push_ = 0.0;
-    lean_ = 0.0;
     if (next_gait_ != nullptr) {
       // The step that begins walks the next gait.
       gait_ = next_gait_;
@@ -76,6 +74,11 @@ bool HzdController::Update(const Sensors& sensors, sim::ActuatorArray* u) {
       p_end = gait_->hip_offset_end();
       min_span = params_.min_phase_span * gait_->step_length;
     }
+    // The step recovery (0 when off): the start push again, on this touchdown's speed.
+    const StartPush::Amplitudes a =
+        params_.start_push.Recovery(desired_speed_, sensors.q_dot.x, gait_->initial.body_vx());
+    push_ = a.knee;
+    lean_ = a.lean;
   }
 
   // Phase and its rate.
@@ -90,12 +93,13 @@ bool HzdController::Update(const Sensors& sensors, sim::ActuatorArray* u) {
   const double sc = std::clamp(s, 0.0, 1.0);
   const double bump_rate = 6.75 * (2.0 * sc - 3.0 * sc * sc) * inside;
   const double push_phase = std::max(params_.start_push.phase, 1e-6);
-  // Each part of the start push fades linearly from its amplitude to 0 by push_phase.
+  // Each part of the start push (or of the step recovery) fades linearly from its amplitude to 0
+  // by push_phase.
   struct Fade {
     double value = 0.0, rate = 0.0;  // rate: d value / ds
   };
   const auto fade = [&](double amplitude) {
-    if (!(amplitude > 0.0 && sc < push_phase)) return Fade{};
+    if (!(amplitude != 0.0 && sc < push_phase)) return Fade{};
     return Fade{amplitude * (1.0 - sc / push_phase), inside > 0.0 ? -amplitude / push_phase : 0.0};
   };
   const Fade push = fade(push_), lean = fade(lean_);

@@ -25,12 +25,14 @@ struct ControllerParams {
 //   p = x_hip - x_foot[st],  s = (p - p_td) / max(p_end - p_td, min_phase_span * L)
 //   s_dot = x_hip_dot / max(p_end - p_td, min_phase_span * L)
 //   stance hip   r = B_sh(s) + c (theta - theta_g)        theta_g: the gait's pitch
-//                  (leaned forward by the start push in the first step, control/start_push.h)
+//                  (leaned by the start push in the first step and by the step recovery in
+//                  the later ones, control/start_push.h)
 //   stance knee  r = B_sk(s)
 //   swing hip    r = B_wh(s) - c (theta - theta_g) + k_fp (v - v_des) s
 //                                                           v: mean hip speed of the last step
 //   swing knee   r = B_wk(s) - k_fc b(s),  b(s) = 27/4 s^2 (1 - s)   (b(2/3) = 1, b(0)=b(1)=0)
-//                  (+ the start push in the first step, control/start_push.h)
+//                  (+ the start push in the first step, the step recovery later,
+//                  control/start_push.h)
 //   motor torque u = k (r - phi) + d (r_dot - phi_dot),  k = k_hip or k_knee,
 //                d = 2 zeta sqrt(k J),  r_dot = B'(s) s_dot (+/- c theta_dot at the hips)
 // (J the motor's inertia). With c = 1 the stance hip holds the main body at the gait's pitch
@@ -88,8 +90,8 @@ class HzdController {
   double step_start_x_ = 0.0;
   double step_speed_ = 0.0;
   double phase_ = 0.0;
-  double push_ = 0.0;  // rad, the start push's knee amplitude; 0 after the first touchdown
-  double lean_ = 0.0;  // rad, the start push's lean amplitude; 0 after the first touchdown
+  double push_ = 0.0;  // rad, this step's knee push amplitude (start push or step recovery)
+  double lean_ = 0.0;  // rad, this step's lean amplitude (start push or step recovery)
 };
 
 }  // namespace ramone::control

@@ -21,13 +21,22 @@ double StartPush::LeanAmplitude(double desired_speed, double start_speed,
   return lean * Deficit(desired_speed, start_speed, orbit_speed);
 }
 
-StartPush WithGaitStartPush(const StartPush& episode, double gait_gain, double gait_phase,
-                            double gait_lean) {
+StartPush::Amplitudes StartPush::Recovery(double desired_speed, double touchdown_speed,
+                                          double orbit_speed) const {
+  if (!(recovery > 0.0 && desired_speed <= max_speed && orbit_speed > 0.0)) return {};
+  const double e = std::clamp(1.0 - touchdown_speed / orbit_speed, -kMaxRecoverySurplus, 0.5);
+  return {.knee = recovery * gain * e, .lean = recovery * lean * e};
+}
+
+StartPush WithGaitStartPush(const StartPush& episode, const GaitPush& gait) {
   StartPush p = episode;
-  if (gait_gain > 0.0) p.gain = gait_gain;
-  if (gait_lean > 0.0) p.lean = gait_lean;
-  if (gait_gain > 0.0 || gait_lean > 0.0) p.max_speed = std::numeric_limits<double>::infinity();
-  if (gait_phase > 0.0) p.phase = gait_phase;
+  if (gait.gain > 0.0) p.gain = gait.gain;
+  if (gait.lean > 0.0) p.lean = gait.lean;
+  if (gait.recovery > 0.0) p.recovery = gait.recovery;
+  if (gait.gain > 0.0 || gait.lean > 0.0 || gait.recovery > 0.0) {
+    p.max_speed = std::numeric_limits<double>::infinity();
+  }
+  if (gait.phase > 0.0) p.phase = gait.phase;
   return p;
 }
 

@@ -266,11 +266,11 @@ void ResolveSearch(pb::JobConfig* r, const JobDefaults& defaults) {
     } catch (const std::invalid_argument& e) {
       throw ConfigError(e.what());
     }
-    // The start push's gain and lean are searched as scales of the episode's field of the same
-    // name (control/codesign.h): with that one off there is nothing to scale.
+    // The start push's gain, lean and recovery are searched as scales of the episode's field of
+    // the same name (control/codesign.h): with that one off there is nothing to scale.
     const pb::EpisodeConfig& e = r->episode();
     for (const std::string& name : r->codesign().parameters()) {
-      if (name != "start_push" && name != "start_lean") continue;
+      if (!control::ScalesAnEpisodeSwitch(name)) continue;
       const auto* f = e.GetDescriptor()->FindFieldByName(name);
       if (!(e.GetReflection()->GetDouble(e, f) > 0.0)) {
         throw ConfigError("codesign.parameters: " + name + " scales the episode's " + name +

@@ -37,7 +37,7 @@ const FieldRange kFieldRanges[] = {
     {"ramone.pb.JobConfig.speed_overrides", 0, 0, false, kMaxSpeeds},  // count only
     {"ramone.pb.SpeedOverride.speed", kSpeedLo, kSpeedHi, false, 0, "m/s"},
     {"ramone.pb.SpeedOverride.start", -1e12, 1e12, false, kMaxDim},
-    {"ramone.pb.CodesignConfig.parameters", 0, 0, false, 12},  // count only: pb.GaitDesign's 12
+    {"ramone.pb.CodesignConfig.parameters", 0, 0, false, 14},  // count only: pb.GaitDesign's 14
     {"ramone.pb.GaitDesignConfig.gains", 0, kMaxGain, false, 4},
     {"ramone.pb.GaitDesignConfig.not_walking_penalty", 0, 1e6},
     {"ramone.pb.GaitDesignConfig.min_clearance_m", 0, 0.5, false, 0, "m"},
@@ -77,6 +77,7 @@ const FieldRange kFieldRanges[] = {
     {"ramone.pb.EpisodeConfig.control_period_s", 0, 0.1, false, 0, "s"},
     {"ramone.pb.EpisodeConfig.start_push", 0, 5, false, 0, "rad"},
     {"ramone.pb.EpisodeConfig.start_lean", 0, 2, false, 0, "rad"},
+    {"ramone.pb.EpisodeConfig.step_recovery", 0, 2, false, 0, ""},
     {"ramone.pb.EpisodeConfig.start_push_phase", 0, 1, kOpen},
     {"ramone.pb.EpisodeConfig.start_push_max_speed", 0, 2, false, 0, "m/s"},
 

@@ -4,8 +4,8 @@
 //   ramone-worker --backend robot --robot udp://HOST:PORT [--emulator [--auto-confirm]]
 //       [--max-trials-per-hour N] [--trace-dir DIR] [--max-trace-mib M]
 //       [trial limits: --min-speed --max-speed --min-gains --max-gains --max-duration
-//        --max-stall-time --min-hip-height --max-pitch --max-start-lean --min-steps
-//        --max-speed-tolerance --min-gate-scenarios --gate-min-walking] ...
+//        --max-stall-time --min-hip-height --max-pitch --max-start-lean --max-step-recovery
+//        --min-steps --max-speed-tolerance --min-gate-scenarios --gate-min-walking] ...
 //
 // The robot backend (docs/hardware.md) has one slot; the operator confirms every trial on
 // this terminal (Enter during a trial is the emergency stop; so is SIGUSR1); --auto-confirm
@@ -117,6 +117,9 @@ void AddOptions(CLI::App* app, CommandLine* c) {
   app->add_option("--max-start-lean", limits.max_start_lean,
                   "robot trials: largest start lean a task may set, rad per unit of relative speed "
                   "deficit (default 1: at most 0.5 rad further forward)");
+  app->add_option("--max-step-recovery", limits.max_step_recovery,
+                  "robot trials: largest step recovery a task may set, the start push's share at "
+                  "every later touchdown (default 1)");
   app->add_option("--min-steps", limits.min_steps,
                   "robot trials: fewest steps the gate's walking verdict may ask for (default 6)");
   app->add_option("--max-speed-tolerance", limits.max_speed_tolerance,

@@ -111,6 +111,35 @@ TEST(CodesignTest, TheStartLeanScalesTheEpisodesWhenTheDesignHasNone) {
   EXPECT_THROW(GaitFromProto(g), std::invalid_argument);
 }
 
+TEST(CodesignTest, TheStepRecoveryScalesTheEpisodesWhenTheDesignHasNone) {
+  const pb::GaitDesign base = DefaultGaitLibrary().ForSpeed(0.1).proto.design();
+  ASSERT_EQ(base.step_recovery(), 0.0);
+  const StartPush episode{.gain = 2.5, .phase = 0.5, .max_speed = 0.75, .recovery = 1.0};
+  const pb::CodesignConfig c = Config({"step_recovery"});
+  const pb::GaitDesign d = ScaledDesign(base, c, std::vector{0.4}, episode);
+  EXPECT_DOUBLE_EQ(d.step_recovery(), 0.4);
+  StartPush off = episode;
+  off.recovery = 0.0;
+  try {
+    ScaledDesign(base, c, std::vector{0.4}, off);
+    FAIL() << "step_recovery scaled with the episode's off";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("episode.step_recovery"), std::string::npos) << e.what();
+  }
+  // The gait carries it, the controller's push takes it, and a library gait checks its range.
+  const sim::ModelParams model;
+  pb::Gait g = DesignGait(model, d, 0.1);
+  EXPECT_DOUBLE_EQ(g.step_recovery(), 0.4);
+  const Gait gait = GaitFromProto(g);
+  EXPECT_DOUBLE_EQ(WithGaitStartPush(episode, {.recovery = gait.step_recovery}).recovery, 0.4);
+  g.set_step_recovery(2.5);
+  EXPECT_THROW(GaitFromProto(g), std::invalid_argument);
+  g.set_step_recovery(-0.1);
+  EXPECT_THROW(GaitFromProto(g), std::invalid_argument);
+  EXPECT_TRUE(ScalesAnEpisodeSwitch("step_recovery"));
+  EXPECT_FALSE(ScalesAnEpisodeSwitch("start_push_phase"));
+}
+
 TEST(CodesignTest, TheGaitStartsOnItsOwnOrbit) {
   const sim::ModelParams model;
   sim::Simulation sim(model);

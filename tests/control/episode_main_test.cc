@@ -124,6 +124,23 @@ TEST(EpisodeMain, TheStartLeanCarriesASlowStartOverTheStanceFoot) {
   EXPECT_NE(leaned.out.find("\"walking\": true"), std::string::npos) << leaned.out;
 }
 
+TEST(EpisodeMain, TheStepRecoveryActsOnTheStepsAfterTheFirst) {
+  // codesign-push-lean's gaits name no recovery, so the episode's is theirs: 0 by default.
+  const std::string common = "--run " + std::string(RAMONE_SOURCE_DIR) +
+                             "/docs/codesign-push-lean --speed 0.1 --duration 3";
+  const Output plain = Episode(common);
+  const Output off = Episode(common + " --step-recovery 0");
+  const Output on = Episode(common + " --step-recovery 1");
+  ASSERT_EQ(plain.exit_code, 0);
+  ASSERT_EQ(on.exit_code, 0);
+  EXPECT_EQ(WithoutWallTime(plain.out), WithoutWallTime(off.out));
+  // On the orbit's start each touchdown's speed differs a little from the orbit's: the recovery
+  // changes the walk, and it still walks.
+  EXPECT_NE(WithoutWallTime(plain.out), WithoutWallTime(on.out));
+  EXPECT_NE(on.out.find("\"fell\": false"), std::string::npos) << on.out;
+  EXPECT_EQ(Episode(common + " --step-recovery 2.5").exit_code, 2);
+}
+
 TEST(EpisodeMain, AnOptionGivenWithRunOverridesItsPart) {
   // --gains over the run's gains, --start-push over its push: the run's other settings stay.
   const Output a = Episode("--run " + kRobustRun + " --speed 0.4 --gains hand --duration 3");
@@ -169,6 +186,20 @@ TEST(EpisodeMain, AValidationScenarioIsTheScenarioItLogsDrawnAgain) {
   EXPECT_EQ(WithoutWallTime(again.out), WithoutWallTime(given.out));
   const Output nominal = Episode("--run " + kRobustRun + " --speed 0.2 --duration 3");
   EXPECT_NE(WithoutWallTime(again.out), WithoutWallTime(nominal.out));
+  // Another seed draws another scenario 3 of the same distributions; the run's own seed (1)
+  // draws the held-out one; a seed needs the scenario index.
+  const Output other = Episode(
+      "--run " + kRobustRun + " --speed 0.2 --validation-scenario 3 --validation-seed 7", true);
+  ASSERT_EQ(other.exit_code, 0) << other.out;
+  ASSERT_TRUE(std::regex_search(other.out, m, std::regex("validation scenario 3: ([^\n]*)")));
+  EXPECT_EQ(m[1].str().find("index: 3 "), 0u) << m[1];
+  EXPECT_EQ(other.out.find(drawn.out.substr(drawn.out.find("validation scenario 3: "), 200)),
+            std::string::npos);
+  const Output own =
+      Episode("--run " + kRobustRun +
+              " --speed 0.2 --validation-scenario 3 --duration 3 --validation-seed 1");
+  EXPECT_EQ(WithoutWallTime(own.out), WithoutWallTime(again.out));
+  EXPECT_EQ(Episode("--run " + kRobustRun + " --speed 0.2 --validation-seed 7").exit_code, 2);
 }
 
 TEST(EpisodeMain, AValidationScenarioNeedsARobustRunAndAnIndexOfItsSet) {
@@ -181,6 +212,9 @@ TEST(EpisodeMain, AValidationScenarioNeedsARobustRunAndAnIndexOfItsSet) {
       {"--run " + kRobustRun + " --validation-scenario 1 --scenario " + scenario,
        "excludes --scenario"},
       {"--run " + std::string(RAMONE_SOURCE_DIR) + "/docs/paper-sweep --validation-scenario 0",
+       "is not a robust job's run"},
+      {"--run " + std::string(RAMONE_SOURCE_DIR) +
+           "/docs/paper-sweep --validation-scenario 0 --validation-seed 7",
        "is not a robust job's run"},
   };
   for (const auto& [args, word] : cases) {

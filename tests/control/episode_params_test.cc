@@ -40,7 +40,9 @@ TEST(EpisodeParams, StartPushFieldsAndTheirRanges) {
   push.set_start_push_phase(0.4);
   push.set_start_push_max_speed(0.75);
   push.set_start_lean(1.2);
+  push.set_step_recovery(0.7);
   const EpisodeParams q = ResolveEpisodeParams(push);
+  EXPECT_EQ(q.start_push.recovery, 0.7);
   EXPECT_EQ(q.start_push.gain, 2.5);
   EXPECT_EQ(q.start_push.phase, 0.4);
   EXPECT_EQ(q.start_push.max_speed, 0.75);
@@ -50,6 +52,10 @@ TEST(EpisodeParams, StartPushFieldsAndTheirRanges) {
   EXPECT_EQ(FromTaskProto(ToTaskProto(q)).start_push.lean, 1.2);
   EXPECT_TRUE(ToTaskProto(EpisodeParams{}).has_start_lean());
   EXPECT_FALSE(ToProto(EpisodeParams{}).has_start_lean());
+  EXPECT_EQ(FromTaskProto(ToTaskProto(q)).start_push.recovery, 0.7);
+  EXPECT_TRUE(ToTaskProto(EpisodeParams{}).has_step_recovery());
+  EXPECT_FALSE(ToProto(EpisodeParams{}).has_step_recovery());
+  EXPECT_EQ(ResolveEpisodeParams(pb::EpisodeConfig{}).start_push.recovery, 0.0);
   EpisodeParams lean_only;
   lean_only.start_push.lean = 0.9;
   EXPECT_EQ(ResolveEpisodeParams(ToProto(lean_only)).start_push.lean, 0.9);
@@ -60,13 +66,16 @@ TEST(EpisodeParams, StartPushFieldsAndTheirRanges) {
                                      {"start_push_max_speed", -0.1},
                                      {"start_push_max_speed", std::nan("")},
                                      {"start_lean", -0.1},
-                                     {"start_lean", 2.5}}) {
+                                     {"start_lean", 2.5},
+                                     {"step_recovery", -0.1},
+                                     {"step_recovery", 2.5}}) {
     pb::EpisodeConfig bad;
     const std::string name = field;
     if (name == "start_push") bad.set_start_push(value);
     if (name == "start_push_phase") bad.set_start_push_phase(value);
     if (name == "start_push_max_speed") bad.set_start_push_max_speed(value);
     if (name == "start_lean") bad.set_start_lean(value);
+    if (name == "step_recovery") bad.set_step_recovery(value);
     try {
       ResolveEpisodeParams(bad);
       FAIL() << name << " = " << value << " accepted";

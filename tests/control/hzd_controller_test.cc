@@ -208,5 +208,44 @@ TEST_F(HzdControllerTest, TheStartLeanEndsAtTheFirstTouchdown) {
   for (int i = 0; i < sim::kNumActuators; ++i) EXPECT_EQ(u1[i], u0[i]) << "actuator " << i;
 }
 
+TEST_F(HzdControllerTest, TheStepRecoveryPushesASlowStepAndBrakesAFastOne) {
+  // Knee push 2, lean 0.8, recovery 0.5, fading by phase 0.5. The first step starts on the orbit
+  // (no start push); each touchdown's speed sets the next step's push and lean.
+  const ControllerParams recovering{
+      .start_push = {.gain = 2.0, .phase = 0.5, .max_speed = 1.0, .lean = 0.8, .recovery = 0.5}};
+  const double orbit = gait.initial.body_vx();
+  for (const double ratio : {0.8, 1.1, 1.0}) {
+    HzdController plain(model, gait, {0.0, 0.0, 100.0, 100.0}, 0.4);
+    HzdController recovered(model, gait, {0.0, 0.0, 100.0, 100.0}, 0.4, recovering);
+    const Sensors start = OnReference(gait, 0.0, orbit);
+    plain.Reset(start, 0);
+    recovered.Reset(start, 0);
+    sim::ActuatorArray u0{}, u1{};
+    // In the first step, on the orbit's speed, the two agree.
+    plain.Update(OnReference(gait, 0.2, orbit), &u0);
+    recovered.Update(OnReference(gait, 0.2, orbit), &u1);
+    for (int i = 0; i < sim::kNumActuators; ++i) EXPECT_EQ(u1[i], u0[i]) << "actuator " << i;
+    Sensors td = FirstTouchdown(gait, 0.5);
+    td.q_dot.x = ratio * orbit;
+    ASSERT_TRUE(plain.Update(td, &u0));
+    ASSERT_TRUE(recovered.Update(td, &u1));
+    // e = 1 - ratio: +0.2 (slow) or -0.1 (fast); at s = 0.2 the parts are at 1 - 0.2 / 0.5.
+    const double e = 1.0 - ratio, fade = 1.0 - 0.2 / 0.5;
+    const Sensors y = SecondStep(gait, 0.2, 0.7, 0.1);
+    plain.Update(y, &u0);
+    recovered.Update(y, &u1);
+    // Leg 1 is in stance, leg 0 swings: the swing knee extends by the knee part, the stance hip
+    // leans the body forward by the lean part (negative e: flexes and leans back).
+    EXPECT_NEAR(u1[sim::ActuatorIndex(0, sim::kKnee)] - u0[sim::ActuatorIndex(0, sim::kKnee)],
+                100.0 * 0.5 * 2.0 * e * fade, 1e-9)
+        << "ratio " << ratio;
+    EXPECT_NEAR(u1[sim::ActuatorIndex(1, sim::kHip)] - u0[sim::ActuatorIndex(1, sim::kHip)],
+                100.0 * 0.5 * 0.8 * e * fade, 1e-9)
+        << "ratio " << ratio;
+    EXPECT_NEAR(u1[sim::ActuatorIndex(1, sim::kKnee)], u0[sim::ActuatorIndex(1, sim::kKnee)],
+                1e-12);
+  }
+}
+
 }  // namespace
 }  // namespace ramone::control

@@ -427,6 +427,15 @@ TEST(JobConfigTest, CodesignExtendsTheSearchByOneScalePerParameter) {
       ParseJobConfig("episode { start_lean: 1 } codesign { parameters: [\"start_lean\"] }", "job"),
       Hand());
   EXPECT_EQ(lean.search().initial_size(), 5);
+  // And the step recovery.
+  ExpectError("episode { start_push: 2.5 } codesign { parameters: [\"step_recovery\"] }",
+              "episode.step_recovery > 0");
+  const pb::JobConfig recovery = ResolveJobConfig(
+      ParseJobConfig("episode { start_push: 2.5 step_recovery: 1 } codesign { parameters: "
+                     "[\"step_recovery\", \"start_push\"] }",
+                     "job"),
+      Hand());
+  EXPECT_EQ(recovery.search().initial_size(), 6);
 }
 
 TEST(JobConfigTest, AGaitLibraryFileIsHashedAndRecorded) {

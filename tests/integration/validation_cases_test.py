@@ -70,6 +70,19 @@ def main():
     check(different.returncode == 1, f"a different count exited {different.returncode}")
     check("DIFFERENT" in different.stdout, f"the difference is not named:\n{different.stdout}")
 
+    # A development set: another seed's scenarios, counted but not compared (the copy's wrong
+    # count does not matter), and the seed reaches every episode.
+    dev = run(script, episode, copy, "--seed", "7", "--all")
+    check(dev.returncode == 0, f"--seed 7 exited {dev.returncode}: {dev.stderr}")
+    check("--validation-seed 7; not the held-out set's count" in dev.stdout,
+          f"the development set is not named:\n{dev.stdout}")
+    dev_rows = [line for line in dev.stdout.splitlines()
+                if line.startswith("| ") and not line.startswith("| scenario")]
+    all_rows = run(script, episode, robust, "--all").stdout.splitlines()
+    check(len(dev_rows) == scenarios, f"{len(dev_rows)} rows with --all:\n{dev.stdout}")
+    check(dev_rows != [r for r in all_rows if r.startswith("| ") and "scenario" not in r],
+          "--seed 7 drew the run's own held-out set")
+
     paper = run(script, episode, os.path.join(source, "docs", "paper-sweep"))
     check(paper.returncode == 2, f"a run without validation exited {paper.returncode}")
     check("no speed with a validation" in paper.stderr, f"message: {paper.stderr}")

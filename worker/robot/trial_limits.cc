@@ -44,6 +44,8 @@ void Validate(const TrialLimits& l) {
           "--max-pitch must be in (0, pi)");
   Require(Finite(l.max_start_lean) && l.max_start_lean >= 0 && l.max_start_lean <= 2,
           "--max-start-lean must be in [0, 2] rad per unit deficit");
+  Require(Finite(l.max_step_recovery) && l.max_step_recovery >= 0 && l.max_step_recovery <= 2,
+          "--max-step-recovery must be in [0, 2]");
   Require(l.min_steps >= 1, "--min-steps must be >= 1");
   Require(Finite(l.max_speed_tolerance) && l.max_speed_tolerance > 0,
           "--max-speed-tolerance must be finite and > 0");
@@ -69,9 +71,9 @@ std::string TrialLimitsRefusal(const TrialLimits& l, const pb::Task& task) {
   const pb::EpisodeConfig& e = task.episode();
   if (!e.has_duration_s() || !e.has_stall_time_s() || !e.has_min_hip_height_m() ||
       !e.has_max_pitch_rad() || !e.has_min_steps() || !e.has_speed_tolerance() ||
-      !e.has_start_lean()) {
-    return "task.episode is not resolved (duration, stall, fall and walking rules and the start "
-           "lean must be set)";
+      !e.has_start_lean() || !e.has_step_recovery()) {
+    return "task.episode is not resolved (duration, stall, fall and walking rules, the start "
+           "lean and the step recovery must be set)";
   }
   why =
       Outside(e.duration_s(), 1e-9, l.max_duration_s, "episode.duration_s", " s", "--max-duration");
@@ -87,6 +89,9 @@ std::string TrialLimitsRefusal(const TrialLimits& l, const pb::Task& task) {
   if (!why.empty()) return why;
   why = Outside(e.start_lean(), 0.0, l.max_start_lean, "episode.start_lean", " rad",
                 "--max-start-lean");
+  if (!why.empty()) return why;
+  why = Outside(e.step_recovery(), 0.0, l.max_step_recovery, "episode.step_recovery", "",
+                "--max-step-recovery");
   if (!why.empty()) return why;
   if (e.min_steps() < l.min_steps) {
     return fmt::format("episode.min_steps {} is below {} (--min-steps)", e.min_steps(),

@@ -32,6 +32,10 @@ struct TrialLimits {
   // step's pitch target leans at most max_start_lean / 2 rad further forward (the deficit is
   // clamped at 0.5, control/start_push.h), 0.5 rad by default.
   double max_start_lean = 1.0;
+  // episode.step_recovery in [0, max_step_recovery]: the start push's share at every later
+  // touchdown. The recovery acts on every step of a trial, from standing too, so it is bounded
+  // by itself: at most max_step_recovery x 0.5 of the start push's amplitudes.
+  double max_step_recovery = 1.0;
   // The walking verdict the gate is judged by: episode.min_steps >= min_steps and
   // episode.speed_tolerance <= max_speed_tolerance (so that a task cannot make any gait "walk").
   int min_steps = 6;
@@ -48,10 +52,10 @@ struct TrialLimits {
 void Validate(const TrialLimits& limits);
 
 // "" when the task's speed, gains and episode (fall, stall and walking rules, duration, start
-// lean) are within `limits`, else what is outside, naming the field and the limit, e.g.
-// "task.speed 50 m/s is outside [0.1, 1] (--max-speed)". Needs the four gains (control::kGainCount)
-// and a resolved episode (every field set: control::FromTaskProto's rule); a missing field is a
-// refusal too.
+// lean, step recovery) are within `limits`, else what is outside, naming the field and the limit,
+// e.g. "task.speed 50 m/s is outside [0.1, 1] (--max-speed)". Needs the four gains
+// (control::kGainCount) and a resolved episode (every field set: control::FromTaskProto's rule); a
+// missing field is a refusal too.
 std::string TrialLimitsRefusal(const TrialLimits& limits, const pb::Task& task);
 
 }  // namespace ramone::robot

@@ -59,6 +59,12 @@ TEST(TrialLimitsTest, OutOfRangeTasksAreRefusedNeverClipped) {
       {"negative lean", [](pb::Task* t) { t->mutable_episode()->set_start_lean(-0.5); },
        "episode.start_lean"},
       {"no lean", [](pb::Task* t) { t->mutable_episode()->clear_start_lean(); }, "not resolved"},
+      {"recovery 1.5", [](pb::Task* t) { t->mutable_episode()->set_step_recovery(1.5); },
+       "episode.step_recovery 1.5 is outside [0, 1] (--max-step-recovery)"},
+      {"negative recovery", [](pb::Task* t) { t->mutable_episode()->set_step_recovery(-0.1); },
+       "episode.step_recovery"},
+      {"no recovery", [](pb::Task* t) { t->mutable_episode()->clear_step_recovery(); },
+       "not resolved"},
       {"gains 1e300", [](pb::Task* t) { t->set_x(2, 1e300); }, "task.x k_hip 1e+300"},
       {"k_fc 5", [](pb::Task* t) { t->set_x(0, 5.0); }, "task.x k_fc"},
       {"negative k_fp", [](pb::Task* t) { t->set_x(1, -0.1); }, "task.x k_fp"},
@@ -104,6 +110,7 @@ TEST(TrialLimitsTest, BadLimitsThrowNamingTheOption) {
   bad([](TrialLimits* l) { l->min_hip_height_m = 0; }, "--min-hip-height");
   bad([](TrialLimits* l) { l->max_pitch_rad = std::nan(""); }, "--max-pitch");
   bad([](TrialLimits* l) { l->max_start_lean = 3.0; }, "--max-start-lean");
+  bad([](TrialLimits* l) { l->max_step_recovery = -1.0; }, "--max-step-recovery");
   bad([](TrialLimits* l) { l->min_gate_walking = 1.5; }, "--gate-min-walking");
 }
 
