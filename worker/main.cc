@@ -4,8 +4,9 @@
 //   ramone-worker --backend robot --robot udp://HOST:PORT [--emulator [--auto-confirm]]
 //       [--max-trials-per-hour N] [--trace-dir DIR] [--max-trace-mib M]
 //       [trial limits: --min-speed --max-speed --min-gains --max-gains --max-duration
-//        --max-stall-time --min-hip-height --max-pitch --max-start-lean --max-step-recovery
-//        --min-steps --max-speed-tolerance --min-gate-scenarios --gate-min-walking] ...
+//        --max-stall-time --min-hip-height --max-pitch --max-start-push --max-start-lean
+//        --max-step-recovery --min-steps --max-speed-tolerance --min-gate-scenarios
+//        --gate-min-walking] ...
 //
 // The robot backend (docs/hardware.md) has one slot; the operator confirms every trial on
 // this terminal (Enter during a trial is the emergency stop; so is SIGUSR1); --auto-confirm
@@ -114,6 +115,9 @@ void AddOptions(CLI::App* app, CommandLine* c) {
                   "robot trials: lowest fall height a task may set, m (default 0.2)");
   app->add_option("--max-pitch", limits.max_pitch_rad,
                   "robot trials: largest fall pitch a task may set, rad (default 0.9)");
+  app->add_option("--max-start-push", limits.max_start_push,
+                  "robot trials: largest start push a task may set, rad of knee extension per unit "
+                  "of relative speed deficit (default 2.5: at most 1.25 rad early)");
   app->add_option("--max-start-lean", limits.max_start_lean,
                   "robot trials: largest start lean a task may set, rad per unit of relative speed "
                   "deficit (default 1: at most 0.5 rad further forward)");

@@ -42,6 +42,8 @@ void Validate(const TrialLimits& l) {
           "--min-hip-height must be finite and > 0");
   Require(Finite(l.max_pitch_rad) && l.max_pitch_rad > 0 && l.max_pitch_rad < 3.14159,
           "--max-pitch must be in (0, pi)");
+  Require(Finite(l.max_start_push) && l.max_start_push >= 0 && l.max_start_push <= 5,
+          "--max-start-push must be in [0, 5] rad per unit deficit");
   Require(Finite(l.max_start_lean) && l.max_start_lean >= 0 && l.max_start_lean <= 2,
           "--max-start-lean must be in [0, 2] rad per unit deficit");
   Require(Finite(l.max_step_recovery) && l.max_step_recovery >= 0 && l.max_step_recovery <= 2,
@@ -71,9 +73,9 @@ std::string TrialLimitsRefusal(const TrialLimits& l, const pb::Task& task) {
   const pb::EpisodeConfig& e = task.episode();
   if (!e.has_duration_s() || !e.has_stall_time_s() || !e.has_min_hip_height_m() ||
       !e.has_max_pitch_rad() || !e.has_min_steps() || !e.has_speed_tolerance() ||
-      !e.has_start_lean() || !e.has_step_recovery()) {
+      !e.has_start_push() || !e.has_start_lean() || !e.has_step_recovery()) {
     return "task.episode is not resolved (duration, stall, fall and walking rules, the start "
-           "lean and the step recovery must be set)";
+           "push and lean and the step recovery must be set)";
   }
   why =
       Outside(e.duration_s(), 1e-9, l.max_duration_s, "episode.duration_s", " s", "--max-duration");
@@ -86,6 +88,9 @@ std::string TrialLimitsRefusal(const TrialLimits& l, const pb::Task& task) {
   if (!why.empty()) return why;
   why = Outside(e.max_pitch_rad(), 1e-9, l.max_pitch_rad, "episode.max_pitch_rad", " rad",
                 "--max-pitch");
+  if (!why.empty()) return why;
+  why = Outside(e.start_push(), 0.0, l.max_start_push, "episode.start_push", " rad",
+                "--max-start-push");
   if (!why.empty()) return why;
   why = Outside(e.start_lean(), 0.0, l.max_start_lean, "episode.start_lean", " rad",
                 "--max-start-lean");

@@ -28,6 +28,10 @@ struct TrialLimits {
   double max_stall_time_s = 3.0;   // episode.stall_time_s in (0, max_stall_time_s]
   double min_hip_height_m = 0.20;  // episode.min_hip_height_m >= this (the fall rule's floor)
   double max_pitch_rad = 0.9;      // episode.max_pitch_rad in (0, max_pitch_rad]
+  // episode.start_push in [0, max_start_push] rad per unit of relative speed deficit: the trailing
+  // knee extends at most max_start_push / 2 rad early (the deficit is clamped at 0.5,
+  // control/start_push.h), 1.25 rad by default, the robust jobs' push.
+  double max_start_push = 2.5;
   // episode.start_lean in [0, max_start_lean] rad per unit of relative speed deficit: the first
   // step's pitch target leans at most max_start_lean / 2 rad further forward (the deficit is
   // clamped at 0.5, control/start_push.h), 0.5 rad by default.
@@ -52,8 +56,8 @@ struct TrialLimits {
 void Validate(const TrialLimits& limits);
 
 // "" when the task's speed, gains and episode (fall, stall and walking rules, duration, start
-// lean, step recovery) are within `limits`, else what is outside, naming the field and the limit,
-// e.g. "task.speed 50 m/s is outside [0.1, 1] (--max-speed)". Needs the four gains
+// push and lean, step recovery) are within `limits`, else what is outside, naming the field and the
+// limit, e.g. "task.speed 50 m/s is outside [0.1, 1] (--max-speed)". Needs the four gains
 // (control::kGainCount) and a resolved episode (every field set: control::FromTaskProto's rule); a
 // missing field is a refusal too.
 std::string TrialLimitsRefusal(const TrialLimits& limits, const pb::Task& task);

@@ -59,6 +59,11 @@ TEST(TrialLimitsTest, OutOfRangeTasksAreRefusedNeverClipped) {
       {"negative lean", [](pb::Task* t) { t->mutable_episode()->set_start_lean(-0.5); },
        "episode.start_lean"},
       {"no lean", [](pb::Task* t) { t->mutable_episode()->clear_start_lean(); }, "not resolved"},
+      {"push 3", [](pb::Task* t) { t->mutable_episode()->set_start_push(3.0); },
+       "episode.start_push 3 rad is outside [0, 2.5] (--max-start-push)"},
+      {"negative push", [](pb::Task* t) { t->mutable_episode()->set_start_push(-1.0); },
+       "episode.start_push"},
+      {"no push", [](pb::Task* t) { t->mutable_episode()->clear_start_push(); }, "not resolved"},
       {"recovery 1.5", [](pb::Task* t) { t->mutable_episode()->set_step_recovery(1.5); },
        "episode.step_recovery 1.5 is outside [0, 1] (--max-step-recovery)"},
       {"negative recovery", [](pb::Task* t) { t->mutable_episode()->set_step_recovery(-0.1); },
@@ -111,6 +116,7 @@ TEST(TrialLimitsTest, BadLimitsThrowNamingTheOption) {
   bad([](TrialLimits* l) { l->max_pitch_rad = std::nan(""); }, "--max-pitch");
   bad([](TrialLimits* l) { l->max_start_lean = 3.0; }, "--max-start-lean");
   bad([](TrialLimits* l) { l->max_step_recovery = -1.0; }, "--max-step-recovery");
+  bad([](TrialLimits* l) { l->max_start_push = 6.0; }, "--max-start-push");
   bad([](TrialLimits* l) { l->min_gate_walking = 1.5; }, "--gate-min-walking");
 }
 
