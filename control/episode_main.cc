@@ -90,14 +90,16 @@ void LogSetup(const ramone::control::EpisodeArgs& a, const ramone::control::Epis
   }
 }
 
-// The episode's result as one JSON object on stdout.
+// The episode's result as one JSON object on stdout. The fall reason is one of
+// control::FallReasonName's fixed phrases ("" without a fall), which need no JSON escaping.
 void PrintResult(const ramone::pb::EpisodeResult& r) {
   std::printf(
-      "{\"cost\": %.17g, \"fell\": %s, \"fall_time\": %.17g, \"walking\": %s, \"cot\": %.17g, "
-      "\"mean_speed\": %.17g, \"speed_error\": %.17g, \"steps\": %d, \"sim_time\": %.17g, "
-      "\"scuffs\": %d, \"wall_time\": %.6f}\n",
-      r.cost(), r.fell() ? "true" : "false", r.fall_time(), r.walking() ? "true" : "false", r.cot(),
-      r.mean_speed(), r.speed_error(), r.steps(), r.sim_time(), r.scuffs(), r.wall_time());
+      "{\"cost\": %.17g, \"fell\": %s, \"fall_time\": %.17g, \"fall_reason\": \"%s\", "
+      "\"walking\": %s, \"cot\": %.17g, \"mean_speed\": %.17g, \"speed_error\": %.17g, "
+      "\"steps\": %d, \"sim_time\": %.17g, \"scuffs\": %d, \"wall_time\": %.6f}\n",
+      r.cost(), r.fell() ? "true" : "false", r.fall_time(), r.fall_reason().c_str(),
+      r.walking() ? "true" : "false", r.cot(), r.mean_speed(), r.speed_error(), r.steps(),
+      r.sim_time(), r.scuffs(), r.wall_time());
 }
 
 }  // namespace

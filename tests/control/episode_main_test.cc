@@ -43,13 +43,19 @@ std::string WithoutWallTime(const std::string& json) {
 TEST(EpisodeMain, PrintsOneJsonObjectWithTheKeys) {
   const Output r = Episode("--speed 0.4 --gains hand --duration 2");
   ASSERT_EQ(r.exit_code, 0);
-  for (const char* key : {"cost", "fell", "fall_time", "walking", "cot", "mean_speed",
-                          "speed_error", "steps", "sim_time", "wall_time"}) {
+  for (const char* key : {"cost", "fell", "fall_time", "fall_reason", "walking", "cot",
+                          "mean_speed", "speed_error", "steps", "sim_time", "wall_time"}) {
     EXPECT_NE(r.out.find(std::string("\"") + key + "\": "), std::string::npos) << key;
   }
   EXPECT_EQ(r.out.front(), '{');
   EXPECT_EQ(r.out.find('{', 1), std::string::npos);
   EXPECT_NE(r.out.find("\"sim_time\": 2"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("\"fall_reason\": \"\""), std::string::npos) << r.out;  // it walks
+  // A fall names the verdict's reason.
+  const Output fall = Episode("--speed 0.4 --gains 0.1,0.1,1,1 --duration 3");
+  ASSERT_EQ(fall.exit_code, 0);
+  EXPECT_NE(fall.out.find("\"fell\": true"), std::string::npos) << fall.out;
+  EXPECT_EQ(fall.out.find("\"fall_reason\": \"\""), std::string::npos) << fall.out;
 }
 
 TEST(EpisodeMain, SameInputsGiveBitIdenticalOutput) {
