@@ -12,6 +12,7 @@
 Usage: report_test.py SOURCE_DIR BIN_DIR WORK_DIR
 """
 
+import json
 import os
 import re
 import shutil
@@ -109,6 +110,28 @@ def main():
     check(images is not None and missing is not None, "the page's image check did not run")
     check(int(images.group(1)) >= 8, f"Chromium saw only {images.group(1)} images")
     check(missing.group(1) == "0", f"Chromium found {missing.group(1)} missing images")
+    # 5. a committed co-design run with a final selection: the table shows each speed's pick
+    lean = os.path.join(work, "codesign-push-lean")
+    shutil.rmtree(lean, ignore_errors=True)
+    shutil.copytree(os.path.join(source, "docs", "codesign-push-lean"), lean,
+                    ignore=shutil.ignore_patterns("*.png", "*.gif", "*.html"))
+    # docs/ leaves out the evaluation log (tens of MB); the table needs only results.json.
+    with open(os.path.join(lean, "evaluations.csv"), "w") as f:
+        f.write("speed,kind,generation,index,task_id,cost,told_cost\n")
+    subprocess.run([os.path.join(source, "scripts", "report"), lean, "--episode",
+                    os.path.join(bin_dir, "ramone-episode"), "--gait-speeds", "0.5",
+                    "--duration", "1.0"], check=True)
+    with open(os.path.join(lean, "report.html")) as f:
+        lean_page = f.read()
+    with open(os.path.join(lean, "results.json")) as f:
+        lean_speeds = json.load(f)["speeds"]
+    check("<h2>Final selection</h2>" in lean_page, "no final selection table")
+    for e in lean_speeds:
+        s = e["robust"]["selection"]
+        c = s["candidates"][s["pick"]]
+        bold = f'<b>{c["generation"]}: {c["selection"]["walking"]}/{c["selection"]["scenarios"]}</b>'
+        check(bold in lean_page, f"speed {e['speed']}: the pick {bold} is not shown")
+    check("<h2>Final selection</h2>" not in page, "a run without a selection shows the table")
     print(f"report ok: {len(refs)} files referenced, {images.group(1)} images rendered")
 
 
