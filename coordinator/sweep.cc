@@ -939,7 +939,13 @@ Sweep::ValidationBatch Sweep::ValidationTasks() {
       for (double scale : {1.0 - rc.sensitivity_step(), 1.0 + rc.sensitivity_step()}) {
         std::vector<double> x = best;
         x[g] *= scale;
-        add(MakeTask(x, nullptr, long_s), "sensitivity", static_cast<int>(b.cases.size()));
+        pb::Task t = MakeTask(x, nullptr, long_s);
+        // A co-design's changed gain runs on the best point's gait (the library's), not on a
+        // gait whose orbit was found with the changed gain.
+        if (t.has_codesign() && g < control::kGainCount) {
+          for (int i = 0; i < control::kGainCount; ++i) t.add_design_gains(best[i]);
+        }
+        add(std::move(t), "sensitivity", static_cast<int>(b.cases.size()));
         b.cases.emplace_back(g, scale);
       }
     }

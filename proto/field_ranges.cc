@@ -156,6 +156,7 @@ const FieldRange kFieldRanges[] = {
     // A task (coordinator -> worker): its own fields; model, episode and scenario as above.
     {"ramone.pb.Task.task_id", 0, kU64Max},
     {"ramone.pb.Task.x", -1e12, 1e12, false, kMaxDim},
+    {"ramone.pb.Task.design_gains", 0, kMaxGain, false, 4},
     {"ramone.pb.Task.speed", kSpeedLo, kSpeedHi, false, 0, "m/s"},
     {"ramone.pb.Task.attempt", 0, kU32Max},
     {"ramone.pb.SimGate.speed", kSpeedLo, kSpeedHi, false, 0, "m/s"},

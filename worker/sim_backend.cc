@@ -103,6 +103,7 @@ SimBackend::CodesignEntry& SimBackend::CodesignFor(const pb::Task& task,
   pb::Task key;
   *key.mutable_model() = task.model();
   *key.mutable_x() = task.x();
+  *key.mutable_design_gains() = task.design_gains();
   key.set_speed(task.speed());
   *key.mutable_codesign() = task.codesign();
   key.set_gait_library(library.content_hash());
@@ -135,7 +136,7 @@ SimBackend::CodesignEntry& SimBackend::CodesignFor(const pb::Task& task,
       std::span<const double>(task.x().data() + control::kGainCount, k), params.start_push);
   try {
     e.gait = control::GaitFromProto(
-        control::CodesignGait(nominal, design, e.gains, task.speed(), params));
+        control::CodesignGait(nominal, design, checked.design_gains, task.speed(), params));
   } catch (const std::invalid_argument& err) {
     e.infeasible = err.what();
   }

@@ -50,7 +50,8 @@ namespace ramone::worker {
 //
 // A co-design task (task.codesign, control/codesign.h) carries x = the four gains and one scale
 // per named design parameter: its gait is control::CodesignGait of the library gait's design at
-// the speed, scaled, built on the task's nominal model and run under the task's scenario; from
+// the speed, scaled, built on the task's nominal model (its orbit found with task.design_gains
+// when set, else x's gains) and run with x's gains under the task's scenario; from
 // standing, the library with that gait in place of its gait at the speed (control::WithGait).
 // The last 16 such gaits are kept, so a candidate's scenario tasks build its gait once. A design
 // that cannot be built is a result as for gait design (cost 1e6, `infeasible`).

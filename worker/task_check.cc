@@ -48,6 +48,20 @@ CheckedTask CheckTask(const pb::Task& task, const TaskKinds& kinds) {
     checked.gains =
         control::GainsFromValues(std::span<const double>(task.x().data(), control::kGainCount));
     control::ValidateGains(checked.gains);
+    checked.design_gains = checked.gains;
+  }
+  if (task.design_gains_size() > 0) {
+    if (!codesign) throw std::invalid_argument("task.design_gains is set without task.codesign");
+    if (task.design_gains_size() != control::kGainCount) {
+      throw std::invalid_argument("task.design_gains must hold the four gains");
+    }
+    checked.design_gains = control::GainsFromValues(
+        std::span<const double>(task.design_gains().data(), control::kGainCount));
+    try {
+      control::ValidateGains(checked.design_gains);
+    } catch (const std::invalid_argument& e) {
+      throw std::invalid_argument(std::string("task.design_gains: ") + e.what());
+    }
   }
   checked.episode = control::FromTaskProto(task.episode());
   return checked;

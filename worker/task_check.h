@@ -16,6 +16,7 @@ struct TaskKinds {
 struct CheckedTask {
   control::EpisodeParams episode;  // task.episode, resolved
   control::Gains gains;            // x's first control::kGainCount values (zero: a gait design)
+  control::Gains design_gains;     // task.design_gains, else `gains`: a co-design's orbit gains
 };
 
 // The one check of a task's shape and numbers that every backend makes before it runs
@@ -26,6 +27,7 @@ struct CheckedTask {
 //   4. task.x: an episode task's four gains (control::kGainCount), each within
 //      control::ValidateGains' range, followed with task.codesign by one scale per named design
 //      parameter (control::CodesignFields); a gait design task's control::kDesignDim values;
+//      task.design_gains only with task.codesign, four gains within the same range;
 //   5. the episode settings resolved by the coordinator (control::FromTaskProto: every field
 //      set, the worker fills in no default).
 // A backend's own rules (the sim's model and gait library, the robot's trial limits, start and

@@ -15,6 +15,7 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "control/gains.h"
 #include "control/scenario.h"
 #include "coordinator/checkpoint_store.h"
 #include "coordinator/job_config.h"
@@ -1321,6 +1322,51 @@ TEST(SweepTest, TheFinalSelectionRunsCodesignPointsWithTheirDesign) {
   ASSERT_TRUE(google::protobuf::util::JsonStringToMessage(json, &results).ok()) << json;
   EXPECT_EQ(results.speeds(0).design_scales().at("pitch"), d.best_x(5));
   EXPECT_EQ(results.speeds(0).robust().selection().candidates(0).x_size(), 6);
+  fs::remove_all(dir);
+}
+
+// The validation's +-5 % cases of a co-design: a changed gain keeps the best point's gains for
+// its gait's orbit (Task.design_gains), a changed design scale has a gait of its own.
+TEST(SweepTest, ACodesignsGainSensitivityRunsOnTheBestPointsGait) {
+  pb::JobConfig job = ParseJobConfig(R"pb(
+                                       job_id: "codesign-sensitivity"
+                                       seed: 5
+                                       speeds: [ 0.4 ]
+                                       search { initial: [ 0.5, 0.3, 100, 100, 1.0, 1.0 ] }
+                                       codesign { parameters: [ "step_length", "pitch" ] }
+                                       cmaes { sigma0: 0.5 lambda: 6 }
+                                       stop { max_evaluations: 12 }
+                                       episode { duration_s: 2 }
+                                       robustness {
+                                         scenarios: 3
+                                         validation_scenarios: 4
+                                         validation_duration_s: 3
+                                         sensitivity: true
+                                       }
+                                     )pb",
+                                     "codesign-sensitivity");
+  job = ResolveJobConfig(job, {});
+  const fs::path dir = TempDir("sensitivity_codesign");
+  FakeEpisodes eval;
+  const pb::SweepCheckpoint done = Sweep(job, dir, &eval).Run();
+  const pb::StageResult& d = done.done(0);
+  // The validation batch: 2 x 4 held-out, 2 long, 2 job-length, then 2 x 6 sensitivity cases.
+  const std::vector<pb::Task>& val = eval.batches.back();
+  ASSERT_EQ(val.size(), 24u);
+  for (std::size_t i = 0; i < 12; ++i) {
+    EXPECT_EQ(val[i].design_gains_size(), 0) << i;  // the held-out and nominal episodes
+  }
+  for (int c = 0; c < 12; ++c) {
+    const pb::Task& t = val[12 + c];
+    const int coordinate = c / 2;
+    EXPECT_NE(t.x(coordinate), d.best_x(coordinate)) << c;  // the changed coordinate
+    if (coordinate < control::kGainCount) {
+      ASSERT_EQ(t.design_gains_size(), control::kGainCount) << c;
+      for (int g = 0; g < control::kGainCount; ++g) EXPECT_EQ(t.design_gains(g), d.best_x(g));
+    } else {
+      EXPECT_EQ(t.design_gains_size(), 0) << c;
+    }
+  }
   fs::remove_all(dir);
 }
 

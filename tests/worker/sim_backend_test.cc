@@ -387,6 +387,23 @@ TEST(SimBackendTest, CodesignTasksScoreWhatADirectRunScores) {
   pb::Task bad_name = t;
   bad_name.mutable_codesign()->set_parameters(1, "lean");
   EXPECT_NE(backend.Evaluate(bad_name).error().find("codesign.parameters[1]"), std::string::npos);
+
+  // Design gains: the gait's orbit is found with them, the episode runs x's gains. The same
+  // gains as x's change nothing; x's k_hip changed with the design gains kept is the first
+  // task's gait run with the changed gain.
+  pb::Task same = t;
+  for (double v : control::GainValues(control::HandTunedGains())) same.add_design_gains(v);
+  EXPECT_EQ(backend.Evaluate(same).cost(), r.cost());
+  control::Gains changed = control::HandTunedGains();
+  changed.k_hip *= 0.95;
+  pb::Task kept = same;
+  kept.set_x(2, changed.k_hip);
+  const pb::Result on_gait = backend.Evaluate(kept);
+  ASSERT_TRUE(on_gait.error().empty()) << on_gait.error();
+  const pb::EpisodeResult direct_changed = control::RunEpisode(
+      &perturbed, gait, changed, 0.4, params, control::DisturbanceFromScenario(sc));
+  EXPECT_EQ(on_gait.cost(), direct_changed.cost());
+  EXPECT_EQ(on_gait.episode().distance_m(), direct_changed.distance_m());
 }
 
 TEST(SimBackendTest, ATaskCarryingALibraryRunsOnIt) {

@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <stdexcept>
 #include <string>
 
@@ -92,6 +93,28 @@ TEST(TaskCheck, CoDesignAndGaitDesignOnlyWhereTheBackendRunsThem) {
   EXPECT_EQ(Refusal(d, kSim), "");
   d.mutable_codesign()->add_parameters("pitch");
   EXPECT_EQ(Refusal(d, kSim), "task.codesign: a gait design task does not co-design");
+}
+
+TEST(TaskCheck, DesignGainsOnlyWithCoDesignAndAsFourGains) {
+  pb::Task t = EpisodeTask();
+  t.add_design_gains(0.1);
+  EXPECT_EQ(Refusal(t, kSim), "task.design_gains is set without task.codesign");
+  t.mutable_codesign()->add_parameters("pitch");
+  t.add_x(1.0);
+  EXPECT_EQ(Refusal(t, kSim), "task.design_gains must hold the four gains");
+  t.clear_design_gains();
+  for (double v : {0.2, 0.3, 150.0, 160.0}) t.add_design_gains(v);
+  EXPECT_EQ(Refusal(t, kSim), "");
+  const CheckedTask c = CheckTask(t, kSim);
+  EXPECT_EQ(c.design_gains.k_hip, 150.0);
+  EXPECT_EQ(c.gains.k_hip, control::HandTunedGains().k_hip);  // the episode's are x's
+  t.clear_design_gains();
+  EXPECT_EQ(CheckTask(t, kSim).design_gains.k_knee, control::HandTunedGains().k_knee);
+  // Out of the range table, or of a gain's range.
+  for (double v : {0.2, 0.3, 150.0, 1e9}) t.add_design_gains(v);
+  EXPECT_NE(Refusal(t, kSim).find("design_gains"), std::string::npos) << Refusal(t, kSim);
+  t.set_design_gains(3, std::nan(""));
+  EXPECT_NE(Refusal(t, kSim).find("design_gains"), std::string::npos) << Refusal(t, kSim);
 }
 
 }  // namespace
