@@ -18,6 +18,9 @@ EXPECTED = {
     104: "the sim-gate is for another episode (episode.duration_s differs)",
     105: "episode.stall_time_s",
     106: "task.speed",
+    107: "episode.step_recovery",
+    108: "episode.start_push",
+    109: "task.codesign",
 }
 
 

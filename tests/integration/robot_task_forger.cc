@@ -119,6 +119,20 @@ int main(int argc, char** argv) {
       t->set_speed(50.0);
       Gate(t);
     });
+    add(107, [](pb::Task* t) {
+      t->mutable_episode()->set_step_recovery(1.5);
+      Gate(t);
+    });
+    add(108, [](pb::Task* t) {
+      t->mutable_episode()->set_start_push(4.0);
+      Gate(t);
+    });
+    add(109, [](pb::Task* t) {
+      // A co-design task's gait-orbit gains, the four gains in x as a robot task has them.
+      t->mutable_codesign()->add_parameters("pitch");
+      for (int i = 0; i < 4; ++i) t->add_design_gains(t->x(i));
+      Gate(t);
+    });
     if (control_task) add(199, [](pb::Task* t) { Gate(t); });
 
     const auto until = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout);
