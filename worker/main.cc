@@ -123,7 +123,7 @@ void AddOptions(CLI::App* app, CommandLine* c) {
                   "deficit (default 1: at most 0.5 rad further forward)");
   app->add_option("--max-step-recovery", limits.max_step_recovery,
                   "robot trials: largest step recovery a task may set, the start push's share at "
-                  "every later touchdown (default 1)");
+                  "every later touchdown (default 0: off, docs/hardware.md)");
   app->add_option("--min-steps", limits.min_steps,
                   "robot trials: fewest steps the gate's walking verdict may ask for (default 6)");
   app->add_option("--max-speed-tolerance", limits.max_speed_tolerance,

@@ -37,9 +37,12 @@ struct TrialLimits {
   // clamped at 0.5, control/start_push.h), 0.5 rad by default.
   double max_start_lean = 1.0;
   // episode.step_recovery in [0, max_step_recovery]: the start push's share at every later
-  // touchdown. The recovery acts on every step of a trial, from standing too, so it is bounded
-  // by itself: at most max_step_recovery x 0.5 of the start push's amplitudes.
-  double max_step_recovery = 1.0;
+  // touchdown, at most max_step_recovery x 0.5 of the start push's amplitudes, on every step of
+  // a trial (from standing too). Off by default: it compares each touchdown's speed with the
+  // gait's initial state, which on the built-in library's gaits is not their orbit's touchdown
+  // speed, and there it brakes every step (at 0.8-0.9 m/s the hand-tuned gains fall within 2 s
+  // with a share of 1, docs/robustness.md, "The step recovery"). A lab enables it knowingly.
+  double max_step_recovery = 0.0;
   // The walking verdict the gate is judged by: episode.min_steps >= min_steps and
   // episode.speed_tolerance <= max_speed_tolerance (so that a task cannot make any gait "walk").
   int min_steps = 6;

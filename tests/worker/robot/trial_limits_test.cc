@@ -35,6 +35,16 @@ TEST(TrialLimitsTest, TheRobotStagesTrialsAreWithinTheDefaults) {
   EXPECT_EQ(TrialLimitsRefusal(l, fast), "");
 }
 
+// The step recovery is off on the robot unless the worker's command line allows it.
+TEST(TrialLimitsTest, TheStepRecoveryNeedsTheWorkersLimit) {
+  pb::Task t = Task();
+  t.mutable_episode()->set_step_recovery(0.5);
+  EXPECT_NE(TrialLimitsRefusal(TrialLimits{}, t).find("--max-step-recovery"), std::string::npos);
+  TrialLimits lab;
+  lab.max_step_recovery = 1.0;
+  EXPECT_EQ(TrialLimitsRefusal(lab, t), "");
+}
+
 // What issue 20 found accepted: each is refused, naming the field and the option to change.
 TEST(TrialLimitsTest, OutOfRangeTasksAreRefusedNeverClipped) {
   const TrialLimits l;
@@ -64,8 +74,8 @@ TEST(TrialLimitsTest, OutOfRangeTasksAreRefusedNeverClipped) {
       {"negative push", [](pb::Task* t) { t->mutable_episode()->set_start_push(-1.0); },
        "episode.start_push"},
       {"no push", [](pb::Task* t) { t->mutable_episode()->clear_start_push(); }, "not resolved"},
-      {"recovery 1.5", [](pb::Task* t) { t->mutable_episode()->set_step_recovery(1.5); },
-       "episode.step_recovery 1.5 is outside [0, 1] (--max-step-recovery)"},
+      {"recovery 0.5", [](pb::Task* t) { t->mutable_episode()->set_step_recovery(0.5); },
+       "episode.step_recovery 0.5 is outside [0, 0] (--max-step-recovery)"},
       {"negative recovery", [](pb::Task* t) { t->mutable_episode()->set_step_recovery(-0.1); },
        "episode.step_recovery"},
       {"no recovery", [](pb::Task* t) { t->mutable_episode()->clear_step_recovery(); },
