@@ -22,10 +22,13 @@ namespace ramone::control {
 //   e = clamp(1 - x_dot(t_td) / v_x,orbit(0), -kMaxRecoverySurplus, 0.5):
 // a step that begins slower than the orbit is pushed and leaned forward, one that begins faster
 // gets the opposite (the trailing knee flexed early, the main body leaned back), which brakes
-// it. The surplus side is clamped tighter: a lean back of more than 0.2 lean rad after the
-// fast steps of a standing start's hand-over made 0.1 m/s fall (docs/robustness.md, "The step
-// recovery"). It acts on the push of a gait whose own push is set, and in the standing start's
-// speed ramp as on any step; in the first step there is only the start push.
+// it. The surplus side is clamped tighter: clamped at -0.5 instead, the fast steps after a
+// standing start's hand-over leaned co-designed 0.1 m/s gaits back until they fell; at -0.2
+// they walk (docs/robustness.md, "The step recovery"). It acts on the push of a gait whose own
+// push is set, and in the standing start's speed ramp as on any step; in the first step there
+// is only the start push. The reference is the gait's initial state: a co-designed gait's is
+// its orbit's touchdown (control/codesign.h), the built-in library's is constructed and far from
+// it at 0.8-0.9 m/s, where the recovery then brakes every step.
 // An episode's (EpisodeParams, control/episode_params.h, from pb::EpisodeConfig's start_push,
 // start_push_phase, start_push_max_speed, start_lean and step_recovery).
 struct StartPush {
