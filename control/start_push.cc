@@ -5,9 +5,20 @@
 
 namespace ramone::control {
 
+namespace {
+
+// The relative speed error 1 - speed / orbit_speed clamped to [lowest, 0.5]; 0 above the push's
+// max_speed or for orbit_speed <= 0. The start push's deficit and the step recovery's error.
+double RelativeError(const StartPush& p, double desired_speed, double speed, double orbit_speed,
+                     double lowest) {
+  if (!(desired_speed <= p.max_speed && orbit_speed > 0.0)) return 0.0;
+  return std::clamp(1.0 - speed / orbit_speed, lowest, 0.5);
+}
+
+}  // namespace
+
 double StartPush::Deficit(double desired_speed, double start_speed, double orbit_speed) const {
-  if (!(desired_speed <= max_speed && orbit_speed > 0.0)) return 0.0;
-  return std::clamp(1.0 - start_speed / orbit_speed, 0.0, 0.5);
+  return RelativeError(*this, desired_speed, start_speed, orbit_speed, 0.0);
 }
 
 double StartPush::Amplitude(double desired_speed, double start_speed, double orbit_speed) const {
@@ -23,8 +34,9 @@ double StartPush::LeanAmplitude(double desired_speed, double start_speed,
 
 StartPush::Amplitudes StartPush::Recovery(double desired_speed, double touchdown_speed,
                                           double orbit_speed) const {
-  if (!(recovery > 0.0 && desired_speed <= max_speed && orbit_speed > 0.0)) return {};
-  const double e = std::clamp(1.0 - touchdown_speed / orbit_speed, -kMaxRecoverySurplus, 0.5);
+  if (!(recovery > 0.0)) return {};
+  const double e =
+      RelativeError(*this, desired_speed, touchdown_speed, orbit_speed, -kMaxRecoverySurplus);
   return {.knee = recovery * gain * e, .lean = recovery * lean * e};
 }
 
