@@ -137,11 +137,13 @@ class EpisodeControllers {
         start_gait_(StartGait(gait, library, desired_speed, params)),
         ramp_speed_(&start_gait_ == &gait ? desired_speed : StandingStartSpeed(desired_speed)),
         walking_(model, start_gait_, gains, ramp_speed_,
-                 {.start_push = WithGaitStartPush(params.start_push,
-                                                  {.gain = start_gait_.start_push,
-                                                   .phase = start_gait_.start_push_phase,
-                                                   .lean = start_gait_.start_lean,
-                                                   .recovery = start_gait_.step_recovery})}) {
+                 {.start_push =
+                      WithGaitStartPush(params.start_push, {.gain = start_gait_.start_push,
+                                                            .phase = start_gait_.start_push_phase,
+                                                            .lean = start_gait_.start_lean,
+                                                            .recovery = start_gait_.step_recovery}),
+                  .foot_placement = params.foot_placement,
+                  .foot_placement_max_speed = params.foot_placement_max_speed}) {
     walking_.Reset(s, 0);
     if (params.start == pb::START_STANDING) {
       startup_.emplace(model, PlanStandingStart(model, start_gait_), gains);

@@ -186,6 +186,11 @@ pb::EpisodeConfig EpisodeFromArgs(const EpisodeArgs& a, const std::optional<RunI
   if (a.start_push_max_speed) config.set_start_push_max_speed(*a.start_push_max_speed);
   if (a.start_lean) config.set_start_lean(*a.start_lean);
   if (a.step_recovery) config.set_step_recovery(*a.step_recovery);
+  if (a.foot_placement == "last-step") config.set_foot_placement(pb::FOOT_PLACEMENT_LAST_STEP);
+  if (a.foot_placement == "this-step") config.set_foot_placement(pb::FOOT_PLACEMENT_THIS_STEP);
+  if (a.foot_placement_max_speed) {
+    config.set_foot_placement_max_speed(*a.foot_placement_max_speed);
+  }
   return config;
 }
 

@@ -63,6 +63,13 @@ void AddOptions(CLI::App* app, ramone::control::EpisodeArgs* a, std::string* tra
   app->add_option("--step-recovery", a->step_recovery,
                   "the start push's share at every later touchdown, on that touchdown's relative "
                   "speed error (default 0: off; EpisodeConfig.step_recovery)");
+  app->add_option("--foot-placement", a->foot_placement,
+                  "the speed the foot placement corrects: last-step (the last step's mean, "
+                  "default) or this-step (this step's so far; EpisodeConfig.foot_placement)")
+      ->check(CLI::IsMember({"last-step", "this-step"}));
+  app->add_option("--foot-placement-max-speed", a->foot_placement_max_speed,
+                  "desired speed above which this-step's foot placement is the last step's, m/s "
+                  "(default 1.5: none)");
   app->add_option("--gait-library", a->library_path,
                   "pb.GaitLibrary textproto to run instead of the built-in library (e.g. a "
                   "co-designed one, docs/codesign.md)");
@@ -77,12 +84,16 @@ void LogSetup(const ramone::control::EpisodeArgs& a, const ramone::control::Epis
     const ramone::control::Gains& g = setup.gains;
     spdlog::info(
         "{}'s best gains at {:g} m/s: k_fc {:.6g}, k_fp {:.6g}, k_hip {:.6g}, k_knee {:.6g}{}; "
-        "{:g} s from {}, start push {:g}, lean {:g}, recovery {:g}, control period {:g} s",
+        "{:g} s from {}, start push {:g}, lean {:g}, recovery {:g}, control period {:g} s{}",
         a.run_dir, setup.run->speed, g.k_fc, g.k_fp, g.k_hip, g.k_knee,
         a.gains.empty() ? "" : " (--gains)", setup.params.duration_s,
         setup.params.start == ramone::pb::START_STANDING ? "standing" : "the orbit",
         setup.params.start_push.gain, setup.params.start_push.lean,
-        setup.params.start_push.recovery, setup.params.control_period_s);
+        setup.params.start_push.recovery, setup.params.control_period_s,
+        setup.params.foot_placement == ramone::pb::FOOT_PLACEMENT_THIS_STEP
+            ? fmt::format(", foot placement on this step's speed up to {:g} m/s",
+                          setup.params.foot_placement_max_speed)
+            : std::string());
   }
   if (a.validation_scenario) {
     spdlog::info("validation scenario {}: {}", *a.validation_scenario,

@@ -29,6 +29,8 @@ EpisodeParams Overlay(EpisodeParams p, const pb::EpisodeConfig& c) {
     p.start = c.start() == pb::START_STANDING ? pb::START_STANDING : pb::START_ORBIT;
   }
   if (c.has_min_steps()) p.min_steps = c.min_steps();
+  if (c.has_foot_placement()) p.foot_placement = c.foot_placement();
+  if (c.has_foot_placement_max_speed()) p.foot_placement_max_speed = c.foot_placement_max_speed();
   return p;
 }
 
@@ -62,6 +64,10 @@ pb::EpisodeConfig ToProto(const EpisodeParams& p) {
   if (p.start_push.gain > 0.0 || p.start_push.lean > 0.0 || p.start_push.recovery > 0.0) {
     SetStartPush(p.start_push, &c);
   }
+  if (p.foot_placement != pb::FOOT_PLACEMENT_LAST_STEP) {
+    c.set_foot_placement(p.foot_placement);
+    c.set_foot_placement_max_speed(p.foot_placement_max_speed);
+  }
   return c;
 }
 
@@ -69,6 +75,8 @@ pb::EpisodeConfig ToTaskProto(const EpisodeParams& p) {
   pb::EpisodeConfig c = ToProto(p);
   c.set_start(p.start);
   c.set_control_period_s(p.control_period_s);
+  c.set_foot_placement(p.foot_placement);
+  c.set_foot_placement_max_speed(p.foot_placement_max_speed);
   SetStartPush(p.start_push, &c);
   return c;
 }

@@ -19,6 +19,10 @@ struct EpisodeParams {
   pb::EpisodeStart start = pb::START_ORBIT;
   double control_period_s = 0.0;  // controller period (s); 0: one model time step
   StartPush start_push;           // the controller's (control/start_push.h); off by default
+  // The speed the foot placement corrects (control/hzd_controller.h), FOOT_PLACEMENT_THIS_STEP
+  // at desired speeds up to foot_placement_max_speed (m/s; 1.5: every speed a task may have)
+  pb::FootPlacementSpeed foot_placement = pb::FOOT_PLACEMENT_LAST_STEP;
+  double foot_placement_max_speed = 1.5;
 };
 
 // Fills the defaults of unset fields. Throws std::invalid_argument (wire::RangeError) naming the
@@ -28,9 +32,10 @@ struct EpisodeParams {
 // model is known.
 EpisodeParams ResolveEpisodeParams(const pb::EpisodeConfig& config);
 
-// The episode a Task carries (coordinator -> worker): every field set, `start` and
-// `control_period_s` (0: one model time step) and the start push's phase and maximum speed
-// too, so the worker reads it with FromTaskProto and fills in nothing.
+// The episode a Task carries (coordinator -> worker): every field set, `start`,
+// `control_period_s` (0: one model time step), the foot placement and its maximum speed and the
+// start push's phase and maximum speed too, so the worker reads it with FromTaskProto and fills in
+// nothing.
 pb::EpisodeConfig ToTaskProto(const EpisodeParams& params);
 
 // The params of a Task's episode. Throws std::invalid_argument naming the first unset field
@@ -39,8 +44,9 @@ pb::EpisodeConfig ToTaskProto(const EpisodeParams& params);
 EpisodeParams FromTaskProto(const pb::EpisodeConfig& episode);
 
 // The params as a config that resolves to them: every field set, except `start` at START_ORBIT,
-// `control_period_s` at 0 (one model step) and the push with start_push.gain, lean and recovery 0, which
-// are left unset because unset means them.
+// `control_period_s` at 0 (one model step), the push with start_push.gain, lean and recovery 0
+// and the foot placement at FOOT_PLACEMENT_LAST_STEP, which are left unset because unset means
+// them.
 // ToProto(EpisodeParams{}) is the coordinator's default episode section.
 pb::EpisodeConfig ToProto(const EpisodeParams& params);
 

@@ -27,6 +27,7 @@ void HzdController::Reset(const Sensors& sensors, int stance_leg) {
   step_start_time_ = sensors.time;
   step_start_x_ = sensors.q.x;
   step_speed_ = desired_speed_;
+  first_step_ = true;
   phase_ = 0.0;
   push_ = params_.start_push.Amplitude(desired_speed_, sensors.q_dot.x, gait_->initial.body_vx());
   lean_ =
@@ -48,6 +49,16 @@ void HzdController::SetGaitAtNextTouchdown(const Gait& gait, double desired_spee
   next_speed_ = desired_speed;
 }
 
+double HzdController::FootPlacementSpeed(const Sensors& sensors) const {
+  const double dt = sensors.time - step_start_time_;
+  if (params_.foot_placement == pb::FOOT_PLACEMENT_THIS_STEP &&
+      desired_speed_ <= params_.foot_placement_max_speed && !first_step_ &&
+      dt >= params_.min_step_time_s) {
+    return (sensors.q.x - step_start_x_) / dt;
+  }
+  return step_speed_;
+}
+
 bool HzdController::Update(const Sensors& sensors, sim::ActuatorArray* u) {
   double p_end = gait_->hip_offset_end();
   double min_span = params_.min_phase_span * gait_->step_length;
@@ -62,6 +73,7 @@ bool HzdController::Update(const Sensors& sensors, sim::ActuatorArray* u) {
     const double dt = sensors.time - step_start_time_;
     if (dt > 0.0) step_speed_ = (x - step_start_x_) / dt;
     stance_leg_ = swing;
+    first_step_ = false;
     p_td_ = x - sensors.foot[stance_leg_].x;
     step_start_time_ = sensors.time;
     step_start_x_ = x;
@@ -103,7 +115,7 @@ bool HzdController::Update(const Sensors& sensors, sim::ActuatorArray* u) {
     return Fade{amplitude * (1.0 - sc / push_phase), inside > 0.0 ? -amplitude / push_phase : 0.0};
   };
   const Fade push = fade(push_), lean = fade(lean_);
-  const double fp = gains_.k_fp * (step_speed_ - desired_speed_);
+  const double fp = gains_.k_fp * (FootPlacementSpeed(sensors) - desired_speed_);
   // The pitch target is the gait's, leaned forward (negative) by the start push's lean.
   const double pitch_error =
       params_.pitch_feedback * (sensors.q.pitch - (gait_->pitch - lean.value));

@@ -4,6 +4,7 @@
 #include "control/gait_library.h"
 #include "control/robot_interface.h"
 #include "control/start_push.h"
+#include "proto/episode.pb.h"
 #include "sim/model_params.h"
 #include "sim/state.h"
 
@@ -16,6 +17,14 @@ struct ControllerParams {
   double touchdown_phase = 0.5;  // a swing-foot contact counts as touchdown only for s >= this
   double min_phase_span = 0.3;   // p_end - p_td is clamped below at this fraction of a step
   StartPush start_push;          // the episode's (control/start_push.h); off by default
+  // v of the foot placement: the last step's mean hip speed, or this step's so far, the latter
+  // at desired speeds up to foot_placement_max_speed (m/s)
+  pb::FootPlacementSpeed foot_placement = pb::FOOT_PLACEMENT_LAST_STEP;
+  double foot_placement_max_speed = 1.5;
+  // With FOOT_PLACEMENT_THIS_STEP, a step's own mean speed counts once it has lasted this long
+  // (s); before, the last step's. A tenth of the 0.5 s steps at 1 m/s: the running mean of the
+  // first few control periods is the touchdown's instantaneous speed, not the step's.
+  double min_step_time_s = 0.05;
 };
 
 // HZD-style walking controller (Westervelt, Grizzle and Koditschek 2003). The joints follow
@@ -29,7 +38,10 @@ struct ControllerParams {
 //                  the later ones, control/start_push.h)
 //   stance knee  r = B_sk(s)
 //   swing hip    r = B_wh(s) - c (theta - theta_g) + k_fp (v - v_des) s
-//                                                           v: mean hip speed of the last step
+//                  v: the mean hip speed of the last step (FOOT_PLACEMENT_LAST_STEP, the
+//                  default), or of this step so far (FOOT_PLACEMENT_THIS_STEP, at desired
+//                  speeds up to foot_placement_max_speed), so that the foot lands by the speed
+//                  of the step it ends rather than the one before
 //   swing knee   r = B_wk(s) - k_fc b(s),  b(s) = 27/4 s^2 (1 - s)   (b(2/3) = 1, b(0)=b(1)=0)
 //                  (+ the start push in the first step, the step recovery later,
 //                  control/start_push.h)
@@ -40,9 +52,9 @@ struct ControllerParams {
 // body's actual pitch.
 // A touchdown is a ground contact of the swing foot ahead of the stance foot with
 // s >= touchdown_phase; the legs then swap roles and p_td is measured anew. On the first
-// step v = v_des (no correction) and p_td is measured at Reset. A gait and desired speed set
-// with SetGaitAtNextTouchdown take over at the next touchdown, for the step it begins (the
-// standing start's speed ramp, control/standing_start.h).
+// step v = v_des (no correction, with either foot placement) and p_td is measured at Reset. A gait
+// and desired speed set with SetGaitAtNextTouchdown take over at the next touchdown, for the step
+// it begins (the standing start's speed ramp, control/standing_start.h).
 //
 // The object holds only what Reset sets and Update advances; no allocation.
 class HzdController {
@@ -76,6 +88,9 @@ class HzdController {
   static double ClearanceBump(double s);
 
  private:
+  // v of the foot placement at these sensors (ControllerParams::foot_placement).
+  double FootPlacementSpeed(const Sensors& sensors) const;
+
   const Gait* gait_;
   Gains gains_;
   double desired_speed_;
@@ -89,6 +104,7 @@ class HzdController {
   double step_start_time_ = 0.0;
   double step_start_x_ = 0.0;
   double step_speed_ = 0.0;
+  bool first_step_ = true;  // no touchdown since Reset
   double phase_ = 0.0;
   double push_ = 0.0;  // rad, this step's knee push amplitude (start push or step recovery)
   double lean_ = 0.0;  // rad, this step's lean amplitude (start push or step recovery)

@@ -96,6 +96,8 @@ TEST_F(EpisodeCliTest, EveryEpisodeFlagOutsideItsRowIsRefused) {
       {"start_push_max_speed", [](EpisodeArgs* a, double v) { a->start_push_max_speed = v; }},
       {"start_lean", [](EpisodeArgs* a, double v) { a->start_lean = v; }},
       {"step_recovery", [](EpisodeArgs* a, double v) { a->step_recovery = v; }},
+      {"foot_placement_max_speed",
+       [](EpisodeArgs* a, double v) { a->foot_placement_max_speed = v; }},
   };
   for (const auto& [field, set] : flags) {
     for (const test::FieldAt& at : test::FieldsOf(pb::EpisodeConfig::descriptor())) {

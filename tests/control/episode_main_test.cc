@@ -147,6 +147,21 @@ TEST(EpisodeMain, TheStepRecoveryActsOnTheStepsAfterTheFirst) {
   EXPECT_EQ(Episode(common + " --step-recovery 2.5").exit_code, 2);
 }
 
+TEST(EpisodeMain, TheFootPlacementOnThisStepsSpeedChangesTheWalk) {
+  // codesign-push-recovery2's job sets no foot placement: its episodes correct on the last step.
+  const std::string common = "--run " + std::string(RAMONE_SOURCE_DIR) +
+                             "/docs/codesign-push-recovery2 --speed 0.1 --duration 4";
+  const Output plain = Episode(common);
+  const Output last = Episode(common + " --foot-placement last-step");
+  const Output current = Episode(common + " --foot-placement this-step");
+  ASSERT_EQ(plain.exit_code, 0);
+  ASSERT_EQ(current.exit_code, 0);
+  EXPECT_EQ(WithoutWallTime(plain.out), WithoutWallTime(last.out));
+  EXPECT_NE(WithoutWallTime(plain.out), WithoutWallTime(current.out));
+  EXPECT_NE(current.out.find("\"fell\": false"), std::string::npos) << current.out;
+  EXPECT_EQ(Episode(common + " --foot-placement next-step").exit_code, 2);
+}
+
 TEST(EpisodeMain, AnOptionGivenWithRunOverridesItsPart) {
   // --gains over the run's gains, --start-push over its push: the run's other settings stay.
   const Output a = Episode("--run " + kRobustRun + " --speed 0.4 --gains hand --duration 3");

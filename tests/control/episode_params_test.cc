@@ -114,6 +114,37 @@ TEST(EpisodeParams, ToProtoResolvesToTheSameParams) {
   EXPECT_EQ(r.start_push.gain, 2.5);
   EXPECT_EQ(r.start_push.phase, 0.4);
   EXPECT_EQ(r.start_push.max_speed, 0.75);
+  EXPECT_EQ(r.foot_placement, pb::FOOT_PLACEMENT_LAST_STEP);
+}
+
+// The foot placement's speed: unset is the last step's, and written only when it is not; a
+// value that is not one of FootPlacementSpeed's is refused by name.
+TEST(EpisodeParams, TheFootPlacementsSpeed) {
+  EXPECT_FALSE(ToProto(EpisodeParams{}).has_foot_placement());
+  EXPECT_EQ(ResolveEpisodeParams({}).foot_placement, pb::FOOT_PLACEMENT_LAST_STEP);
+  EXPECT_EQ(ResolveEpisodeParams({}).foot_placement_max_speed, 1.5);
+  EpisodeParams p;
+  p.foot_placement = pb::FOOT_PLACEMENT_THIS_STEP;
+  p.foot_placement_max_speed = 0.25;
+  EXPECT_EQ(ToProto(p).foot_placement(), pb::FOOT_PLACEMENT_THIS_STEP);
+  EXPECT_EQ(ResolveEpisodeParams(ToProto(p)).foot_placement, pb::FOOT_PLACEMENT_THIS_STEP);
+  EXPECT_EQ(ResolveEpisodeParams(ToProto(p)).foot_placement_max_speed, 0.25);
+  EXPECT_EQ(FromTaskProto(ToTaskProto(p)).foot_placement, pb::FOOT_PLACEMENT_THIS_STEP);
+  EXPECT_EQ(FromTaskProto(ToTaskProto(p)).foot_placement_max_speed, 0.25);
+  EXPECT_EQ(FromTaskProto(ToTaskProto(EpisodeParams{})).foot_placement,
+            pb::FOOT_PLACEMENT_LAST_STEP);
+  pb::EpisodeConfig bad;
+  bad.set_foot_placement(static_cast<pb::FootPlacementSpeed>(7));
+  try {
+    ResolveEpisodeParams(bad);
+    FAIL() << "foot_placement 7 accepted";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("episode.foot_placement = 7"), std::string::npos)
+        << e.what();
+  }
+  pb::EpisodeConfig task = ToTaskProto(EpisodeParams{});
+  task.set_foot_placement(static_cast<pb::FootPlacementSpeed>(7));
+  EXPECT_THROW(FromTaskProto(task), std::invalid_argument);
 }
 
 TEST(EpisodeParams, ATasksEpisodeHasEveryFieldAndReadsBackWithoutDefaults) {

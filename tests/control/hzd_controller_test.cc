@@ -138,6 +138,45 @@ TEST_F(HzdControllerTest, TouchdownSwapsLegsAndFootPlacementFollowsSpeedError) {
   EXPECT_NEAR(u[sim::ActuatorIndex(0, sim::kHip)], 100.0 * offset, 1e-6);
 }
 
+// FOOT_PLACEMENT_THIS_STEP: no correction in the first step, the last step's speed for the
+// first min_step_time_s of a step, then the mean speed of the step under way.
+TEST_F(HzdControllerTest, ThisStepsFootPlacementCorrectsTheStepUnderWay) {
+  const Gains g{0.0, 0.5, 100.0, 100.0};
+  HzdController c(
+      model, gait, g, 0.4,
+      {.start_push = {}, .foot_placement = pb::FOOT_PLACEMENT_THIS_STEP, .min_step_time_s = 0.05});
+  HzdController uncorrected(model, gait, {0.0, 0.0, 100.0, 100.0}, 0.4);
+  Sensors x = OnReference(gait, 0.0, 0.4);
+  c.Reset(x, 0);
+  uncorrected.Reset(x, 0);
+  sim::ActuatorArray u{}, u0{};
+  // Mid-way through the first step, 0.25 s in at a mean of L / 0.25 s, the swing hip's
+  // command is that of k_fp = 0.
+  x = OnReference(gait, 0.5, 0.4);
+  x.time = 0.25;
+  c.Update(x, &u);
+  uncorrected.Update(x, &u0);
+  EXPECT_NEAR(u[sim::ActuatorIndex(1, sim::kHip)], u0[sim::ActuatorIndex(1, sim::kHip)], 1e-9);
+  ASSERT_TRUE(c.Update(FirstTouchdown(gait, 0.5), &u));
+  const double last = gait.step_length / 0.5;
+  // 0.02 s into the second step (< min_step_time_s): the first step's speed.
+  c.Update(SecondStep(gait, 0.1, 0.52, 0.05), &u);
+  EXPECT_NEAR(u[sim::ActuatorIndex(0, sim::kHip)], 100.0 * 0.5 * (last - 0.4) * 0.1, 1e-6);
+  // At its end, 0.4 s in after a step length: this step's mean, L / 0.4 s.
+  c.Update(SecondStep(gait, 1.0, 0.9, 0.05), &u);
+  EXPECT_NEAR(u[sim::ActuatorIndex(0, sim::kHip)], 100.0 * 0.5 * (gait.step_length / 0.4 - 0.4),
+              1e-6);
+  // Above foot_placement_max_speed, the last step's speed all through.
+  HzdController above(model, gait, g, 0.4,
+                      {.start_push = {},
+                       .foot_placement = pb::FOOT_PLACEMENT_THIS_STEP,
+                       .foot_placement_max_speed = 0.3});
+  above.Reset(OnReference(gait, 0.0, 0.4), 0);
+  ASSERT_TRUE(above.Update(FirstTouchdown(gait, 0.5), &u));
+  above.Update(SecondStep(gait, 1.0, 0.9, 0.05), &u);
+  EXPECT_NEAR(u[sim::ActuatorIndex(0, sim::kHip)], 100.0 * 0.5 * (last - 0.4), 1e-6);
+}
+
 TEST_F(HzdControllerTest, TheStartLeanMovesThePitchTargetForwardInTheFirstStepOnly) {
   // A start at half the orbit's speed: deficit d = 0.5, lean amplitude 0.8 x 0.5 = 0.4 rad,
   // fading to nothing by phase 0.5. Knee push off.

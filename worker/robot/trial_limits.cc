@@ -73,9 +73,11 @@ std::string TrialLimitsRefusal(const TrialLimits& l, const pb::Task& task) {
   const pb::EpisodeConfig& e = task.episode();
   if (!e.has_duration_s() || !e.has_stall_time_s() || !e.has_min_hip_height_m() ||
       !e.has_max_pitch_rad() || !e.has_min_steps() || !e.has_speed_tolerance() ||
-      !e.has_start_push() || !e.has_start_lean() || !e.has_step_recovery()) {
+      !e.has_start_push() || !e.has_start_lean() || !e.has_step_recovery() ||
+      !e.has_foot_placement() || !e.has_foot_placement_max_speed()) {
     return "task.episode is not resolved (duration, stall, fall and walking rules, the start "
-           "push and lean and the step recovery must be set)";
+           "push and lean, the step recovery and the foot placement and its maximum speed must be "
+           "set)";
   }
   why =
       Outside(e.duration_s(), 1e-9, l.max_duration_s, "episode.duration_s", " s", "--max-duration");

@@ -80,6 +80,8 @@ TEST(TrialLimitsTest, OutOfRangeTasksAreRefusedNeverClipped) {
        "episode.step_recovery"},
       {"no recovery", [](pb::Task* t) { t->mutable_episode()->clear_step_recovery(); },
        "not resolved"},
+      {"no foot placement", [](pb::Task* t) { t->mutable_episode()->clear_foot_placement(); },
+       "not resolved"},
       {"gains 1e300", [](pb::Task* t) { t->set_x(2, 1e300); }, "task.x k_hip 1e+300"},
       {"k_fc 5", [](pb::Task* t) { t->set_x(0, 5.0); }, "task.x k_fc"},
       {"negative k_fp", [](pb::Task* t) { t->set_x(1, -0.1); }, "task.x k_fp"},
