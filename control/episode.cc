@@ -125,13 +125,18 @@ FallReason FallOf(const Sensors& s, double t, double last_touchdown_time,
 
 // The episode's controllers: a standing start's start-up phase first, then the walking
 // controller from its hand-over; above the direct start's speeds on a slower gait, then the
-// speed ramp (standing_start.h). Without a standing start, the walking controller alone.
+// speed ramp (standing_start.h). Without a standing start, the walking controller alone. With
+// params.restart_max_speed, a walk that rolls back in double support gets a start-up phase
+// again, planned from where it stands (PlanRestart).
 class EpisodeControllers {
  public:
   EpisodeControllers(const sim::ModelParams& model, const Gait& gait, const GaitLibrary* library,
                      const Gains& gains, double desired_speed, const EpisodeParams& params,
                      const Sensors& s)
-      : gait_(gait),
+      : model_(model),
+        gains_(gains),
+        restart_max_speed_(params.restart_max_speed),
+        gait_(gait),
         library_(library),
         desired_speed_(desired_speed),
         start_gait_(StartGait(gait, library, desired_speed, params)),
@@ -154,20 +159,46 @@ class EpisodeControllers {
   // touchdown.
   bool Update(const Sensors& s, double t, sim::ActuatorArray* u) {
     if (startup_ && startup_->Update(s, t, u)) {
-      walking_.Reset(s, 0, startup_->plan().p_td);
+      const StandingStartPlan& plan = startup_->plan();
+      walking_.Reset(s, plan.lead_leg, plan.p_td);
       startup_.reset();
-      Ramp();
+      if (restarts_ == 0) Ramp();  // a restart continues the ramp where it was
     }
     if (startup_) return false;
     const bool touchdown = walking_.Update(s, u);
-    if (touchdown) Ramp();
+    if (touchdown) {
+      Ramp();
+    } else if (RolledBack(s)) {
+      Restart(s, t);
+    }
     return touchdown;
   }
 
   bool starting() const { return startup_.has_value(); }
   const HzdController& walking() const { return walking_; }
+  int restarts() const { return restarts_; }
 
  private:
+  // Both feet on the ground, the hip moving back and the swing foot behind it: the step rolled
+  // back over its stance foot before its touchdown, and the walking controller, which waits for
+  // the swing foot to land ahead, would stand there until the stall.
+  bool RolledBack(const Sensors& s) const {
+    if (!(walking_.desired_speed() <= restart_max_speed_)) return false;
+    const int st = walking_.stance_leg(), sw = 1 - st;
+    return s.contact[st] && s.contact[sw] && s.q_dot.x < 0.0 && s.foot[sw].x < s.q.x;
+  }
+
+  // The standing start's push again from here; none when the plan cannot be made (the hip too
+  // close to the hand-over or a foot out of reach): the walk goes on as it was.
+  void Restart(const Sensors& s, double t) {
+    const int st = walking_.stance_leg();
+    std::optional<StandingStartPlan> plan =
+        PlanRestart(model_, walking_.gait(), st, s.foot[st].x, s.foot[1 - st].x, s.q.x, t);
+    if (!plan) return;
+    startup_.emplace(model_, *plan, gains_);
+    ++restarts_;
+  }
+
   // The ramp's next step, from the next touchdown on.
   void Ramp() {
     if (ramp_speed_ >= desired_speed_) return;
@@ -176,6 +207,10 @@ class EpisodeControllers {
         ramp_speed_ >= desired_speed_ ? gait_ : library_->ForSpeed(ramp_speed_), ramp_speed_);
   }
 
+  const sim::ModelParams& model_;
+  Gains gains_;
+  double restart_max_speed_;
+  int restarts_ = 0;
   const Gait& gait_;
   const GaitLibrary* library_;
   double desired_speed_;
@@ -262,6 +297,7 @@ pb::EpisodeResult RunEpisodeOn(RobotInterface* robot, const sim::ModelParams& mo
 
   pb::EpisodeResult result = Score(log, params, desired_speed, model.total_mass(), model.gravity);
   result.set_scuffs(scuffs.scuffs());
+  result.set_restarts(controllers.restarts());
   result.set_wall_time(Seconds(wall_start));
   return result;
 }

@@ -191,6 +191,7 @@ pb::EpisodeConfig EpisodeFromArgs(const EpisodeArgs& a, const std::optional<RunI
   if (a.foot_placement_max_speed) {
     config.set_foot_placement_max_speed(*a.foot_placement_max_speed);
   }
+  if (a.restart_max_speed) config.set_restart_max_speed(*a.restart_max_speed);
   return config;
 }
 

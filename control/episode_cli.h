@@ -33,7 +33,7 @@ struct EpisodeArgs {
   std::optional<double> start_push, start_push_phase, start_push_max_speed, start_lean,
       step_recovery;
   std::string foot_placement;  // "last-step" or "this-step"; empty: the run's, else last-step
-  std::optional<double> foot_placement_max_speed;
+  std::optional<double> foot_placement_max_speed, restart_max_speed;
 };
 
 // What the episode runs.

@@ -70,6 +70,10 @@ void AddOptions(CLI::App* app, ramone::control::EpisodeArgs* a, std::string* tra
   app->add_option("--foot-placement-max-speed", a->foot_placement_max_speed,
                   "desired speed above which this-step's foot placement is the last step's, m/s "
                   "(default 1.5: none)");
+  app->add_option("--restart-max-speed", a->restart_max_speed,
+                  "desired speed up to which a walk that rolled back in double support is started "
+                  "again from where its feet are, m/s (default 0: never; "
+                  "EpisodeConfig.restart_max_speed)");
   app->add_option("--gait-library", a->library_path,
                   "pb.GaitLibrary textproto to run instead of the built-in library (e.g. a "
                   "co-designed one, docs/codesign.md)");
@@ -107,10 +111,11 @@ void PrintResult(const ramone::pb::EpisodeResult& r) {
   std::printf(
       "{\"cost\": %.17g, \"fell\": %s, \"fall_time\": %.17g, \"fall_reason\": \"%s\", "
       "\"walking\": %s, \"cot\": %.17g, \"mean_speed\": %.17g, \"speed_error\": %.17g, "
-      "\"steps\": %d, \"sim_time\": %.17g, \"scuffs\": %d, \"wall_time\": %.6f}\n",
+      "\"steps\": %d, \"sim_time\": %.17g, \"scuffs\": %d, \"restarts\": %d, "
+      "\"wall_time\": %.6f}\n",
       r.cost(), r.fell() ? "true" : "false", r.fall_time(), r.fall_reason().c_str(),
       r.walking() ? "true" : "false", r.cot(), r.mean_speed(), r.speed_error(), r.steps(),
-      r.sim_time(), r.scuffs(), r.wall_time());
+      r.sim_time(), r.scuffs(), r.restarts(), r.wall_time());
 }
 
 }  // namespace

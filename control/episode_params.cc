@@ -31,6 +31,7 @@ EpisodeParams Overlay(EpisodeParams p, const pb::EpisodeConfig& c) {
   if (c.has_min_steps()) p.min_steps = c.min_steps();
   if (c.has_foot_placement()) p.foot_placement = c.foot_placement();
   if (c.has_foot_placement_max_speed()) p.foot_placement_max_speed = c.foot_placement_max_speed();
+  if (c.has_restart_max_speed()) p.restart_max_speed = c.restart_max_speed();
   return p;
 }
 
@@ -68,6 +69,7 @@ pb::EpisodeConfig ToProto(const EpisodeParams& p) {
     c.set_foot_placement(p.foot_placement);
     c.set_foot_placement_max_speed(p.foot_placement_max_speed);
   }
+  if (p.restart_max_speed > 0.0) c.set_restart_max_speed(p.restart_max_speed);
   return c;
 }
 
@@ -77,6 +79,7 @@ pb::EpisodeConfig ToTaskProto(const EpisodeParams& p) {
   c.set_control_period_s(p.control_period_s);
   c.set_foot_placement(p.foot_placement);
   c.set_foot_placement_max_speed(p.foot_placement_max_speed);
+  c.set_restart_max_speed(p.restart_max_speed);
   SetStartPush(p.start_push, &c);
   return c;
 }

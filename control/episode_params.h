@@ -23,6 +23,9 @@ struct EpisodeParams {
   // at desired speeds up to foot_placement_max_speed (m/s; 1.5: every speed a task may have)
   pb::FootPlacementSpeed foot_placement = pb::FOOT_PLACEMENT_LAST_STEP;
   double foot_placement_max_speed = 1.5;
+  // The restart from double support at desired speeds up to this (m/s; control/standing_start.h,
+  // PlanRestart); 0: never
+  double restart_max_speed = 0.0;
 };
 
 // Fills the defaults of unset fields. Throws std::invalid_argument (wire::RangeError) naming the
@@ -33,9 +36,9 @@ struct EpisodeParams {
 EpisodeParams ResolveEpisodeParams(const pb::EpisodeConfig& config);
 
 // The episode a Task carries (coordinator -> worker): every field set, `start`,
-// `control_period_s` (0: one model time step), the foot placement and its maximum speed and the
-// start push's phase and maximum speed too, so the worker reads it with FromTaskProto and fills in
-// nothing.
+// `control_period_s` (0: one model time step), the foot placement and its maximum speed, the
+// restart's maximum speed and the start push's phase and maximum speed too, so the worker reads
+// it with FromTaskProto and fills in nothing.
 pb::EpisodeConfig ToTaskProto(const EpisodeParams& params);
 
 // The params of a Task's episode. Throws std::invalid_argument naming the first unset field
@@ -45,8 +48,8 @@ EpisodeParams FromTaskProto(const pb::EpisodeConfig& episode);
 
 // The params as a config that resolves to them: every field set, except `start` at START_ORBIT,
 // `control_period_s` at 0 (one model step), the push with start_push.gain, lean and recovery 0
-// and the foot placement at FOOT_PLACEMENT_LAST_STEP, which are left unset because unset means
-// them.
+// and the foot placement at FOOT_PLACEMENT_LAST_STEP and restart_max_speed at 0, which are left
+// unset because unset means them.
 // ToProto(EpisodeParams{}) is the coordinator's default episode section.
 pb::EpisodeConfig ToProto(const EpisodeParams& params);
 

@@ -36,6 +36,64 @@ double LegPotential(const sim::ModelParams& model, const sim::Configuration& q, 
          accel_x * (model.thigh_mass * t.x + model.shank_mass * s.x);
 }
 
+void CheckParams(const StandingStartParams& p) {
+  if (!(p.handover_phase >= 0.0 && p.handover_phase < 0.9) || !(p.push_distance > 0.0) ||
+      !(p.rear_offset >= 0.0) || !(p.handover_speed > 0.0) || !(p.settle_s >= 0.0) ||
+      !(p.max_direct_speed > 0.0) || !(p.ramp_step > 0.0)) {
+    throw std::invalid_argument("standing start: parameters out of range");
+  }
+}
+
+// A plan's hand-over from the gait: its phase s_h, the hip offset p_h from the lead foot that the
+// lead leg's stance references give there, the first step's p_td, v_h. Returns the hand-over
+// pose's hip height above a foot on the ground (before lowering for reach).
+double PlanHandover(const sim::ModelParams& model, const Gait& gait, const StandingStartParams& p,
+                    StandingStartPlan* plan) {
+  plan->params = p;
+  plan->phase_switch = p.handover_phase;
+  sim::Configuration h;
+  h.pitch = gait.pitch;
+  h.joint[sim::ActuatorIndex(0, sim::kHip)] = gait.stance_hip.Value(p.handover_phase);
+  h.joint[sim::ActuatorIndex(0, sim::kKnee)] = gait.stance_knee.Value(p.handover_phase);
+  const sim::Vec2 f0 = sim::LegGeometry(model, h, 0).foot;  // hip at the origin
+  plan->hip_offset_switch = -f0.x;
+  plan->speed = p.handover_speed * gait.speed;
+  if (!(plan->speed > 0.0)) throw std::invalid_argument("standing start: gait speed <= 0");
+  // The first step's p_td: phase s_h at p_h, 1 at the gait's p_end.
+  const double p_end = gait.hip_offset_end();
+  plan->p_td = (plan->hip_offset_switch - p.handover_phase * p_end) / (1.0 - p.handover_phase);
+  return model.foot_radius - f0.y;
+}
+
+// The plan's poses and push, its feet, x_switch and hand-over set: the hip from x_s to x_switch
+// at height y, lowered where a leg would have to straighten beyond a knee of min_knee_bend to
+// reach its foot anywhere on the push. Returns why it cannot be planned, or nullptr.
+const char* PlanPush(const sim::ModelParams& model, const Gait& gait, double x_s, double y,
+                     StandingStartPlan* plan) {
+  const StandingStartParams& p = plan->params;
+  const double k = -p.min_knee_bend;
+  const double reach = std::hypot(model.shank_length * std::sin(k),
+                                  model.thigh_length + model.shank_length * std::cos(k));
+  for (double x : {x_s, plan->x_switch}) {
+    for (const sim::Vec2& f : plan->feet) {
+      const double dx = x - f.x;
+      if (std::abs(dx) >= reach) return "standing start: foot out of reach";
+      y = std::min(y, f.y + std::sqrt(reach * reach - dx * dx));
+    }
+  }
+  if (!PoseFor(model, x_s, y, gait.pitch, plan->feet, &plan->pose)) {
+    return "standing start: standing pose out of reach";
+  }
+  sim::Configuration end;
+  if (!PoseFor(model, plan->x_switch, y, gait.pitch, plan->feet, &end)) {
+    return "standing start: hand-over pose out of reach";
+  }
+  const double distance = plan->x_switch - x_s;
+  plan->accel = plan->speed * plan->speed / (2.0 * distance);
+  plan->push_time = plan->speed / plan->accel;
+  return nullptr;
+}
+
 }  // namespace
 
 sim::ActuatorArray StaticJointTorques(const sim::ModelParams& model, const sim::Configuration& q,
@@ -106,53 +164,36 @@ double NextRampSpeed(double speed, double desired_speed, const StandingStartPara
 
 StandingStartPlan PlanStandingStart(const sim::ModelParams& model, const Gait& gait,
                                     const StandingStartParams& params) {
-  const StandingStartParams& p = params;
-  if (!(p.handover_phase >= 0.0 && p.handover_phase < 0.9) || !(p.push_distance > 0.0) ||
-      !(p.rear_offset >= 0.0) || !(p.handover_speed > 0.0) || !(p.settle_s >= 0.0) ||
-      !(p.max_direct_speed > 0.0) || !(p.ramp_step > 0.0)) {
-    throw std::invalid_argument("standing start: parameters out of range");
-  }
+  CheckParams(params);
   StandingStartPlan plan;
-  plan.params = p;
-  plan.phase_switch = p.handover_phase;
-  // The hand-over configuration from leg 0's stance references at s_h, foot 0 at x = 0.
-  sim::Configuration h;
-  h.pitch = gait.pitch;
-  h.joint[sim::ActuatorIndex(0, sim::kHip)] = gait.stance_hip.Value(p.handover_phase);
-  h.joint[sim::ActuatorIndex(0, sim::kKnee)] = gait.stance_knee.Value(p.handover_phase);
-  const sim::Vec2 f0 = sim::LegGeometry(model, h, 0).foot;  // hip at the origin
-  plan.hip_offset_switch = -f0.x;
+  const double y = PlanHandover(model, gait, params, &plan);
+  // Foot 0 at x = 0.
   plan.x_switch = plan.hip_offset_switch;
-  const double x_s = plan.x_switch - p.push_distance;
+  const double x_s = plan.x_switch - params.push_distance;
   plan.feet[0] = {0.0, model.foot_radius};
-  plan.feet[1] = {x_s - p.rear_offset, model.foot_radius};
-  plan.speed = p.handover_speed * gait.speed;
-  if (!(plan.speed > 0.0)) throw std::invalid_argument("standing start: gait speed <= 0");
-  // The first step's p_td: phase s_h at p_h, 1 at the gait's p_end.
-  const double p_end = gait.hip_offset_end();
-  plan.p_td = (plan.hip_offset_switch - p.handover_phase * p_end) / (1.0 - p.handover_phase);
-  // Hip height: the hand-over's, lowered where a leg would have to straighten beyond a knee of
-  // min_knee_bend to reach its foot anywhere on the push.
-  const double k = -p.min_knee_bend;
-  const double reach = std::hypot(model.shank_length * std::sin(k),
-                                  model.thigh_length + model.shank_length * std::cos(k));
-  double y = model.foot_radius - f0.y;
-  for (double x : {x_s, plan.x_switch}) {
-    for (const sim::Vec2& f : plan.feet) {
-      const double dx = x - f.x;
-      if (std::abs(dx) >= reach) throw std::invalid_argument("standing start: foot out of reach");
-      y = std::min(y, f.y + std::sqrt(reach * reach - dx * dx));
-    }
+  plan.feet[1] = {x_s - params.rear_offset, model.foot_radius};
+  if (const char* why = PlanPush(model, gait, x_s, y, &plan)) throw std::invalid_argument(why);
+  return plan;
+}
+
+std::optional<StandingStartPlan> PlanRestart(const sim::ModelParams& model, const Gait& gait,
+                                             int lead_leg, double lead_foot_x, double rear_foot_x,
+                                             double hip_x, double time,
+                                             const StandingStartParams& params) {
+  CheckParams(params);
+  if (lead_leg != 0 && lead_leg != 1) throw std::invalid_argument("restart: no such leg");
+  StandingStartPlan plan;
+  plan.lead_leg = lead_leg;
+  plan.start_time = time;
+  const double y = PlanHandover(model, gait, params, &plan);
+  plan.x_switch = lead_foot_x + plan.hip_offset_switch;
+  // The hip between the feet and at least kMinRestartPush behind the hand-over.
+  if (!(rear_foot_x < hip_x && hip_x < lead_foot_x && plan.x_switch - hip_x >= kMinRestartPush)) {
+    return std::nullopt;
   }
-  if (!PoseFor(model, x_s, y, gait.pitch, plan.feet, &plan.pose)) {
-    throw std::invalid_argument("standing start: standing pose out of reach");
-  }
-  sim::Configuration end;
-  if (!PoseFor(model, plan.x_switch, y, gait.pitch, plan.feet, &end)) {
-    throw std::invalid_argument("standing start: hand-over pose out of reach");
-  }
-  plan.accel = plan.speed * plan.speed / (2.0 * p.push_distance);
-  plan.push_time = plan.speed / plan.accel;
+  plan.feet[lead_leg] = {lead_foot_x, model.foot_radius};
+  plan.feet[1 - lead_leg] = {rear_foot_x, model.foot_radius};
+  if (PlanPush(model, gait, hip_x, y, &plan) != nullptr) return std::nullopt;
   return plan;
 }
 
@@ -170,12 +211,12 @@ StartupController::StartupController(const sim::ModelParams& model, const Standi
 }
 
 double StartupController::HipX(double t) const {
-  const double tau = std::clamp(t - plan_.params.settle_s, 0.0, plan_.push_time);
+  const double tau = std::clamp(t - plan_.start_time - plan_.params.settle_s, 0.0, plan_.push_time);
   return plan_.pose.x + 0.5 * plan_.accel * tau * tau;
 }
 
 double StartupController::Accel(double t) const {
-  const double tau = t - plan_.params.settle_s;
+  const double tau = t - plan_.start_time - plan_.params.settle_s;
   return tau >= 0.0 && tau < plan_.push_time ? plan_.accel : 0.0;
 }
 
@@ -188,9 +229,9 @@ sim::ActuatorArray StartupController::Reference(double t) const {
 }
 
 bool StartupController::Update(const Sensors& s, double t, sim::ActuatorArray* u) {
-  const double p = s.q.x - s.foot[0].x;
-  if (p >= plan_.hip_offset_switch ||
-      t >= plan_.params.settle_s + plan_.push_time + plan_.params.handover_timeout_s) {
+  const double p = s.q.x - s.foot[plan_.lead_leg].x;
+  if (p >= plan_.hip_offset_switch || t >= plan_.start_time + plan_.params.settle_s +
+                                               plan_.push_time + plan_.params.handover_timeout_s) {
     return true;
   }
   constexpr double kDt = 1e-4;

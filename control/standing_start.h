@@ -1,6 +1,7 @@
 #pragma once
 
 #include <array>
+#include <optional>
 
 #include "control/gait_library.h"
 #include "control/hzd_controller.h"
@@ -35,6 +36,9 @@ namespace ramone::control {
 // the hand-over raises the desired speed by ramp_step (the step beginning at each touchdown
 // walks the library's gait nearest its desired speed, HzdController::SetGaitAtNextTouchdown)
 // until it is the episode's. Up to max_direct_speed there is no ramp.
+// The restart (PlanRestart): the same plan from a walk that stopped, with the feet where they are
+// and the push from where the hip is, so that a step that rolled back over its stance foot and
+// landed its swing foot behind is started again rather than left standing until the stall.
 // Motor law during the start-up: u = u_ff + k (r + delta - phi) + d (r_dot - phi_dot), with
 // the candidate's k_hip / k_knee, d = 2 zeta sqrt(k J), and a quasi-static feed-forward
 // (StaticJointTorques): u_ff the joint torques that hold the reference pose against gravity
@@ -63,13 +67,15 @@ const Gait& StandingStartGait(const GaitLibrary& library, double desired_speed,
 double NextRampSpeed(double speed, double desired_speed, const StandingStartParams& params = {});
 
 struct StandingStartPlan {
+  int lead_leg = 0;                             // the first step's stance leg
+  double start_time = 0.0;                      // episode time (s) the start-up begins at
   sim::Configuration pose;                      // the standing pose (hip x = x_s)
   std::array<sim::Vec2, sim::kNumLegs> feet{};  // foot centres on the ground
   double x_switch = 0.0;                        // x_h
   double speed = 0.0;                           // v_h
   double accel = 0.0;                           // a
   double push_time = 0.0;                       // T
-  double hip_offset_switch = 0.0;               // p_h = x_h - foot 0's x
+  double hip_offset_switch = 0.0;               // p_h = x_h - the lead foot's x
   double phase_switch = 0.0;                    // s_h
   double p_td = 0.0;                            // the first step's p_td for the hand-over
   StandingStartParams params;
@@ -79,6 +85,22 @@ struct StandingStartPlan {
 // v_h <= 0, parameters out of range).
 StandingStartPlan PlanStandingStart(const sim::ModelParams& model, const Gait& gait,
                                     const StandingStartParams& params = {});
+
+// The least push of a restart (m): a hip closer to its hand-over than this is not restarted.
+inline constexpr double kMinRestartPush = 0.01;
+
+// The restart: the standing start's plan from where a walk stopped in double support, for an
+// episode with EpisodeConfig.restart_max_speed (control/episode_params.h). The feet are where
+// they are (lead_leg's ahead at lead_foot_x, the other's behind at rear_foot_x), the pose's hip
+// at hip_x, and the push takes it to the gait's hand-over ahead of the lead foot, x_h =
+// lead_foot_x + p_h, as a standing start's would; its settle begins at episode time `time`.
+// None when the hip is not between the feet, is less than kMinRestartPush behind x_h, or a
+// foot is out of reach; throws std::invalid_argument for parameters out of range or a leg that
+// is neither 0 nor 1.
+std::optional<StandingStartPlan> PlanRestart(const sim::ModelParams& model, const Gait& gait,
+                                             int lead_leg, double lead_foot_x, double rear_foot_x,
+                                             double hip_x, double time,
+                                             const StandingStartParams& params = {});
 
 // The plan's standing pose at rest, motors at the joints.
 sim::RobotState StandingStartState(const StandingStartPlan& plan);
@@ -101,8 +123,9 @@ class StartupController {
  public:
   StartupController(const sim::ModelParams& model, const StandingStartPlan& plan,
                     const Gains& gains, const ControllerParams& params = {});
-  // Commands for time t (s since the episode began) from the readings. Returns true once the
-  // walking controller should take over (then u is not set).
+  // Commands for time t (s since the episode began; the plan's start_time is the settle's
+  // beginning) from the readings. Returns true once the walking controller should take over
+  // (then u is not set).
   bool Update(const Sensors& sensors, double t, sim::ActuatorArray* u);
   // Joint references at time t (for tests).
   sim::ActuatorArray Reference(double t) const;

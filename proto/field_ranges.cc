@@ -81,6 +81,7 @@ const FieldRange kFieldRanges[] = {
     {"ramone.pb.EpisodeConfig.start_push_phase", 0, 1, kOpen},
     {"ramone.pb.EpisodeConfig.start_push_max_speed", 0, 2, false, 0, "m/s"},
     {"ramone.pb.EpisodeConfig.foot_placement_max_speed", 0, kSpeedHi, false, 0, "m/s"},
+    {"ramone.pb.EpisodeConfig.restart_max_speed", 0, kSpeedHi, false, 0, "m/s"},
 
     // The model (sim/model_params.h).
     {"ramone.pb.ModelParams.main_body_mass", 0, 100, kOpen, 0, "kg"},

@@ -124,6 +124,9 @@ void AddOptions(CLI::App* app, CommandLine* c) {
   app->add_option("--max-step-recovery", limits.max_step_recovery,
                   "robot trials: largest step recovery a task may set, the start push's share at "
                   "every later touchdown (default 0: off, docs/hardware.md)");
+  app->add_option("--max-restart-speed", limits.max_restart_speed,
+                  "robot trials: largest desired speed up to which a task may restart a walk that "
+                  "rolled back in double support, m/s (default 0: off, docs/hardware.md)");
   app->add_option("--min-steps", limits.min_steps,
                   "robot trials: fewest steps the gate's walking verdict may ask for (default 6)");
   app->add_option("--max-speed-tolerance", limits.max_speed_tolerance,

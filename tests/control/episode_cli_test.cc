@@ -98,6 +98,7 @@ TEST_F(EpisodeCliTest, EveryEpisodeFlagOutsideItsRowIsRefused) {
       {"step_recovery", [](EpisodeArgs* a, double v) { a->step_recovery = v; }},
       {"foot_placement_max_speed",
        [](EpisodeArgs* a, double v) { a->foot_placement_max_speed = v; }},
+      {"restart_max_speed", [](EpisodeArgs* a, double v) { a->restart_max_speed = v; }},
   };
   for (const auto& [field, set] : flags) {
     for (const test::FieldAt& at : test::FieldsOf(pb::EpisodeConfig::descriptor())) {

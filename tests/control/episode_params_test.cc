@@ -119,7 +119,7 @@ TEST(EpisodeParams, ToProtoResolvesToTheSameParams) {
 
 // The foot placement's speed: unset is the last step's, and written only when it is not; a
 // value that is not one of FootPlacementSpeed's is refused by name.
-TEST(EpisodeParams, TheFootPlacementsSpeed) {
+TEST(EpisodeParams, TheFootPlacementsSpeedAndTheRestart) {
   EXPECT_FALSE(ToProto(EpisodeParams{}).has_foot_placement());
   EXPECT_EQ(ResolveEpisodeParams({}).foot_placement, pb::FOOT_PLACEMENT_LAST_STEP);
   EXPECT_EQ(ResolveEpisodeParams({}).foot_placement_max_speed, 1.5);
@@ -131,6 +131,12 @@ TEST(EpisodeParams, TheFootPlacementsSpeed) {
   EXPECT_EQ(ResolveEpisodeParams(ToProto(p)).foot_placement_max_speed, 0.25);
   EXPECT_EQ(FromTaskProto(ToTaskProto(p)).foot_placement, pb::FOOT_PLACEMENT_THIS_STEP);
   EXPECT_EQ(FromTaskProto(ToTaskProto(p)).foot_placement_max_speed, 0.25);
+  // The restart's maximum speed likewise: unset is 0, never.
+  EXPECT_FALSE(ToProto(EpisodeParams{}).has_restart_max_speed());
+  EXPECT_EQ(ResolveEpisodeParams({}).restart_max_speed, 0.0);
+  p.restart_max_speed = 0.25;
+  EXPECT_EQ(ResolveEpisodeParams(ToProto(p)).restart_max_speed, 0.25);
+  EXPECT_EQ(FromTaskProto(ToTaskProto(p)).restart_max_speed, 0.25);
   EXPECT_EQ(FromTaskProto(ToTaskProto(EpisodeParams{})).foot_placement,
             pb::FOOT_PLACEMENT_LAST_STEP);
   pb::EpisodeConfig bad;

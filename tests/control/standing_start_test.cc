@@ -3,6 +3,8 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <optional>
+#include <stdexcept>
 
 #include "control/episode.h"
 #include "control/sim_robot.h"
@@ -39,6 +41,41 @@ TEST(StandingStartTest, PlanPutsBothFeetOnTheGroundAndHandsOverAtItsPhase) {
     const sim::ActuatorArray r0 = c.Reference(0.0);
     for (int i = 0; i < 4; ++i) EXPECT_NEAR(r0[i], plan.pose.joint[i], 1e-9);
   }
+}
+
+// A restart's plan: the feet where they are (leg 1 leading here), the standing pose's hip where
+// the hip is, the push to the gait's hand-over ahead of the lead foot, from the given time on;
+// none when the hip is not between the feet, too close to the hand-over, or a foot out of reach.
+TEST(StandingStartTest, ARestartPlansThePushFromWhereTheFeetAre) {
+  const sim::ModelParams model;
+  const Gait& gait = DefaultGaitLibrary().ForSpeed(0.2);
+  const StandingStartPlan standing = PlanStandingStart(model, gait);
+  const double lead = 0.5, hip = lead + standing.hip_offset_switch - 0.03, rear = hip - 0.05;
+  const std::optional<StandingStartPlan> plan = PlanRestart(model, gait, 1, lead, rear, hip, 2.0);
+  ASSERT_TRUE(plan.has_value());
+  EXPECT_EQ(plan->lead_leg, 1);
+  EXPECT_EQ(plan->start_time, 2.0);
+  EXPECT_EQ(plan->feet[1].x, lead);
+  EXPECT_EQ(plan->feet[0].x, rear);
+  const auto feet = sim::FootCentres(model, plan->pose);
+  for (int leg = 0; leg < 2; ++leg) {
+    EXPECT_NEAR(feet[leg].x, plan->feet[leg].x, 1e-9);
+    EXPECT_NEAR(feet[leg].y, model.foot_radius, 1e-9);
+  }
+  EXPECT_NEAR(plan->pose.x, hip, 1e-12);
+  EXPECT_NEAR(plan->x_switch, lead + standing.hip_offset_switch, 1e-12);
+  EXPECT_NEAR(plan->pose.x + 0.5 * plan->accel * plan->push_time * plan->push_time, plan->x_switch,
+              1e-12);
+  EXPECT_NEAR(plan->accel * plan->push_time, standing.speed, 1e-12);
+  EXPECT_EQ(plan->p_td, standing.p_td);
+  StartupController c(model, *plan, HandTunedGains());
+  const sim::ActuatorArray r = c.Reference(2.0 + plan->params.settle_s);
+  for (int i = 0; i < 4; ++i) EXPECT_NEAR(r[i], plan->pose.joint[i], 1e-9);
+  EXPECT_FALSE(PlanRestart(model, gait, 1, lead, rear,
+                           lead + standing.hip_offset_switch - 0.5 * kMinRestartPush, 2.0));
+  EXPECT_FALSE(PlanRestart(model, gait, 1, lead, hip + 0.01, hip, 2.0));  // rear foot ahead
+  EXPECT_FALSE(PlanRestart(model, gait, 1, lead, hip - 1.0, hip, 2.0));   // out of reach
+  EXPECT_THROW(PlanRestart(model, gait, 2, lead, rear, hip, 2.0), std::invalid_argument);
 }
 
 // The static feed-forward carries the robot's weight: the two legs' torques balance gravity

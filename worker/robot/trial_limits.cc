@@ -48,6 +48,8 @@ void Validate(const TrialLimits& l) {
           "--max-start-lean must be in [0, 2] rad per unit deficit");
   Require(Finite(l.max_step_recovery) && l.max_step_recovery >= 0 && l.max_step_recovery <= 2,
           "--max-step-recovery must be in [0, 2]");
+  Require(Finite(l.max_restart_speed) && l.max_restart_speed >= 0 && l.max_restart_speed <= 1.5,
+          "--max-restart-speed must be in [0, 1.5] m/s");
   Require(l.min_steps >= 1, "--min-steps must be >= 1");
   Require(Finite(l.max_speed_tolerance) && l.max_speed_tolerance > 0,
           "--max-speed-tolerance must be finite and > 0");
@@ -74,10 +76,9 @@ std::string TrialLimitsRefusal(const TrialLimits& l, const pb::Task& task) {
   if (!e.has_duration_s() || !e.has_stall_time_s() || !e.has_min_hip_height_m() ||
       !e.has_max_pitch_rad() || !e.has_min_steps() || !e.has_speed_tolerance() ||
       !e.has_start_push() || !e.has_start_lean() || !e.has_step_recovery() ||
-      !e.has_foot_placement() || !e.has_foot_placement_max_speed()) {
+      !e.has_foot_placement() || !e.has_foot_placement_max_speed() || !e.has_restart_max_speed()) {
     return "task.episode is not resolved (duration, stall, fall and walking rules, the start "
-           "push and lean, the step recovery and the foot placement and its maximum speed must be "
-           "set)";
+           "push and lean, the step recovery, the foot placement and the restart must be set)";
   }
   why =
       Outside(e.duration_s(), 1e-9, l.max_duration_s, "episode.duration_s", " s", "--max-duration");
@@ -99,6 +100,9 @@ std::string TrialLimitsRefusal(const TrialLimits& l, const pb::Task& task) {
   if (!why.empty()) return why;
   why = Outside(e.step_recovery(), 0.0, l.max_step_recovery, "episode.step_recovery", "",
                 "--max-step-recovery");
+  if (!why.empty()) return why;
+  why = Outside(e.restart_max_speed(), 0.0, l.max_restart_speed, "episode.restart_max_speed",
+                " m/s", "--max-restart-speed");
   if (!why.empty()) return why;
   if (e.min_steps() < l.min_steps) {
     return fmt::format("episode.min_steps {} is below {} (--min-steps)", e.min_steps(),

@@ -43,6 +43,12 @@ struct TrialLimits {
   // speed, and there it brakes every step (at 0.8-0.9 m/s the hand-tuned gains fall within 2 s
   // with a share of 1, docs/robustness.md, "The step recovery"). A lab enables it knowingly.
   double max_step_recovery = 0.0;
+  // episode.restart_max_speed in [0, max_restart_speed] m/s: a trial whose walk rolls back in
+  // double support is pushed off again from where its feet are (control/standing_start.h,
+  // PlanRestart), with the standing start's motor law. Off by default: the restart begins from
+  // a robot that has just stopped against its intended direction, a state no robot trial has
+  // been tried in. A lab enables it knowingly.
+  double max_restart_speed = 0.0;
   // The walking verdict the gate is judged by: episode.min_steps >= min_steps and
   // episode.speed_tolerance <= max_speed_tolerance (so that a task cannot make any gait "walk").
   int min_steps = 6;
