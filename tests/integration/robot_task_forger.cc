@@ -133,6 +133,10 @@ int main(int argc, char** argv) {
       for (int i = 0; i < 4; ++i) t->add_design_gains(t->x(i));
       Gate(t);
     });
+    add(110, [](pb::Task* t) {
+      t->mutable_episode()->set_foot_placement(static_cast<pb::FootPlacementSpeed>(7));
+      Gate(t);
+    });
     if (control_task) add(199, [](pb::Task* t) { Gate(t); });
 
     const auto until = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout);
