@@ -134,7 +134,7 @@ int main(int argc, char** argv) {
       Gate(t);
     });
     add(110, [](pb::Task* t) {
-      t->mutable_episode()->set_restart_max_speed(0.2);
+      t->mutable_episode()->set_foot_placement(static_cast<pb::FootPlacementSpeed>(7));
       Gate(t);
     });
     if (control_task) add(199, [](pb::Task* t) { Gate(t); });
