@@ -186,6 +186,9 @@ std::optional<StandingStartPlan> PlanRestart(const sim::ModelParams& model, cons
   plan.lead_leg = lead_leg;
   plan.start_time = time;
   const double y = PlanHandover(model, gait, params, &plan);
+  // No settle: the robot is on both feet and still rolling back; held for the standing start's
+  // settle it rolls further and more of its restarts fail (docs/robustness.md, "The restart").
+  plan.params.settle_s = 0.0;
   plan.x_switch = lead_foot_x + plan.hip_offset_switch;
   // The hip between the feet and at least kMinRestartPush behind the hand-over.
   if (!(rear_foot_x < hip_x && hip_x < lead_foot_x && plan.x_switch - hip_x >= kMinRestartPush)) {

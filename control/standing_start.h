@@ -93,7 +93,7 @@ inline constexpr double kMinRestartPush = 0.01;
 // episode with EpisodeConfig.restart_max_speed (control/episode_params.h). The feet are where
 // they are (lead_leg's ahead at lead_foot_x, the other's behind at rear_foot_x), the pose's hip
 // at hip_x, and the push takes it to the gait's hand-over ahead of the lead foot, x_h =
-// lead_foot_x + p_h, as a standing start's would; its settle begins at episode time `time`.
+// lead_foot_x + p_h, as a standing start's would, at once (no settle) from episode time `time`.
 // None when the hip is not between the feet, is less than kMinRestartPush behind x_h, or a
 // foot is out of reach; throws std::invalid_argument for parameters out of range or a leg that
 // is neither 0 nor 1.

@@ -69,7 +69,8 @@ TEST(StandingStartTest, ARestartPlansThePushFromWhereTheFeetAre) {
   EXPECT_NEAR(plan->accel * plan->push_time, standing.speed, 1e-12);
   EXPECT_EQ(plan->p_td, standing.p_td);
   StartupController c(model, *plan, HandTunedGains());
-  const sim::ActuatorArray r = c.Reference(2.0 + plan->params.settle_s);
+  EXPECT_EQ(plan->params.settle_s, 0.0);  // it pushes at once
+  const sim::ActuatorArray r = c.Reference(2.0);
   for (int i = 0; i < 4; ++i) EXPECT_NEAR(r[i], plan->pose.joint[i], 1e-9);
   EXPECT_FALSE(PlanRestart(model, gait, 1, lead, rear,
                            lead + standing.hip_offset_switch - 0.5 * kMinRestartPush, 2.0));
