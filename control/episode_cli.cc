@@ -63,10 +63,12 @@ Gains ParseGains(const std::string& text) {
 
 namespace {
 
-// The library file the episode runs on, and the flag its errors name: --gait-library, else the
-// run's own file (a co-design run's gaits.textproto, the file a job named); none: the built-in.
+// The library file the episode runs on, and the flag its errors name: --gait-library (its
+// kBuiltInLibrary: none), else the run's own file (a co-design run's gaits.textproto, the file a
+// job named); none: the built-in.
 std::pair<std::string, std::string> LibraryPath(const EpisodeArgs& a,
                                                 const std::optional<RunInputs>& run) {
+  if (a.library_path == kBuiltInLibrary) return {"", "--gait-library"};
   if (!a.library_path.empty() || !run) return {a.library_path, "--gait-library"};
   if (run->codesign) {
     const std::string path = (std::filesystem::path(a.run_dir) / "gaits.textproto").string();

@@ -13,6 +13,10 @@
 
 namespace ramone::control {
 
+// --gait-library's word for the built-in library (e.g. a co-design run's episode settings with
+// the hand-tuned gains on the library they were tuned on).
+inline constexpr const char* kBuiltInLibrary = "built-in";
+
 // ramone-episode's command line as CLI11 read it: the flags' values, unchecked.
 struct EpisodeArgs {
   double speed = 0.0;
@@ -59,9 +63,10 @@ struct EpisodeSetup {
 // --speed, its episode section, model and gait library are the base (LoadRunInputs) and every
 // other flag given overrides its part: --gains the gains, --params fields over the run's model,
 // the episode flags over its episode section. The library the episode runs on: --gait-library's
-// file, else with --run the run's own (a co-design run's DIR/gaits.textproto, the file a job
-// named), else `built_in`; a run's recorded library hash must be that library's (a co-design
-// run's gains go with the library written from it and are not checked against the hash).
+// file (kBuiltInLibrary: `built_in`, whatever the run's), else with --run the run's own (a
+// co-design run's DIR/gaits.textproto, the file a job named), else `built_in`; a run's recorded
+// library hash must be that library's (a co-design run's gains go with the library written from it
+// and are not checked against the hash).
 // "--gains library" takes the gains that library's gait at --speed records.
 // --validation-scenario N (with --run of a robust job, not with --scenario) runs the run's
 // held-out validation scenario N at --speed, drawn again from its seed and robustness section as

@@ -72,7 +72,8 @@ void AddOptions(CLI::App* app, ramone::control::EpisodeArgs* a, std::string* tra
                   "(default 1.5: none)");
   app->add_option("--gait-library", a->library_path,
                   "pb.GaitLibrary textproto to run instead of the built-in library (e.g. a "
-                  "co-designed one, docs/codesign.md)");
+                  "co-designed one, docs/codesign.md), or built-in: the built-in one even with a "
+                  "co-design --run");
 }
 
 // What the episode runs, beyond the command line: the gait library, a run's best gains.

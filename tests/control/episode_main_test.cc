@@ -162,6 +162,23 @@ TEST(EpisodeMain, TheFootPlacementOnThisStepsSpeedChangesTheWalk) {
   EXPECT_EQ(Episode(common + " --foot-placement next-step").exit_code, 2);
 }
 
+TEST(EpisodeMain, TheBuiltInLibraryWithACodesignRunsSettings) {
+  // The hand-tuned gains on the built-in library with the co-design run's episode section (its
+  // start push, lean and recovery) are that episode without --run.
+  const Output a = Episode("--run " + std::string(RAMONE_SOURCE_DIR) +
+                           "/docs/codesign-push-recovery2 --speed 0.4 --gains hand "
+                           "--gait-library built-in --duration 2");
+  const Output b = Episode(
+      "--speed 0.4 --gains hand --duration 2 --start-push 2.5 --start-push-phase 0.5 "
+      "--start-push-max-speed 0.75 --start-lean 1 --step-recovery 1");
+  ASSERT_EQ(a.exit_code, 0);
+  EXPECT_EQ(WithoutWallTime(a.out), WithoutWallTime(b.out));
+  const Output c = Episode("--run " + std::string(RAMONE_SOURCE_DIR) +
+                           "/docs/codesign-push-recovery2 --speed 0.4 --gains hand --duration 2");
+  ASSERT_EQ(c.exit_code, 0);
+  EXPECT_NE(WithoutWallTime(a.out), WithoutWallTime(c.out));  // the run's own library
+}
+
 TEST(EpisodeMain, AnOptionGivenWithRunOverridesItsPart) {
   // --gains over the run's gains, --start-push over its push: the run's other settings stay.
   const Output a = Episode("--run " + kRobustRun + " --speed 0.4 --gains hand --duration 3");

@@ -34,7 +34,8 @@ def main():
         json.dump({"speeds": [{"speed": 0.5, "gains": falling}, {"speed": 0.6, "gains": falling}]},
                   f)
     with open(os.path.join(run_dir, "config.textproto"), "w") as f:
-        f.write("job_id: \"t\"\nepisode {\n  duration_s: 7\n  start_push: 2.5\n"
+        f.write("job_id: \"t\"\nobjective: OBJECTIVE_EPISODE\nspeeds: [0.5, 0.6]\n"
+                "episode {\n  duration_s: 7\n  start_push: 2.5\n"
                 "  start_push_max_speed: 0.75\n}\n")
 
     out = subprocess.run([script, run_dir, "--episode", episode, "--jobs", "2", "--out",
