@@ -66,10 +66,11 @@ double PlanHandover(const sim::ModelParams& model, const Gait& gait, const Stand
 }
 
 // The plan's poses and push, its feet, x_switch and hand-over set: the hip from x_s to x_switch
-// at height y, lowered where a leg would have to straighten beyond a knee of min_knee_bend to
-// reach its foot anywhere on the push. Returns why it cannot be planned, or nullptr.
-const char* PlanPush(const sim::ModelParams& model, const Gait& gait, double x_s, double y,
-                     StandingStartPlan* plan) {
+// (`distance` = x_switch - x_s as the caller has it) at height y, lowered where a leg would have
+// to straighten beyond a knee of min_knee_bend to reach its foot anywhere on the push. Returns
+// why it cannot be planned, or nullptr.
+const char* PlanPush(const sim::ModelParams& model, const Gait& gait, double x_s, double distance,
+                     double y, StandingStartPlan* plan) {
   const StandingStartParams& p = plan->params;
   const double k = -p.min_knee_bend;
   const double reach = std::hypot(model.shank_length * std::sin(k),
@@ -88,7 +89,6 @@ const char* PlanPush(const sim::ModelParams& model, const Gait& gait, double x_s
   if (!PoseFor(model, plan->x_switch, y, gait.pitch, plan->feet, &end)) {
     return "standing start: hand-over pose out of reach";
   }
-  const double distance = plan->x_switch - x_s;
   plan->accel = plan->speed * plan->speed / (2.0 * distance);
   plan->push_time = plan->speed / plan->accel;
   return nullptr;
@@ -172,7 +172,9 @@ StandingStartPlan PlanStandingStart(const sim::ModelParams& model, const Gait& g
   const double x_s = plan.x_switch - params.push_distance;
   plan.feet[0] = {0.0, model.foot_radius};
   plan.feet[1] = {x_s - params.rear_offset, model.foot_radius};
-  if (const char* why = PlanPush(model, gait, x_s, y, &plan)) throw std::invalid_argument(why);
+  if (const char* why = PlanPush(model, gait, x_s, params.push_distance, y, &plan)) {
+    throw std::invalid_argument(why);
+  }
   return plan;
 }
 
@@ -196,7 +198,9 @@ std::optional<StandingStartPlan> PlanRestart(const sim::ModelParams& model, cons
   }
   plan.feet[lead_leg] = {lead_foot_x, model.foot_radius};
   plan.feet[1 - lead_leg] = {rear_foot_x, model.foot_radius};
-  if (PlanPush(model, gait, hip_x, y, &plan) != nullptr) return std::nullopt;
+  if (PlanPush(model, gait, hip_x, plan.x_switch - hip_x, y, &plan) != nullptr) {
+    return std::nullopt;
+  }
   return plan;
 }
 

@@ -2,9 +2,10 @@
 (`ramone-worker --backend robot --emulator --auto-confirm`): ungated gains with a gate record
 claiming they passed, a 1e6 s duration, gains of 1e300, a gate record for other settings, a
 1e6 s stall rule, 50 m/s, a step recovery and a start push above the worker's limits, a co-design
-task and a foot placement that is no FootPlacementSpeed. Each comes back refused, naming why,
-and no trial starts for any of them: the emulator counts no ENABLE. The same task unforged, sent
-last, runs (one ENABLE), so the worker refuses the forgeries, not everything."""
+task, a foot placement that is no FootPlacementSpeed and a restart the worker does not allow.
+Each comes back refused, naming why, and no trial starts for any of them: the emulator counts
+no ENABLE. The same task unforged, sent last, runs (one ENABLE), so the worker refuses the
+forgeries, not everything."""
 import os
 import signal
 import subprocess
@@ -23,6 +24,7 @@ EXPECTED = {
     108: "episode.start_push",
     109: "task.codesign",
     110: "episode.foot_placement",
+    111: "episode.restart_max_speed",
 }
 
 

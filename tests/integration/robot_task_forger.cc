@@ -137,6 +137,10 @@ int main(int argc, char** argv) {
       t->mutable_episode()->set_foot_placement(static_cast<pb::FootPlacementSpeed>(7));
       Gate(t);
     });
+    add(111, [](pb::Task* t) {
+      t->mutable_episode()->set_restart_max_speed(0.2);
+      Gate(t);
+    });
     if (control_task) add(199, [](pb::Task* t) { Gate(t); });
 
     const auto until = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout);
