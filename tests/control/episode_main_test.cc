@@ -162,6 +162,28 @@ TEST(EpisodeMain, TheFootPlacementOnThisStepsSpeedChangesTheWalk) {
   EXPECT_EQ(Episode(common + " --foot-placement next-step").exit_code, 2);
 }
 
+TEST(EpisodeMain, TheRestartStartsAWalkThatRolledBackAgain) {
+  // codesign-push-recovery2's 0.1 m/s gait with k_fp 0.3 on this step's speed: a backward push
+  // of 0.54 N s at 1.8 s in development scenario 10 (seed 9) rolls the hip back and the walk
+  // stalls; with the restart it walks on.
+  const std::string common =
+      "--run " + std::string(RAMONE_SOURCE_DIR) +
+      "/docs/codesign-push-recovery2 --speed 0.1 --validation-scenario 10 --validation-seed 9 "
+      "--foot-placement this-step --gains 0.10143566316323369,0.3,416.79951031486019,"
+      "137.05843956559806";
+  const Output off = Episode(common);
+  const Output on = Episode(common + " --restart-max-speed 0.15");
+  ASSERT_EQ(off.exit_code, 0);
+  ASSERT_EQ(on.exit_code, 0);
+  EXPECT_NE(off.out.find("\"fall_reason\": \"stall: no touchdown\""), std::string::npos) << off.out;
+  EXPECT_NE(off.out.find("\"restarts\": 0"), std::string::npos) << off.out;
+  EXPECT_NE(on.out.find("\"walking\": true"), std::string::npos) << on.out;
+  EXPECT_NE(on.out.find("\"restarts\": 1"), std::string::npos) << on.out;
+  // Above its maximum speed, none.
+  EXPECT_EQ(WithoutWallTime(Episode(common + " --restart-max-speed 0.05").out),
+            WithoutWallTime(off.out));
+}
+
 TEST(EpisodeMain, TheBuiltInLibraryWithACodesignRunsSettings) {
   // The hand-tuned gains on the built-in library with the co-design run's episode section (its
   // start push, lean and recovery) are that episode without --run.
